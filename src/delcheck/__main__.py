@@ -1,0 +1,3 @@
+from delcheck.cli import main
+
+main()
