@@ -1,0 +1,149 @@
+"""The triangulation as flat arrays, in Delaunator's layout.
+
+A mesh is ``points`` (n, 2) float64, ``triangles`` (m, 3) int64 in
+counter-clockwise order, and ``halfedges`` (3m,) int64. Half-edge ``e`` is the
+directed edge from ``triangles.flat[e]`` to ``triangles.flat[next_halfedge(e)]``
+inside triangle ``e // 3``; ``halfedges[e]`` is its twin in the neighbouring
+triangle, or -1 on the boundary.
+
+>>> import numpy as np
+>>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+>>> pairing = pair_halfedges(tris, 4)
+>>> pairing.halfedges
+array([-1, -1,  3,  2, -1, -1])
+>>> next_halfedge(np.arange(6))
+array([1, 2, 0, 4, 5, 3])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Mesh", "HalfedgePairing", "next_halfedge", "prev_halfedge", "pair_halfedges", "edge_endpoints"]
+
+
+def next_halfedge(e: np.ndarray | int) -> np.ndarray:
+    """The next half-edge inside the same triangle (counter-clockwise)."""
+    e = np.asarray(e)
+    return np.where(e % 3 == 2, e - 2, e + 1)
+
+
+def prev_halfedge(e: np.ndarray | int) -> np.ndarray:
+    """The previous half-edge inside the same triangle."""
+    e = np.asarray(e)
+    return np.where(e % 3 == 0, e + 2, e - 1)
+
+
+def edge_endpoints(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start and end vertex of every half-edge.
+
+    Parameters
+    ----------
+    triangles : ndarray of int64, shape (m, 3)
+
+    Returns
+    -------
+    start, end : ndarray of int64, shape (3m,)
+    """
+    start = triangles.reshape(-1)
+    end = triangles[:, [1, 2, 0]].reshape(-1)
+    return start, end
+
+
+@dataclass(frozen=True)
+class HalfedgePairing:
+    """Twins found by :func:`pair_halfedges`, and the edges that have none legally.
+
+    Attributes
+    ----------
+    halfedges : ndarray of int64, shape (3m,)
+        Twin of each half-edge, -1 where the edge is on the boundary or is not
+        manifold.
+    non_manifold : ndarray of int64, shape (k, 2)
+        Undirected edges ``(i, j)``, ``i < j``, used by more than two triangles.
+    same_side : ndarray of int64, shape (k, 2)
+        Undirected edges used by exactly two triangles that run it in the same
+        direction: after counter-clockwise orientation, the two triangles lie
+        on the same side of it (a fold).
+    """
+
+    halfedges: np.ndarray
+    non_manifold: np.ndarray
+    same_side: np.ndarray
+
+
+def pair_halfedges(triangles: np.ndarray, n_points: int) -> HalfedgePairing:
+    """Pair each half-edge with its twin by sorting undirected edge keys.
+
+    Parameters
+    ----------
+    triangles : ndarray of int64, shape (m, 3)
+        Vertex ids in ``[0, n_points)``.
+    n_points : int
+
+    Returns
+    -------
+    HalfedgePairing
+    """
+    start, end = edge_endpoints(np.asarray(triangles, dtype=np.int64))
+    lo = np.minimum(start, end)
+    hi = np.maximum(start, end)
+    key = lo * np.int64(max(n_points, 1)) + hi
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    group_start = np.flatnonzero(np.r_[True, sorted_key[1:] != sorted_key[:-1]])
+    group_size = np.diff(np.r_[group_start, len(key)])
+
+    halfedges = np.full(len(key), -1, dtype=np.int64)
+    pairs = group_start[group_size == 2]
+    e1, e2 = order[pairs], order[pairs + 1]
+    opposite = start[e1] == end[e2]
+    halfedges[e1[opposite]] = e2[opposite]
+    halfedges[e2[opposite]] = e1[opposite]
+
+    same = e1[~opposite]
+    multi = order[group_start[group_size > 2]]
+    return HalfedgePairing(
+        halfedges=halfedges,
+        non_manifold=np.stack([lo[multi], hi[multi]], axis=1),
+        same_side=np.stack([lo[same], hi[same]], axis=1),
+    )
+
+
+@dataclass(frozen=True)
+class Mesh:
+    """A valid, counter-clockwise triangulation as flat arrays.
+
+    Attributes
+    ----------
+    points : ndarray of float64, shape (n, 2)
+    triangles : ndarray of int64, shape (m, 3)
+        Counter-clockwise vertex ids.
+    halfedges : ndarray of int64, shape (3m,)
+        Twin of each half-edge, -1 on the boundary.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    halfedges: np.ndarray
+
+    @classmethod
+    def from_triangles(cls, points: np.ndarray, triangles: np.ndarray) -> "Mesh":
+        """Build the half-edge twins of counter-clockwise, manifold ``triangles``."""
+        points = np.asarray(points, dtype=np.float64)
+        triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+        return cls(points, triangles, pair_halfedges(triangles, len(points)).halfedges)
+
+    @property
+    def n_points(self) -> int:
+        return len(self.points)
+
+    @property
+    def n_triangles(self) -> int:
+        return len(self.triangles)
+
+    def boundary_halfedges(self) -> np.ndarray:
+        """Ids of the half-edges with no twin (the boundary, triangle on their left)."""
+        return np.flatnonzero(self.halfedges < 0)

@@ -1,0 +1,222 @@
+"""Exact geometric predicates: the only place in delcheck that compares coordinates.
+
+Each predicate returns a *sign* with a written contract, vectorised over rows.
+A float filter with Shewchuk's proven error bound decides every row it can;
+the rows it cannot decide are re-evaluated exactly with Python integers.
+No verdict therefore depends on round-off.
+
+Exactness of the fallback: every finite float64 is ``M * 2**E`` with an integer
+mantissa ``M``. Both determinants are homogeneous polynomials of the
+coordinates, so scaling one row by a power of two keeps its sign. Each row is
+scaled so that its smallest exponent becomes 0, which turns every coordinate of
+that row into a Python integer, and the determinant is evaluated in integers.
+
+The filter is used only where its error bound holds: every non-zero coordinate
+difference must lie in a range where no product can overflow or lose precision
+to underflow. Rows outside that range (coordinates near 1e-300 or 1e300, say)
+go to the exact path.
+
+>>> import numpy as np
+>>> orient2d(np.array([0.0, 0.0]), np.array([1.0, 0.0]), np.array([0.0, 1.0]))
+array(1, dtype=int8)
+>>> incircle(*np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]))
+array(0, dtype=int8)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["orient2d", "incircle", "orient2d_exact", "incircle_exact", "filter_stats"]
+
+_EPS = 2.0**-53
+# Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust
+# Geometric Predicates" (1997), bounds for the first (fast) stage.
+_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS
+_ICC_ERRBOUND_A = (10.0 + 96.0 * _EPS) * _EPS
+# Non-zero coordinate differences must lie in [2**-k, 2**k] for the filter's
+# products (degree 2 for orient2d, degree 4 for incircle) to stay normal floats.
+_ORIENT_RANGE = (2.0**-500, 2.0**500)
+_INCIRCLE_RANGE = (2.0**-250, 2.0**250)
+
+# Counters of the last call, for benchmarks and tests of the filter.
+filter_stats = {"orient2d_exact": 0, "incircle_exact": 0}
+
+
+def _rows(*pts: np.ndarray) -> tuple[list[np.ndarray], tuple[int, ...]]:
+    arrays = [np.asarray(p, dtype=np.float64) for p in pts]
+    shape = np.broadcast_shapes(*(a.shape for a in arrays))
+    if shape[-1:] != (2,):
+        raise ValueError("points must have a last axis of length 2")
+    flat = [np.broadcast_to(a, shape).reshape(-1, 2) for a in arrays]
+    return flat, shape[:-1]
+
+
+def _in_range(diffs: list[np.ndarray], bounds: tuple[float, float]) -> np.ndarray:
+    lo, hi = bounds
+    ok = np.ones(diffs[0].shape, dtype=bool)
+    for d in diffs:
+        ad = np.abs(d)
+        ok &= (ad == 0.0) | ((ad >= lo) & (ad <= hi))
+    return ok
+
+
+def _as_row_integers(coords: np.ndarray) -> list[np.ndarray]:
+    """Columns of ``coords`` (k, m) as exact Python integers, scaled per row.
+
+    Row ``r`` is multiplied by ``2**-E_r`` where ``E_r`` is the smallest binary
+    exponent among its non-zero entries, so every entry becomes an integer.
+    """
+    mant, expo = np.frexp(coords)
+    mant_int = (mant * 2.0**53).astype(np.int64)
+    expo = expo.astype(np.int64) - 53
+    nonzero = mant_int != 0
+    big = np.iinfo(np.int64).max
+    row_min = np.where(nonzero, expo, big).min(axis=1, keepdims=True)
+    row_min = np.where(row_min == big, 0, row_min)
+    shift = np.where(nonzero, expo - row_min, 0)
+    ints = np.left_shift(mant_int.astype(object), shift.astype(object))
+    return [ints[:, j] for j in range(coords.shape[1])]
+
+
+def _sign(values: np.ndarray) -> np.ndarray:
+    return ((values > 0).astype(np.int8) - (values < 0).astype(np.int8)).astype(np.int8)
+
+
+def orient2d_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Exact orientation of rows of points, in integer arithmetic only.
+
+    Parameters
+    ----------
+    a, b, c : ndarray of float64, shape (k, 2)
+
+    Returns
+    -------
+    ndarray of int8, shape (k,)
+        The sign of ``orient2d``; see :func:`orient2d`.
+    """
+    a, b, c = (np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in (a, b, c))
+    if len(a) == 0:
+        return np.zeros(0, dtype=np.int8)
+    ax, ay, bx, by, cx, cy = _as_row_integers(np.hstack([a, b, c]))
+    det = (ax - cx) * (by - cy) - (ay - cy) * (bx - cx)
+    return _sign(det)
+
+
+def incircle_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Exact in-circle test of rows of points, in integer arithmetic only.
+
+    Parameters
+    ----------
+    a, b, c, d : ndarray of float64, shape (k, 2)
+
+    Returns
+    -------
+    ndarray of int8, shape (k,)
+        The sign of ``incircle``; see :func:`incircle`.
+    """
+    a, b, c, d = (np.asarray(p, dtype=np.float64).reshape(-1, 2) for p in (a, b, c, d))
+    if len(a) == 0:
+        return np.zeros(0, dtype=np.int8)
+    ax, ay, bx, by, cx, cy, dx, dy = _as_row_integers(np.hstack([a, b, c, d]))
+    adx, ady = ax - dx, ay - dy
+    bdx, bdy = bx - dx, by - dy
+    cdx, cdy = cx - dx, cy - dy
+    det = (
+        (adx * adx + ady * ady) * (bdx * cdy - cdx * bdy)
+        + (bdx * bdx + bdy * bdy) * (cdx * ady - adx * cdy)
+        + (cdx * cdx + cdy * cdy) * (adx * bdy - bdx * ady)
+    )
+    return _sign(det)
+
+
+def orient2d(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Orientation of the triangle ``(a, b, c)``.
+
+    Contract: ``+1`` when ``a, b, c`` turn counter-clockwise (``c`` is left of
+    the directed line ``a -> b``), ``-1`` when clockwise, ``0`` when exactly
+    collinear. Exact for every finite float64 input.
+
+    Parameters
+    ----------
+    a, b, c : array_like of float64, shape (..., 2)
+        Broadcast against each other.
+
+    Returns
+    -------
+    ndarray of int8, shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> orient2d([0.0, 0.0], [1.0, 1.0], [[2.0, 2.0], [2.0, 3.0], [3.0, 2.0]])
+    array([ 0,  1, -1], dtype=int8)
+    """
+    (a, b, c), shape = _rows(a, b, c)
+    acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
+    bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
+    detleft = acx * bcy
+    detright = acy * bcx
+    det = detleft - detright
+    errbound = _CCW_ERRBOUND_A * (np.abs(detleft) + np.abs(detright))
+    with np.errstate(invalid="ignore"):
+        decided = (np.abs(det) > errbound) & _in_range([acx, acy, bcx, bcy], _ORIENT_RANGE)
+    # Exactly zero differences make both products exactly zero: collinear.
+    decided |= (detleft == 0.0) & (detright == 0.0) & _in_range([acx, acy, bcx, bcy], _ORIENT_RANGE)
+    result = np.sign(det).astype(np.int8)
+    undecided = np.flatnonzero(~decided)
+    filter_stats["orient2d_exact"] = len(undecided)
+    if len(undecided):
+        result[undecided] = orient2d_exact(a[undecided], b[undecided], c[undecided])
+    return result.reshape(shape)
+
+
+def incircle(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Position of ``d`` relative to the circle through ``a, b, c``.
+
+    Contract: for ``a, b, c`` in counter-clockwise order, ``+1`` when ``d`` is
+    strictly inside their circumcircle, ``-1`` when strictly outside, ``0``
+    when the four points are exactly cocircular. The sign flips when
+    ``a, b, c`` are clockwise. Exact for every finite float64 input.
+
+    Parameters
+    ----------
+    a, b, c, d : array_like of float64, shape (..., 2)
+        Broadcast against each other.
+
+    Returns
+    -------
+    ndarray of int8, shape (...)
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> a, b, c = [0.0, 0.0], [1.0, 0.0], [0.0, 1.0]
+    >>> incircle(a, b, c, [[0.5, 0.5], [1.0, 1.0], [2.0, 2.0]])
+    array([ 1,  0, -1], dtype=int8)
+    """
+    (a, b, c, d), shape = _rows(a, b, c, d)
+    adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
+    bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
+    cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
+    bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
+    cdxady, adxcdy = cdx * ady, adx * cdy
+    adxbdy, bdxady = adx * bdy, bdx * ady
+    alift = adx * adx + ady * ady
+    blift = bdx * bdx + bdy * bdy
+    clift = cdx * cdx + cdy * cdy
+    det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
+    permanent = (
+        (np.abs(bdxcdy) + np.abs(cdxbdy)) * alift
+        + (np.abs(cdxady) + np.abs(adxcdy)) * blift
+        + (np.abs(adxbdy) + np.abs(bdxady)) * clift
+    )
+    errbound = _ICC_ERRBOUND_A * permanent
+    with np.errstate(invalid="ignore"):
+        decided = (np.abs(det) > errbound) & _in_range([adx, ady, bdx, bdy, cdx, cdy], _INCIRCLE_RANGE)
+    result = np.sign(det).astype(np.int8)
+    undecided = np.flatnonzero(~decided)
+    filter_stats["incircle_exact"] = len(undecided)
+    if len(undecided):
+        result[undecided] = incircle_exact(a[undecided], b[undecided], c[undecided], d[undecided])
+    return result.reshape(shape)
