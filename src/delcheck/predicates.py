@@ -25,9 +25,11 @@ array(0, dtype=int8)
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import numpy as np
 
-__all__ = ["orient2d", "incircle", "orient2d_exact", "incircle_exact", "filter_stats"]
+__all__ = ["orient2d", "incircle", "orient2d_scalar", "orient2d_exact", "incircle_exact", "filter_stats"]
 
 _EPS = 2.0**-53
 # Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust
@@ -220,3 +222,27 @@ def incircle(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.n
     if len(undecided):
         result[undecided] = incircle_exact(a[undecided], b[undecided], c[undecided], d[undecided])
     return result.reshape(shape)
+
+
+def orient2d_scalar(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
+    """:func:`orient2d` for one triple of points, without numpy overhead.
+
+    Same contract as :func:`orient2d`; for sequential algorithms such as the
+    convex hull's monotone chain.
+
+    >>> orient2d_scalar(0.0, 0.0, 1.0, 0.0, 0.5, 1e-300)
+    1
+    """
+    acx, acy, bcx, bcy = ax - cx, ay - cy, bx - cx, by - cy
+    detleft = acx * bcy
+    detright = acy * bcx
+    det = detleft - detright
+    lo, hi = _ORIENT_RANGE
+    if all(d == 0.0 or lo <= abs(d) <= hi for d in (acx, acy, bcx, bcy)):
+        if abs(det) > _CCW_ERRBOUND_A * (abs(detleft) + abs(detright)):
+            return 1 if det > 0 else -1
+        if detleft == 0.0 and detright == 0.0:
+            return 0
+    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]
+    exact = (fa[0] - fa[4]) * (fa[3] - fa[5]) - (fa[1] - fa[5]) * (fa[2] - fa[4])
+    return (exact > 0) - (exact < 0)

@@ -1,0 +1,19 @@
+"""delcheck: exact, star-based Delaunay verification and repair of 2D triangle meshes.
+
+The library never prints and never exits; :mod:`delcheck.cli` is the command line.
+"""
+
+from __future__ import annotations
+
+__version__ = "0.1.0"
+
+__all__ = ["__version__", "verify", "verify_file", "Report"]
+
+
+def __getattr__(name: str):
+    # Lazy, so `delcheck --help` imports neither numpy nor meshio.
+    if name in ("verify", "verify_file", "Report"):
+        from . import check
+
+        return getattr(check, name)
+    raise AttributeError(f"module 'delcheck' has no attribute {name!r}")

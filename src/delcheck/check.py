@@ -1,0 +1,206 @@
+"""``verify``: is this triangulation Delaunay? The library entry point behind ``delcheck verify``.
+
+>>> import numpy as np
+>>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+>>> r = verify(square, np.array([[0, 1, 2], [0, 2, 3]]))
+>>> r.delaunay, r.cocircular_edges, r.exit_code
+(True, 1, 0)
+>>> kite = np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]])
+>>> r = verify(kite, np.array([[0, 1, 2], [0, 2, 3]]))
+>>> r.delaunay, r.non_delaunay_edges[0]["edge"], r.non_delaunay_edges[0]["opposite"]
+(False, [0, 2], [1, 3])
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .findings import ERROR, INFO, WARNING, Finding
+from .report import Report
+from .star import angle_excess_deg, edge_test
+from .validity import validate
+
+__all__ = ["verify", "verify_file", "Report", "MODES"]
+
+MODES = ("delaunay", "constrained")
+
+
+def _constraint_keys(lines: np.ndarray, vertex_map: np.ndarray, n: int) -> np.ndarray:
+    a, b = vertex_map[lines[:, 0]], vertex_map[lines[:, 1]]
+    return np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+
+
+def verify(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    lines: np.ndarray | None = None,
+    *,
+    mode: str = "delaunay",
+    merge_duplicates: bool = False,
+    tolerance_deg: float | None = None,
+    projection: str = "2d",
+    file: str | None = None,
+) -> Report:
+    """Check exactly whether ``triangles`` is a Delaunay triangulation.
+
+    Parameters
+    ----------
+    points : array_like of float64, shape (n, 2)
+        The point set S (every vertex, used or not).
+    triangles : array_like of int, shape (m, 3)
+        Vertex ids, either orientation.
+    lines : array_like of int, shape (k, 2), optional
+        Constraint segments, fixed in ``mode="constrained"``; ignored otherwise.
+    mode : {"delaunay", "constrained"}
+        ``"delaunay"``: is this the Delaunay triangulation of S? Every point
+        must be used, the boundary must be the convex hull, and every interior
+        edge must be locally Delaunay. ``"constrained"``: is this a constrained
+        Delaunay triangulation of its own domain? Boundary edges and ``lines``
+        are fixed; every other edge must be locally Delaunay.
+    merge_duplicates : bool
+        Weld vertices with identical coordinates first (reported as a warning).
+    tolerance_deg : float, optional
+        Accept a non-Delaunay edge whose opposite angles sum to at most
+        ``180 + tolerance_deg`` degrees. By default the check is exact.
+    projection : str
+        How ``points`` were obtained (``"2d"``, ``"planar"``, ``"height_field"``),
+        recorded in the report.
+    file : str, optional
+        The input path, recorded in the report.
+
+    Returns
+    -------
+    Report
+    """
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
+    if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg >= 0):
+        raise ValueError("tolerance_deg must be a finite number >= 0")
+    started = time.perf_counter()
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError("points must have shape (n, 2)")
+    triangles = np.asarray(triangles).reshape(-1, 3)
+    lines = np.zeros((0, 2), dtype=np.int64) if lines is None else np.asarray(lines, dtype=np.int64).reshape(-1, 2)
+    n = len(points)
+
+    report = Report(file=file, points=n, triangles=len(triangles), mode=mode, projection=projection,
+                    tolerance_deg=tolerance_deg)
+    if projection == "height_field":
+        report.findings.append(Finding.make(
+            "height_field", INFO, "3D height field (terrain): checked in its xy projection"))
+
+    validation = validate(points, triangles, merge_duplicates=merge_duplicates)
+    report.findings.extend(validation.findings)
+    if mode == "constrained" and len(lines):
+        bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))
+        if len(bad):
+            report.findings.append(Finding.make(
+                "invalid_constraints", ERROR, f"{len(bad)} line cells use vertex ids outside [0, {n}) or repeat one",
+                count=len(bad)))
+    mesh = validation.mesh
+    if mesh is None or any(f.severity == ERROR for f in report.findings):
+        report.valid = False
+        report.seconds = time.perf_counter() - started
+        return report
+
+    report.valid = True
+    report.unused_points = validation.unused_points.tolist()
+    report.boundary_is_convex_hull = validation.boundary_is_convex_hull
+    if len(validation.unused_points):
+        report.findings.append(Finding.make(
+            "unused_points", WARNING,
+            f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
+            vertices=validation.unused_points))
+    if not validation.boundary_is_convex_hull:
+        report.findings.append(Finding.make(
+            "boundary_not_convex_hull", WARNING if mode == "delaunay" else INFO,
+            "the boundary is not the convex hull of the points (holes or concavities)"))
+
+    test = edge_test(mesh)
+    checked = np.ones(len(test.halfedge), dtype=bool)
+    if mode == "constrained" and len(lines):
+        keys = _constraint_keys(lines, validation.vertex_map, n)
+        edge_keys = test.edges[:, 0] * n + test.edges[:, 1]
+        checked = ~np.isin(edge_keys, keys)
+        # A constraint must be an edge of the mesh (interior or boundary).
+        flat = mesh.triangles.reshape(-1)
+        start, end = flat, mesh.triangles[:, [1, 2, 0]].reshape(-1)
+        all_keys = np.unique(np.minimum(start, end) * n + np.maximum(start, end))
+        missing = keys[~np.isin(keys, all_keys)]
+        report.constrained_edges = int(np.count_nonzero(~checked))
+        if len(missing):
+            report.missing_constraints = np.stack([missing // n, missing % n], axis=1).tolist()
+            report.findings.append(Finding.make(
+                "constraint_not_in_mesh", WARNING,
+                f"{len(missing)} constraint segments are not edges of the triangulation",
+                vertices=np.unique(report.missing_constraints), count=len(missing)))
+    report.interior_edges = int(np.count_nonzero(checked))
+    report.cocircular_edges = int(np.count_nonzero(checked & (test.sign == 0)))
+
+    failing = np.flatnonzero(checked & (test.sign > 0))
+    excess = angle_excess_deg(mesh, test.halfedge[failing])
+    if tolerance_deg is not None:
+        tolerated = excess <= tolerance_deg
+        report.tolerated_edges = int(np.count_nonzero(tolerated))
+        failing, excess = failing[~tolerated], excess[~tolerated]
+        if report.tolerated_edges:
+            report.findings.append(Finding.make(
+                "tolerated_edges", INFO,
+                f"{report.tolerated_edges} non-Delaunay edges accepted within {tolerance_deg} degrees",
+                count=report.tolerated_edges))
+    order = np.lexsort((test.edges[failing, 1], test.edges[failing, 0]))
+    failing, excess = failing[order], excess[order]
+    edges, opposite = test.edges[failing], test.opposite[failing]
+    midpoint = (mesh.points[edges[:, 0]] + mesh.points[edges[:, 1]]) / 2
+    report.non_delaunay_edges = [
+        {"edge": e, "opposite": o, "angle_excess_deg": float(x), "location": loc}
+        for e, o, x, loc in zip(edges.tolist(), opposite.tolist(), excess.tolist(), midpoint.tolist())
+    ]
+    report.delaunay = (
+        not report.non_delaunay_edges
+        and not report.unused_points
+        and (mode == "constrained" or report.boundary_is_convex_hull)
+        and not report.missing_constraints
+    )
+    report.seconds = time.perf_counter() - started
+    return report
+
+
+def verify_file(path, *, mode: str = "delaunay", merge_duplicates: bool = False,
+                tolerance_deg: float | None = None, file_format: str | None = None) -> Report:
+    """Read a mesh file and :func:`verify` it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Any format meshio reads. 3D points with varying z are a height field,
+        checked in their xy projection.
+    mode, merge_duplicates, tolerance_deg
+        As for :func:`verify`.
+    file_format : str, optional
+        A meshio format name, instead of guessing from the extension.
+
+    Returns
+    -------
+    Report
+
+    Raises
+    ------
+    delcheck.errors.ReadError
+        When the file cannot be read as a mesh.
+    """
+    from .io import project_to_plane, read_mesh
+
+    data = read_mesh(path, file_format=file_format)
+    projection = project_to_plane(data.points)
+    report = verify(projection.xy, data.triangles, data.lines, mode=mode, merge_duplicates=merge_duplicates,
+                    tolerance_deg=tolerance_deg, projection=projection.kind, file=str(path))
+    if data.ignored_cells:
+        kinds = ", ".join(f"{count} {kind}" for kind, count in sorted(data.ignored_cells.items()))
+        message = f"cells other than triangles and lines were ignored: {kinds}"
+        report.findings.insert(0, Finding.make("ignored_cells", WARNING, message,
+                                               count=sum(data.ignored_cells.values())))
+    return report

@@ -1,0 +1,181 @@
+"""Stars, links, and the empty-circle edge test.
+
+The star of a vertex ``v`` is the set of triangles around it; its link is the
+ring of their far vertices. In the half-edge layout the star of ``v`` is the
+set of half-edges leaving ``v``, so testing every star at once is testing
+every half-edge at once: :func:`edge_test` does that in one vectorised pass.
+
+An interior edge ``a -> b`` with ``c`` opposite in its own triangle and ``d``
+opposite in its twin's is locally Delaunay iff ``incircle(a, b, c, d) <= 0``:
+``d`` is not strictly inside the circle through the counter-clockwise
+``a, b, c``. Equality (cocircular) counts as Delaunay.
+
+>>> import numpy as np
+>>> from delcheck.mesh import Mesh
+>>> square = Mesh.from_triangles([[0, 0], [1, 0], [1, 1], [0, 1.0]], [[0, 1, 2], [0, 2, 3]])
+>>> test = edge_test(square)
+>>> test.edges.tolist(), test.sign.tolist()
+([[0, 2]], [0])
+>>> star(square, 0)
+StarLink(vertex=0, link=[1, 2, 3], outgoing=[0, 3], closed=False)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .mesh import Mesh, next_halfedge, prev_halfedge
+from .predicates import incircle
+
+__all__ = ["EdgeTest", "edge_test", "angle_excess_deg", "StarLink", "star"]
+
+
+@dataclass(frozen=True)
+class EdgeTest:
+    """The empty-circle test of interior edges, one row per undirected edge.
+
+    Attributes
+    ----------
+    halfedge : ndarray of int64, shape (k,)
+        The half-edge ``e`` of each edge with ``e < halfedges[e]``.
+    edges : ndarray of int64, shape (k, 2)
+        Endpoints ``(i, j)`` with ``i < j``.
+    opposite : ndarray of int64, shape (k, 2)
+        The two vertices opposite the edge, in ascending order.
+    sign : ndarray of int8, shape (k,)
+        ``incircle`` of the edge's quadrilateral: ``> 0`` not Delaunay,
+        ``0`` cocircular, ``< 0`` Delaunay.
+    """
+
+    halfedge: np.ndarray
+    edges: np.ndarray
+    opposite: np.ndarray
+    sign: np.ndarray
+
+
+def _quad(mesh: Mesh, e: np.ndarray):
+    flat = mesh.triangles.reshape(-1)
+    a, b = flat[e], flat[next_halfedge(e)]
+    c = flat[prev_halfedge(e)]
+    d = flat[prev_halfedge(mesh.halfedges[e])]
+    return a, b, c, d
+
+
+def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None) -> EdgeTest:
+    """Test interior edges against the empty-circle property, exactly.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    halfedges : ndarray of int64, optional
+        Half-edges to test; by default every interior edge once.
+
+    Returns
+    -------
+    EdgeTest
+    """
+    if halfedges is None:
+        ids = np.arange(len(mesh.halfedges))
+        halfedges = ids[mesh.halfedges > ids]
+    a, b, c, d = _quad(mesh, halfedges)
+    pts = mesh.points
+    sign = incircle(pts[a], pts[b], pts[c], pts[d])
+    return EdgeTest(
+        halfedge=halfedges,
+        edges=np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1),
+        opposite=np.stack([np.minimum(c, d), np.maximum(c, d)], axis=1),
+        sign=sign,
+    )
+
+
+def _angle_at(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
+    u, v = q - p, r - p
+    cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
+    dot = u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]
+    return np.arctan2(np.abs(cross), dot)
+
+
+def angle_excess_deg(mesh: Mesh, halfedges: np.ndarray) -> np.ndarray:
+    """How far the two angles opposite each edge sum past 180 degrees.
+
+    Positive for non-Delaunay edges. Computed in floating point: it measures
+    how bad an edge is and serves ``--tolerance``; the verdict itself comes
+    from the exact :func:`edge_test`.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    halfedges : ndarray of int64, shape (k,)
+
+    Returns
+    -------
+    ndarray of float64, shape (k,)
+    """
+    a, b, c, d = _quad(mesh, np.asarray(halfedges, dtype=np.int64))
+    pts = mesh.points
+    total = _angle_at(pts[c], pts[a], pts[b]) + _angle_at(pts[d], pts[a], pts[b])
+    return np.degrees(total) - 180.0
+
+
+@dataclass(frozen=True)
+class StarLink:
+    """The star of one vertex.
+
+    Attributes
+    ----------
+    vertex : int
+    link : list of int
+        The link vertices in counter-clockwise order around ``vertex``. For a
+        boundary vertex it starts and ends on the boundary.
+    outgoing : list of int
+        The half-edge from ``vertex`` to each link vertex that has one, in
+        the same order (a boundary vertex's last link vertex is reached by an
+        incoming half-edge only).
+    closed : bool
+        True for an interior vertex, whose link is a cycle.
+    """
+
+    vertex: int
+    link: list[int]
+    outgoing: list[int]
+    closed: bool
+
+
+def star(mesh: Mesh, vertex: int) -> StarLink:
+    """The star and ordered link of ``vertex``.
+
+    Rotating counter-clockwise around ``v``, the half-edge after ``v -> w``
+    is the twin of the half-edge entering ``v`` in the same triangle.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    vertex : int
+
+    Returns
+    -------
+    StarLink
+        Empty link when no triangle uses ``vertex``.
+    """
+    flat = mesh.triangles.reshape(-1)
+    leaving = np.flatnonzero(flat == vertex)
+    if len(leaving) == 0:
+        return StarLink(int(vertex), [], [], False)
+    # A boundary vertex's rotation starts at its outgoing boundary half-edge.
+    first = leaving[mesh.halfedges[leaving] < 0]
+    start = int(first[0]) if len(first) else int(leaving[0])
+    link, outgoing = [], []
+    e = start
+    while True:
+        outgoing.append(e)
+        link.append(int(flat[next_halfedge(e)]))
+        incoming = int(prev_halfedge(e))
+        twin = int(mesh.halfedges[incoming])
+        if twin < 0:
+            link.append(int(flat[incoming]))
+            return StarLink(int(vertex), link, outgoing, False)
+        e = twin
+        if e == start or len(outgoing) > len(leaving):
+            return StarLink(int(vertex), link, outgoing, True)

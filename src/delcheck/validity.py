@@ -1,0 +1,430 @@
+"""Is it a triangulation at all? Validity checks before any Delaunay verdict.
+
+:func:`validate` turns raw ``points`` and ``triangles`` into a counter-clockwise
+:class:`~delcheck.mesh.Mesh`, or explains with named findings why it cannot.
+
+The global test, that no two triangles overlap, rests on one identity. For an
+oriented mesh whose interior edges are each shared by two triangles running
+them in opposite directions, the number of triangles covering a point equals
+the winding number of the boundary around it. With every triangle
+counter-clockwise, the triangles overlap nowhere exactly when that winding
+number is at most 1, and it is constant on each side of a boundary that does
+not cross itself. So the check is: no two boundary edges cross or touch, and
+just left of each boundary loop the winding number is exactly 1. When the
+boundary is one convex loop winding once through every convex hull vertex,
+it is the hull, and no crossing test is needed.
+
+>>> import numpy as np
+>>> pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+>>> v = validate(pts, np.array([[0, 1, 2], [0, 3, 2]]))
+>>> v.valid, v.boundary_is_convex_hull, [f.code for f in v.findings]
+(True, True, ['reoriented_triangles'])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from fractions import Fraction
+
+import numpy as np
+
+from .findings import ERROR, INFO, WARNING, Finding
+from .mesh import Mesh, next_halfedge, pair_halfedges
+from .predicates import orient2d, orient2d_scalar
+
+__all__ = ["Validation", "validate", "is_valid", "is_valid_reason", "convex_hull"]
+
+
+@dataclass
+class Validation:
+    """The outcome of :func:`validate`.
+
+    Attributes
+    ----------
+    mesh : Mesh or None
+        The counter-clockwise triangulation, or None when it is not valid.
+    findings : list of Finding
+    vertex_map : ndarray of int64, shape (n,)
+        The vertex each input vertex stands for (itself, or the first vertex
+        with the same coordinates when duplicates were merged).
+    unused_points : ndarray of int64
+        Vertices no triangle uses (merged duplicates excluded).
+    boundary_is_convex_hull : bool
+        The region covered is exactly the convex hull of all points.
+    """
+
+    mesh: Mesh | None
+    findings: list[Finding] = field(default_factory=list)
+    vertex_map: np.ndarray | None = None
+    unused_points: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    boundary_is_convex_hull: bool = False
+
+    @property
+    def valid(self) -> bool:
+        return self.mesh is not None and not any(f.severity == ERROR for f in self.findings)
+
+
+def _edges_text(edges: np.ndarray, limit: int = 3) -> str:
+    shown = ", ".join(f"({int(i)}, {int(j)})" for i, j in edges[:limit])
+    return shown + (f" and {len(edges) - limit} more" if len(edges) > limit else "")
+
+
+def _triangles_with_edges(triangles: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    if len(edges) == 0:
+        return np.zeros(0, dtype=np.int64)
+    n = int(max(triangles.max(), edges.max())) + 1
+    wanted = np.unique(edges.min(axis=1) * n + edges.max(axis=1))
+    a, b = triangles, np.roll(triangles, -1, axis=1)
+    keys = np.minimum(a, b) * n + np.maximum(a, b)
+    return np.flatnonzero(np.isin(keys, wanted).any(axis=1))
+
+
+def _duplicate_groups(points: np.ndarray) -> np.ndarray:
+    """Map each vertex to the lowest-numbered vertex with identical coordinates."""
+    n = len(points)
+    order = np.lexsort((np.arange(n), points[:, 1], points[:, 0]))
+    sp = points[order]
+    new_group = np.r_[True, (sp[1:] != sp[:-1]).any(axis=1)]
+    group_id = np.cumsum(new_group) - 1
+    representative = order[np.flatnonzero(new_group)][group_id]
+    vertex_map = np.empty(n, dtype=np.int64)
+    vertex_map[order] = representative
+    return vertex_map
+
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Exact convex hull: the strictly convex corners, counter-clockwise.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 2)
+        Finite coordinates, no duplicates required.
+
+    Returns
+    -------
+    ndarray of int64, shape (h,)
+        Vertex ids of the hull corners; points on hull edges are not corners.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> convex_hull(np.array([[0, 0], [2, 0], [1, 0], [1, 1], [2, 2], [0, 2.0]])).tolist()
+    [0, 1, 4, 5]
+    """
+    points = np.asarray(points, dtype=np.float64)
+    n = len(points)
+    if n < 3:
+        return np.arange(n)
+    order = np.lexsort((points[:, 1], points[:, 0]))
+    # Akl-Toussaint: drop the points strictly inside the quadrilateral of the
+    # four axis-extreme points; they cannot be hull corners.
+    by_y = np.lexsort((points[:, 0], points[:, 1]))
+    quad = [order[0], by_y[0], order[-1], by_y[-1]]
+    inside = np.ones(n, dtype=bool)
+    for a, b in zip(quad, quad[1:] + quad[:1]):
+        if a == b:
+            continue
+        inside &= orient2d(points[a], points[b], points) > 0
+    candidates = order[~inside[order]]
+    xs, ys = points[candidates, 0].tolist(), points[candidates, 1].tolist()
+
+    def chain(indices):
+        kept: list[int] = []
+        for i in indices:
+            while len(kept) >= 2 and orient2d_scalar(
+                xs[kept[-2]], ys[kept[-2]], xs[kept[-1]], ys[kept[-1]], xs[i], ys[i]
+            ) <= 0:
+                kept.pop()
+            kept.append(i)
+        return kept
+
+    idx = list(range(len(candidates)))
+    lower, upper = chain(idx), chain(idx[::-1])
+    hull = lower[:-1] + upper[:-1]
+    return candidates[np.array(hull, dtype=np.int64)] if hull else candidates[:1]
+
+
+def _boundary_successor(halfedges: np.ndarray, boundary: np.ndarray) -> np.ndarray:
+    """For each boundary half-edge a->b, the boundary half-edge leaving b next.
+
+    It is found by rotating around b through the triangles on the left, so
+    loops separate correctly at pinch vertices.
+    """
+    f = next_halfedge(boundary)
+    twin = halfedges[f]
+    while (twin >= 0).any():
+        moving = twin >= 0
+        f[moving] = next_halfedge(twin[moving])
+        twin = halfedges[f]
+    position = np.full(len(halfedges), -1, dtype=np.int64)
+    position[boundary] = np.arange(len(boundary))
+    return position[f]
+
+
+def _cycle_labels(successor: np.ndarray) -> np.ndarray:
+    """Label each element of a permutation with the smallest index of its cycle."""
+    label = np.arange(len(successor))
+    jump = successor.copy()
+    for _ in range(max(1, int(np.ceil(np.log2(max(len(successor), 2)))) + 1)):
+        label = np.minimum(label, label[jump])
+        jump = jump[jump]
+    return label
+
+
+def _segments_touching(points: np.ndarray, seg: np.ndarray) -> np.ndarray:
+    """Pairs of segments (by row of ``seg``) that meet anywhere but a shared endpoint.
+
+    Candidates come from overlapping x-ranges (sorted sweep), and every
+    candidate is decided with exact orientation tests.
+    """
+    p, q = points[seg[:, 0]], points[seg[:, 1]]
+    xmin, xmax = np.minimum(p[:, 0], q[:, 0]), np.maximum(p[:, 0], q[:, 0])
+    ymin, ymax = np.minimum(p[:, 1], q[:, 1]), np.maximum(p[:, 1], q[:, 1])
+    order = np.argsort(xmin, kind="stable")
+    sorted_xmin = xmin[order]
+    reach = np.searchsorted(sorted_xmin, xmax[order], side="right")
+    counts = reach - np.arange(len(order)) - 1
+    found = []
+    chunk = 2_000_000
+    starts = np.r_[0, np.cumsum(counts)]
+    # Process in chunks of candidate pairs to bound memory.
+    row = 0
+    while row < len(order):
+        end = int(np.searchsorted(starts, starts[row] + chunk, side="right"))
+        end = max(end, row + 1)
+        rows = np.arange(row, min(end, len(order)))
+        c = counts[rows]
+        i_sorted = np.repeat(rows, c)
+        offsets = np.arange(c.sum()) - np.repeat(np.cumsum(c) - c, c)
+        j_sorted = i_sorted + 1 + offsets
+        i, j = order[i_sorted], order[j_sorted]
+        keep = (ymin[i] <= ymax[j]) & (ymin[j] <= ymax[i])
+        i, j = i[keep], j[keep]
+        if len(i):
+            found.append(_decide_touching(points, seg, i, j))
+        row = min(end, len(order))
+    return np.concatenate(found) if found else np.zeros((0, 2), dtype=np.int64)
+
+
+def _on_closed_segment(points, a, b, c, o):
+    """c lies on segment ab, given orient(a, b, c) == o (exact comparisons only)."""
+    pa, pb, pc = points[a], points[b], points[c]
+    within = (np.minimum(pa, pb) <= pc).all(axis=1) & (pc <= np.maximum(pa, pb)).all(axis=1)
+    return (o == 0) & within
+
+
+def _decide_touching(points, seg, i, j):
+    a, b, c, d = seg[i, 0], seg[i, 1], seg[j, 0], seg[j, 1]
+    pa, pb, pc, pd = points[a], points[b], points[c], points[d]
+    o1, o2 = orient2d(pa, pb, pc), orient2d(pa, pb, pd)
+    o3, o4 = orient2d(pc, pd, pa), orient2d(pc, pd, pb)
+    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+    # A segment's endpoint on the other segment; a shared endpoint is allowed,
+    # so only count an endpoint that is not one of the other segment's vertices.
+    c_on = _on_closed_segment(points, a, b, c, o1) & (c != a) & (c != b)
+    d_on = _on_closed_segment(points, a, b, d, o2) & (d != a) & (d != b)
+    a_on = _on_closed_segment(points, c, d, a, o3) & (a != c) & (a != d)
+    b_on = _on_closed_segment(points, c, d, b, o4) & (b != c) & (b != d)
+    hit = proper | c_on | d_on | a_on | b_on
+    return np.stack([i[hit], j[hit]], axis=1)
+
+
+def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
+    """Winding number of all boundary segments just left of segment ``e``.
+
+    Exact: the midpoint of ``e`` is represented by doubling every coordinate,
+    and the ray-crossing rule is evaluated in rationals.
+    """
+    a, b = points[seg[e, 0]], points[seg[e, 1]]
+    px, py = Fraction(a[0]) + Fraction(b[0]), Fraction(a[1]) + Fraction(b[1])
+    others = np.delete(np.arange(len(seg)), e)
+    u, v = points[seg[others, 0]], points[seg[others, 1]]
+    # Only segments whose y-range straddles the ray can cross it.
+    two_py = float(a[1]) + float(b[1])  # a rounded prefilter, widened below
+    lo, hi = np.minimum(u[:, 1], v[:, 1]) * 2, np.maximum(u[:, 1], v[:, 1]) * 2
+    slack = abs(two_py) * 1e-12 + 1e-300
+    near = (lo <= two_py + slack) & (hi >= two_py - slack)
+    w = 1 if b[1] > a[1] else 0  # segment e itself, for a point just left of it
+    for (ux, uy), (vx, vy) in zip(u[near].tolist(), v[near].tolist()):
+        fux, fuy, fvx, fvy = 2 * Fraction(ux), 2 * Fraction(uy), 2 * Fraction(vx), 2 * Fraction(vy)
+        cross = (fvx - fux) * (py - fuy) - (fvy - fuy) * (px - fux)
+        if fuy <= py < fvy and cross > 0:
+            w += 1
+        elif fvy <= py < fuy and cross < 0:
+            w -= 1
+    return w
+
+
+def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False) -> Validation:
+    """Check that ``triangles`` triangulate a planar domain on ``points``.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 2)
+    triangles : ndarray of int, shape (m, 3)
+        Either orientation; clockwise triangles are reoriented (a warning).
+    merge_duplicates : bool
+        Weld vertices with identical coordinates to the lowest-numbered one
+        instead of reporting them as an error.
+
+    Returns
+    -------
+    Validation
+        ``mesh`` is None when an error finding makes the input unusable.
+    """
+    points = np.asarray(points, dtype=np.float64)
+    triangles = np.asarray(triangles).reshape(-1, 3).astype(np.int64)
+    n, m = len(points), len(triangles)
+    findings: list[Finding] = []
+    result = Validation(mesh=None, findings=findings, vertex_map=np.arange(n))
+
+    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    if len(bad):
+        findings.append(Finding.make("nonfinite_coordinates", ERROR,
+                                     f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad))
+    if m == 0:
+        findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
+        return result
+    out = np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
+    if len(out):
+        findings.append(Finding.make("index_out_of_range", ERROR,
+                                     f"{len(out)} triangles use vertex ids outside [0, {n})", triangles=out))
+    if findings:
+        return result
+
+    if merge_duplicates:
+        vertex_map = _duplicate_groups(points)
+        merged = np.flatnonzero(vertex_map != np.arange(n))
+        if len(merged):
+            findings.append(Finding.make("merged_duplicates", WARNING,
+                                         f"{len(merged)} vertices with repeated coordinates were merged",
+                                         vertices=merged))
+            triangles = vertex_map[triangles]
+        result.vertex_map = vertex_map
+    repeated = np.flatnonzero((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
+                              | (triangles[:, 0] == triangles[:, 2]))
+    if len(repeated):
+        findings.append(Finding.make("repeated_index", ERROR,
+                                     f"{len(repeated)} triangles repeat a vertex", triangles=repeated))
+        return result
+    if not merge_duplicates:
+        vertex_map = _duplicate_groups(points)
+        dup = np.flatnonzero(np.bincount(vertex_map, minlength=n)[vertex_map] > 1)
+        if len(dup):
+            findings.append(Finding.make("duplicate_points", ERROR,
+                                         f"{len(dup)} vertices share coordinates with another vertex "
+                                         "(--merge-duplicates welds them)", vertices=dup))
+            return result
+
+    orientation = orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
+    flat = np.flatnonzero(orientation == 0)
+    if len(flat):
+        findings.append(Finding.make("zero_area_triangles", ERROR,
+                                     f"{len(flat)} triangles have zero area (collinear vertices)", triangles=flat))
+        return result
+    clockwise = np.flatnonzero(orientation < 0)
+    if len(clockwise):
+        triangles = triangles.copy()
+        triangles[clockwise, 1], triangles[clockwise, 2] = triangles[clockwise, 2], triangles[clockwise, 1].copy()
+        findings.append(Finding.make("reoriented_triangles", WARNING,
+                                     f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
+                                     triangles=clockwise))
+
+    pairing = pair_halfedges(triangles, n)
+    if len(pairing.non_manifold):
+        findings.append(Finding.make(
+            "non_manifold_edges", ERROR,
+            f"{len(pairing.non_manifold)} edges are used by more than two triangles: "
+            + _edges_text(pairing.non_manifold),
+            vertices=np.unique(pairing.non_manifold),
+            triangles=_triangles_with_edges(triangles, pairing.non_manifold), count=len(pairing.non_manifold)))
+    if len(pairing.same_side):
+        findings.append(Finding.make(
+            "folded_edges", ERROR,
+            f"{len(pairing.same_side)} edges have both their triangles on the same side (folds or overlaps): "
+            + _edges_text(pairing.same_side),
+            vertices=np.unique(pairing.same_side),
+            triangles=_triangles_with_edges(triangles, pairing.same_side), count=len(pairing.same_side)))
+    if findings and findings[-1].severity == ERROR:
+        return result
+
+    mesh = Mesh(points, triangles, pairing.halfedges)
+    used = np.zeros(n, dtype=bool)
+    used[triangles.reshape(-1)] = True
+    representative = result.vertex_map == np.arange(n)
+    result.unused_points = np.flatnonzero(~used & representative)
+
+    overlap, is_hull = _check_boundary(mesh, np.flatnonzero(representative))
+    if overlap is not None:
+        findings.append(overlap)
+        return result
+    result.boundary_is_convex_hull = is_hull
+    result.mesh = mesh
+    return result
+
+
+def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, bool]:
+    """The global overlap test and the convex-hull test, from the boundary loops."""
+    points, halfedges, tris = mesh.points, mesh.halfedges, mesh.triangles.reshape(-1)
+    boundary = np.flatnonzero(halfedges < 0)
+    seg = np.stack([tris[boundary], tris[next_halfedge(boundary)]], axis=1)
+    successor = _boundary_successor(halfedges, boundary)
+    labels = _cycle_labels(successor)
+    loops = np.unique(labels)
+
+    hull = point_ids[convex_hull(points[point_ids])]
+    if len(loops) == 1:
+        a, b, c = seg[:, 0], seg[:, 1], seg[successor, 1]
+        turn = orient2d(points[a], points[b], points[c])
+        d = points[b] - points[a]  # the sign of a float difference is exact
+        forward = (np.sign(d) == np.sign(d[successor])).all(axis=1)
+        convex = ((turn > 0) | ((turn == 0) & forward)).all()
+        # With only left turns, the direction angle increases monotonically; the
+        # loop winds once when the direction enters the upper half-plane once.
+        upper = (d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 0] > 0))
+        turns_up = int(np.count_nonzero(upper[successor] & ~upper))
+        if convex and turns_up == 1 and np.isin(hull, seg[:, 0]).all():
+            return None, True
+
+    touching = _segments_touching(points, seg)
+    if len(touching):
+        edges = np.sort(seg[touching.reshape(-1)], axis=1)
+        return Finding.make(
+            "overlapping_triangles", ERROR,
+            f"{len(touching)} pairs of boundary edges cross or touch (the triangles overlap): "
+            + _edges_text(edges[::2]),
+            vertices=np.unique(edges), triangles=np.unique(boundary[touching.reshape(-1)] // 3),
+            count=len(touching)), False
+    for loop in loops:
+        w = _winding_left_of(points, seg, int(loop))
+        if w != 1:
+            members = np.flatnonzero(labels == loop)
+            return Finding.make(
+                "overlapping_triangles", ERROR,
+                f"a boundary loop through vertex {int(seg[loop, 0])} lies inside other triangles "
+                f"(covered {w} times): the triangles overlap",
+                vertices=np.unique(seg[members]), triangles=np.unique(boundary[members] // 3)), False
+    return None, False
+
+
+def is_valid(points: np.ndarray, triangles: np.ndarray) -> bool:
+    """True when ``triangles`` are a valid triangulation of a planar domain on ``points``.
+
+    >>> import numpy as np
+    >>> is_valid(np.array([[0.0, 0], [1, 0], [0, 1]]), np.array([[0, 1, 2]]))
+    True
+    """
+    return validate(points, triangles).valid
+
+
+def is_valid_reason(points: np.ndarray, triangles: np.ndarray) -> str:
+    """``"Valid"``, or the message of the first error that makes the input invalid.
+
+    >>> import numpy as np
+    >>> is_valid_reason(np.array([[0.0, 0], [1, 0], [2, 0]]), np.array([[0, 1, 2]]))
+    'zero_area_triangles: 1 triangles have zero area (collinear vertices)'
+    """
+    for f in validate(points, triangles).findings:
+        if f.severity == ERROR:
+            return f"{f.code}: {f.message}"
+    return "Valid"
