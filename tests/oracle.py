@@ -173,7 +173,7 @@ def _local_tests(points, triangles, fixed):
     """
     P = _integer_points(points)
     tris = [ccw_triangle(P, t) for t in _triangles(triangles)]
-    fixed_set = {(min(int(i), int(j)), max(int(i), int(j))) for i, j in (fixed or ())}
+    fixed_set = {(min(int(i), int(j)), max(int(i), int(j))) for i, j in (() if fixed is None else fixed)}
     for e, inc in sorted(_edge_map(tris).items()):
         if len(inc) != 2 or e in fixed_set:
             continue
