@@ -1,0 +1,121 @@
+"""The command line: parse, call the library, render, exit.
+
+No geometry here. Heavy modules (numpy, meshio, rich) are imported inside the
+commands, so ``delcheck --help`` stays fast.
+
+Exit codes (a contract for scripts, see the README):
+
+- 0: Delaunay, in the chosen mode
+- 1: a valid triangulation that is not Delaunay
+- 2: usage error, or a file that cannot be read or written
+- 3: a readable file that is not a valid triangulation
+- 4: anything unexpected (a one-line message; the traceback with ``--debug``)
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import traceback
+
+import click
+
+from . import __version__
+
+EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3, 4
+
+
+def _error_line(path, message: str) -> str:
+    """One line on stderr naming the file and the problem; returns the line's message."""
+    message = " ".join(str(message).split())  # always a single line
+    click.echo((f"delcheck: {path}: " if path else "delcheck: ") + message, err=True)
+    return message
+
+
+def _run(path, debug: bool, job):
+    """Run ``job()``; any failure becomes one stderr line. Returns (result, exit code or None, message)."""
+    from .errors import DelcheckError
+
+    try:
+        return job(), None, None
+    except DelcheckError as exc:
+        return None, exc.exit_code, _error_line(path, exc)
+    except (KeyboardInterrupt, click.exceptions.Exit, click.ClickException):
+        raise
+    except (Exception, SystemExit) as exc:  # noqa: BLE001 - the contract: never a traceback for users
+        if debug:
+            traceback.print_exc(file=sys.stderr)
+        return None, EXIT_INTERNAL, _error_line(path, f"internal error: {type(exc).__name__}: {exc}")
+
+
+def _console():
+    from rich.console import Console
+
+    # rich decides colour: only when stdout is a terminal (and NO_COLOR is unset).
+    return Console(highlight=False, soft_wrap=True)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.version_option(__version__, prog_name="delcheck")
+def main() -> None:
+    """Exact Delaunay checks and repairs of 2D triangle meshes.
+
+    \b
+    Exit codes: 0 Delaunay, 1 not Delaunay, 2 usage or unreadable file,
+    3 not a valid triangulation, 4 internal error.
+    """
+
+
+_FORMAT = click.option("--format", "output_format", type=click.Choice(["text", "json"]), default="text",
+                       show_default=True, help="Report for people (text) or for scripts (one JSON object per file).")
+_DEBUG = click.option("--debug", is_flag=True, help="Show the traceback of an unexpected error.")
+_INPUT_FORMAT = click.option("--input-format", metavar="FMT", default=None,
+                             help="meshio format name, instead of guessing from the extension.")
+
+
+@main.command()
+@click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
+@click.option("--constrained", is_flag=True,
+              help="Check for a constrained Delaunay triangulation of the mesh's own domain: "
+                   "boundary edges and line cells are fixed.")
+@click.option("--merge-duplicates", is_flag=True,
+              help="Weld vertices with identical coordinates first (reported as a finding).")
+@click.option("--tolerance", "tolerance_deg", type=click.FloatRange(min=0.0), default=None, metavar="DEG",
+              help="Accept an edge whose opposite angles sum to at most 180 + DEG degrees. Exact by default.")
+@click.option("--max-rows", type=click.IntRange(min=0), default=20, show_default=True,
+              help="Rows of the non-Delaunay edge table shown in text output.")
+@_FORMAT
+@_INPUT_FORMAT
+@_DEBUG
+def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, output_format, input_format, debug):
+    """Say exactly whether each FILE is a Delaunay triangulation.
+
+    FILE is any mesh meshio reads (OBJ, PLY, OFF, VTK, MSH, ...). 3D points
+    with varying z are a height field, checked in their xy projection.
+    Several files get one report each; the exit code is the worst one.
+    """
+    from .check import verify_file
+    from .report import render_json, render_text
+
+    mode = "constrained" if constrained else "delaunay"
+    outcome: list[int] = []
+    console = None
+    for path in files:
+        report, code, message = _run(path, debug, lambda: verify_file(
+            path, mode=mode, merge_duplicates=merge_duplicates, tolerance_deg=tolerance_deg,
+            file_format=input_format))
+        if report is None:
+            if output_format == "json":
+                click.echo(json.dumps({"file": str(path), "error": message, "exit_code": code}))
+            outcome.append(code)
+            continue
+        if output_format == "json":
+            click.echo(render_json(report))
+        else:
+            console = console or _console()
+            render_text(report, console, max_rows=max_rows)
+        if not report.valid:
+            errors = [f.message for f in report.findings if f.severity == "error"]
+            _error_line(path, "not a valid triangulation: " + (errors[0] if errors else "see the report"))
+        outcome.append(report.exit_code)
+    sys.exit(max(outcome, default=EXIT_OK))
