@@ -235,6 +235,11 @@ def _between(p, q, r) -> bool:
     return (min(p[0], q[0]) <= r[0] <= max(p[0], q[0])) and (min(p[1], q[1]) <= r[1] <= max(p[1], q[1]))
 
 
+def _dot(p, q, r) -> Fraction:
+    """(q - p) . (r - p)."""
+    return (q[0] - p[0]) * (r[0] - p[0]) + (q[1] - p[1]) * (r[1] - p[1])
+
+
 def convex_hull_edges(points) -> set[frozenset]:
     """Edges of the exact convex hull as ``frozenset({(x1, y1), (x2, y2)})``.
 
@@ -249,11 +254,15 @@ def convex_hull_edges(points) -> set[frozenset]:
         raise ValueError("all points are collinear: no 2D convex hull")
     start = min(P, key=lambda p: (p[1], p[0]))  # lowest, then leftmost: a hull vertex
     edges: set[frozenset] = set()
-    p = start
+    p, prev = start, None
     for _ in range(len(P) + 1):
         q = None
         for r in P:
             if r == p:
+                continue
+            if prev is not None and _orient(prev, p, r) == 0 and _dot(p, prev, r) > 0:
+                # r is on the ray from p back through prev: already on the hull,
+                # and leaving it out makes "more clockwise" a total order.
                 continue
             if q is None:
                 q = r
@@ -267,7 +276,7 @@ def convex_hull_edges(points) -> set[frozenset]:
             assert o >= 0, ("point right of hull edge", p, q, r)
             assert not (o == 0 and _between(p, q, r)), ("point inside hull edge", p, q, r)
         edges.add(frozenset((p, q)))
-        p = q
+        p, prev = q, p
         if p == start:
             break
     else:  # pragma: no cover - would be an oracle bug
