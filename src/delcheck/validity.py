@@ -245,12 +245,17 @@ def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
     slack = abs(two_py) * 1e-12 + 1e-300
     near = (lo <= two_py + slack) & (hi >= two_py - slack)
     w = 1 if b[1] > a[1] else 0  # segment e itself, for a point just left of it
+    # The half-open rule below places the test point infinitesimally above the
+    # ray's line. Left of a leftward horizontal edge is below it: mirror the rule.
+    below = b[1] == a[1] and b[0] < a[0]
     for (ux, uy), (vx, vy) in zip(u[near].tolist(), v[near].tolist()):
         fux, fuy, fvx, fvy = 2 * Fraction(ux), 2 * Fraction(uy), 2 * Fraction(vx), 2 * Fraction(vy)
         cross = (fvx - fux) * (py - fuy) - (fvy - fuy) * (px - fux)
-        if fuy <= py < fvy and cross > 0:
+        up = (fuy < py <= fvy) if below else (fuy <= py < fvy)
+        down = (fvy < py <= fuy) if below else (fvy <= py < fuy)
+        if up and cross > 0:
             w += 1
-        elif fvy <= py < fuy and cross < 0:
+        elif down and cross < 0:
             w -= 1
     return w
 
