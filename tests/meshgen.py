@@ -34,6 +34,7 @@ __all__ = [
     "terrain",
     "l_shape",
     "square_with_hole",
+    "square_with_segments",
     "sweep_triangulation",
     "write",
     "FORMATS",
@@ -300,6 +301,22 @@ def square_with_hole(opts: str = "pq25a0.02Q"):
     verts = [(0, 0), (3, 0), (3, 3), (0, 3), (1, 1), (2, 1), (2, 2), (1, 2)]
     segs = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4)]
     return _pslg(verts, segs, [(1.5, 1.5)], opts)
+
+
+def square_with_segments(seed: int, n: int = 40):
+    """[0,3]^2 with n random interior points and two long interior constraint segments.
+
+    Triangle's constrained Delaunay triangulation ('p', no Steiner points):
+    (points, triangles, segments); the interior segments are usually not
+    locally Delaunay.
+    """
+    rng = np.random.default_rng(seed)
+    verts = [(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (0.0, 3.0),
+             (0.2, 1.0), (2.8, 1.1), (0.3, 2.0), (2.7, 1.9)]
+    inner = rng.uniform(0.05, 2.95, size=(n, 2))
+    verts = np.vstack([np.asarray(verts), inner])
+    segs = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (6, 7)]
+    return _pslg(verts, segs, None, "pQ")
 
 
 # --------------------------------------------------------------------------
