@@ -116,17 +116,22 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     if n < 3:
         return np.arange(n)
     order = np.lexsort((points[:, 1], points[:, 0]))
-    # Akl-Toussaint: drop the points strictly inside the quadrilateral of the
-    # four axis-extreme points; they cannot be hull corners.
-    by_y = np.lexsort((points[:, 0], points[:, 1]))
-    quad = [order[0], by_y[0], order[-1], by_y[-1]]
-    inside = np.ones(n, dtype=bool)
-    for a, b in zip(quad, quad[1:] + quad[:1]):
-        if a == b:
-            continue
+    # Akl-Toussaint: points strictly inside a convex polygon of input points
+    # cannot be hull corners. The polygon is the exact hull of the points that
+    # are extreme in 16 directions (found in float: any input point will do).
+    angles = np.arange(16) * (np.pi / 8)
+    extreme = np.unique(np.argmax(points @ np.stack([np.cos(angles), np.sin(angles)]), axis=0))
+    polygon = extreme[_monotone_chain(points[extreme], np.lexsort((points[extreme, 1], points[extreme, 0])))]
+    inside = np.full(n, len(polygon) >= 3)
+    for a, b in zip(polygon, np.roll(polygon, -1)):
         inside &= orient2d(points[a], points[b], points) > 0
     candidates = order[~inside[order]]
-    xs, ys = points[candidates, 0].tolist(), points[candidates, 1].tolist()
+    return candidates[_monotone_chain(points[candidates], np.arange(len(candidates)))]
+
+
+def _monotone_chain(points: np.ndarray, order: np.ndarray) -> np.ndarray:
+    """Andrew's monotone chain over ``points`` taken in lexicographic ``order``; strict corners only."""
+    xs, ys = points[:, 0].tolist(), points[:, 1].tolist()
 
     def chain(indices):
         kept: list[int] = []
@@ -138,10 +143,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
             kept.append(i)
         return kept
 
-    idx = list(range(len(candidates)))
+    idx = order.tolist()
+    if len(idx) < 3:
+        return np.array(idx[:1] if len(idx) and all(i == idx[0] for i in idx) else idx, dtype=np.int64)
     lower, upper = chain(idx), chain(idx[::-1])
-    hull = lower[:-1] + upper[:-1]
-    return candidates[np.array(hull, dtype=np.int64)] if hull else candidates[:1]
+    return np.array(lower[:-1] + upper[:-1], dtype=np.int64)
 
 
 def _boundary_successor(halfedges: np.ndarray, boundary: np.ndarray) -> np.ndarray:
