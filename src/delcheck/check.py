@@ -22,7 +22,7 @@ from .report import Report
 from .star import angle_excess_deg, edge_test
 from .validity import validate
 
-__all__ = ["verify", "verify_file", "Report", "MODES"]
+__all__ = ["verify", "verify_file", "load_mesh", "Report", "MODES"]
 
 MODES = ("delaunay", "constrained")
 
@@ -204,3 +204,21 @@ def verify_file(path, *, mode: str = "delaunay", merge_duplicates: bool = False,
         report.findings.insert(0, Finding.make("ignored_cells", WARNING, message,
                                                count=sum(data.ignored_cells.values())))
     return report
+
+
+def load_mesh(path, *, merge_duplicates: bool = False, file_format: str | None = None):
+    """Read a mesh file and validate it, for commands that need the mesh itself.
+
+    Returns
+    -------
+    mesh : Mesh or None
+        The counter-clockwise triangulation in the xy plane; None when invalid.
+    findings : list of Finding
+        The validity findings (the errors, when ``mesh`` is None).
+    """
+    from .io import project_to_plane, read_mesh
+    from .validity import validate
+
+    data = read_mesh(path, file_format=file_format)
+    validation = validate(project_to_plane(data.points).xy, data.triangles, merge_duplicates=merge_duplicates)
+    return (validation.mesh if validation.valid else None), validation.findings

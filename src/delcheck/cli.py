@@ -119,3 +119,45 @@ def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, output
             _error_line(path, "not a valid triangulation: " + (errors[0] if errors else "see the report"))
         outcome.append(report.exit_code)
     sys.exit(max(outcome, default=EXIT_OK))
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("vertex", type=int)
+@click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
+@_FORMAT
+@_INPUT_FORMAT
+@_DEBUG
+def star(file, vertex, merge_duplicates, output_format, input_format, debug):
+    """Show the star of VERTEX (0-based) in FILE: its link and the verdict on each edge.
+
+    Exit codes as for verify: 0 when every edge of the star is Delaunay,
+    1 when one is not.
+    """
+    from .check import load_mesh
+    from .star import inspect_star
+
+    def job():
+        mesh, findings = load_mesh(file, merge_duplicates=merge_duplicates, file_format=input_format)
+        if mesh is None:
+            return None, findings
+        if not 0 <= vertex < mesh.n_points:
+            raise click.BadParameter(f"{vertex} is not a vertex id in [0, {mesh.n_points})", param_hint="VERTEX")
+        return inspect_star(mesh, vertex), findings
+
+    result, code, message = _run(file, debug, job)
+    if result is None:
+        sys.exit(code)
+    info, findings = result
+    if info is None:
+        errors = [f.message for f in findings if f.severity == "error"]
+        _error_line(file, "not a valid triangulation: " + (errors[0] if errors else "see verify"))
+        sys.exit(EXIT_INVALID)
+    code = EXIT_OK if all(e["delaunay"] for e in info["edges"]) else EXIT_FINDINGS
+    if output_format == "json":
+        click.echo(json.dumps({"file": str(file), **info, "exit_code": code}))
+    else:
+        from .report import render_star
+
+        render_star(info, _console())
+    sys.exit(code)

@@ -161,3 +161,24 @@ def render_text(report: Report, console, *, max_rows: int = 20) -> None:
         rest = len(report.non_delaunay_edges) - max_rows
         if rest > 0:
             console.print(f"  ... and {rest} more (use --format json for all, or --max-rows)")
+
+
+def render_star(info: dict, console) -> None:
+    """Print one vertex's star (from :func:`delcheck.star.inspect_star`) as a table."""
+    from rich.table import Table
+
+    kind = "interior" if info["closed"] else "boundary"
+    console.print(f"vertex {info['vertex']} ({kind}), link counter-clockwise: "
+                  + " ".join(map(str, info["link"])))
+    table = Table()
+    for column in ("edge", "verdict", "opposite", "angle excess (deg)"):
+        table.add_column(column, justify="right")
+    for e in info["edges"]:
+        if e["boundary"]:
+            verdict = "boundary"
+        else:
+            verdict = ("[red]not Delaunay[/red]" if not e["delaunay"]
+                       else "cocircular" if e["cocircular"] else "Delaunay")
+        excess = "" if e["angle_excess_deg"] is None else f"{e['angle_excess_deg']:.6g}"
+        table.add_row(f"{e['edge'][0]}-{e['edge'][1]}", verdict, ", ".join(map(str, e["opposite"])), excess)
+    console.print(table)

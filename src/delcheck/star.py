@@ -29,7 +29,7 @@ import numpy as np
 from .mesh import Mesh, next_halfedge, prev_halfedge
 from .predicates import incircle
 
-__all__ = ["EdgeTest", "edge_test", "angle_excess_deg", "StarLink", "star"]
+__all__ = ["EdgeTest", "edge_test", "angle_excess_deg", "StarLink", "star", "inspect_star"]
 
 
 @dataclass(frozen=True)
@@ -179,3 +179,52 @@ def star(mesh: Mesh, vertex: int) -> StarLink:
         e = twin
         if e == start or len(outgoing) > len(leaving):
             return StarLink(int(vertex), link, outgoing, True)
+
+
+def inspect_star(mesh: Mesh, vertex: int) -> dict:
+    """The star of ``vertex`` with the verdict on every edge from it.
+
+    Parameters
+    ----------
+    mesh : Mesh
+    vertex : int
+
+    Returns
+    -------
+    dict
+        ``{"vertex": v, "link": [...], "closed": bool, "edges": [...]}``, the
+        link counter-clockwise, and for each edge ``[v, w]`` to the link:
+        ``delaunay`` (exact), ``boundary``, ``cocircular``, ``opposite`` (the
+        vertices across it, ascending) and ``angle_excess_deg``.
+
+    Examples
+    --------
+    >>> kite = Mesh.from_triangles([[0, 0], [4, -1], [8, 0], [4, 1.0]], [[0, 1, 2], [0, 2, 3]])
+    >>> [(e["edge"], e["delaunay"]) for e in inspect_star(kite, 0)["edges"]]
+    [([0, 1], True), ([0, 2], False), ([0, 3], True)]
+    """
+    s = star(mesh, vertex)
+    flat = mesh.triangles.reshape(-1)
+    # Every edge v-w of the star as a half-edge: leaving v, or (for the last
+    # link vertex of a boundary vertex) entering v.
+    halfedges = list(s.outgoing)
+    if not s.closed and s.link:
+        halfedges.append(int(prev_halfedge(s.outgoing[-1])))
+    halfedges = np.array(halfedges, dtype=np.int64)
+    interior = mesh.halfedges[halfedges] >= 0
+    tested = edge_test(mesh, halfedges[interior]) if interior.any() else None
+    excess = angle_excess_deg(mesh, halfedges[interior]) if interior.any() else np.zeros(0)
+    edges, k = [], 0
+    for h, w, inner in zip(halfedges.tolist(), s.link, interior.tolist()):
+        entry = {"edge": [int(vertex), int(w)], "boundary": not inner}
+        if inner:
+            sign = int(tested.sign[k])
+            entry.update(delaunay=sign <= 0, cocircular=sign == 0, opposite=tested.opposite[k].tolist(),
+                         angle_excess_deg=float(excess[k]))
+            k += 1
+        else:
+            # A boundary edge has one triangle: nothing lies across it to test.
+            entry.update(delaunay=True, cocircular=False, opposite=[int(flat[prev_halfedge(h)])],
+                         angle_excess_deg=None)
+        edges.append(entry)
+    return {"vertex": int(vertex), "link": s.link, "closed": s.closed, "edges": edges}
