@@ -8,6 +8,7 @@ points and whether the boundary is the convex hull.
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -29,8 +30,8 @@ def _float_excess(pts, edge, opp):
 
     def angle(k):
         u, v = pts[i] - pts[k], pts[j] - pts[k]
-        c = float(np.dot(u, v) / (np.linalg.norm(u) * np.linalg.norm(v)))
-        return math.degrees(math.acos(max(-1.0, min(1.0, c))))
+        u, v = u / np.abs(u).max(), v / np.abs(v).max()  # scale-free: no underflow or overflow
+        return math.degrees(math.atan2(abs(u[0] * v[1] - u[1] * v[0]), u[0] * v[0] + u[1] * v[1]))
 
     return angle(opp[0]) + angle(opp[1]) - 180.0
 
@@ -64,8 +65,12 @@ def got(report):
     }
 
 
-def check(report, pts, tris, mode="delaunay", lines=None):
-    """Assert that delcheck's report agrees with the oracle exactly."""
+def check(report, pts, tris, mode="delaunay", lines=None, angles=True):
+    """Assert that delcheck's report agrees with the oracle exactly.
+
+    ``angles=False`` skips the float sanity check of ``angle_excess_deg``
+    (tested on its own in test_angle_excess_is_scale_free).
+    """
     pts = np.asarray(pts, dtype=np.float64)
     assert report.valid, [(f.code, f.severity) for f in report.findings]
     exp = expected(pts, tris, mode, lines)
@@ -74,18 +79,19 @@ def check(report, pts, tris, mode="delaunay", lines=None):
     assert report.exit_code == (0 if exp["delaunay"] else 1)
     edges = [d["edge"] for d in report.non_delaunay_edges]
     assert edges == sorted(edges) and all(e[0] < e[1] for e in edges)
-    for d in report.non_delaunay_edges:
+    for d in report.non_delaunay_edges if angles else ():
         x = d["angle_excess_deg"]
         assert isinstance(x, float) and x > -1e-9
         assert abs(x - _float_excess(pts[:, :2], d["edge"], d["opposite"])) < 1e-6
-    assert isinstance(report.to_dict(), dict)
+    if angles:
+        json.dumps(report.to_dict(), allow_nan=False)  # strict JSON: no NaN or infinity
     return exp
 
 
-def run(pts, tris, mode="delaunay", lines=None, **kw):
+def run(pts, tris, mode="delaunay", lines=None, angles=True, **kw):
     pts = np.asarray(pts, dtype=np.float64)
     r = verify(pts[:, :2], tris, lines, mode=mode, **kw)
-    return check(r, pts, tris, mode, lines)
+    return check(r, pts, tris, mode, lines, angles=angles)
 
 
 # --------------------------------------------------------------------------
@@ -346,6 +352,40 @@ def test_overlapping_triangles_are_invalid():
 
 
 # --------------------------------------------------------------------------
+# tolerance_deg
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_tolerance_keeps_exactly_the_edges_above_it(seed):
+    pts, tris = mg.random_delaunay(120, seed)
+    t = mg.perturbed(pts, tris, 40, seed)
+    nd = o.non_delaunay_edges(pts, t)
+    excess = {e: _float_excess(pts, e, kl) for e, kl in nd}
+    for tol in (0.5, 5.0, 30.0):
+        assume_far = all(abs(x - tol) > 1e-6 for x in excess.values())
+        assert assume_far
+        r = verify(pts, t, tolerance_deg=tol)
+        kept = [(tuple(d["edge"]), tuple(d["opposite"])) for d in r.non_delaunay_edges]
+        assert kept == [(e, kl) for e, kl in nd if excess[e] > tol]
+        assert r.delaunay == (not kept)
+
+
+@pytest.mark.parametrize("scale", [1.0, 2.0**-500, 2.0**-900, 2.0**300, 2.0**1000])
+def test_angle_excess_is_scale_free(scale):
+    # a kite split along its long diagonal: opposite angles 2 * atan(4) each, excess ~123.855 degrees
+    pts = np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]]) * scale
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    r = verify(pts, tris)
+    assert [(d["edge"], d["opposite"]) for d in r.non_delaunay_edges] == [([0, 2], [1, 3])]
+    true_excess = 4 * math.degrees(math.atan(4.0)) - 180
+    assert abs(r.non_delaunay_edges[0]["angle_excess_deg"] - true_excess) < 1e-9
+    json.dumps(r.to_dict(), allow_nan=False)
+    # a 1 degree tolerance must not accept a 124 degree violation, whatever the scale
+    r = verify(pts, tris, tolerance_deg=1.0)
+    assert not r.delaunay and len(r.non_delaunay_edges) == 1
+
+
+# --------------------------------------------------------------------------
 # through files, in every first-class format
 
 
@@ -455,3 +495,23 @@ def test_property_constrained_random_lines(pts, flips, seed, data):
     lines = np.array(lines, dtype=np.int64).reshape(-1, 2)
     run(verts, tris, mode="constrained", lines=lines)
     run(verts, tris, mode="constrained", lines=lines[:, ::-1])  # direction does not matter
+
+
+@given(point_sets, st.integers(0, 10), st.integers(0, 2**16),
+       st.sampled_from([2.0**-900, 2.0**-500, 2.0**300, 2.0**1000, 1e-250, 1e-150, 1e200, 3e300]))
+def test_property_extreme_scales(pts, flips, seed, scale):
+    # power-of-two scales keep the geometry exact; others move points: the oracle decides either way
+    pts = _usable(pts)
+    assume(pts is not None)
+    verts, tris = mg.triangle_delaunay(pts)
+    assume(len(verts) == len(pts))
+    tris = mg.perturbed(verts, tris, flips, seed)
+    scaled = verts * scale
+    assume(np.all(np.isfinite(scaled)) and len({tuple(p) for p in scaled}) == len(scaled))
+    if any(o.orient(*scaled[t]) <= 0 for t in tris):
+        r = verify(scaled, tris)
+        assert not r.valid and r.exit_code == 3
+        return
+    exp = run(scaled, tris, angles=False)  # angle_excess_deg at extreme scales: see test_angle_excess_is_scale_free
+    if math.log2(scale).is_integer():
+        assert got(verify(verts, tris)) == exp  # exact scaling changes nothing
