@@ -328,6 +328,34 @@ def test_duplicate_point_unused(square):
     assert r.valid and r.delaunay and r.exit_code == 0 and r.cocircular_edges == 1
 
 
+SMALL = {
+    "unused_inside": ([(0, 0), (2, 0), (1, 2), (1, 0.5)], [(0, 1, 2)]),
+    "unused_outside": ([(0, 0), (2, 0), (1, 2), (5, 5)], [(0, 1, 2)]),
+    "collinear_boundary_split": ([(0, 0), (2, 0), (1, 2), (1, 0)], [(0, 3, 2), (3, 1, 2)]),
+    "boundary_point_1e-17_inside": ([(0, 0), (2, 0), (1, 2), (1, 1e-17)], [(0, 3, 2), (3, 1, 2)]),
+    "boundary_point_1e-300_outside": ([(0, 0), (2, 0), (1, 2), (1, -1e-300)], [(0, 3, 2), (3, 1, 2)]),
+    "cocircular_square": ([(0, 0), (1, 0), (1, 1), (0, 1)], [(0, 1, 2), (0, 2, 3)]),
+    "kite": ([(0, 0), (4, -1), (8, 0), (4, 1)], [(0, 1, 2), (0, 2, 3)]),
+}
+
+
+@pytest.mark.parametrize("name", SMALL)
+def test_small_cases(name):
+    pts, tris = SMALL[name]
+    run(np.array(pts, dtype=np.float64), np.array(tris))
+
+
+def test_unused_point_on_hull_edge_means_boundary_is_not_hull():
+    # (1, 0) lies on the hull edge (0,0)-(2,0) but is unused: the hull of ALL points has
+    # (0,0)-(1,0)-(2,0) on its boundary, the mesh has the single edge (0,0)-(2,0)
+    pts = np.array([(0, 0), (2, 0), (1, 2), (1, 0)], dtype=np.float64)
+    tris = np.array([(0, 1, 2)])
+    assert not o.is_convex_hull_boundary(pts, tris)
+    r = verify(pts, tris)
+    assert not r.delaunay and r.unused_points == [3]
+    assert r.boundary_is_convex_hull is False
+
+
 def test_merge_duplicates_welds_split_vertex():
     # the unit square's two triangles use different copies of vertex 2
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 1.0]])
