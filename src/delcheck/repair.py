@@ -1,0 +1,1304 @@
+"""``repair``: turn a triangulation into the Delaunay (or constrained Delaunay) one.
+
+The repair is *star-based* and minimal: it starts from the input and only
+changes what the exact check says is wrong.
+
+1. **Cover the convex hull** (default mode). Boundary "ears" are closed: two
+   consecutive boundary half-edges ``a -> b -> c`` that turn right get the
+   triangle ``(a, c, b)`` when no other boundary vertex lies in it. When no
+   right turn is left, the outer loop is the convex hull and holes are closed.
+2. **Lawson flips**, in a compiled loop (:func:`_lawson_kernel`): every interior
+   edge is tested with the exact in-circle kernel; an edge is flipped only when
+   ``incircle > 0`` strictly, and the four outer edges of the flipped
+   quadrilateral are pushed back onto the stack. Cocircular edges are never
+   flipped, so there is no cycling and the input's choice is kept wherever it
+   is already Delaunay. Each flip strictly lowers the lifted-paraboloid volume,
+   so the loop terminates.
+3. **Insert unused points**: locate each by a walk with exact orientation
+   tests, split its triangle (or the edge it lies on), or, outside the hull,
+   join it to every hull edge it sees; then legalize with the same flip loop.
+
+With ``mode="constrained"`` boundary edges and ``lines`` are never flipped,
+and the result is the constrained Delaunay triangulation of the input's own
+domain. With no triangles, or ``rebuild=True``, the triangulation is built
+from the points alone (an x-sorted sweep, then Lawson flips).
+
+Before returning, the result is re-verified with :func:`delcheck.check.verify`;
+if it is not (constrained) Delaunay, :class:`~delcheck.errors.InternalError`
+is raised: a wrong result is never returned.
+
+>>> import numpy as np
+>>> kite = np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]])
+>>> r = repair(kite, np.array([[0, 1, 2], [0, 2, 3]]))
+>>> r.flips, sorted(map(sorted, r.triangles.tolist()))
+(1, [[0, 1, 3], [1, 2, 3]])
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+
+from ._kernels import UNDECIDED, WORKSPACE_SIZE, incircle_nb_ws, orient2d_nb_ws
+from .errors import InternalError, InvalidMeshError, UsageError
+from .findings import ERROR, Finding
+from .predicates import incircle, orient2d, orient2d_scalar
+
+__all__ = ["repair", "RepairResult", "MODES"]
+
+MODES = ("delaunay", "constrained")
+
+
+@dataclass
+class RepairResult:
+    """The outcome of :func:`repair`.
+
+    Attributes
+    ----------
+    points : ndarray of float64, shape (n, 2)
+        The input points, untouched and in their original order.
+    triangles : ndarray of int64, shape (m', 3)
+        The repaired triangulation, counter-clockwise. Input triangles keep
+        their slots (flips rewrite a slot in place); new triangles follow.
+    lines : ndarray of int64, shape (k, 2)
+        Constraint segments of the result (``mode="constrained"``): the input's
+        ``lines``, where an inserted point split one, as its two halves.
+        Empty in the default mode.
+    mode : str
+    flips : int
+        Edge flips performed.
+    inserted_points : int
+        Vertices the result uses that no input triangle used.
+    triangles_added : int
+        ``len(triangles) - len(input triangles)`` (triangles created by filling
+        the hull and by point insertion); all output triangles when rebuilt.
+    edges_changed : int
+        Undirected edges of the result that are not edges of the input.
+    seconds : float
+    source_triangles : ndarray of int64, shape (m',)
+        For each output triangle, the id of the input triangle with the same
+        three vertices (carry its cell data), or -1 for a new triangle.
+    rebuilt : bool
+        The result was built from the points alone (no triangles, ``rebuild``,
+        or the input could not be repaired in place).
+    rebuild_reason : str or None
+    unused_points : ndarray of int64
+        Vertices the result does not use (merged duplicates excluded): in
+        constrained mode, the unused points outside the domain.
+    vertex_map : ndarray of int64, shape (n,)
+        The vertex each input vertex stands for (itself, or the lowest-numbered
+        vertex with the same coordinates when duplicates were merged).
+    findings : list of Finding
+        Non-error findings of the input's validation (reoriented triangles,
+        merged duplicates, ...).
+    check : Report
+        The self-check's :func:`delcheck.check.verify` report on the result.
+    """
+
+    points: np.ndarray
+    triangles: np.ndarray
+    lines: np.ndarray
+    mode: str
+    flips: int = 0
+    inserted_points: int = 0
+    triangles_added: int = 0
+    edges_changed: int = 0
+    seconds: float = 0.0
+    source_triangles: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    rebuilt: bool = False
+    rebuild_reason: str | None = None
+    unused_points: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    vertex_map: np.ndarray | None = None
+    findings: list = field(default_factory=list)
+    check: object = None
+
+    @property
+    def unchanged(self) -> np.ndarray:
+        """Boolean mask of the output triangles that are input triangles."""
+        return self.source_triangles >= 0
+
+    def to_dict(self) -> dict:
+        """The statistics as plain JSON-able values (no arrays)."""
+        return {
+            "mode": self.mode,
+            "triangles": int(len(self.triangles)),
+            "flips": self.flips,
+            "inserted_points": self.inserted_points,
+            "triangles_added": self.triangles_added,
+            "edges_changed": self.edges_changed,
+            "unchanged_triangles": int(np.count_nonzero(self.unchanged)),
+            "unused_points": [int(v) for v in self.unused_points],
+            "rebuilt": self.rebuilt,
+            "rebuild_reason": self.rebuild_reason,
+            "seconds": self.seconds,
+        }
+
+
+# ---------------------------------------------------------------------------
+# Compiled kernels: half-edge navigation, flips, the Lawson loop, the walk
+
+
+@njit(cache=True, nogil=True)
+def _nx(e):
+    return e - 2 if e % 3 == 2 else e + 1
+
+
+@njit(cache=True, nogil=True)
+def _pv(e):
+    return e + 2 if e % 3 == 0 else e - 1
+
+
+@njit(cache=True, nogil=True)
+def _push_nb(stack, sp, instack, H, fixed, e):
+    """Push half-edge ``e`` unless it is a boundary/fixed edge or already queued."""
+    t = H[e]
+    if t < 0 or fixed[e] != 0:
+        return sp
+    if instack[e] != 0 or instack[t] != 0:
+        return sp
+    instack[e] = 1
+    stack[sp] = e
+    return sp + 1
+
+
+@njit(cache=True, nogil=True)
+def _flip_nb(T, H, fixed, stack, sp, instack, e):
+    """Flip the interior edge ``e`` and push the four outer edges of its quad.
+
+    Triangle ``(pr, pl, p0)`` holds ``e = pr -> pl`` and its twin's triangle
+    ``(pl, pr, p1)``; afterwards they are ``(p1, pl, p0)`` and ``(p0, pr, p1)``
+    in the same slots, with the new diagonal ``p0 - p1``.
+    """
+    tw = H[e]
+    al = _nx(e)
+    ar = _pv(e)
+    br = _nx(tw)
+    bl = _pv(tw)
+    p0 = T[ar]
+    p1 = T[bl]
+    T[e] = p1
+    T[tw] = p0
+    hbl = H[bl]
+    har = H[ar]
+    fbl = fixed[bl]
+    far = fixed[ar]
+    H[e] = hbl
+    if hbl >= 0:
+        H[hbl] = e
+    fixed[e] = fbl
+    H[tw] = har
+    if har >= 0:
+        H[har] = tw
+    fixed[tw] = far
+    H[ar] = bl
+    H[bl] = ar
+    fixed[ar] = 0
+    fixed[bl] = 0
+    sp = _push_nb(stack, sp, instack, H, fixed, e)
+    sp = _push_nb(stack, sp, instack, H, fixed, al)
+    sp = _push_nb(stack, sp, instack, H, fixed, tw)
+    sp = _push_nb(stack, sp, instack, H, fixed, br)
+    return sp
+
+
+@njit(cache=True, nogil=True)
+def _lawson_kernel(T, H, fixed, px, py, stack, sp, instack, res_e, res_quad, res_sign, pend_e, pend_quad):
+    """The Lawson flip loop over the flat arrays.
+
+    Pops half-edges from ``stack[:sp]`` and flips each whose quad fails the
+    exact in-circle test strictly. Edges the kernel cannot decide (sentinel
+    ``UNDECIDED``) are written to ``pend_e`` / ``pend_quad`` (its four vertices
+    ``a, b, c, d``) and skipped; the loop returns when the stack is empty or
+    ``pend_e`` is full. The caller decides the pending edges exactly and calls
+    again with them as ``res_e`` / ``res_quad`` / ``res_sign``: a resolved edge
+    whose quad is unchanged is flipped when its sign is > 0, one whose quad
+    changed meanwhile is simply re-queued.
+
+    Returns ``(sp, n_pending, flips)``.
+    """
+    work = np.empty(WORKSPACE_SIZE)
+    flips = 0
+    for k in range(res_e.shape[0]):
+        e = res_e[k]
+        tw = H[e]
+        if tw < 0 or fixed[e] != 0:
+            continue
+        if (T[e] != res_quad[k, 0] or T[_nx(e)] != res_quad[k, 1] or T[_pv(e)] != res_quad[k, 2]
+                or T[_pv(tw)] != res_quad[k, 3]):
+            sp = _push_nb(stack, sp, instack, H, fixed, e)
+            continue
+        if res_sign[k] > 0:
+            sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
+            flips += 1
+    npend = 0
+    cap = pend_e.shape[0]
+    while sp > 0 and npend < cap:
+        sp -= 1
+        e = stack[sp]
+        instack[e] = 0
+        tw = H[e]
+        if tw < 0 or fixed[e] != 0:
+            continue
+        a = T[e]
+        b = T[_nx(e)]
+        c = T[_pv(e)]
+        d = T[_pv(tw)]
+        s = incircle_nb_ws(px[c], py[c], px[a], py[a], px[b], py[b], px[d], py[d], work)
+        if s == UNDECIDED:
+            pend_e[npend] = e
+            pend_quad[npend, 0] = a
+            pend_quad[npend, 1] = b
+            pend_quad[npend, 2] = c
+            pend_quad[npend, 3] = d
+            npend += 1
+        elif s > 0:
+            sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
+            flips += 1
+    return sp, npend, flips
+
+
+@njit(cache=True, nogil=True)
+def _walk_kernel(T, H, px, py, t, qx, qy, seed, max_steps):
+    """Locate ``q`` by a stochastic visibility walk from triangle ``t``.
+
+    Returns ``(status, halfedge, seed)``: status 0 inside triangle
+    ``halfedge // 3``; 1 on the interior of half-edge ``halfedge``; 2 right of
+    the boundary half-edge ``halfedge`` (outside); 3 a predicate was undecided;
+    4 the step limit was hit; 5 on a vertex.
+    """
+    work = np.empty(64)
+    came = -1
+    for _ in range(max_steps):
+        base = 3 * t
+        seed = (seed * 1103515245 + 12345) & 0x7FFFFFFF
+        r = (seed >> 16) % 3
+        moved = False
+        zeros = 0
+        zero_e = -1
+        for k in range(3):
+            e = base + (r + k) % 3
+            if e == came:
+                continue
+            a = T[e]
+            b = T[_nx(e)]
+            o = orient2d_nb_ws(px[a], py[a], px[b], py[b], qx, qy, work)
+            if o == UNDECIDED:
+                return 3, e, seed
+            if o < 0:
+                tw = H[e]
+                if tw < 0:
+                    return 2, e, seed
+                came = tw
+                t = tw // 3
+                moved = True
+                break
+            if o == 0:
+                zeros += 1
+                zero_e = e
+        if not moved:
+            if zeros == 0:
+                return 0, base, seed
+            if zeros == 1:
+                return 1, zero_e, seed
+            return 5, zero_e, seed
+    return 4, -1, seed
+
+
+@njit(cache=True, nogil=True)
+def _sweep_kernel(order, px, py, T, H):
+    """x-sorted sweep triangulation of the points ``order`` (lexicographically sorted).
+
+    Each point is joined to every hull edge it sees strictly. Returns the
+    number of triangles, -1 when a predicate was undecided (use the Python
+    sweep), or -2 when all points are collinear.
+    """
+    work = np.empty(64)
+    n = order.shape[0]
+    nv = px.shape[0]
+    hnext = np.full(nv, -1, np.int64)
+    hprev = np.full(nv, -1, np.int64)
+    hedge = np.full(nv, -1, np.int64)  # boundary half-edge v -> hnext[v]
+    a0 = order[0]
+    a1 = order[1]
+    k = 2
+    o = 0
+    while k < n:
+        o = orient2d_nb_ws(px[a0], py[a0], px[a1], py[a1], px[order[k]], py[order[k]], work)
+        if o == UNDECIDED:
+            return -1
+        if o != 0:
+            break
+        k += 1
+    if k == n:
+        return -2
+    apex = order[k]
+    m = 0
+    # Fan from the apex over the collinear chain order[0..k-1].
+    for i in range(k - 1):
+        u = order[i]
+        v = order[i + 1]
+        if o > 0:
+            T[3 * m] = u
+            T[3 * m + 1] = v
+        else:
+            T[3 * m] = v
+            T[3 * m + 1] = u
+        T[3 * m + 2] = apex
+        m += 1
+    # Twins between consecutive fan triangles and the hull links.
+    for i in range(k - 1):
+        base = 3 * i
+        # half-edges: base: chain edge, base+1: second -> apex, base+2: apex -> first
+        if i + 1 < k - 1:
+            nb = 3 * (i + 1)
+            if o > 0:
+                # (u, v, apex): v -> apex at base+1; next triangle (v, w, apex): apex -> v at nb+2
+                H[base + 1] = nb + 2
+                H[nb + 2] = base + 1
+            else:
+                # (v, u, apex): apex -> v at base+2; next (w, v, apex): v -> apex at nb+1
+                H[base + 2] = nb + 1
+                H[nb + 1] = base + 2
+    if o > 0:
+        # CCW hull: order[0] -> ... -> order[k-1] -> apex -> order[0]
+        for i in range(k - 1):
+            u = order[i]
+            hnext[u] = order[i + 1]
+            hedge[u] = 3 * i
+        last = order[k - 1]
+        hnext[last] = apex
+        hedge[last] = 3 * (k - 2) + 1
+        hnext[apex] = order[0]
+        hedge[apex] = 2
+    else:
+        # CCW hull: order[k-1] -> ... -> order[0] -> apex -> order[k-1]
+        for i in range(k - 1):
+            v = order[i + 1]
+            hnext[v] = order[i]
+            hedge[v] = 3 * i
+        first = order[0]
+        hnext[first] = apex
+        hedge[first] = 3 * 0 + 1
+        hnext[apex] = order[k - 1]
+        hedge[apex] = 3 * (k - 2) + 2
+    for i in range(k + 1):
+        v = order[i]
+        hprev[hnext[v]] = v
+    q = apex
+    for idx in range(k + 1, n):
+        p = order[idx]
+        # Forward from q while the hull edge v -> hnext[v] sees p strictly.
+        f = q
+        while True:
+            w = hnext[f]
+            s = orient2d_nb_ws(px[f], py[f], px[w], py[w], px[p], py[p], work)
+            if s == UNDECIDED:
+                return -1
+            if s >= 0:
+                break
+            f = w
+        bk = q
+        while True:
+            w = hprev[bk]
+            s = orient2d_nb_ws(px[w], py[w], px[bk], py[bk], px[p], py[p], work)
+            if s == UNDECIDED:
+                return -1
+            if s >= 0:
+                break
+            bk = w
+        # Visible chain bk -> ... -> f; one triangle (v, u, p) per edge u -> v.
+        u = bk
+        prev_spoke = -1  # half-edge p -> u of the previous triangle
+        first_in = -1
+        while u != f:
+            v = hnext[u]
+            e = hedge[u]
+            base = 3 * m
+            T[base] = v
+            T[base + 1] = u
+            T[base + 2] = p
+            H[base] = e
+            H[e] = base
+            if prev_spoke >= 0:
+                # this triangle's u -> p (base + 1) twins the previous p -> u
+                H[base + 1] = prev_spoke
+                H[prev_spoke] = base + 1
+            else:
+                first_in = base + 1
+            prev_spoke = base + 2  # p -> v
+            m += 1
+            if u != bk:
+                hnext[u] = -1
+                hprev[u] = -1
+            u = v
+        hnext[bk] = p
+        hprev[p] = bk
+        hedge[bk] = first_in
+        hnext[p] = f
+        hprev[f] = p
+        hedge[p] = prev_spoke
+        q = p
+    return m
+
+
+# ---------------------------------------------------------------------------
+# The working triangulation
+
+
+class _Work:
+    """Flat, growable triangle / twin / fixed arrays of the mesh being repaired."""
+
+    PENDING = 4096
+
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, capacity: int):
+        m = len(triangles)
+        cap = max(capacity, m, 1)
+        self.points = points
+        self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
+        self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
+        self.T = np.full(3 * cap, -1, dtype=np.int64)
+        self.H = np.full(3 * cap, -1, dtype=np.int64)
+        self.T[: 3 * m] = triangles.reshape(-1)
+        self.H[: 3 * m] = halfedges
+        self.fixed = np.zeros(3 * cap, dtype=np.uint8)
+        self.outside = np.zeros(cap, dtype=bool)
+        self.stack = np.empty(3 * cap, dtype=np.int64)
+        self.instack = np.zeros(3 * cap, dtype=np.uint8)
+        self.sp = 0
+        self.m = m
+        self.flips = 0
+        self.seed = 12345
+        self.pend_e = np.empty(self.PENDING, dtype=np.int64)
+        self.pend_quad = np.empty((self.PENDING, 4), dtype=np.int64)
+
+    # -- storage ----------------------------------------------------------
+    def reserve(self, extra: int) -> None:
+        """Make room for ``extra`` more triangles."""
+        need = self.m + extra
+        cap = len(self.outside)
+        if need <= cap:
+            return
+        new = max(need, 2 * cap)
+
+        def grow(a, size, fill):
+            b = np.full(size, fill, dtype=a.dtype)
+            b[: len(a)] = a
+            return b
+
+        self.T = grow(self.T, 3 * new, -1)
+        self.H = grow(self.H, 3 * new, -1)
+        self.fixed = grow(self.fixed, 3 * new, 0)
+        self.instack = grow(self.instack, 3 * new, 0)
+        self.stack = grow(self.stack, 3 * new, 0)
+        self.outside = grow(self.outside, new, False)
+
+    def triangles(self) -> np.ndarray:
+        return self.T[: 3 * self.m].reshape(-1, 3).copy()
+
+    # -- the flip loop ----------------------------------------------------
+    def push(self, e: int) -> None:
+        self.sp = _push_nb(self.stack, self.sp, self.instack, self.H, self.fixed, e)
+
+    def push_all(self) -> None:
+        """Queue every interior, non-fixed edge once (ascending half-edge id)."""
+        n = 3 * self.m
+        ids = np.arange(n)
+        H, fixed = self.H[:n], self.fixed[:n]
+        sel = ids[(H > ids) & (fixed == 0) & (fixed[np.maximum(H, 0)] == 0)]
+        k = len(sel)
+        self.stack[:k] = sel
+        self.instack[:n] = 0
+        self.instack[sel] = 1
+        self.sp = k
+
+    def lawson(self) -> None:
+        """Run the compiled flip loop until the stack is empty, deciding sentinels exactly."""
+        res_e = np.zeros(0, dtype=np.int64)
+        res_quad = np.zeros((0, 4), dtype=np.int64)
+        res_sign = np.zeros(0, dtype=np.int8)
+        while True:
+            self.sp, npend, flips = _lawson_kernel(
+                self.T, self.H, self.fixed, self.px, self.py, self.stack, self.sp, self.instack,
+                res_e, res_quad, res_sign, self.pend_e, self.pend_quad)
+            self.flips += int(flips)
+            if npend == 0 and self.sp == 0:
+                return
+            res_e = self.pend_e[:npend].copy()
+            res_quad = self.pend_quad[:npend].copy()
+            a, b, c, d = (res_quad[:, i] for i in range(4))
+            P = self.points
+            res_sign = incircle(P[c], P[a], P[b], P[d]).astype(np.int8)
+
+    # -- topology helpers (Python level) -----------------------------------
+    def succ(self, e: int) -> int:
+        """The boundary half-edge leaving the end of boundary half-edge ``e``."""
+        H = self.H
+        f = _nx_py(e)
+        while H[f] >= 0:
+            f = _nx_py(int(H[f]))
+        return f
+
+    def pred(self, e: int) -> int:
+        """The boundary half-edge entering the start of boundary half-edge ``e``."""
+        H = self.H
+        g = _pv_py(e)
+        while H[g] >= 0:
+            g = _pv_py(int(H[g]))
+        return g
+
+    def orient(self, a: int, b: int, c: int) -> int:
+        px, py = self.px, self.py
+        return orient2d_scalar(px[a], py[a], px[b], py[b], px[c], py[c])
+
+    def replace(self, old_slots, new_tris, inner_fixed=None, outside_flags=None) -> list[int]:
+        """Replace triangles ``old_slots`` by ``new_tris`` (CCW vertex triples).
+
+        The first ``len(old_slots)`` new triangles reuse the old slots, the rest
+        are appended. Twins across the region's outer edges are kept (with their
+        fixed flag); edges between new triangles are linked, and an edge with no
+        partner is boundary. ``inner_fixed`` maps an undirected new edge
+        ``(min, max)`` to its fixed flag (default 0). Returns the new half-edges.
+        """
+        T, H, fixed = self.T, self.H, self.fixed
+        inner_fixed = inner_fixed or {}
+        old = set(old_slots)
+        outer = {}
+        for t in old_slots:
+            for e in range(3 * t, 3 * t + 3):
+                tw = int(H[e])
+                if tw >= 0 and tw // 3 in old:
+                    continue
+                outer[(int(T[e]), int(T[_nx_py(e)]))] = (tw, int(fixed[e]))
+        self.reserve(len(new_tris) - len(old_slots))
+        T, H, fixed = self.T, self.H, self.fixed
+        slots = list(old_slots)
+        while len(slots) < len(new_tris):
+            slots.append(self.m)
+            self.m += 1
+        new_edges = {}
+        for i, (t, tri) in enumerate(zip(slots, new_tris)):
+            for k in range(3):
+                T[3 * t + k] = tri[k]
+            if outside_flags is not None:
+                self.outside[t] = outside_flags[i]
+            for k in range(3):
+                new_edges[(tri[k], tri[(k + 1) % 3])] = 3 * t + k
+        out = []
+        for (u, v), x in new_edges.items():
+            out.append(x)
+            if (u, v) in outer:
+                tw, f = outer[(u, v)]
+                H[x] = tw
+                if tw >= 0:
+                    H[tw] = x
+                fixed[x] = f
+                self.instack[x] = 0
+            else:
+                y = new_edges.get((v, u), -1)
+                H[x] = y
+                fixed[x] = inner_fixed.get((min(u, v), max(u, v)), 0)
+                self.instack[x] = 0
+        return out
+
+
+def _nx_py(e: int) -> int:
+    return e - 2 if e % 3 == 2 else e + 1
+
+
+def _pv_py(e: int) -> int:
+    return e + 2 if e % 3 == 0 else e - 1
+
+
+# ---------------------------------------------------------------------------
+# Reference flip loop (pure Python, exact), for tests of the kernel
+
+
+def _lawson_reference(points, triangles, halfedges=None, fixed=None):
+    """The same Lawson loop as :func:`_lawson_kernel`, in pure Python.
+
+    Slow; exists so tests can compare the compiled kernel with an obviously
+    equivalent implementation (same stack discipline, hence the same result).
+
+    Parameters
+    ----------
+    points : ndarray (n, 2)
+    triangles : ndarray (m, 3), CCW
+    halfedges : ndarray (3m,), optional
+    fixed : ndarray of bool (3m,), optional
+        Half-edges that must not be flipped.
+
+    Returns
+    -------
+    triangles : ndarray (m, 3)
+    flips : int
+    """
+    from .mesh import pair_halfedges
+
+    points = np.asarray(points, dtype=np.float64)
+    T = np.asarray(triangles, dtype=np.int64).reshape(-1).copy()
+    H = (pair_halfedges(T.reshape(-1, 3), len(points)).halfedges if halfedges is None
+         else np.asarray(halfedges, dtype=np.int64)).copy()
+    F = np.zeros(len(T), dtype=np.uint8) if fixed is None else np.asarray(fixed, dtype=np.uint8).copy()
+    T, H, F = T.tolist(), H.tolist(), F.tolist()
+    instack = [0] * len(T)
+    stack = [e for e in range(len(T)) if H[e] > e and not F[e] and not F[H[e]]]
+    for e in stack:
+        instack[e] = 1
+
+    def push(e):
+        t = H[e]
+        if t < 0 or F[e] or instack[e] or instack[t]:
+            return
+        instack[e] = 1
+        stack.append(e)
+
+    flips = 0
+    while stack:
+        e = stack.pop()
+        instack[e] = 0
+        tw = H[e]
+        if tw < 0 or F[e]:
+            continue
+        a, b, c, d = T[e], T[_nx_py(e)], T[_pv_py(e)], T[_pv_py(tw)]
+        s = int(incircle(points[c], points[a], points[b], points[d]))
+        if s <= 0:
+            continue
+        al, ar, br, bl = _nx_py(e), _pv_py(e), _nx_py(tw), _pv_py(tw)
+        p0, p1 = T[ar], T[bl]
+        T[e], T[tw] = p1, p0
+        hbl, har, fbl, far = H[bl], H[ar], F[bl], F[ar]
+        H[e] = hbl
+        if hbl >= 0:
+            H[hbl] = e
+        F[e] = fbl
+        H[tw] = har
+        if har >= 0:
+            H[har] = tw
+        F[tw] = far
+        H[ar], H[bl] = bl, ar
+        F[ar] = F[bl] = 0
+        for x in (e, al, tw, br):
+            push(x)
+        flips += 1
+    return np.array(T, dtype=np.int64).reshape(-1, 3), flips
+
+
+def _lawson(points, triangles, halfedges=None, fixed=None):
+    """The compiled flip loop from a full check; same interface as :func:`_lawson_reference`."""
+    from .mesh import pair_halfedges
+
+    points = np.asarray(points, dtype=np.float64)
+    tris = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
+    H = pair_halfedges(tris, len(points)).halfedges if halfedges is None else np.asarray(halfedges, np.int64)
+    w = _Work(points, tris, H, len(tris))
+    if fixed is not None:
+        w.fixed[: 3 * len(tris)] = np.asarray(fixed, dtype=np.uint8)
+    w.push_all()
+    w.lawson()
+    return w.triangles(), w.flips
+
+
+# ---------------------------------------------------------------------------
+# Steps
+
+
+def _hilbert_order(points: np.ndarray, ids: np.ndarray) -> np.ndarray:
+    """``ids`` sorted along a Hilbert curve of their coordinate ranks (locality for walks)."""
+    if len(ids) <= 2:
+        return ids
+    bits = 16
+    side = 1 << bits
+
+    def rank(v):
+        r = np.empty(len(v), dtype=np.int64)
+        r[np.argsort(v, kind="stable")] = np.arange(len(v))
+        return (r * (side - 1)) // max(len(v) - 1, 1)
+
+    x, y = rank(points[ids, 0]), rank(points[ids, 1])
+    d = np.zeros(len(ids), dtype=np.int64)
+    s = side // 2
+    while s > 0:
+        rx = (x & s) > 0
+        ry = (y & s) > 0
+        d += s * s * ((3 * rx.astype(np.int64)) ^ ry.astype(np.int64))
+        flip = ~ry & rx
+        x = np.where(flip, side - 1 - x, x)
+        y = np.where(flip, side - 1 - y, y)
+        swap = ~ry
+        x, y = np.where(swap, y, x), np.where(swap, x, y)
+        s //= 2
+    return ids[np.argsort(d, kind="stable")]
+
+
+def _fill_hull(w: _Work, mark_outside: bool) -> tuple[bool, int]:
+    """Close boundary ears until no boundary right turn remains.
+
+    Returns ``(complete, loops)``: whether every right turn was closed, and the
+    number of boundary loops left (1 when the outer loop is the convex hull
+    and every hole is closed).
+    """
+    n3 = 3 * w.m
+    H = w.H
+    boundary = [int(e) for e in np.flatnonzero(H[:n3] < 0)]
+    if not boundary:
+        return True, 0
+    T = w.T
+    starts: dict[int, set[int]] = {}
+    for e in boundary:
+        starts.setdefault(int(T[e]), set()).add(e)
+    bv = np.array(sorted(starts), dtype=np.int64)
+    bx, by = w.px[bv], w.py[bv]
+    P = w.points
+
+    def blocked(a, b, c):
+        xs = (w.px[a], w.px[b], w.px[c])
+        ys = (w.py[a], w.py[b], w.py[c])
+        near = np.flatnonzero((bx >= min(xs)) & (bx <= max(xs)) & (by >= min(ys)) & (by <= max(ys)))
+        near = near[(bv[near] != a) & (bv[near] != b) & (bv[near] != c)]
+        if len(near) == 0:
+            return False
+        q = P[bv[near]]
+        inside = (orient2d(P[a], P[c], q) >= 0) & (orient2d(P[c], P[b], q) >= 0) & (orient2d(P[b], P[a], q) >= 0)
+        return bool(inside.any())
+
+    queue = deque(sorted(boundary))
+    added = True
+    while added:
+        added = False
+        while queue:
+            e1 = queue.popleft()
+            if e1 >= 3 * w.m or w.H[e1] >= 0:
+                continue
+            e2 = w.succ(e1)
+            a, b, c = int(w.T[e1]), int(w.T[_nx_py(e1)]), int(w.T[_nx_py(e2)])
+            if a == c or w.orient(a, b, c) >= 0:
+                continue
+            if len(starts.get(b, ())) > 1:  # a pinch vertex: other boundary edges may cut in
+                continue
+            if blocked(a, b, c):
+                continue
+            closing = next((x for x in starts.get(c, ()) if int(w.T[_nx_py(x)]) == a), -1)
+            t = w.m
+            w.reserve(1)
+            w.m += 1
+            T, H = w.T, w.H
+            T[3 * t], T[3 * t + 1], T[3 * t + 2] = a, c, b
+            x0, x1, x2 = 3 * t, 3 * t + 1, 3 * t + 2  # a -> c, c -> b, b -> a
+            H[x1], H[e2] = e2, x1
+            H[x2], H[e1] = e1, x2
+            w.outside[t] = mark_outside
+            starts[a].discard(e1)
+            starts[b].discard(e2)
+            if not starts[b]:
+                del starts[b]
+            if closing >= 0:
+                H[x0], H[closing] = closing, x0
+                starts[c].discard(closing)
+                if not starts[c]:
+                    del starts[c]
+            else:
+                H[x0] = -1
+                starts[a].add(x0)
+            if not starts.get(a):
+                starts.pop(a, None)
+            added = True
+            for v in (a, c):
+                for x in list(starts.get(v, ())):
+                    queue.append(w.pred(x))
+                    queue.append(x)
+        if added:
+            queue = deque(sorted(x for s in starts.values() for x in s))
+    rest = sorted(x for s in starts.values() for x in s)
+    complete = True
+    for e in rest:
+        a, b, c = int(w.T[e]), int(w.T[_nx_py(e)]), int(w.T[_nx_py(w.succ(e))])
+        if w.orient(a, b, c) < 0:
+            complete = False
+            break
+    seen = set()
+    loops = 0
+    for e in rest:
+        if e in seen:
+            continue
+        loops += 1
+        x = e
+        while x not in seen:
+            seen.add(x)
+            x = w.succ(x)
+    return complete, loops
+
+
+def _walk_py(w: _Work, t: int, v: int, seed: int, max_steps: int):
+    """:func:`_walk_kernel` with Python-exact orientation (for undecided kernels)."""
+    came = -1
+    qx, qy = w.px[v], w.py[v]
+    T, H = w.T, w.H
+    for _ in range(max_steps):
+        base = 3 * t
+        seed = (seed * 1103515245 + 12345) & 0x7FFFFFFF
+        r = (seed >> 16) % 3
+        moved = False
+        zeros, zero_e = 0, -1
+        for k in range(3):
+            e = base + (r + k) % 3
+            if e == came:
+                continue
+            a, b = int(T[e]), int(T[_nx_py(e)])
+            o = orient2d_scalar(w.px[a], w.py[a], w.px[b], w.py[b], qx, qy)
+            if o < 0:
+                tw = int(H[e])
+                if tw < 0:
+                    return 2, e, seed
+                came, t, moved = tw, tw // 3, True
+                break
+            if o == 0:
+                zeros, zero_e = zeros + 1, e
+        if not moved:
+            if zeros == 0:
+                return 0, base, seed
+            return (1 if zeros == 1 else 5), zero_e, seed
+    return 4, -1, seed
+
+
+def _locate_brute(w: _Work, v: int):
+    """Exact location of vertex ``v`` among all current triangles (vectorised)."""
+    P = w.points
+    tris = w.T[: 3 * w.m].reshape(-1, 3)
+    q = P[v]
+    o = np.stack([orient2d(P[tris[:, 0]], P[tris[:, 1]], q), orient2d(P[tris[:, 1]], P[tris[:, 2]], q),
+                  orient2d(P[tris[:, 2]], P[tris[:, 0]], q)], axis=1)
+    hit = np.flatnonzero((o >= 0).all(axis=1))
+    if len(hit) == 0:
+        return 2, -1
+    t = int(hit[0])
+    zeros = np.flatnonzero(o[t] == 0)
+    if len(zeros) == 0:
+        return 0, 3 * t
+    if len(zeros) == 1:
+        return 1, 3 * t + int(zeros[0])
+    return 5, 3 * t + int(zeros[0])
+
+
+def _extend_hull(w: _Work, e0: int, v: int) -> list[int]:
+    """Join ``v`` (outside a convex boundary, right of boundary half-edge ``e0``) to all hull edges it sees."""
+    T = w.T
+    first = e0
+    while True:
+        g = w.pred(first)
+        if g == e0 or w.orient(int(T[g]), int(T[_nx_py(g)]), v) >= 0:
+            break
+        first = g
+    chain = [first]
+    while True:
+        x = w.succ(chain[-1])
+        if x == first or w.orient(int(T[x]), int(T[_nx_py(x)]), v) >= 0:
+            break
+        chain.append(x)
+    w.reserve(len(chain))
+    T, H = w.T, w.H
+    out = []
+    prev_spoke = -1
+    for x in chain:
+        u, vv = int(T[x]), int(T[_nx_py(x)])
+        t = w.m
+        w.m += 1
+        b = 3 * t
+        T[b], T[b + 1], T[b + 2] = vv, u, v
+        H[b], H[x] = x, b
+        if prev_spoke >= 0:
+            H[b + 1], H[prev_spoke] = prev_spoke, b + 1
+        else:
+            H[b + 1] = -1
+        H[b + 2] = -1
+        prev_spoke = b + 2
+        w.fixed[b:b + 3] = 0
+        w.outside[t] = False
+        out.extend((b, b + 1, b + 2))
+    return out
+
+
+# ---------------------------------------------------------------------------
+# The entry point
+
+
+def _duplicate_groups(points: np.ndarray) -> np.ndarray:
+    n = len(points)
+    order = np.lexsort((np.arange(n), points[:, 1], points[:, 0]))
+    sp = points[order]
+    new_group = np.r_[True, (sp[1:] != sp[:-1]).any(axis=1)] if n else np.zeros(0, dtype=bool)
+    group_id = np.cumsum(new_group) - 1
+    representative = order[np.flatnonzero(new_group)][group_id]
+    vertex_map = np.empty(n, dtype=np.int64)
+    vertex_map[order] = representative
+    return vertex_map
+
+
+def _sweep_py(order: list[int], px, py) -> list[tuple[int, int, int]]:
+    """Pure-Python x-sorted sweep triangulation (the kernel's fallback), CCW triangles."""
+    o = lambda a, b, c: orient2d_scalar(px[a], py[a], px[b], py[b], px[c], py[c])  # noqa: E731
+    k = 2
+    while k < len(order) and o(order[0], order[1], order[k]) == 0:
+        k += 1
+    chain, apex = order[:k], order[k]
+    s = o(order[0], order[1], apex)
+    tris = [((chain[i], chain[i + 1], apex) if s > 0 else (chain[i + 1], chain[i], apex)) for i in range(k - 1)]
+    hull = chain + [apex] if s > 0 else chain[::-1] + [apex]
+    for p in order[k + 1:]:
+        h = len(hull)
+        vis = [o(hull[i], hull[(i + 1) % h], p) < 0 for i in range(h)]
+        start = next(i for i in range(h) if vis[i] and not vis[i - 1])
+        hull = hull[start:] + hull[:start]
+        nvis = sum(vis)
+        for i in range(nvis):
+            tris.append((hull[i + 1], hull[i], p))
+        hull = [hull[0], p] + hull[nvis:]
+    return tris
+
+
+def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
+    """A Delaunay triangulation of the points ``ids`` (distinct): sweep, then Lawson flips."""
+    if len(ids) < 3:
+        raise InvalidMeshError(f"cannot triangulate {len(ids)} distinct points: at least 3 are needed")
+    order = ids[np.lexsort((points[ids, 1], points[ids, 0]))]
+    n = len(order)
+    cap = 2 * n
+    w = _Work(points, np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64), cap)
+    m = int(_sweep_kernel(order, w.px, w.py, w.T, w.H))
+    if m == -2:
+        raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
+    if m == -1:
+        tris = np.array(_sweep_py(order.tolist(), w.px, w.py), dtype=np.int64)
+        if not len(tris):
+            raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
+        from .mesh import pair_halfedges
+
+        m = len(tris)
+        w.T[: 3 * m] = tris.reshape(-1)
+        w.H[: 3 * m] = pair_halfedges(tris, len(points)).halfedges
+    w.m = m
+    w.push_all()
+    w.lawson()
+    return w
+
+
+def _edge_keys(tris: np.ndarray, n: int) -> np.ndarray:
+    a = tris.reshape(-1)
+    b = tris[:, [1, 2, 0]].reshape(-1)
+    return np.unique(np.minimum(a, b) * np.int64(max(n, 1)) + np.maximum(a, b))
+
+
+def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
+    """For each row of ``out``, the first row of ``inp`` with the same vertex set, or -1."""
+    src = np.full(len(out), -1, dtype=np.int64)
+    if len(out) == 0 or len(inp) == 0:
+        return src
+    a = np.ascontiguousarray(np.sort(out, axis=1))
+    b = np.ascontiguousarray(np.sort(inp, axis=1))
+    allr = np.vstack([b, a])
+    order = np.lexsort((np.arange(len(allr)), allr[:, 2], allr[:, 1], allr[:, 0]))
+    s = allr[order]
+    new = np.r_[True, (s[1:] != s[:-1]).any(axis=1)]
+    gid = np.cumsum(new) - 1
+    first = order[np.flatnonzero(new)]  # smallest index of each group (stable by arange)
+    rep = first[gid]  # per sorted row, the group's first row
+    rows = np.empty(len(allr), dtype=np.int64)
+    rows[order] = rep
+    r = rows[len(b):]
+    src[r < len(b)] = r[r < len(b)]
+    return src
+
+
+def repair(
+    points: np.ndarray,
+    triangles: np.ndarray | None = None,
+    lines: np.ndarray | None = None,
+    *,
+    mode: str = "delaunay",
+    rebuild: bool = False,
+    merge_duplicates: bool = False,
+) -> RepairResult:
+    """Repair ``triangles`` into the Delaunay (or constrained Delaunay) triangulation.
+
+    Parameters
+    ----------
+    points : array_like of float64, shape (n, 2)
+        The point set; never modified, reordered or moved.
+    triangles : array_like of int, shape (m, 3), optional
+        The input triangulation (either orientation). None or empty: build
+        the Delaunay triangulation of ``points``.
+    lines : array_like of int, shape (k, 2), optional
+        Constraint segments, kept in ``mode="constrained"`` (they must be edges
+        of the input); ignored otherwise.
+    mode : {"delaunay", "constrained"}
+        ``"delaunay"``: the result is the Delaunay triangulation of all points
+        (concavities and holes filled, unused points inserted).
+        ``"constrained"``: boundary edges and ``lines`` are never flipped; the
+        result is the constrained Delaunay triangulation of the input's own
+        domain, with the unused points inside it inserted.
+    rebuild : bool
+        Ignore the connectivity and build from the points alone.
+    merge_duplicates : bool
+        Weld vertices with identical coordinates (lowest id kept) instead of
+        raising.
+
+    Returns
+    -------
+    RepairResult
+
+    Raises
+    ------
+    delcheck.errors.InvalidMeshError
+        Invalid input without ``rebuild`` (the message of the first error
+        finding), duplicate points without ``merge_duplicates``, fewer than 3
+        distinct points, all points collinear, a constraint that is not an
+        edge of the input.
+    delcheck.errors.UsageError
+        Unknown mode, badly shaped arrays, or constraints that a rebuild
+        cannot keep.
+    delcheck.errors.InternalError
+        The self-check found the result not (constrained) Delaunay.
+    """
+    started = time.perf_counter()
+    if mode not in MODES:
+        raise UsageError(f"mode must be one of {MODES}, not {mode!r}")
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise UsageError("points must have shape (n, 2)")
+    n = len(points)
+    tris_in = np.zeros((0, 3), dtype=np.int64) if triangles is None else np.asarray(triangles)
+    if tris_in.size and (tris_in.ndim != 2 or tris_in.shape[1] != 3):
+        raise UsageError("triangles must have shape (m, 3)")
+    tris_in = tris_in.reshape(-1, 3).astype(np.int64)
+    constrained = mode == "constrained"
+    lines_in = (np.zeros((0, 2), dtype=np.int64) if (lines is None or not constrained)
+                else np.asarray(lines, dtype=np.int64).reshape(-1, 2))
+    if len(lines_in):
+        bad = ((lines_in < 0) | (lines_in >= n)).any(axis=1) | (lines_in[:, 0] == lines_in[:, 1])
+        if bad.any():
+            raise InvalidMeshError(f"{int(bad.sum())} line cells use vertex ids outside [0, {n}) or repeat one")
+
+    result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
+                          lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
+    expected_unused: np.ndarray | None = None
+    if len(tris_in) == 0 or rebuild:
+        w, vertex_map = _rebuild(points, tris_in, lines_in, merge_duplicates)
+        result.rebuilt = True
+        result.rebuild_reason = "rebuild requested" if len(tris_in) else "no triangles: built from the points"
+        out_lines = np.zeros((0, 2), dtype=np.int64)
+    else:
+        from .validity import validate
+
+        validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
+        errors = [f for f in validation.findings if f.severity == ERROR]
+        if errors or validation.mesh is None:
+            first = errors[0] if errors else None
+            raise InvalidMeshError(f"{first.code}: {first.message}" if first else "the input is not a valid mesh")
+        result.findings = list(validation.findings)
+        vertex_map = validation.vertex_map
+        mesh = validation.mesh
+        repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained)
+        if isinstance(repaired, str):
+            w, vertex_map = _rebuild(points, tris_in, np.zeros((0, 2), dtype=np.int64), merge_duplicates)
+            result.rebuilt = True
+            result.rebuild_reason = repaired
+            out_lines = np.zeros((0, 2), dtype=np.int64)
+        else:
+            w, out_lines, expected_unused = repaired
+
+    keep = ~w.outside[: w.m]
+    out = w.triangles()[keep]
+    result.triangles = out
+    result.lines = out_lines
+    result.vertex_map = vertex_map
+    result.flips = w.flips
+    used = np.zeros(n, dtype=bool)
+    used[out.reshape(-1)] = True
+    representative = vertex_map == np.arange(n)
+    result.unused_points = np.flatnonzero(~used & representative)
+    valid_in = tris_in[((tris_in >= 0) & (tris_in < n)).all(axis=1)] if len(tris_in) else tris_in
+    mapped_in = vertex_map[valid_in] if len(valid_in) else valid_in
+    used_in = np.zeros(n, dtype=bool)
+    used_in[mapped_in.reshape(-1)] = True
+    result.inserted_points = int(np.count_nonzero(used & ~used_in))
+    result.triangles_added = len(out) if result.rebuilt else len(out) - len(tris_in)
+    keys_in = _edge_keys(mapped_in, n) if len(mapped_in) else np.zeros(0, dtype=np.int64)
+    result.edges_changed = int(np.count_nonzero(~np.isin(_edge_keys(out, n), keys_in)))
+    if len(valid_in) == len(tris_in):
+        result.source_triangles = _source_map(out, mapped_in)
+    else:
+        src = _source_map(out, mapped_in)
+        ids = np.flatnonzero(((tris_in >= 0) & (tris_in < n)).all(axis=1))
+        result.source_triangles = np.where(src >= 0, ids[np.maximum(src, 0)], -1)
+
+    _self_check(result, merge_duplicates, expected_unused)
+    result.seconds = time.perf_counter() - started
+    return result
+
+
+def _rebuild(points, tris_in, lines_in, merge_duplicates):
+    if len(lines_in):
+        raise UsageError("a rebuild from the points cannot keep constraint segments (lines); "
+                         "repair the connectivity or drop the lines")
+    if not np.isfinite(points).all():
+        bad = int(np.count_nonzero(~np.isfinite(points).all(axis=1)))
+        raise InvalidMeshError(f"{bad} vertices have NaN or infinite coordinates")
+    vertex_map = _duplicate_groups(points)
+    n = len(points)
+    reps = np.flatnonzero(vertex_map == np.arange(n))
+    if len(reps) < n and not merge_duplicates:
+        dup = int(np.count_nonzero(np.bincount(vertex_map, minlength=n)[vertex_map] > 1))
+        raise InvalidMeshError(f"duplicate_points: {dup} vertices share coordinates with another vertex "
+                               "(merge_duplicates welds them)")
+    if not merge_duplicates:
+        vertex_map = np.arange(n)
+    return _build(points, reps), vertex_map
+
+
+def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained):
+    """Steps 1-3 on a valid mesh. Returns (work, lines, expected unused) or a rebuild reason."""
+    n = len(points)
+    tris = mesh.triangles
+    m = len(tris)
+    unused = validation.unused_points
+    w = _Work(points, tris, mesh.halfedges, max(2 * n, m) + 8)
+
+    line_set: set[tuple[int, int]] = set()
+    if constrained and len(lines_in):
+        a, b = vertex_map[lines_in[:, 0]], vertex_map[lines_in[:, 1]]
+        if (a == b).any():
+            raise InvalidMeshError(f"{int((a == b).sum())} line cells join vertices that were merged into one")
+        keys = np.unique(np.minimum(a, b) * np.int64(n) + np.maximum(a, b))
+        start, end = tris.reshape(-1), tris[:, [1, 2, 0]].reshape(-1)
+        he_keys = np.minimum(start, end) * np.int64(n) + np.maximum(start, end)
+        missing = keys[~np.isin(keys, he_keys)]
+        if len(missing):
+            i, j = int(missing[0] // n), int(missing[0] % n)
+            raise InvalidMeshError(
+                f"{len(missing)} constraint segments are not edges of the triangulation, e.g. ({i}, {j}); "
+                "repair does not insert segments")
+        w.fixed[: 3 * m] = np.isin(he_keys, keys).astype(np.uint8)
+        line_set = {(int(k // n), int(k % n)) for k in keys}
+
+    convex_fill = True  # the (filled) domain is one convex loop: walks cannot get stuck
+    if not constrained:
+        if not validation.boundary_is_convex_hull or len(unused):
+            complete, loops = _fill_hull(w, mark_outside=False)
+            if not complete:
+                return "the boundary could not be closed to the convex hull by ears: rebuilt from the points"
+            if loops > 1:
+                return f"the mesh has {loops} separate components: rebuilt from the points"
+    elif len(unused):
+        m0 = w.m
+        complete, loops = _fill_hull(w, mark_outside=True)
+        convex_fill = complete and loops == 1
+        # Nothing outside the domain is ever flipped, nor the domain's boundary.
+        fill = np.arange(3 * m0, 3 * w.m)
+        w.fixed[fill] = 1
+        tw = w.H[fill]
+        w.fixed[tw[tw >= 0]] = 1
+
+    w.push_all()
+    w.lawson()
+
+    outside_points = []
+    if len(unused):
+        outside_points = _insert(w, _hilbert_order(points, unused), constrained, convex_fill, line_set)
+    out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained
+                 else np.zeros((0, 2), dtype=np.int64))
+    return w, out_lines, np.array(sorted(outside_points), dtype=np.int64)
+
+
+def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, line_set) -> list[int]:
+    """Insert the vertices ``order`` one by one; returns the ones left out (outside the domain)."""
+    skipped = []
+    t = 0
+    # Start in a triangle of the domain.
+    inside = np.flatnonzero(~w.outside[: w.m])
+    if len(inside):
+        t = int(inside[0])
+    for v in order.tolist():
+        max_steps = 4 * w.m + 100
+        status, e, w.seed = _walk_kernel(w.T, w.H, w.px, w.py, t, w.px[v], w.py[v], w.seed, max_steps)
+        if status == 3:
+            status, e, w.seed = _walk_py(w, t, v, w.seed, max_steps)
+        if status == 4 or (status == 2 and not convex_fill):
+            status, e = _locate_brute(w, v)
+        if status == 5:
+            raise InternalError(f"point {v} coincides with a vertex of the triangulation")
+        if status == 2:
+            if constrained:
+                skipped.append(v)
+                continue
+            new = _extend_hull(w, e, v)
+        elif status == 0:
+            tri = e // 3
+            if w.outside[tri]:
+                skipped.append(v)
+                continue
+            a, b, c = (int(x) for x in w.T[3 * tri: 3 * tri + 3])
+            new = w.replace([tri], [(a, b, v), (b, c, v), (c, a, v)], outside_flags=[False] * 3)
+        else:
+            tw = int(w.H[e])
+            t1 = e // 3
+            a, b = int(w.T[e]), int(w.T[_nx_py(e)])
+            c = int(w.T[_pv_py(e)])
+            f = int(w.fixed[e])
+            key = (min(a, b), max(a, b))
+            if tw < 0:
+                if w.outside[t1]:
+                    skipped.append(v)
+                    continue
+                new = w.replace([t1], [(a, v, c), (v, b, c)], inner_fixed={(min(a, v), max(a, v)): f,
+                                                                           (min(v, b), max(v, b)): f},
+                                outside_flags=[False, False])
+            else:
+                t2 = tw // 3
+                o1, o2 = bool(w.outside[t1]), bool(w.outside[t2])
+                if o1 and o2:
+                    skipped.append(v)
+                    continue
+                d = int(w.T[_pv_py(tw)])
+                new = w.replace([t1, t2], [(a, v, c), (v, b, c), (b, v, d), (v, a, d)],
+                                inner_fixed={(min(a, v), max(a, v)): f, (min(v, b), max(v, b)): f},
+                                outside_flags=[o1, o1, o2, o2])
+            if key in line_set:
+                line_set.discard(key)
+                line_set.add((min(a, v), max(a, v)))
+                line_set.add((min(v, b), max(v, b)))
+        for x in new:
+            w.push(x)
+        w.lawson()
+        t = new[0] // 3
+    return skipped
+
+
+def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused) -> None:
+    """Re-verify the result exactly; raise InternalError rather than return a wrong one."""
+    from .check import verify
+
+    report = verify(result.points, result.triangles, result.lines if len(result.lines) else None,
+                    mode=result.mode, merge_duplicates=merge_duplicates)
+    result.check = report
+    if not report.valid:
+        errs = [f"{f.code}: {f.message}" for f in report.findings if f.severity == ERROR]
+        raise InternalError("repair produced an invalid triangulation: " + "; ".join(errs))
+    if result.mode == "delaunay":
+        if not report.delaunay:
+            raise InternalError(
+                f"repair result is not Delaunay ({len(report.non_delaunay_edges)} non-Delaunay edges, "
+                f"{len(report.unused_points)} unused points, convex hull boundary: "
+                f"{report.boundary_is_convex_hull})")
+        return
+    problems = []
+    if report.non_delaunay_edges:
+        problems.append(f"{len(report.non_delaunay_edges)} non-Delaunay unconstrained edges")
+    if report.missing_constraints:
+        problems.append(f"{len(report.missing_constraints)} constraints missing")
+    if expected_unused is not None and sorted(report.unused_points) != sorted(int(v) for v in expected_unused):
+        problems.append("points inside the domain were left unused")
+    if problems:
+        raise InternalError("repair result is not constrained Delaunay: " + ", ".join(problems))
