@@ -117,7 +117,7 @@ def test_component_stacked_inside_a_triangle():
     small = [[1.0, 1.0], [2.0, 1.0], [1.0, 2.0]]
     r = verify(np.array(big + small), np.array([[0, 1, 2], [3, 4, 5]]))
     f = codes(r)["overlapping_triangles"]
-    assert "covered 2 times" in f.message
+    assert "covered 2 times" in f.message, f.message
     assert r.exit_code == 3
 
 

@@ -155,22 +155,26 @@ def orient2d(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     array([ 0,  1, -1], dtype=int8)
     """
     (a, b, c), shape = _rows(a, b, c)
+    with np.errstate(all="ignore"):  # overflow and NaN are handled by the range guard
+        return _orient2d_rows(a, b, c).reshape(shape)
+
+
+def _orient2d_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     acx, acy = a[:, 0] - c[:, 0], a[:, 1] - c[:, 1]
     bcx, bcy = b[:, 0] - c[:, 0], b[:, 1] - c[:, 1]
     detleft = acx * bcy
     detright = acy * bcx
     det = detleft - detright
     errbound = _CCW_ERRBOUND_A * (np.abs(detleft) + np.abs(detright))
-    with np.errstate(invalid="ignore"):
-        decided = (np.abs(det) > errbound) & _in_range([acx, acy, bcx, bcy], _ORIENT_RANGE)
+    decided = (np.abs(det) > errbound) & _in_range([acx, acy, bcx, bcy], _ORIENT_RANGE)
     # Exactly zero differences make both products exactly zero: collinear.
     decided |= (detleft == 0.0) & (detright == 0.0) & _in_range([acx, acy, bcx, bcy], _ORIENT_RANGE)
-    result = np.sign(det).astype(np.int8)
+    result = np.where(decided, np.sign(det), 0).astype(np.int8)
     undecided = np.flatnonzero(~decided)
     filter_stats["orient2d_exact"] = len(undecided)
     if len(undecided):
         result[undecided] = orient2d_exact(a[undecided], b[undecided], c[undecided])
-    return result.reshape(shape)
+    return result
 
 
 def incircle(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
@@ -198,6 +202,11 @@ def incircle(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.n
     array([ 1,  0, -1], dtype=int8)
     """
     (a, b, c, d), shape = _rows(a, b, c, d)
+    with np.errstate(all="ignore"):  # overflow and NaN are handled by the range guard
+        return _incircle_rows(a, b, c, d).reshape(shape)
+
+
+def _incircle_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
     adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
     bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
     cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
@@ -214,14 +223,13 @@ def incircle(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.n
         + (np.abs(adxbdy) + np.abs(bdxady)) * clift
     )
     errbound = _ICC_ERRBOUND_A * permanent
-    with np.errstate(invalid="ignore"):
-        decided = (np.abs(det) > errbound) & _in_range([adx, ady, bdx, bdy, cdx, cdy], _INCIRCLE_RANGE)
-    result = np.sign(det).astype(np.int8)
+    decided = (np.abs(det) > errbound) & _in_range([adx, ady, bdx, bdy, cdx, cdy], _INCIRCLE_RANGE)
+    result = np.where(decided, np.sign(det), 0).astype(np.int8)
     undecided = np.flatnonzero(~decided)
     filter_stats["incircle_exact"] = len(undecided)
     if len(undecided):
         result[undecided] = incircle_exact(a[undecided], b[undecided], c[undecided], d[undecided])
-    return result.reshape(shape)
+    return result
 
 
 def orient2d_scalar(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:

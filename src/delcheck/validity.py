@@ -249,7 +249,9 @@ def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
     two_py = float(a[1]) + float(b[1])  # a rounded prefilter, widened below
     lo, hi = np.minimum(u[:, 1], v[:, 1]) * 2, np.maximum(u[:, 1], v[:, 1]) * 2
     slack = abs(two_py) * 1e-12 + 1e-300
-    near = (lo <= two_py + slack) & (hi >= two_py - slack)
+    two_px = float(a[0]) + float(b[0])
+    right = np.maximum(u[:, 0], v[:, 0]) * 2 >= two_px - (abs(two_px) * 1e-12 + 1e-300)
+    near = (lo <= two_py + slack) & (hi >= two_py - slack) & right
     w = 1 if b[1] > a[1] else 0  # segment e itself, for a point just left of it
     # The half-open rule below places the test point infinitesimally above the
     # ray's line. Left of a leftward horizontal edge is below it: mirror the rule.
@@ -406,14 +408,20 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
             + _edges_text(edges[::2]),
             vertices=np.unique(edges), triangles=np.unique(boundary[touching.reshape(-1)] // 3),
             count=len(touching)), False
-    for loop in loops:
-        w = _winding_left_of(points, seg, int(loop))
+    # The winding number is constant along the left side of a chain of boundary
+    # edges, up to a vertex where several boundary loops (or passes of one loop)
+    # meet: there loops may cross. So test one edge of each loop, and every edge
+    # leaving such a pinch vertex.
+    leaving = np.bincount(seg[:, 0], minlength=len(points))
+    pinch_edges = np.flatnonzero(leaving[seg[:, 0]] > 1)
+    for e in np.unique(np.r_[loops, pinch_edges]):
+        w = _winding_left_of(points, seg, int(e))
         if w != 1:
-            members = np.flatnonzero(labels == loop)
+            members = np.flatnonzero(labels == labels[e])
             return Finding.make(
                 "overlapping_triangles", ERROR,
-                f"a boundary loop through vertex {int(seg[loop, 0])} lies inside other triangles "
-                f"(covered {w} times): the triangles overlap",
+                f"the triangles left of boundary edge ({int(seg[e, 0])}, {int(seg[e, 1])}) are covered "
+                f"{w} times: the triangles overlap",
                 vertices=np.unique(seg[members]), triangles=np.unique(boundary[members] // 3)), False
     return None, False
 
