@@ -27,7 +27,7 @@ pairs that cannot meet at all.
 
 from __future__ import annotations
 
-import math
+import os
 from collections import Counter
 from fractions import Fraction
 
@@ -214,6 +214,11 @@ def test_oracle_hull_and_unused():
 # comparison harness
 
 STATS: Counter = Counter()
+
+
+def examples(k: int) -> int:
+    """max_examples, scaled by $DELCHECK_ORACLE_SCALE (e.g. 10 for a long run)."""
+    return max(1, int(k * float(os.environ.get("DELCHECK_ORACLE_SCALE", "1"))))
 
 
 def compare(points, triangles):
@@ -464,14 +469,14 @@ def exact_symmetry(draw, mesh):
 # property tests
 
 
-@settings(max_examples=150)
+@settings(max_examples=examples(150))
 @given(data=st.data())
 def test_delaunay_of_random_points_with_triangles_removed(data):
     mesh = data.draw(remove_some(data.draw(delaunay_mesh(random_cloud()))))
     compare(*data.draw(exact_symmetry(mesh)))
 
 
-@settings(max_examples=150)
+@settings(max_examples=examples(150))
 @given(data=st.data())
 def test_delaunay_of_integer_grids_with_triangles_removed(data):
     pts_strategy = st.one_of(integer_grid(), small_integer_points())
@@ -479,7 +484,7 @@ def test_delaunay_of_integer_grids_with_triangles_removed(data):
     compare(*data.draw(exact_symmetry(mesh)))
 
 
-@settings(max_examples=300)
+@settings(max_examples=examples(300))
 @given(data=st.data())
 def test_mutated_meshes(data):
     mesh = data.draw(mutate(data.draw(remove_some(data.draw(ANY_MESH)))))
@@ -488,7 +493,7 @@ def test_mutated_meshes(data):
     compare(*data.draw(exact_symmetry(mesh)))
 
 
-@settings(max_examples=100)
+@settings(max_examples=examples(100))
 @given(data=st.data())
 def test_reversed_triangles_keep_the_verdict(data):
     pts, tris = data.draw(remove_some(data.draw(ANY_MESH)))
@@ -498,7 +503,7 @@ def test_reversed_triangles_keep_the_verdict(data):
     assert compare(pts, flipped) == oracle_validity(pts, tris)[0]
 
 
-@settings(max_examples=150)
+@settings(max_examples=examples(150))
 @given(data=st.data())
 def test_stacked_meshes(data):
     a = data.draw(remove_some(data.draw(ANY_MESH)))
@@ -511,34 +516,113 @@ def test_stacked_meshes(data):
     compare(*data.draw(exact_symmetry(b.arrays())))
 
 
-@st.composite
-def two_fans(draw):
-    """Two polygons (fans around an inner point) sharing some boundary vertices.
+def lattice_hull(coords):
+    """Corners of the convex hull of integer points, counter-clockwise (monotone chain)."""
+    pts = sorted(set(coords))
 
-    Built on a tiny lattice so that the polygons often share vertices where
-    their boundaries cross each other: boundary loops that meet only at common
-    vertices, but still overlap.
+    def half(seq):
+        chain = []
+        for p in seq:
+            while len(chain) >= 2 and orient(chain[-2], chain[-1], p) <= 0:
+                chain.pop()
+            chain.append(p)
+        return chain
+
+    return half(pts)[:-1] + half(pts[::-1])[:-1]
+
+
+@st.composite
+def polygons_sharing_corners(draw):
+    """Two or three convex lattice polygons, each later one reusing corners of earlier ones.
+
+    Each polygon is triangulated by a fan from a random corner or from an
+    inner point. Polygons sharing two corners but no edge have boundary
+    loops that may meet only at those vertices and cross there: they overlap
+    although no two boundary edges cross or touch. Sometimes a strip of
+    triangles around the outside joins them into one component.
     """
     b = Builder(np.zeros((0, 2)), [])
-    for _ in range(draw(st.integers(2, 3))):
-        ring = draw(st.lists(st.tuples(st.integers(-3, 3), st.integers(-3, 3)), min_size=3, max_size=6, unique=True))
-        centre = (sum(x for x, _ in ring) / len(ring), sum(y for _, y in ring) / len(ring))
-        ring.sort(key=lambda p: math.atan2(p[1] - centre[1], p[0] - centre[0]))
-        if draw(st.booleans()):  # fan from an inner point
-            c = b.vertex(centre)
-            ids = [b.vertex(p) for p in ring]
-            b.tris += [[c, ids[k], ids[(k + 1) % len(ids)]] for k in range(len(ids))]
-        else:  # fan from the first corner
-            ids = [b.vertex(p) for p in ring]
+    corners_so_far: list[tuple[int, int]] = []
+    for _ in range(draw(st.sampled_from([2, 2, 3]))):
+        own = draw(st.lists(st.tuples(st.integers(-4, 4), st.integers(-4, 4)), min_size=1, max_size=5))
+        if corners_so_far:
+            shared = sorted(set(corners_so_far))
+            own += draw(st.lists(st.sampled_from(shared), min_size=min(2, len(shared)), max_size=3))
+        else:
+            own += draw(st.lists(st.tuples(st.integers(-4, 4), st.integers(-4, 4)), min_size=2, max_size=2))
+        hull = lattice_hull(own)
+        if len(hull) < 3:
+            continue
+        corners_so_far += hull
+        ids = [b.vertex(p) for p in hull]
+        if draw(st.booleans()):
+            s = draw(st.integers(0, len(ids) - 1))
+            ids = ids[s:] + ids[:s]
             b.tris += [[ids[0], ids[k], ids[k + 1]] for k in range(1, len(ids) - 1)]
+        else:
+            cx = Fraction(sum(x for x, _ in hull), len(hull))
+            cy = Fraction(sum(y for _, y in hull), len(hull))
+            c = b.vertex((float(cx), float(cy)))
+            b.tris += [[c, ids[k], ids[(k + 1) % len(ids)]] for k in range(len(ids))]
+    assume(len(b.tris) > 0)
     return b.arrays()
 
 
-@settings(max_examples=300)
+@st.composite
+def crossing_polygons(draw):
+    """Convex polygons A and B with common corners c, d whose boundaries cross there.
+
+    In a frame with c = (0, 0) and d = (L, 0): A is the hull of c, d and points
+    above the axis with 0 <= x <= L, so c-d is an edge of A. B is the hull of
+    c, d, points strictly inside A (convex combinations) and points below the
+    axis with 0 < x < L, so c and d are corners of B, B's upper arc runs inside
+    A and A's edge c-d runs inside B: they overlap, yet their boundary edges
+    meet only at c and d. Each is fan-triangulated; a lattice shear varies the
+    directions.
+    """
+    L = draw(st.integers(2, 6))
+    tops = draw(st.lists(st.tuples(st.integers(0, L), st.integers(1, 4)), min_size=1, max_size=4))
+    bottoms = draw(st.lists(st.tuples(st.integers(1, L - 1), st.integers(-4, -1)), min_size=1, max_size=4))
+    c, d = (0, 0), (L, 0)
+    A = lattice_hull([c, d] + tops)
+    inner = []
+    for t in draw(st.lists(st.sampled_from(tops), min_size=1, max_size=3)):
+        w = draw(st.sampled_from([(1, 1, 1), (1, 1, 2), (2, 1, 1), (1, 2, 1), (3, 1, 4), (1, 3, 4)]))
+        inner.append((Fraction(w[0] * c[0] + w[1] * d[0] + w[2] * t[0], sum(w)),
+                      Fraction(w[0] * c[1] + w[1] * d[1] + w[2] * t[1], sum(w))))
+    B = lattice_hull([c, d] + inner + bottoms)
+    assert c in B and d in B
+    k = draw(st.integers(-2, 2))
+    b = Builder(np.zeros((0, 2)), [])
+    for poly in (A, B):
+        ids = [b.vertex((float(x + k * y), float(y))) for x, y in poly]
+        if draw(st.booleans()):
+            s = draw(st.integers(0, len(ids) - 1))
+            ids = ids[s:] + ids[:s]
+            b.tris += [[ids[0], ids[j], ids[j + 1]] for j in range(1, len(ids) - 1)]
+        else:
+            cx = sum((x for x, _ in poly), Fraction(0)) / len(poly)
+            cy = sum((y for _, y in poly), Fraction(0)) / len(poly)
+            m = b.vertex((float(cx + k * cy), float(cy)))
+            b.tris += [[m, ids[j], ids[(j + 1) % len(ids)]] for j in range(len(ids))]
+    return b.arrays()
+
+
+@settings(max_examples=examples(200))
 @given(data=st.data())
-def test_overlapping_star_shaped_polygons(data):
-    pts, tris = data.draw(two_fans())
-    compare(*data.draw(exact_symmetry((pts, tris))))
+def test_polygons_crossing_at_shared_corners(data):
+    mesh = data.draw(crossing_polygons())
+    assert not oracle_validity(*mesh)[0]
+    compare(*data.draw(exact_symmetry(mesh)))
+
+
+@settings(max_examples=examples(400))
+@given(data=st.data())
+def test_convex_polygons_sharing_corners(data):
+    mesh = data.draw(polygons_sharing_corners())
+    if data.draw(st.booleans()):
+        mesh = data.draw(remove_some(mesh))
+    compare(*data.draw(exact_symmetry(mesh)))
 
 
 # --------------------------------------------------------------------------
@@ -553,3 +637,15 @@ def test_loops_crossing_at_two_shared_vertices_overlap():
     assert not oracle_validity(pts, [[2, 0, 1], [3, 1, 4], [3, 4, 0]])[0]
     for tris in ([[0, 1, 2], [3, 1, 4], [3, 4, 0]], [[2, 0, 1], [3, 1, 4], [3, 4, 0]]):
         assert not validate(pts, np.array(tris)).valid, tris
+
+
+def test_single_boundary_loop_crossing_itself_at_a_vertex_overlaps():
+    """The same triangle and kite joined by a strip around vertex 1 into one
+    component: its one boundary loop passes vertex 0 twice and crosses itself
+    there (and at vertex 1 it enters the overlap). Left of some of its edges
+    the winding number is 1, left of others 2; triangles (0, 1, 2) and
+    (3, 4, 0) overlap."""
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, -1.0], [1.0, 0.5], [3.0, 1.0], [3.0, -1.0]])
+    tris = np.array([[1, 6, 5], [0, 1, 2], [3, 1, 4], [3, 4, 0], [1, 5, 2], [1, 3, 6]])
+    assert not oracle_validity(pts, tris)[0]
+    assert not validate(pts, tris).valid
