@@ -1,0 +1,691 @@
+"""Reading and writing meshes through meshio, quietly, safely and atomically.
+
+:func:`read_mesh` turns any file meshio understands into a :class:`MeshData`
+of flat numpy arrays (vertex coordinates exactly as stored, every ``triangle``
+cell, every ``line`` cell as a constraint segment). Every failure becomes a
+:class:`~delcheck.errors.ReadError` with a one-line message, and nothing that
+meshio prints or warns reaches the user.
+
+:func:`write_mesh` writes points and triangles in any meshio format, atomically
+(a temporary file in the target directory, fsync, :func:`os.replace`), so the
+target is either the complete new file or left as it was.
+
+:func:`project_to_plane` gives the 2D coordinates a Delaunay check runs on.
+
+>>> import os, tempfile
+>>> import numpy as np
+>>> d = tempfile.mkdtemp()
+>>> pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+>>> write_mesh(os.path.join(d, "t.ply"), pts, np.array([[0, 1, 2]]))
+>>> mesh = read_mesh(os.path.join(d, "t.ply"))
+>>> mesh.points.shape, mesh.triangles.tolist(), mesh.file_format
+((3, 3), [[0, 1, 2]], 'ply')
+>>> project_to_plane(mesh.points).kind
+'planar'
+"""
+
+from __future__ import annotations
+
+import builtins
+import contextlib
+import inspect
+import io
+import os
+import secrets
+import threading
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Iterator, Mapping
+
+import meshio
+import numpy as np
+
+from delcheck.errors import ReadError, WriteError
+
+try:  # meshio's registry of readers and writers; public in spirit, private in name
+    from meshio._helpers import _writer_map as _MESHIO_WRITERS
+    from meshio._helpers import reader_map as _MESHIO_READERS
+except ImportError:  # pragma: no cover - a meshio without these tables
+    _MESHIO_READERS = None
+    _MESHIO_WRITERS = None
+
+__all__ = ["MeshData", "Projection", "read_mesh", "write_mesh", "project_to_plane"]
+
+# Formats whose meshio writer breaks on (n, 2) points (OBJ indexes p[2]) or writes
+# files its own reader cannot read back (binary PLY needs z, neuroglancer, WKT):
+# these get a zero z column. The others either keep 2D points or pad them themselves.
+_PAD_2D_FORMATS = frozenset({"obj", "ply", "off", "neuroglancer", "wkt"})
+
+# Formats that write more than one file (tetgen: .node + .ele; XDMF: .xdmf + .h5):
+# an atomic single-file replace cannot cover them.
+_MULTI_FILE_FORMATS = frozenset({"tetgen", "xdmf"})
+
+# meshio maps ".msh" to ["ansys", "gmsh"] and writes ANSYS by default; Gmsh is
+# by far the more common meaning of ".msh", so it is tried (and written) first.
+_PREFERRED_ORDER = {"gmsh": 0}
+
+_MAX_MESSAGE = 200
+
+
+@dataclass
+class MeshData:
+    """A mesh as read from a file: flat arrays, nothing validated.
+
+    Attributes
+    ----------
+    path : str or None
+        The path it was read from.
+    points : ndarray of float64, shape (n, d), d = 2 or 3
+        The file's vertex coordinates, exactly, in file order. Non-finite values
+        are kept.
+    triangles : ndarray of int64, shape (m, 3)
+        All ``triangle`` cells, concatenated in file order; indices as stored
+        (0-based after meshio's conversion), not checked against ``n``.
+    lines : ndarray of int64, shape (k, 2)
+        All ``line`` cells (constraint segments), concatenated in file order.
+    ignored_cells : dict of str to int
+        Number of cells of every other type present (``quad``, ``polygon``,
+        ``vertex``, ``tetra``, ...); these are not used.
+    point_data : dict of str to ndarray
+        Per-vertex arrays, each of length n.
+    triangle_data : dict of str to ndarray
+        Per-triangle arrays aligned with `triangles`; only the cell data that
+        exists, with a matching length, for every triangle block.
+    file_format : str or None
+        The meshio format name the file was read as.
+    """
+
+    path: str | None
+    points: np.ndarray
+    triangles: np.ndarray
+    lines: np.ndarray
+    ignored_cells: dict[str, int] = field(default_factory=dict)
+    point_data: dict[str, np.ndarray] = field(default_factory=dict)
+    triangle_data: dict[str, np.ndarray] = field(default_factory=dict)
+    file_format: str | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Projection:
+    """The plane coordinates a Delaunay check runs on.
+
+    Attributes
+    ----------
+    xy : ndarray of float64, shape (n, 2)
+        A C-contiguous copy of the first two coordinates.
+    kind : str
+        ``"2d"`` if the points had two coordinates, ``"planar"`` if they had
+        three with every z equal (so the projection loses nothing),
+        ``"height_field"`` if z varies (a terrain: checked in the xy projection).
+    """
+
+    xy: np.ndarray
+    kind: str
+
+
+def project_to_plane(points: np.ndarray) -> Projection:
+    """Project points to the xy plane and say what the projection means.
+
+    Parameters
+    ----------
+    points : array_like of float, shape (n, 2) or (n, 3)
+
+    Returns
+    -------
+    Projection
+
+    Raises
+    ------
+    ValueError
+        If `points` is not of shape (n, 2) or (n, 3).
+
+    Notes
+    -----
+    z values are compared exactly; a NaN z makes the points a height field
+    (non-finite coordinates are reported by validation, not here).
+
+    Examples
+    --------
+    >>> project_to_plane(np.array([[0.0, 1.0], [2.0, 3.0]])).kind
+    '2d'
+    >>> project_to_plane(np.array([[0.0, 1.0, 5.0], [2.0, 3.0, 5.0]])).kind
+    'planar'
+    >>> p = project_to_plane(np.array([[0.0, 1.0, 5.0], [2.0, 3.0, 7.0]]))
+    >>> p.kind, p.xy.tolist()
+    ('height_field', [[0.0, 1.0], [2.0, 3.0]])
+    """
+    pts = np.asarray(points)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise ValueError(f"points must have shape (n, 2) or (n, 3), not {pts.shape}")
+    xy = np.array(pts[:, :2], dtype=np.float64, order="C", copy=True)
+    if pts.shape[1] == 2:
+        kind = "2d"
+    else:
+        z = pts[:, 2]
+        kind = "planar" if len(z) == 0 or bool(np.all(z == z[0])) else "height_field"
+    return Projection(xy=xy, kind=kind)
+
+
+# ---------------------------------------------------------------------------
+# Quiet meshio
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """Swallow everything meshio prints (rich console on stderr, print on stdout) and warns."""
+    sink = io.StringIO()
+    with warnings.catch_warnings(), contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+        warnings.simplefilter("ignore")
+        with np.errstate(all="ignore"):
+            yield
+
+
+def _one_line(exc: BaseException, fmt: str = "") -> str:
+    """A short, single-line description of an exception raised while handling `fmt`."""
+    if isinstance(exc, UnicodeDecodeError):
+        return "not a text file (invalid UTF-8)"
+    if isinstance(exc, _EndOfFileLoop):
+        return "unexpected end of file"
+    text = " ".join(str(exc).split())
+    if isinstance(exc, SystemExit) or not text:
+        what = f"not a valid {fmt} file" if fmt else "failed"
+        plain = isinstance(exc, (SystemExit, meshio.ReadError, meshio.WriteError))
+        text = what if plain else f"{what} ({type(exc).__name__})"
+    elif isinstance(exc, (KeyError, IndexError, ValueError, TypeError, AssertionError, OSError)):
+        text = f"{type(exc).__name__}: {text}"
+    if len(text) > _MAX_MESSAGE:
+        text = text[: _MAX_MESSAGE - 3] + "..."
+    return text
+
+
+# ---------------------------------------------------------------------------
+# Guarding meshio's readers against endless loops at end of file.
+#
+# Several meshio readers skip blank or comment lines with ``while True: line =
+# f.readline() ...``, which spins forever at end of file: a PLY file cut inside
+# its header, an OFF file cut after "OFF", many truncated ANSYS, MDPA, Tecplot
+# or Nastran files. While a read runs, the readers' ``open`` and ``open_file``
+# are replaced by versions whose files raise after many consecutive empty reads.
+
+
+class _EndOfFileLoop(BaseException):
+    """A reader kept reading past the end of the file (BaseException, so no reader swallows it)."""
+
+
+_EOF_LIMIT = 1000
+
+
+class _EofCounter:
+    def _count(self, result: Any) -> Any:
+        if result:
+            self._eof_hits = 0
+        else:
+            self._eof_hits = getattr(self, "_eof_hits", 0) + 1
+            if self._eof_hits > _EOF_LIMIT:
+                raise _EndOfFileLoop()
+        return result
+
+
+class _GuardedBinary(_EofCounter, io.BufferedReader):
+    def readline(self, size: int | None = -1) -> bytes:
+        return self._count(super().readline(size))
+
+    def read(self, size: int | None = -1) -> bytes:
+        data = super().read(size)
+        return data if size == 0 else self._count(data)
+
+
+class _GuardedText(_EofCounter, io.TextIOWrapper):
+    def readline(self, size: int = -1) -> str:  # type: ignore[override]
+        return self._count(super().readline(size))
+
+    def read(self, size: int | None = -1) -> str:
+        data = super().read(size)
+        return data if size == 0 else self._count(data)
+
+
+def _guarded_open(file: Any, mode: str = "r", buffering: int = -1, encoding: str | None = None,
+                  errors: str | None = None, newline: str | None = None, closefd: bool = True,
+                  opener: Any = None) -> Any:
+    """:func:`open` for meshio's readers: read-only opens of paths get guarded files."""
+    if any(c in mode for c in "wax+") or isinstance(file, int):
+        return builtins.open(file, mode, buffering, encoding, errors, newline, closefd, opener)
+    raw = io.FileIO(file, "r", closefd=closefd, opener=opener)
+    try:
+        size = buffering if buffering > 1 else io.DEFAULT_BUFFER_SIZE
+        binary = _GuardedBinary(raw, buffer_size=size)
+        if "b" in mode:
+            return binary
+        return _GuardedText(binary, encoding=io.text_encoding(encoding), errors=errors, newline=newline)
+    except BaseException:
+        raw.close()
+        raise
+
+
+@contextlib.contextmanager
+def _guarded_open_file(path_or_buf: Any, mode: str = "r") -> Iterator[Any]:
+    """meshio's ``open_file`` with :func:`_guarded_open`."""
+    if ("r" in mode and hasattr(path_or_buf, "read")) or ("w" in mode and hasattr(path_or_buf, "write")):
+        yield path_or_buf
+    else:
+        with _guarded_open(path_or_buf, mode) as f:
+            yield f
+
+
+_guard_lock = threading.Lock()
+_guard_depth = 0
+_guard_saved: list[tuple[Any, str, Any]] = []
+_MISSING = object()
+
+
+def _meshio_modules() -> list[Any]:
+    import sys
+
+    return [m for name, m in list(sys.modules.items()) if m is not None and (name == "meshio" or name.startswith("meshio."))]
+
+
+@contextlib.contextmanager
+def _eof_guard() -> Iterator[None]:
+    """Install the guarded ``open``/``open_file`` in meshio's modules for the duration."""
+    global _guard_depth
+    with _guard_lock:
+        if _guard_depth == 0:
+            from meshio import _files
+
+            for mod in _meshio_modules():
+                if mod is _files:
+                    continue
+                if getattr(mod, "open_file", None) is _files.open_file:
+                    _guard_saved.append((mod, "open_file", _files.open_file))
+                    mod.open_file = _guarded_open_file
+                _guard_saved.append((mod, "open", mod.__dict__.get("open", _MISSING)))
+                mod.open = _guarded_open
+        _guard_depth += 1
+    try:
+        yield
+    finally:
+        with _guard_lock:
+            _guard_depth -= 1
+            if _guard_depth == 0:
+                while _guard_saved:
+                    mod, name, old = _guard_saved.pop()
+                    if old is _MISSING:
+                        mod.__dict__.pop(name, None)
+                    else:
+                        setattr(mod, name, old)
+
+
+# ---------------------------------------------------------------------------
+# Formats
+
+
+def _extension_formats(path: Path) -> tuple[str, list[str]]:
+    """The (longest matching) extension of `path` and the meshio formats registered for it."""
+    ext = ""
+    matched = path.suffix.lower()
+    found: list[str] = []
+    for suffix in reversed(path.suffixes):
+        ext = (suffix + ext).lower()
+        for fmt in meshio.extension_to_filetypes.get(ext, []):
+            matched = ext
+            if fmt not in found:
+                found.append(fmt)
+    found.sort(key=lambda f: _PREFERRED_ORDER.get(f, 1))
+    return matched, found
+
+
+def _read_with(fmt: str, path: Path) -> meshio.Mesh:
+    if _MESHIO_READERS is not None:
+        return _MESHIO_READERS[fmt](str(path))
+    return meshio.read(str(path), file_format=fmt)  # pragma: no cover
+
+
+def _ply_header(path: Path) -> dict[str, int]:
+    """Element counts declared in a PLY header (empty if the header cannot be parsed)."""
+    counts: dict[str, int] = {}
+    with builtins.open(path, "rb") as f:
+        for _ in range(10000):
+            line = f.readline(4096)
+            if not line:
+                return {}
+            words = line.split()
+            if words[:1] == [b"end_header"]:
+                return counts
+            if len(words) == 3 and words[0] == b"element":
+                try:
+                    counts[words[1].decode("ascii", "replace")] = int(words[2])
+                except ValueError:
+                    return {}
+    return {}
+
+
+def _as_index_array(data: Any, width: int, cell_type: str) -> np.ndarray:
+    """Cell connectivity as int64 (k, width), values unchanged."""
+    arr = np.asarray(data)
+    if arr.size == 0:
+        return np.zeros((0, width), dtype=np.int64)
+    if arr.ndim != 2 or arr.shape[1] != width:
+        raise ReadError(f"{cell_type} cells have shape {arr.shape}, expected (k, {width})")
+    if arr.dtype.kind == "u" and arr.size and int(arr.max()) > np.iinfo(np.int64).max:
+        raise ReadError(f"{cell_type} cell index too large")
+    if arr.dtype.kind in "iub":
+        return arr.astype(np.int64)
+    if arr.dtype.kind == "f":
+        if not np.all(np.isfinite(arr)) or not np.all(arr == np.round(arr)) or np.any(np.abs(arr) >= 2.0**63):
+            raise ReadError(f"{cell_type} cell indices are not integers")
+        return arr.astype(np.int64)
+    raise ReadError(f"{cell_type} cell indices have type {arr.dtype}, expected integers")
+
+
+def _to_meshdata(mesh: meshio.Mesh, path: Path, fmt: str) -> MeshData:
+    points = np.asarray(mesh.points)
+    if points.ndim != 2 or points.shape[0] == 0:
+        raise ReadError("no vertices")
+    if points.shape[1] not in (2, 3):
+        raise ReadError(f"vertices have {points.shape[1]} coordinates, expected 2 or 3")
+    if points.dtype.kind not in "fiu":
+        raise ReadError(f"vertex coordinates have type {points.dtype}, expected numbers")
+    points = np.array(points, dtype=np.float64, order="C", copy=True)
+
+    triangles: list[np.ndarray] = []
+    lines: list[np.ndarray] = []
+    tri_blocks: list[int] = []
+    ignored: dict[str, int] = {}
+    n_cells = 0
+    for i, block in enumerate(mesh.cells):
+        n_cells += len(block.data)
+        if block.type == "triangle":
+            triangles.append(_as_index_array(block.data, 3, "triangle"))
+            tri_blocks.append(i)
+        elif block.type == "line":
+            lines.append(_as_index_array(block.data, 2, "line"))
+        else:
+            if np.ndim(block.data) == 2 and np.shape(block.data)[1] == 0:
+                raise ReadError("cells with no vertices (truncated or corrupt file)")
+            ignored[block.type] = ignored.get(block.type, 0) + len(block.data)
+
+    if fmt == "ply":
+        # meshio silently returns fewer vertices or faces for some truncated PLY files.
+        declared = _ply_header(path)
+        if declared.get("vertex", len(points)) != len(points):
+            raise ReadError(f"header declares {declared['vertex']} vertices, found {len(points)} (truncated file?)")
+        if declared.get("face", n_cells) != n_cells:
+            raise ReadError(f"header declares {declared['face']} faces, found {n_cells} (truncated file?)")
+
+    triangle_data: dict[str, np.ndarray] = {}
+    for key, per_block in mesh.cell_data.items():
+        if len(per_block) != len(mesh.cells) or not tri_blocks:
+            continue
+        parts = [np.asarray(per_block[i]) for i in tri_blocks]
+        if all(p.ndim >= 1 and len(p) == len(mesh.cells[i].data) for p, i in zip(parts, tri_blocks)):
+            try:
+                triangle_data[key] = np.concatenate(parts)
+            except ValueError:
+                continue
+
+    return MeshData(
+        path=str(path),
+        points=points,
+        triangles=np.concatenate(triangles) if triangles else np.zeros((0, 3), dtype=np.int64),
+        lines=np.concatenate(lines) if lines else np.zeros((0, 2), dtype=np.int64),
+        ignored_cells=ignored,
+        point_data={k: np.asarray(v) for k, v in mesh.point_data.items()},
+        triangle_data=triangle_data,
+        file_format=fmt,
+    )
+
+
+def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> MeshData:
+    """Read a mesh file with meshio, quietly.
+
+    Parameters
+    ----------
+    path : str or path-like
+    file_format : str, optional
+        A meshio format name (``"ply"``, ``"obj"``, ``"gmsh"``, ...). By default
+        it is deduced from the extension; for ``.msh`` Gmsh is tried before ANSYS.
+
+    Returns
+    -------
+    MeshData
+        Points as float64 (n, 2) or (n, 3); triangles int64 (m, 3) and lines
+        int64 (k, 2), indices kept exactly as stored.
+
+    Raises
+    ------
+    ReadError
+        With a one-line message (without the path), if the file is missing, a
+        directory, unreadable, empty, of an unknown format, corrupt or truncated,
+        or has no vertices, or vertices with other than 2 or 3 coordinates.
+
+    Notes
+    -----
+    Nothing is printed and no warning escapes. Formats that store 3D points
+    (OFF, VTK, Gmsh, ...) return (n, 3) even for a flat mesh: see
+    :func:`project_to_plane`.
+    """
+    p = Path(os.fspath(path))
+    try:
+        if not p.exists():
+            raise ReadError("no such file")
+        if p.is_dir():
+            raise ReadError("is a directory, not a mesh file")
+        if not p.is_file():
+            raise ReadError("not a regular file")
+        with builtins.open(p, "rb") as f:
+            empty = f.read(1) == b""
+    except ReadError:
+        raise
+    except PermissionError:
+        raise ReadError("permission denied") from None
+    except OSError as exc:
+        raise ReadError(f"cannot open: {exc.strerror or _one_line(exc)}") from None
+    if empty:
+        raise ReadError("empty file")
+
+    if file_format is not None:
+        readers = _MESHIO_READERS if _MESHIO_READERS is not None else {}
+        if _MESHIO_READERS is not None and file_format not in readers:
+            raise ReadError(f"unknown format {file_format!r}")
+        candidates = [file_format]
+    else:
+        ext, candidates = _extension_formats(p)
+        if not candidates:
+            raise ReadError(f"unknown file extension {ext!r}" if ext else "no file extension to tell the format")
+
+    failures: list[tuple[str, str]] = []
+    for fmt in candidates:
+        try:
+            with _quiet(), _eof_guard():
+                mesh = _read_with(fmt, p)
+            return _to_meshdata(mesh, p, fmt)
+        except ReadError as exc:  # ours, from _to_meshdata
+            failures.append((fmt, str(exc)))
+        except (Exception, SystemExit, _EndOfFileLoop) as exc:
+            failures.append((fmt, _one_line(exc, fmt)))
+    generic = {fmt: reason == f"not a valid {fmt} file" for fmt, reason in failures}
+    if len(failures) == 1:
+        fmt, reason = failures[0]
+        raise ReadError(reason if generic[fmt] else f"not a valid {fmt} file: {reason}")
+    names = " or ".join(fmt for fmt, _ in failures)
+    details = "; ".join(f"{fmt}: {reason}" for fmt, reason in failures if not generic[fmt])
+    raise ReadError(f"not a valid {names} file" + (f" ({details})" if details else ""))
+
+
+# ---------------------------------------------------------------------------
+# Writing
+
+
+def _write_format(path: Path, file_format: str | None) -> str:
+    writers = _MESHIO_WRITERS if _MESHIO_WRITERS is not None else {}
+    if file_format is not None:
+        fmt = file_format
+    else:
+        ext, found = _extension_formats(path)
+        found = [f for f in found if f in writers]
+        if not found:
+            raise WriteError(f"unknown output format for extension {ext!r}" if ext else "no file extension to tell the output format")
+        fmt = found[0]
+    if fmt not in writers:
+        raise WriteError(f"unknown output format {fmt!r}")
+    if fmt in _MULTI_FILE_FORMATS:
+        raise WriteError(f"format {fmt!r} writes several files and cannot be written atomically")
+    return fmt
+
+
+def _create_temp(directory: Path, name: str, suffix: str) -> Path:
+    """Create an empty, new file next to the target (mode 0666 minus umask)."""
+    for _ in range(100):
+        tmp = directory / f".{name}.{secrets.token_hex(4)}.tmp{suffix}"
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return tmp
+    raise FileExistsError(f"cannot create a temporary file in {directory}")  # pragma: no cover
+
+
+def _fsync_path(path: Path, directory: bool = False) -> None:
+    flags = os.O_RDONLY | (getattr(os, "O_DIRECTORY", 0) if directory else 0)
+    try:
+        fd = os.open(path, flags)
+    except OSError:
+        if directory:
+            return  # not possible everywhere (Windows); best effort
+        raise
+    try:
+        os.fsync(fd)
+    except OSError:
+        if not directory:
+            raise
+    finally:
+        os.close(fd)
+
+
+def write_mesh(
+    path: str | os.PathLike[str],
+    points: np.ndarray,
+    triangles: np.ndarray,
+    *,
+    point_data: Mapping[str, np.ndarray] | None = None,
+    triangle_data: Mapping[str, np.ndarray] | None = None,
+    file_format: str | None = None,
+    binary: bool = True,
+) -> None:
+    """Write a triangle mesh atomically, in any format meshio writes.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The target; its extension picks the format unless `file_format` is given
+        (``.msh`` means Gmsh 4.1).
+    points : array_like of float, shape (n, 2) or (n, 3)
+        Written as float64. For OBJ, PLY and OFF (whose meshio writers or
+        readers need three coordinates) 2D points get a zero z column.
+    triangles : array_like of int, shape (m, 3)
+    point_data : dict of str to array_like, optional
+        Arrays of length n. Formats that cannot store some of them (OBJ, OFF;
+        PLY for multi-component arrays) drop them.
+    triangle_data : dict of str to array_like, optional
+        Arrays of length m, written as cell data where the format supports it.
+    file_format : str, optional
+        A meshio format name (``"ply"``, ``"obj"``, ``"off"``, ``"vtk"``,
+        ``"gmsh"``, ...), overriding the extension.
+    binary : bool, default True
+        Binary output for the writers that offer it (PLY, VTK, VTU, Gmsh, STL,
+        ...); ignored by the others.
+
+    Raises
+    ------
+    WriteError
+        If the directory does not exist or is not writable, the format is
+        unknown (or writes several files: tetgen, XDMF), or meshio fails.
+        The target is then left untouched and no temporary file remains.
+    ValueError
+        If the arrays do not have the shapes above.
+
+    Notes
+    -----
+    The data is written to a new file in the target's directory, flushed to
+    disk and renamed over the target; on any failure, ``KeyboardInterrupt``
+    included, the temporary file is removed. A symlink target is followed.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
+        raise ValueError(f"points must have shape (n, 2) or (n, 3), not {pts.shape}")
+    tris = np.asarray(triangles)
+    if tris.size == 0:
+        tris = np.zeros((0, 3), dtype=np.int64)
+    if tris.ndim != 2 or tris.shape[1] != 3:
+        raise ValueError(f"triangles must have shape (m, 3), not {tris.shape}")
+    if tris.dtype.kind not in "iu":
+        raise ValueError(f"triangles must be integers, not {tris.dtype}")
+    tris = tris.astype(np.int64)
+    pdata = {str(k): np.asarray(v) for k, v in (point_data or {}).items()}
+    for key, value in pdata.items():
+        if value.ndim == 0 or len(value) != len(pts):
+            raise ValueError(f"point_data[{key!r}] has length {value.shape[:1]}, expected {len(pts)}")
+    cdata = {str(k): np.asarray(v) for k, v in (triangle_data or {}).items()}
+    for key, value in cdata.items():
+        if value.ndim == 0 or len(value) != len(tris):
+            raise ValueError(f"triangle_data[{key!r}] has length {value.shape[:1]}, expected {len(tris)}")
+
+    target = Path(os.fspath(path))
+    if target.is_symlink():
+        target = Path(os.path.realpath(target))
+    directory = target.parent
+    if not directory.is_dir():
+        raise WriteError(f"directory does not exist: {directory}")
+    if target.is_dir():
+        raise WriteError("is a directory")
+    fmt = _write_format(target, file_format)
+    if fmt == "dolfin-xml" and cdata:
+        raise WriteError("dolfin-xml writes triangle data to separate files: cannot be written atomically")
+
+    if fmt in _PAD_2D_FORMATS and pts.shape[1] == 2:
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    if fmt == "ply":
+        # meshio casts int64 to int32 with a warning: do it ourselves, checked
+        if tris.size and (tris.min() < np.iinfo(np.int32).min or tris.max() > np.iinfo(np.int32).max):
+            raise WriteError("vertex indices do not fit in PLY's 32-bit integers")
+        tris = tris.astype(np.int32)
+
+    mesh = meshio.Mesh(
+        pts,
+        [("triangle", tris)],
+        point_data=pdata,
+        cell_data={k: [v] for k, v in cdata.items()},
+    )
+    writer = _MESHIO_WRITERS[fmt] if _MESHIO_WRITERS is not None else None
+    kwargs: dict[str, Any] = {}
+    if writer is not None:
+        try:
+            if "binary" in inspect.signature(writer).parameters:
+                kwargs["binary"] = binary
+        except (TypeError, ValueError):  # pragma: no cover - no signature
+            pass
+
+    try:
+        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])
+    except PermissionError:
+        raise WriteError(f"permission denied: cannot create files in {directory}") from None
+    except OSError as exc:
+        raise WriteError(f"cannot create a file in {directory}: {exc.strerror or _one_line(exc)}") from None
+
+    try:
+        try:
+            with _quiet():
+                meshio.write(str(tmp), mesh, file_format=fmt, **kwargs)
+            _fsync_path(tmp)
+            os.replace(tmp, target)
+        except (Exception, SystemExit) as exc:
+            if isinstance(exc, PermissionError):
+                raise WriteError(f"permission denied: {target}") from None
+            raise WriteError(f"cannot write {fmt}: {_one_line(exc)}") from None
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    _fsync_path(directory, directory=True)
