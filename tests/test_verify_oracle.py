@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import warnings
 
 import numpy as np
 import pytest
@@ -536,10 +537,14 @@ def test_property_extreme_scales(pts, flips, seed, scale):
     tris = mg.perturbed(verts, tris, flips, seed)
     scaled = verts * scale
     assume(np.all(np.isfinite(scaled)) and len({tuple(p) for p in scaled}) == len(scaled))
-    if any(o.orient(*scaled[t]) <= 0 for t in tris):
-        r = verify(scaled, tris)
-        assert not r.valid and r.exit_code == 3
-        return
-    exp = run(scaled, tris, angles=False)  # angle_excess_deg at extreme scales: see test_angle_excess_is_scale_free
-    if math.log2(scale).is_integer():
-        assert got(verify(verts, tris)) == exp  # exact scaling changes nothing
+    # The float angle_excess_deg (and its RuntimeWarnings) at extreme scales is tested on its own
+    # in test_angle_excess_is_scale_free; here only the exact verdicts are compared.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        if any(o.orient(*scaled[t]) <= 0 for t in tris):
+            r = verify(scaled, tris)
+            assert not r.valid and r.exit_code == 3
+            return
+        exp = run(scaled, tris, angles=False)
+        if math.log2(scale).is_integer():
+            assert got(verify(verts, tris)) == exp  # exact scaling changes nothing
