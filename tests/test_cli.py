@@ -1,0 +1,211 @@
+"""The CLI contract: exit codes, JSON fields, stdout/stderr discipline."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from delcheck.cli import main
+
+import meshgen
+import oracle
+
+JSON_FIELDS = {"file", "points", "triangles", "mode", "delaunay", "non_delaunay_edges", "unused_points",
+               "boundary_is_convex_hull", "cocircular_edges", "findings"}
+
+
+def run(*args):
+    result = CliRunner().invoke(main, list(map(str, args)), catch_exceptions=False)
+    return result.exit_code, result.stdout, result.stderr
+
+
+@pytest.fixture
+def delaunay_file(tmp_path):
+    pts, tris = meshgen.random_delaunay(40, seed=1)
+    return meshgen.write(tmp_path / "d.ply", pts, tris, "ply"), pts, tris
+
+
+@pytest.fixture
+def flipped_file(tmp_path):
+    pts, tris = meshgen.random_delaunay(40, seed=2)
+    tris = meshgen.perturbed(pts, tris, 5, seed=2)
+    return meshgen.write(tmp_path / "f.obj", pts, tris, "obj"), pts, tris
+
+
+def test_exit_0_and_json_fields(delaunay_file):
+    path, pts, tris = delaunay_file
+    code, out, err = run("verify", "--format", "json", path)
+    assert code == 0 and err == ""
+    lines = out.splitlines()
+    assert len(lines) == 1
+    doc = json.loads(lines[0])
+    assert JSON_FIELDS <= set(doc)
+    assert doc["file"] == str(path) and doc["points"] == 40 and doc["triangles"] == len(tris)
+    assert doc["mode"] == "delaunay" and doc["delaunay"] is True
+    assert doc["non_delaunay_edges"] == [] and doc["unused_points"] == []
+    assert doc["boundary_is_convex_hull"] is True and doc["findings"] == []
+
+
+def test_exit_1_lists_exactly_the_oracles_edges(flipped_file):
+    path, pts, tris = flipped_file
+    code, out, err = run("verify", "--format", "json", path)
+    assert code == 1 and err == ""
+    doc = json.loads(out)
+    expected = [[list(e), list(o)] for e, o in oracle.non_delaunay_edges(pts, tris)]
+    assert expected, "the fixture should have non-Delaunay edges"
+    assert [[e["edge"], e["opposite"]] for e in doc["non_delaunay_edges"]] == expected
+    assert all(e["angle_excess_deg"] > 0 for e in doc["non_delaunay_edges"])
+    assert doc["delaunay"] is False
+
+
+def test_text_output_has_a_table(flipped_file):
+    path, pts, tris = flipped_file
+    code, out, err = run("verify", path)
+    assert code == 1 and "NOT DELAUNAY" in out and "Non-Delaunay edges" in out
+    assert "\x1b[" not in out  # no colour when not on a terminal
+
+
+def test_table_truncates_with_a_count(flipped_file):
+    path, _, _ = flipped_file
+    code, out, _ = run("verify", "--max-rows", "1", path)
+    assert code == 1 and "more (use --format json" in out
+
+
+def test_exit_2_for_unreadable_file(tmp_path):
+    bad = tmp_path / "garbage.ply"
+    bad.write_bytes(b"\x00\x01not a mesh at all")
+    code, out, err = run("verify", bad)
+    assert code == 2 and out == ""
+    assert err.count("\n") == 1 and str(bad) in err and "Traceback" not in err
+
+
+def test_exit_2_for_missing_file_and_json_error_object(tmp_path):
+    missing = tmp_path / "nope.obj"
+    code, out, err = run("verify", "--format", "json", missing)
+    assert code == 2
+    doc = json.loads(out)
+    assert doc["file"] == str(missing) and doc["exit_code"] == 2 and doc["error"]
+    assert str(missing) in err
+
+
+def test_exit_2_for_usage_error(delaunay_file):
+    code, _, err = run("verify", "--tolerance", "-1", delaunay_file[0])
+    assert code == 2 and "tolerance" in err.lower()
+    code, _, _ = run("verify")
+    assert code == 2
+
+
+def test_exit_3_for_invalid_triangulation(tmp_path):
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, 2.0]])
+    path = meshgen.write(tmp_path / "fold.off", pts, np.array([[0, 1, 2], [0, 1, 3]]), "off")
+    code, out, err = run("verify", "--format", "json", path)
+    assert code == 3
+    doc = json.loads(out)
+    assert doc["valid"] is False and doc["delaunay"] is False
+    assert [f["code"] for f in doc["findings"]] == ["folded_edges"]
+    assert err.startswith(f"delcheck: {path}: not a valid triangulation")
+
+
+def test_exit_3_for_nan(tmp_path):
+    path = tmp_path / "nan.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n")
+    code, out, err = run("verify", path)
+    assert code == 3 and "NaN" in err
+
+
+def test_exit_4_for_unexpected_error_with_traceback_only_under_debug(delaunay_file, monkeypatch):
+    import delcheck.check
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("kaboom")
+
+    monkeypatch.setattr(delcheck.check, "verify", boom)
+    code, out, err = run("verify", delaunay_file[0])
+    assert code == 4 and "internal error: RuntimeError: kaboom" in err and "Traceback" not in err
+    code, out, err = run("verify", "--debug", delaunay_file[0])
+    assert code == 4 and "Traceback" in err
+
+
+def test_several_files_json_lines_and_worst_exit_code(delaunay_file, flipped_file, tmp_path):
+    missing = tmp_path / "missing.ply"
+    code, out, err = run("verify", "--format", "json", delaunay_file[0], flipped_file[0], missing)
+    docs = [json.loads(line) for line in out.splitlines()]
+    assert [d["file"] for d in docs] == [str(delaunay_file[0]), str(flipped_file[0]), str(missing)]
+    assert [d["exit_code"] for d in docs] == [0, 1, 2]
+    assert code == 2
+
+
+def test_constrained_mode_on_a_domain_with_a_hole(tmp_path):
+    pts, tris, segments = meshgen.square_with_hole()
+    path = meshgen.write(tmp_path / "hole.ply", pts, tris, "ply")
+    code, out, _ = run("verify", "--format", "json", path)
+    doc = json.loads(out)
+    assert code == 1 and doc["boundary_is_convex_hull"] is False and doc["non_delaunay_edges"] == []
+    code, out, _ = run("verify", "--format", "json", "--constrained", path)
+    assert code == 0 and json.loads(out)["mode"] == "constrained"
+
+
+def test_merge_duplicates(tmp_path):
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [1.0, 1.0]])
+    path = meshgen.write(tmp_path / "seam.obj", pts, np.array([[0, 1, 4], [0, 2, 3]]), "obj")
+    assert run("verify", path)[0] == 3
+    code, out, _ = run("verify", "--format", "json", "--merge-duplicates", path)
+    assert code == 0
+    assert "merged_duplicates" in [f["code"] for f in json.loads(out)["findings"]]
+
+
+def test_tolerance_accepts_slightly_bad_edges(tmp_path):
+    eps = 1e-9  # d slightly inside the circle through a, b, c
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0 + eps]])
+    path = meshgen.write(tmp_path / "near.ply", pts, np.array([[0, 1, 3], [1, 2, 3]]), "ply")
+    assert run("verify", path)[0] == 1
+    code, out, _ = run("verify", "--format", "json", "--tolerance", "0.001", path)
+    assert code == 0 and json.loads(out)["tolerated_edges"] == 1
+
+
+def test_height_field_is_reported(tmp_path):
+    pts, tris = meshgen.terrain(50, seed=3)
+    path = meshgen.write(tmp_path / "tin.ply", pts, tris, "ply")
+    code, out, _ = run("verify", "--format", "json", path)
+    doc = json.loads(out)
+    assert doc["projection"] == "height_field" and "height_field" in [f["code"] for f in doc["findings"]]
+    assert code == (0 if not oracle.non_delaunay_edges(pts[:, :2], tris) else 1)
+
+
+def test_version_and_help_as_a_process():
+    out = subprocess.run([sys.executable, "-m", "delcheck", "--version"], capture_output=True, text=True)
+    assert out.returncode == 0 and "0.1.0" in out.stdout
+    out = subprocess.run([sys.executable, "-c", "import sys, delcheck.cli; "
+                          "print('numpy' in sys.modules, 'meshio' in sys.modules)"],
+                         capture_output=True, text=True)
+    assert out.stdout.split() == ["False", "False"]
+    for command in ([], ["verify"]):
+        out = subprocess.run([sys.executable, "-m", "delcheck", *command, "--help"], capture_output=True, text=True)
+        assert out.returncode == 0 and "Usage" in out.stdout
+
+
+def test_star_command_matches_the_oracle(flipped_file):
+    path, pts, tris = flipped_file
+    bad = oracle.non_delaunay_edges(pts, tris)
+    (i, j), _ = bad[0]
+    code, out, err = run("star", "--format", "json", path, i)
+    assert code == 1 and err == ""
+    doc = json.loads(out)
+    assert doc["vertex"] == i
+    neighbours = {b for a, b in oracle.interior_edges(tris) + oracle.boundary_edges(tris) if a == i} | {
+        a for a, b in oracle.interior_edges(tris) + oracle.boundary_edges(tris) if b == i}
+    assert set(doc["link"]) == neighbours
+    failing = {tuple(sorted(e["edge"])) for e in doc["edges"] if not e["delaunay"]}
+    assert failing == {e for e, _ in bad if i in e}
+    # The link is counter-clockwise around the vertex.
+    centre = pts[i]
+    angles = np.unwrap([np.arctan2(*(pts[w] - centre)[::-1]) for w in doc["link"]])
+    assert np.all(np.diff(angles) > 0)
+
+
+def test_star_command_rejects_a_bad_vertex(delaunay_file):
+    code, out, err = run("star", delaunay_file[0], 999)
+    assert code == 2 and out == "" and "VERTEX" in err
