@@ -92,6 +92,9 @@ def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None) -> EdgeTest:
 
 def _angle_at(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     u, v = q - p, r - p
+    # Scale each vector to unit max-norm so products neither overflow nor underflow.
+    u = u / np.abs(u).max(axis=1, keepdims=True)
+    v = v / np.abs(v).max(axis=1, keepdims=True)
     cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
     dot = u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]
     return np.arctan2(np.abs(cross), dot)
