@@ -182,3 +182,22 @@ def render_star(info: dict, console) -> None:
         excess = "" if e["angle_excess_deg"] is None else f"{e['angle_excess_deg']:.6g}"
         table.add_row(f"{e['edge'][0]}-{e['edge'][1]}", verdict, ", ".join(map(str, e["opposite"])), excess)
     console.print(table)
+
+
+def render_repair(summary: dict, console) -> None:
+    """Print what ``delcheck repair`` did (the summary of :func:`delcheck.repair.repair_file`)."""
+    from rich.text import Text
+
+    target = "nothing written (dry run)" if summary.get("dry_run") else f"wrote {summary['output']}"
+    verdict = Text("DELAUNAY", style="bold green") if summary["delaunay"] else Text("NOT DELAUNAY", style="bold red")
+    console.print(Text.assemble((summary["file"], "bold"), ": repaired, output is ", verdict, f"; {target}"))
+    if summary.get("rebuilt"):
+        console.print(f"  rebuilt from the points alone: {summary.get('rebuild_reason')}")
+    for label, key in (("flips", "flips"), ("points inserted", "inserted_points"),
+                       ("triangles added", "triangles_added"), ("edges changed", "edges_changed"),
+                       ("triangles unchanged", "unchanged_triangles")):
+        console.print(f"  {label}: {summary[key]}")
+    console.print(f"  time: {summary['seconds']:.3f} s")
+    for f in summary.get("findings", []):
+        console.print(Text.assemble("  ", (f["severity"], _SEVERITY_STYLE.get(f["severity"], "")),
+                                    f" [{f['code']}] {f['message']}"))
