@@ -346,15 +346,20 @@ def test_small_cases(name):
     run(np.array(pts, dtype=np.float64), np.array(tris))
 
 
-def test_unused_point_on_hull_edge_means_boundary_is_not_hull():
-    # (1, 0) lies on the hull edge (0,0)-(2,0) but is unused: the hull of ALL points has
-    # (0,0)-(1,0)-(2,0) on its boundary, the mesh has the single edge (0,0)-(2,0)
+def test_unused_point_on_hull_edge_is_unused_not_a_boundary_problem():
+    # (1, 0) lies on the hull edge (0,0)-(2,0) but is unused. delcheck's
+    # boundary_is_convex_hull is geometric: the triangles cover exactly conv(S)
+    # (the README's definition); the point is reported as unused instead.
     pts = np.array([(0, 0), (2, 0), (1, 2), (1, 0)], dtype=np.float64)
     tris = np.array([(0, 1, 2)])
-    assert not o.is_convex_hull_boundary(pts, tris)
+    assert o.area2(pts, tris) == o.hull_area2(pts)
     r = verify(pts, tris)
-    assert not r.delaunay and r.unused_points == [3]
-    assert r.boundary_is_convex_hull is False
+    assert not r.delaunay and r.unused_points == [3] and r.exit_code == 1
+    assert r.boundary_is_convex_hull is True
+    # Cutting the corner off is a boundary problem.
+    pts2 = np.vstack([pts, [(1, -1)]])
+    r = verify(pts2, tris)
+    assert o.area2(pts2, tris) != o.hull_area2(pts2) and r.boundary_is_convex_hull is False
 
 
 def test_merge_duplicates_welds_split_vertex():
