@@ -1,0 +1,527 @@
+"""The seed paper's method, Algorithms 1 and 2 as printed: ``verify_paper``.
+
+Mukunthan and Sairam, *Delaunay Edge Detection using Modified Star Formation
+in Two Dimensional Data*, detect the "Delaunay edges" at a vertex ``S_p`` in
+two steps. This module implements them as printed, with the readings chosen
+for the garbled or ambiguous lines documented below and in ``docs/paper.md``.
+It is a *second method*, for comparison with the exact local test of
+:func:`delcheck.check.verify`; it is not what delcheck's verdict rests on.
+
+**Algorithm 1** (the candidate set). With ``y_min`` and ``y_max`` the points
+of least and greatest y coordinate (the lowest-numbered one on a tie),
+``r = max(|y_min - S_p|, |y_max - S_p|) / 2`` and ``S'`` is every point of S
+with ``|S_p - S_i| <= r`` (``S_p`` itself excluded: a zero-length edge is no
+edge). That is ``radius="printed"``, the default; the prose of section 3.1
+uses the distance itself as the radius (``radius="prose"``), and
+``radius="all"`` takes ``S' = S`` (no radius).
+
+**Algorithm 2, step 2** (garbled in print: ``|S'_i - S'_j| >= |S_p - S'_j|``
+with ``S'_j`` the midpoint of ``S_p`` and the j-th point). Read as: keep
+``S'_i`` when no other candidate lies strictly inside the circle with diameter
+``S_p S'_i``. That is the *Gabriel condition* of the edge ``S_p S'_i``. With
+``M`` the midpoint, ``|S'_j - M| >= |S_p - M|`` is equivalent to
+``(S_p - S'_j) . (S'_i - S'_j) >= 0`` (the angle at ``S'_j`` is not obtuse),
+the form evaluated here.
+
+**Algorithm 2, step 3**. The kept points are put in counter-clockwise angular
+order around ``S_p`` and each ``S_k`` is removed when its cyclic neighbour
+``S_{k-1}`` or ``S_{k+1}`` lies inside *or on* (the printed ``<=``) the
+circle with diameter ``S_p S_k``. The neighbours are those of the list after
+step 2 (all removals at once); for ``k = 1`` the printed ``S_k`` is read as
+``S_{|S_t|}``, since ``|S_m - S_k| = r`` always and would remove every first
+point. After step 2 only the equality can fire: step 3 removes an edge whose
+diametral circle passes through an angular neighbour (a right angle there,
+as on the diagonals of a grid).
+
+**The verdict on a mesh**. The result ``S_t`` of vertex ``v`` is the set of
+"Delaunay edges at v". A mesh edge ``(v, w)`` is *flagged* (reported as
+non-Delaunay) when ``w`` is not in ``S_t(v)`` *and* ``v`` is not in
+``S_t(w)``: one endpoint returning it is enough. The two may differ because
+``r`` depends on ``S_p`` and step 3 on the angular order around it. Boundary
+edges are tested too (the paper does not exempt them). The report's
+``delaunay`` is then, as for :func:`delcheck.check.verify`: no flagged edge,
+no unused point, and the boundary is the convex hull.
+
+What this decides, in known terms (see ``docs/paper.md``): a flagged edge is
+exactly an edge that is not Gabriel (non-strictly), plus edges lost to the
+radius or to step 3's ties. Every Gabriel edge is Delaunay, so an interior
+edge the exact test rejects is always flagged here (no false negatives), but
+Delaunay edges opposite an obtuse angle are flagged too (false positives).
+A point that blocks the edge ``S_p S_i`` is closer to ``S_p`` than ``S_i``,
+so the radius never hides a blocker: it can only lose edges.
+
+**Exactness**. Every decision is a sign of a degree-2 polynomial of the
+coordinates (a dot product of differences, or a difference of squared
+distances), evaluated in float64 with a forward error bound and, where the
+bound does not decide it, exactly with :class:`fractions.Fraction`. The
+angular order uses the exact :func:`~delcheck.predicates.orient2d_scalar`.
+Floats are used only to pick which candidates to test first, which does not
+change any result.
+
+**Cost**. Algorithm 1 scans every point for every vertex: O(n) per vertex,
+O(n^2) in all, with ``|S'|`` typically a large fraction of n. Step 2 is
+O(|S'|^2) per vertex as printed; here each candidate is first tested against
+the 12 candidates nearest ``S_p`` (which block nearly every non-Gabriel
+candidate) and only the survivors against all of ``S'``, so a vertex costs
+O(|S'|) and a mesh O(n^2) time with O(n) memory: a fraction of a second for
+a thousand points, tens of seconds beyond ten thousand. Fine for meshes up
+to a few thousand points; use :func:`delcheck.check.verify` for anything
+larger.
+
+On the unit square split along a diagonal (exactly cocircular, so Delaunay),
+the printed radius is half the diagonal, shorter than every side: ``S'`` is
+empty and every edge is flagged. With the radius of the prose, only step 3's
+``<=`` remains, and it rejects the diagonal, whose circle passes through the
+two other corners:
+
+>>> import numpy as np
+>>> square = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+>>> tris = np.array([[0, 1, 2], [0, 2, 3]])
+>>> r = verify_paper(square, tris)
+>>> r.delaunay, [e["edge"] for e in r.non_delaunay_edges], r.findings[-1].code
+(False, [[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]], 'method_paper')
+>>> [e["edge"] for e in verify_paper(square, tris, radius="prose").non_delaunay_edges]
+[[0, 2]]
+>>> kite = np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]])
+>>> [e["edge"] for e in verify_paper(kite, tris, radius="all").non_delaunay_edges]
+[[0, 2]]
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import cmp_to_key
+
+import numpy as np
+
+from .findings import ERROR, INFO, WARNING, Finding
+from .mesh import next_halfedge, prev_halfedge
+from .predicates import orient2d_scalar
+from .report import Report
+from .star import angle_excess_deg
+from .validity import validate
+
+__all__ = ["verify_paper", "paper_star", "paper_stars", "PaperStar", "METHOD_CODE", "RADII"]
+
+METHOD_CODE = "method_paper"
+
+_EPS = 2.0**-53
+# (p - j) . (i - j) = t1 + t2 in float64 is within about 4.03 eps (|t1| + |t2|)
+# of the exact value (each difference, product and the sum rounds once); 8 eps
+# leaves a wide margin. Squared distances (sums of non-negative terms) are
+# within about 4.1 eps of their value, relative; 16 eps (A + B) covers A - B.
+_DOT_BOUND = 8.0 * _EPS
+_DIST_BOUND = 16.0 * _EPS
+# Non-zero coordinate differences in this range keep every product a normal float.
+_RANGE = (2.0**-500, 2.0**500)
+# Phase one of step 2 tests every candidate against this many candidates nearest S_p.
+_NEAREST = 12
+
+
+# ---------------------------------------------------------------------------
+# exact signs
+
+
+def _in_range(*diffs: np.ndarray) -> np.ndarray:
+    lo, hi = _RANGE
+    ok = np.ones(np.broadcast_shapes(*(np.shape(d) for d in diffs)), dtype=bool)
+    for d in diffs:
+        a = np.abs(d)
+        ok &= (a == 0.0) | ((a >= lo) & (a <= hi))
+    return ok
+
+
+def _dot_exact(p, j, i) -> int:
+    """Exact sign of ``(p - j) . (i - j)`` for three points given as float pairs."""
+    px, py, jx, jy, ix, iy = (Fraction(float(v)) for v in (p[0], p[1], j[0], j[1], i[0], i[1]))
+    v = (px - jx) * (ix - jx) + (py - jy) * (iy - jy)
+    return (v > 0) - (v < 0)
+
+
+def _safe_coordinates(pts: np.ndarray) -> bool:
+    """Every coordinate is 0 or of magnitude in [2**-447, 2**499]: then every non-zero
+    difference of two coordinates lies in the filter's range (a multiple of an ulp
+    >= 2**-499, and at most 2**500), and no per-entry range test is needed."""
+    a = np.abs(pts)
+    return bool(((a == 0.0) | ((a >= 2.0**-447) & (a <= 2.0**499))).all())
+
+
+def _dot_filter(p: np.ndarray, jx: np.ndarray, jy: np.ndarray, ix: np.ndarray, iy: np.ndarray,
+                safe: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """Float sign of ``(p - j) . (i - j)`` and where it is unsure, for every pair of
+    ``i`` (rows) and ``j`` (columns).
+
+    Returns
+    -------
+    sign : ndarray of int8, shape (len(ix), len(jx))
+        Correct wherever ``unsure`` is False.
+    unsure : ndarray of bool, same shape
+    """
+    with np.errstate(all="ignore"):
+        ax, ay = (p[0] - jx)[None, :], (p[1] - jy)[None, :]
+        bx, by = ix[:, None] - jx[None, :], iy[:, None] - jy[None, :]
+        t1, t2 = ax * bx, ay * by
+        v = t1 + t2
+        sure = np.abs(v) > _DOT_BOUND * (np.abs(t1) + np.abs(t2))
+        if not safe:
+            sure &= _in_range(ax, ay, bx, by)
+    return np.sign(np.where(sure, v, 0.0)).astype(np.int8), ~sure
+
+
+def _dot_sign(p, j, i, safe: bool) -> int:
+    """Exact sign of ``(p - j) . (i - j)`` for one triple (scalar filter, then exact)."""
+    ax, ay = float(p[0]) - float(j[0]), float(p[1]) - float(j[1])
+    bx, by = float(i[0]) - float(j[0]), float(i[1]) - float(j[1])
+    t1, t2 = ax * bx, ay * by
+    v = t1 + t2
+    lo, hi = _RANGE
+    if (safe or all(d == 0.0 or lo <= abs(d) <= hi for d in (ax, ay, bx, by))) and \
+            abs(v) > _DOT_BOUND * (abs(t1) + abs(t2)):
+        return 1 if v > 0 else -1
+    return _dot_exact(p, j, i)
+
+
+def _blocked(pts: np.ndarray, p: int, rows: np.ndarray, cols: np.ndarray, safe: bool) -> np.ndarray:
+    """For each candidate in ``rows``: does a candidate of ``cols`` lie strictly inside
+    the circle with diameter ``p``-candidate (exactly)?"""
+    sign, unsure = _dot_filter(pts[p], pts[cols, 0], pts[cols, 1], pts[rows, 0], pts[rows, 1], safe)
+    other = rows[:, None] != cols[None, :]
+    blocked = ((sign < 0) & ~unsure & other).any(axis=1)
+    for r in np.flatnonzero(~blocked & (unsure & other).any(axis=1)):
+        for c in np.flatnonzero(unsure[r] & other[r]):
+            if _dot_exact(pts[p], pts[cols[c]], pts[rows[r]]) < 0:
+                blocked[r] = True
+                break
+    return blocked
+
+
+def _within(d2: np.ndarray, diffs: np.ndarray, scale: float, far_d2: float, far_ok: bool,
+            pts: np.ndarray, p: int, ids: np.ndarray, far: int) -> np.ndarray:
+    """Exactly: ``scale * |p - s|^2 <= |p - far|^2`` for each point s of ``ids``
+    (``scale`` 4 or 1, a power of two, so the scaling is exact)."""
+    A = scale * d2
+    with np.errstate(all="ignore"):
+        sure = (np.abs(A - far_d2) > _DIST_BOUND * (A + far_d2)) & _in_range(diffs[:, 0], diffs[:, 1]) & far_ok
+    result = (A <= far_d2) & sure
+    if not sure.all():
+        px, py = Fraction(float(pts[p, 0])), Fraction(float(pts[p, 1]))
+        fx, fy = Fraction(float(pts[far, 0])), Fraction(float(pts[far, 1]))
+        B = (fx - px) ** 2 + (fy - py) ** 2
+        for k in np.flatnonzero(~sure):
+            sx, sy = Fraction(float(pts[ids[k], 0])), Fraction(float(pts[ids[k], 1]))
+            result[k] = int(scale) * ((sx - px) ** 2 + (sy - py) ** 2) <= B
+    return result
+
+
+def _angular_order(pts: np.ndarray, p: int, ids: np.ndarray) -> np.ndarray:
+    """``ids`` sorted counter-clockwise around ``p`` from the direction +x (exact)."""
+    px, py = float(pts[p, 0]), float(pts[p, 1])
+
+    def half(k):  # 0: angle in [0, pi), 1: [pi, 2 pi); the sign of a float difference is exact
+        dx, dy = pts[k, 0] - px, pts[k, 1] - py
+        return 0 if (dy > 0 or (dy == 0 and dx > 0)) else 1
+
+    def compare(a, b):
+        ha, hb = half(a), half(b)
+        if ha != hb:
+            return ha - hb
+        return -orient2d_scalar(px, py, float(pts[a, 0]), float(pts[a, 1]), float(pts[b, 0]), float(pts[b, 1]))
+
+    return np.array(sorted(ids.tolist(), key=cmp_to_key(compare)), dtype=np.int64)
+
+
+# ---------------------------------------------------------------------------
+# Algorithms 1 and 2
+
+
+@dataclass(frozen=True)
+class PaperStar:
+    """One vertex's run of Algorithms 1 and 2.
+
+    Attributes
+    ----------
+    vertex : int
+        ``S_p``.
+    radius : float
+        ``r`` of Algorithm 1 step 4, in floating point (for display; the
+        membership test itself is exact).
+    candidates : ndarray of int64
+        ``S'``: the points within ``r`` of ``S_p`` (``S_p`` excluded), ascending.
+    gabriel : ndarray of int64
+        The candidates kept by step 2 (the Gabriel neighbours among ``S'``),
+        counter-clockwise around ``S_p``.
+    star : ndarray of int64
+        ``S_t``, the result after step 3, counter-clockwise: the paper's
+        "Delaunay edges" at ``S_p``.
+    """
+
+    vertex: int
+    radius: float
+    candidates: np.ndarray
+    gabriel: np.ndarray
+    star: np.ndarray
+
+
+RADII = ("printed", "prose", "all")
+
+
+class _Context:
+    """What every vertex's run shares: S, its y-extreme points, the radius reading."""
+
+    def __init__(self, points, active, radius: str):
+        if radius not in RADII:
+            raise ValueError(f"radius must be one of {RADII}, not {radius!r}")
+        self.pts = np.asarray(points, dtype=np.float64)
+        if self.pts.ndim != 2 or self.pts.shape[1] != 2:
+            raise ValueError("points must have shape (n, 2)")
+        self.active = np.arange(len(self.pts)) if active is None else np.asarray(active, dtype=np.int64)
+        y = self.pts[self.active, 1]
+        # Steps 1-2: the extreme points of least and greatest y (lowest id on a tie).
+        self.ymin, self.ymax = int(self.active[np.argmin(y)]), int(self.active[np.argmax(y)])
+        self.radius = radius
+        self.safe = _safe_coordinates(self.pts[self.active])
+
+
+def _star(ctx: _Context, p: int) -> PaperStar:
+    pts, ids, safe = ctx.pts, ctx.active, ctx.safe
+    # Algorithm 1, steps 4-5: r = max(|y_min - S_p|, |y_max - S_p|) / 2 ("printed")
+    # or without the halving ("prose"); S' = the points with |S_p - S_i| <= r.
+    diffs = pts[ids] - pts[p]
+    with np.errstate(all="ignore"):
+        d2 = diffs[:, 0] ** 2 + diffs[:, 1] ** 2
+    far_dist = max(float(np.hypot(*(pts[ctx.ymin] - pts[p]))), float(np.hypot(*(pts[ctx.ymax] - pts[p]))))
+    if ctx.radius == "all":
+        inside = np.ones(len(ids), dtype=bool)
+        radius = float("inf")
+    else:
+        scale = 4.0 if ctx.radius == "printed" else 1.0
+        radius = far_dist / 2 if ctx.radius == "printed" else far_dist
+        inside = np.zeros(len(ids), dtype=bool)
+        for far in (ctx.ymin, ctx.ymax):
+            fd = pts[far] - pts[p]
+            with np.errstate(all="ignore"):
+                far_d2 = float(fd[0] ** 2 + fd[1] ** 2)
+            far_ok = bool(_in_range(fd[0], fd[1]))
+            inside |= _within(d2, diffs, scale, far_d2, far_ok, pts, p, ids, far)
+    inside &= ids != p
+    cand = ids[inside]
+    if len(cand) == 0:
+        empty = np.zeros(0, dtype=np.int64)
+        return PaperStar(int(p), radius, empty, empty, empty)
+
+    # Algorithm 2, step 2: the Gabriel condition. Each candidate is tested
+    # against the candidates nearest S_p first, then the survivors against
+    # every candidate; exact either way, the order only saves work.
+    order = np.argsort(d2[inside], kind="stable")
+    nearest = cand[order[:_NEAREST]]
+    alive = cand[~_blocked(pts, p, cand, nearest, safe)]
+    if len(alive):
+        alive = alive[~_blocked(pts, p, alive, cand, safe)]
+    gabriel = _angular_order(pts, p, alive)
+
+    # Step 3: the printed "<=" against the cyclic angular neighbours, all at once.
+    k = len(gabriel)
+    keep = np.ones(k, dtype=bool)
+    if k >= 2:
+        P = pts[p]
+        for idx in range(k):
+            s = gabriel[idx]
+            for nb in {int(gabriel[idx - 1]), int(gabriel[(idx + 1) % k])}:
+                if _dot_sign(P, pts[nb], pts[s], safe) <= 0:
+                    keep[idx] = False
+                    break
+    return PaperStar(int(p), radius, np.sort(cand).astype(np.int64), gabriel, gabriel[keep])
+
+
+def paper_star(points: np.ndarray, vertex: int, *, active: np.ndarray | None = None,
+               radius: str = "printed") -> PaperStar:
+    """Run Algorithms 1 and 2 of the paper for one vertex ``S_p``.
+
+    Parameters
+    ----------
+    points : array_like of float64, shape (n, 2)
+        The point set S.
+    vertex : int
+        ``S_p``.
+    active : array_like of int, optional
+        The ids that make up S (default: every point), e.g. without merged
+        duplicates.
+    radius : {"printed", "prose", "all"}
+        ``"printed"``: Algorithm 1 step 4 as printed,
+        ``r = max(|y_min - S_p|, |y_max - S_p|) / 2``. ``"prose"``: the same
+        without the halving, as section 3.1 describes it ("Euclidean distance
+        between S_p and extreme point of Y co-ordinate ... act as a radius").
+        ``"all"``: no radius, ``S' = S`` (the Gabriel test alone).
+
+    Returns
+    -------
+    PaperStar
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> pts = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.5, 3.0]])
+    >>> s = paper_star(pts, 0)
+    >>> s.candidates.tolist(), s.gabriel.tolist(), s.star.tolist()
+    ([1, 2, 3], [1, 2, 3], [1, 3])
+    """
+    return _star(_Context(points, active, radius), int(vertex))
+
+
+def paper_stars(points: np.ndarray, vertices=None, *, active: np.ndarray | None = None,
+                radius: str = "printed") -> dict[int, PaperStar]:
+    """:func:`paper_star` of many vertices (default: all of ``active``), by vertex id."""
+    ctx = _Context(points, active, radius)
+    vertices = ctx.active if vertices is None else np.asarray(vertices, dtype=np.int64)
+    return {int(v): _star(ctx, int(v)) for v in vertices}
+
+
+# ---------------------------------------------------------------------------
+# the method as a verifier
+
+
+def _mesh_edges(mesh):
+    """Every undirected edge once: (half-edge, lo, hi, opposite list, interior)."""
+    flat = mesh.triangles.reshape(-1)
+    ids = np.arange(len(flat))
+    tw = mesh.halfedges
+    first = (tw < 0) | (ids < tw)
+    e = ids[first]
+    a, b = flat[e], flat[next_halfedge(e)]
+    c = flat[prev_halfedge(e)]
+    interior = tw[e] >= 0
+    d = np.where(interior, flat[prev_halfedge(np.where(interior, tw[e], 0))], -1)
+    return e, np.minimum(a, b), np.maximum(a, b), c, d, interior
+
+
+def _angle_deg(pts, apex, u, v) -> np.ndarray:
+    a, b = pts[u] - pts[apex], pts[v] - pts[apex]
+    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+    return np.degrees(np.arctan2(np.abs(cross), dot))
+
+
+def verify_paper(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    *,
+    file: str | None = None,
+    projection: str = "2d",
+    merge_duplicates: bool = False,
+    radius: str = "printed",
+) -> Report:
+    """Check ``triangles`` with the seed paper's Algorithms 1 and 2.
+
+    The same :class:`~delcheck.report.Report` as :func:`delcheck.check.verify`
+    in ``mode="delaunay"``: validity findings first, then the method's
+    findings, ending with an info finding ``method_paper``; the same exit
+    codes. ``non_delaunay_edges`` are the mesh edges neither endpoint's
+    ``S_t`` returns (see the module docstring), with the same keys: for a
+    boundary edge ``opposite`` has its one opposite vertex, and
+    ``angle_excess_deg`` is always the sum of the angles opposite the edge
+    minus 180 degrees, so it is ``<= 0`` on the edges the exact test accepts.
+    ``cocircular_edges`` is not computed by this method and stays 0.
+
+    Parameters
+    ----------
+    points : array_like of float64, shape (n, 2)
+    triangles : array_like of int, shape (m, 3)
+    file : str, optional
+        Recorded in the report.
+    projection : str
+        Recorded in the report (``"2d"``, ``"planar"``, ``"height_field"``).
+    merge_duplicates : bool
+        As for :func:`delcheck.check.verify`; merged duplicates are not part of S.
+    radius : {"printed", "prose", "all"}
+        The reading of Algorithm 1's radius; see :func:`paper_star`. The
+        default is the algorithm as printed.
+
+    Returns
+    -------
+    Report
+    """
+    if radius not in RADII:
+        raise ValueError(f"radius must be one of {RADII}, not {radius!r}")
+    started = time.perf_counter()
+    points = np.asarray(points, dtype=np.float64)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise ValueError("points must have shape (n, 2)")
+    triangles = np.asarray(triangles).reshape(-1, 3)
+    n = len(points)
+    report = Report(file=file, points=n, triangles=len(triangles), mode="delaunay", projection=projection)
+    if projection == "height_field":
+        report.findings.append(Finding.make(
+            "height_field", INFO, "3D height field (terrain): checked in its xy projection"))
+    validation = validate(points, triangles, merge_duplicates=merge_duplicates)
+    report.findings.extend(validation.findings)
+    marker = Finding.make(METHOD_CODE, INFO,
+                          f"checked with the seed paper's Algorithms 1 and 2 (radius {radius!r}; a Gabriel-type "
+                          "test, not the exact empty-circle test): see docs/paper.md")
+    mesh = validation.mesh
+    if mesh is None or any(f.severity == ERROR for f in report.findings):
+        report.findings.append(marker)
+        report.valid = False
+        report.seconds = time.perf_counter() - started
+        return report
+
+    report.valid = True
+    report.unused_points = validation.unused_points.tolist()
+    report.boundary_is_convex_hull = validation.boundary_is_convex_hull
+    if len(validation.unused_points):
+        report.findings.append(Finding.make(
+            "unused_points", WARNING,
+            f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
+            vertices=validation.unused_points))
+    if not validation.boundary_is_convex_hull:
+        report.findings.append(Finding.make(
+            "boundary_not_convex_hull", WARNING,
+            "the boundary is not the convex hull of the points (holes or concavities)"))
+
+    pts = mesh.points
+    active = np.flatnonzero(validation.vertex_map == np.arange(n))
+    used = np.unique(mesh.triangles)
+    stars = paper_stars(pts, used, active=active, radius=radius)
+    returned = set()
+    for v, s in stars.items():
+        for w in s.star.tolist():
+            returned.add((min(v, w), max(v, w)))
+
+    e, lo, hi, c, d, interior = _mesh_edges(mesh)
+    report.interior_edges = int(np.count_nonzero(interior))
+    mesh_keys = set(zip(lo.tolist(), hi.tolist()))
+    flagged = np.array([(u, w) not in returned for u, w in zip(lo.tolist(), hi.tolist())], dtype=bool)
+    idx = np.flatnonzero(flagged)
+    idx = idx[np.lexsort((hi[idx], lo[idx]))]
+
+    excess = np.empty(len(idx))
+    inner = interior[idx]
+    if inner.any():
+        excess[inner] = angle_excess_deg(mesh, e[idx[inner]])
+    if (~inner).any():
+        b = idx[~inner]
+        excess[~inner] = _angle_deg(pts, c[b], lo[b], hi[b]) - 180.0
+    rows = []
+    for k, x in zip(idx.tolist(), excess.tolist()):
+        opp = sorted((int(c[k]), int(d[k]))) if interior[k] else [int(c[k])]
+        rows.append({"edge": [int(lo[k]), int(hi[k])], "opposite": opp, "angle_excess_deg": float(x),
+                     "location": ((pts[lo[k]] + pts[hi[k]]) / 2).tolist()})
+    report.non_delaunay_edges = rows
+
+    boundary_flagged = int(np.count_nonzero(flagged & ~interior))
+    if boundary_flagged:
+        report.findings.append(Finding.make(
+            "paper_boundary_edges", INFO,
+            f"{boundary_flagged} of the flagged edges are boundary edges (the exact test never rejects one)",
+            count=boundary_flagged))
+    missing = sorted(returned - mesh_keys)
+    if missing:
+        report.findings.append(Finding.make(
+            "paper_missing_edges", INFO,
+            f"{len(missing)} edges returned by getStar are not edges of the mesh",
+            vertices=np.unique(np.array(missing, dtype=np.int64)), count=len(missing)))
+    report.findings.append(marker)
+    report.delaunay = not rows and not report.unused_points and report.boundary_is_convex_hull
+    report.seconds = time.perf_counter() - started
+    return report
