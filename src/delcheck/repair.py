@@ -97,6 +97,9 @@ class RepairResult:
         merged duplicates, ...).
     check : Report
         The self-check's :func:`delcheck.check.verify` report on the result.
+    timings : dict
+        Seconds per phase: ``validate``, ``repair`` (filling, flips,
+        insertion, or the rebuild), ``stats``, ``self_check``.
     """
 
     points: np.ndarray
@@ -115,6 +118,7 @@ class RepairResult:
     vertex_map: np.ndarray | None = None
     findings: list = field(default_factory=list)
     check: object = None
+    timings: dict = field(default_factory=dict)
 
     @property
     def unchanged(self) -> np.ndarray:
@@ -206,35 +210,14 @@ def _flip_nb(T, H, fixed, stack, sp, instack, e):
 
 
 @njit(cache=True, nogil=True)
-def _lawson_kernel(T, H, fixed, px, py, stack, sp, instack, res_e, res_quad, res_sign, pend_e, pend_quad):
-    """The Lawson flip loop over the flat arrays.
+def _drain(T, H, fixed, px, py, stack, sp, instack, pend_e, pend_quad, npend, work):
+    """Pop, test and flip until the stack is empty or ``pend_e`` is full.
 
-    Pops half-edges from ``stack[:sp]`` and flips each whose quad fails the
-    exact in-circle test strictly. Edges the kernel cannot decide (sentinel
-    ``UNDECIDED``) are written to ``pend_e`` / ``pend_quad`` (its four vertices
-    ``a, b, c, d``) and skipped; the loop returns when the stack is empty or
-    ``pend_e`` is full. The caller decides the pending edges exactly and calls
-    again with them as ``res_e`` / ``res_quad`` / ``res_sign``: a resolved edge
-    whose quad is unchanged is flipped when its sign is > 0, one whose quad
-    changed meanwhile is simply re-queued.
-
-    Returns ``(sp, n_pending, flips)``.
+    An edge the in-circle kernel cannot decide (``UNDECIDED``) is recorded in
+    ``pend_e`` / ``pend_quad`` (its vertices ``a, b, c, d``) and skipped.
+    Returns ``(sp, npend, flips)``.
     """
-    work = np.empty(WORKSPACE_SIZE)
     flips = 0
-    for k in range(res_e.shape[0]):
-        e = res_e[k]
-        tw = H[e]
-        if tw < 0 or fixed[e] != 0:
-            continue
-        if (T[e] != res_quad[k, 0] or T[_nx(e)] != res_quad[k, 1] or T[_pv(e)] != res_quad[k, 2]
-                or T[_pv(tw)] != res_quad[k, 3]):
-            sp = _push_nb(stack, sp, instack, H, fixed, e)
-            continue
-        if res_sign[k] > 0:
-            sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
-            flips += 1
-    npend = 0
     cap = pend_e.shape[0]
     while sp > 0 and npend < cap:
         sp -= 1
@@ -259,6 +242,39 @@ def _lawson_kernel(T, H, fixed, px, py, stack, sp, instack, res_e, res_quad, res
             sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
             flips += 1
     return sp, npend, flips
+
+
+@njit(cache=True, nogil=True)
+def _lawson_kernel(T, H, fixed, px, py, stack, sp, instack, res_e, res_quad, res_sign, pend_e, pend_quad):
+    """The Lawson flip loop over the flat arrays.
+
+    Pops half-edges from ``stack[:sp]`` and flips each whose quad fails the
+    exact in-circle test strictly. Edges the kernel cannot decide (sentinel
+    ``UNDECIDED``) are written to ``pend_e`` / ``pend_quad`` and skipped; the
+    loop returns when the stack is empty or ``pend_e`` is full. The caller
+    decides the pending edges exactly and calls again with them as ``res_e``
+    / ``res_quad`` / ``res_sign``: a resolved edge whose quad is unchanged is
+    flipped when its sign is > 0, one whose quad changed meanwhile is simply
+    re-queued.
+
+    Returns ``(sp, n_pending, flips)``.
+    """
+    work = np.empty(WORKSPACE_SIZE)
+    flips = 0
+    for k in range(res_e.shape[0]):
+        e = res_e[k]
+        tw = H[e]
+        if tw < 0 or fixed[e] != 0:
+            continue
+        if (T[e] != res_quad[k, 0] or T[_nx(e)] != res_quad[k, 1] or T[_pv(e)] != res_quad[k, 2]
+                or T[_pv(tw)] != res_quad[k, 3]):
+            sp = _push_nb(stack, sp, instack, H, fixed, e)
+            continue
+        if res_sign[k] > 0:
+            sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
+            flips += 1
+    sp, npend, more = _drain(T, H, fixed, px, py, stack, sp, instack, pend_e, pend_quad, 0, work)
+    return sp, npend, flips + more
 
 
 @njit(cache=True, nogil=True)
@@ -313,8 +329,8 @@ def _sweep_kernel(order, px, py, T, H):
     """x-sorted sweep triangulation of the points ``order`` (lexicographically sorted).
 
     Each point is joined to every hull edge it sees strictly. Returns the
-    number of triangles, -1 when a predicate was undecided (use the Python
-    sweep), or -2 when all points are collinear.
+    number of triangles, -1 when an orientation was undecided (use the
+    Python sweep), or -2 when all points are collinear.
     """
     work = np.empty(64)
     n = order.shape[0]
@@ -985,10 +1001,32 @@ def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
     return w
 
 
-def _edge_keys(tris: np.ndarray, n: int) -> np.ndarray:
+def _sorted_unique(keys: np.ndarray) -> np.ndarray:
+    """``np.unique`` by sorting (much faster than numpy 2.4's hash-based unique on int64)."""
+    k = np.sort(keys)
+    return k[np.r_[True, k[1:] != k[:-1]]] if len(k) else k
+
+
+def _member(keys: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
+    """``np.isin(keys, sorted_set)`` for a sorted, duplicate-free ``sorted_set``."""
+    if len(sorted_set) == 0:
+        return np.zeros(len(keys), dtype=bool)
+    i = np.minimum(np.searchsorted(sorted_set, keys), len(sorted_set) - 1)
+    return sorted_set[i] == keys
+
+
+def _halfedge_keys(tris: np.ndarray, n: int) -> np.ndarray:
     a = tris.reshape(-1)
     b = tris[:, [1, 2, 0]].reshape(-1)
-    return np.unique(np.minimum(a, b) * np.int64(max(n, 1)) + np.maximum(a, b))
+    return np.minimum(a, b) * np.int64(max(n, 1)) + np.maximum(a, b)
+
+
+def _common_count(a: np.ndarray, b: np.ndarray) -> int:
+    """How many values two duplicate-free arrays share (one sort, no random access)."""
+    if len(a) == 0 or len(b) == 0:
+        return 0
+    c = np.sort(np.concatenate([a, b]))
+    return int(np.count_nonzero(c[1:] == c[:-1]))
 
 
 def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
@@ -996,20 +1034,54 @@ def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
     src = np.full(len(out), -1, dtype=np.int64)
     if len(out) == 0 or len(inp) == 0:
         return src
-    a = np.ascontiguousarray(np.sort(out, axis=1))
-    b = np.ascontiguousarray(np.sort(inp, axis=1))
-    allr = np.vstack([b, a])
-    order = np.lexsort((np.arange(len(allr)), allr[:, 2], allr[:, 1], allr[:, 0]))
-    s = allr[order]
-    new = np.r_[True, (s[1:] != s[:-1]).any(axis=1)]
-    gid = np.cumsum(new) - 1
-    first = order[np.flatnonzero(new)]  # smallest index of each group (stable by arange)
-    rep = first[gid]  # per sorted row, the group's first row
+    allr = np.sort(np.vstack([inp, out]), axis=1)
+    n = int(allr.max()) + 1
+    if n < (1 << 21):
+        key = (allr[:, 0] * n + allr[:, 1]) * n + allr[:, 2]
+        order = np.argsort(key)
+        sk = key[order]
+        new = np.r_[True, sk[1:] != sk[:-1]]
+    else:
+        order = np.lexsort((allr[:, 2], allr[:, 1], allr[:, 0]))
+        srt = allr[order]
+        new = np.r_[True, (srt[1:] != srt[:-1]).any(axis=1)]
+    first = np.minimum.reduceat(order, np.flatnonzero(new))  # the smallest row index of each group
     rows = np.empty(len(allr), dtype=np.int64)
-    rows[order] = rep
-    r = rows[len(b):]
-    src[r < len(b)] = r[r < len(b)]
+    rows[order] = first[np.cumsum(new) - 1]
+    r = rows[len(inp):]
+    hit = r < len(inp)
+    src[hit] = r[hit]
     return src
+
+
+def _stats_in_place(w: _Work, keep: np.ndarray, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
+    """``source_triangles`` and ``edges_changed`` when input triangles kept their slots.
+
+    Only the slots whose triangle changed are compared in full: an unchanged
+    slot is its own source, and an edge of a changed triangle is an input edge
+    exactly when its other triangle is unchanged or a changed input triangle
+    had it.
+    """
+    m = len(tris_in)
+    slots = np.flatnonzero(keep)
+    out = w.T[: 3 * w.m].reshape(-1, 3)[slots]
+    same_slot = np.zeros(w.m, dtype=bool)
+    same_slot[:m] = (np.sort(w.T[: 3 * m].reshape(-1, 3), axis=1) == np.sort(tris_in, axis=1)).all(axis=1)
+    same = same_slot[slots]
+    src = np.where(same, slots, -1)
+    changed_rows = np.flatnonzero(~same)
+    changed_in = np.flatnonzero(~same_slot[:m])
+    if len(changed_rows) == 0:
+        return src, 0
+    if len(changed_in):
+        sub = _source_map(out[changed_rows], tris_in[changed_in])
+        src[changed_rows] = np.where(sub >= 0, changed_in[np.maximum(sub, 0)], -1)
+    he = (3 * slots[changed_rows][:, None] + np.arange(3)).reshape(-1)
+    twin = w.H[he]
+    old = (twin >= 0) & same_slot[np.maximum(twin, 0) // 3]
+    keys = _halfedge_keys(out[changed_rows], n)
+    old |= _member(keys, _sorted_unique(_halfedge_keys(tris_in[changed_in], n)))
+    return src, len(_sorted_unique(keys[~old]))
 
 
 def repair(
@@ -1084,6 +1156,13 @@ def repair(
     result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
                           lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
     expected_unused: np.ndarray | None = None
+    clock = [time.perf_counter()]
+
+    def lap(name):
+        now = time.perf_counter()
+        result.timings[name] = result.timings.get(name, 0.0) + now - clock[0]
+        clock[0] = now
+
     if len(tris_in) == 0 or rebuild:
         w, vertex_map = _rebuild(points, tris_in, lines_in, merge_duplicates)
         result.rebuilt = True
@@ -1093,6 +1172,7 @@ def repair(
         from .validity import validate
 
         validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
+        lap("validate")
         errors = [f for f in validation.findings if f.severity == ERROR]
         if errors or validation.mesh is None:
             first = errors[0] if errors else None
@@ -1109,6 +1189,7 @@ def repair(
         else:
             w, out_lines, expected_unused = repaired
 
+    lap("repair")
     keep = ~w.outside[: w.m]
     out = w.triangles()[keep]
     result.triangles = out
@@ -1119,22 +1200,24 @@ def repair(
     used[out.reshape(-1)] = True
     representative = vertex_map == np.arange(n)
     result.unused_points = np.flatnonzero(~used & representative)
-    valid_in = tris_in[((tris_in >= 0) & (tris_in < n)).all(axis=1)] if len(tris_in) else tris_in
-    mapped_in = vertex_map[valid_in] if len(valid_in) else valid_in
+    valid_rows = np.flatnonzero(((tris_in >= 0) & (tris_in < n)).all(axis=1))
+    mapped_in = vertex_map[tris_in[valid_rows]]
     used_in = np.zeros(n, dtype=bool)
     used_in[mapped_in.reshape(-1)] = True
     result.inserted_points = int(np.count_nonzero(used & ~used_in))
     result.triangles_added = len(out) if result.rebuilt else len(out) - len(tris_in)
-    keys_in = _edge_keys(mapped_in, n) if len(mapped_in) else np.zeros(0, dtype=np.int64)
-    result.edges_changed = int(np.count_nonzero(~np.isin(_edge_keys(out, n), keys_in)))
-    if len(valid_in) == len(tris_in):
-        result.source_triangles = _source_map(out, mapped_in)
+    if not result.rebuilt:
+        result.source_triangles, result.edges_changed = _stats_in_place(w, keep, mapped_in, n)
     else:
         src = _source_map(out, mapped_in)
-        ids = np.flatnonzero(((tris_in >= 0) & (tris_in < n)).all(axis=1))
-        result.source_triangles = np.where(src >= 0, ids[np.maximum(src, 0)], -1)
+        result.source_triangles = np.where(src >= 0, valid_rows[np.maximum(src, 0)], -1) if len(valid_rows) else src
+        new_keys = _sorted_unique(_halfedge_keys(out, n))
+        old_keys = _sorted_unique(_halfedge_keys(mapped_in, n))
+        result.edges_changed = len(new_keys) - _common_count(new_keys, old_keys)
 
+    lap("stats")
     _self_check(result, merge_duplicates, expected_unused)
+    lap("self_check")
     result.seconds = time.perf_counter() - started
     return result
 
@@ -1171,16 +1254,15 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
         a, b = vertex_map[lines_in[:, 0]], vertex_map[lines_in[:, 1]]
         if (a == b).any():
             raise InvalidMeshError(f"{int((a == b).sum())} line cells join vertices that were merged into one")
-        keys = np.unique(np.minimum(a, b) * np.int64(n) + np.maximum(a, b))
-        start, end = tris.reshape(-1), tris[:, [1, 2, 0]].reshape(-1)
-        he_keys = np.minimum(start, end) * np.int64(n) + np.maximum(start, end)
-        missing = keys[~np.isin(keys, he_keys)]
+        keys = _sorted_unique(np.minimum(a, b) * np.int64(n) + np.maximum(a, b))
+        he_keys = _halfedge_keys(tris, n)
+        missing = keys[~_member(keys, _sorted_unique(he_keys))]
         if len(missing):
             i, j = int(missing[0] // n), int(missing[0] % n)
             raise InvalidMeshError(
                 f"{len(missing)} constraint segments are not edges of the triangulation, e.g. ({i}, {j}); "
                 "repair does not insert segments")
-        w.fixed[: 3 * m] = np.isin(he_keys, keys).astype(np.uint8)
+        w.fixed[: 3 * m] = _member(he_keys, keys).astype(np.uint8)
         line_set = {(int(k // n), int(k % n)) for k in keys}
 
     convex_fill = True  # the (filled) domain is one convex loop: walks cannot get stuck
