@@ -14,6 +14,9 @@ import itertools
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 from numba import njit
 
 from delcheck import _kernels as K
@@ -364,6 +367,29 @@ def test_all_permutations_of_degenerate_rows():
         tri = [np.array([[0.1, 0.1]]), np.array([[0.3, 0.3]]), np.array([[0.7, 0.7]])]
         ref, _ = check_orient(*(tri[k] for k in perm))
         assert ref[0] == 0
+
+
+# ---------------------------------------------------------------------------
+# property: any finite floats (subnormals, -0.0, the largest floats, ...)
+
+_finite_floats = st.one_of(
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 2.0**-1022, 1.7976931348623157e308, 0.1, 0.3, 1.0, 65.0]),
+    st.integers(-8, 8).map(float),
+)
+
+
+@given(
+    hnp.arrays(np.float64, st.tuples(st.integers(1, 40), st.just(8)), elements=_finite_floats),
+    st.integers(-1074, 1023),
+)
+def test_property_any_finite_floats(coords, k):
+    with np.errstate(over="ignore", under="ignore"):
+        scaled = np.clip(coords * 2.0**k, -1.7976931348623157e308, 1.7976931348623157e308)
+    for arr in (coords, scaled):
+        arr = np.where(np.isfinite(arr), arr, 1.0)
+        check_orient(arr[:, 0:2], arr[:, 2:4], arr[:, 4:6])
+        check_incircle(arr[:, 0:2], arr[:, 2:4], arr[:, 4:6], arr[:, 6:8])
 
 
 # ---------------------------------------------------------------------------

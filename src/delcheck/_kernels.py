@@ -48,29 +48,42 @@ Method
 
 When the exact stage is exact, and when the sentinel is returned
 --------------------------------------------------------------------
-Over the non-zero coordinates of one call, let ``E`` be the largest binary
-exponent (``|x| < 2**E``, the ``frexp`` exponent) and ``t`` the smallest
-exponent of a lowest set bit (``x = odd * 2**t``). Every expansion component
-of a degree-``n`` intermediate is then an integer multiple of ``2**(n*t)`` and
-smaller than about ``2**(n*E + 12)``; expansion arithmetic is exact (it
-behaves as with an unbounded exponent) when those stay inside the float64
-range. The code requires
+Expansion arithmetic is exact only while no intermediate overflows or loses
+bits below the subnormal grid ``2**-1074``. The exact stage therefore tracks,
+for every node of its evaluation tree, a pair ``(L, H)``: the node's
+components are integer multiples of ``2**L`` and smaller than ``2**H``.
 
-* orient2d (degree 2): ``t >= -537`` and ``E <= 500``;
-* incircle (degree 4): ``t >= -268`` and ``E <= 250``.
+* Leaves are the exact coordinate differences (``x + y`` from ``Two_Diff``):
+  ``L`` is the exponent of the lowest set bit of ``x`` and ``y``, ``H`` the
+  ``frexp`` exponent of ``x``.
+* A product adds the bounds (``H1 + H2 + 2``); a sum takes ``min L`` and
+  ``max H + 1``. orient2d has nodes of degree 1 and 2 (``acx*bcy``,
+  ``acy*bcx``, their difference); incircle of degree 1, 2 (the squares, the
+  lifts, the cross products) and 4 (``lift*cross`` and the running sum).
+* Multiplying every coordinate by ``2**s`` (exact, and neither sign changes:
+  both determinants are homogeneous) moves a degree-``n`` node to
+  ``(L + n*s, H + n*s)``. The kernel needs ``L + n*s >= -1074`` and
+  ``H + n*s <= 1020`` at every node, and uses the feasible ``s`` nearest 0.
 
-If a call violates this but ``E - t <= 1037`` (orient2d) or ``E - t <= 518``
-(incircle), all its coordinates are multiplied by ``2**s`` with
-``s = max(-E, t_min - t)`` (largest magnitude about ``2**0``, or the lowest bit
-at the lowest permitted exponent): this is exact, and both determinants are
-homogeneous, so the sign is unchanged. Otherwise, that is when the coordinates
-of one call span more than 1037 (orient2d) / 518 (incircle) binary orders of
-magnitude from the lowest set bit of the smallest to the top of the largest
-(for example mixing ``1e-300`` with ``1e300``, or ``1e-80`` with ``1e80`` for
-incircle, or ``1.0`` with ``1e300`` for orient2d), **and** the filter could not
-decide, the kernels return :data:`UNDECIDED`. They also return it for
-non-finite input (NaN or infinity), which is outside the contract; the batch
-wrappers raise ``ValueError`` for such rows.
+Calls whose non-zero coordinates all lie in ``[2**-485, 2**500)`` (orient2d)
+or ``[2**-216, 2**250)`` (incircle) satisfy this with ``s = 0`` and skip the
+bookkeeping. If some coordinate reaches ``2**1022``, all are first multiplied
+by 1/4 so that differences cannot overflow (this needs every coordinate's
+lowest set bit ``>= 2**-1072``).
+
+The kernels return :data:`UNDECIDED` (2) exactly when the float filter fails
+and either (a) no integer ``s`` satisfies every node, or (b) the 1/4 prescaling
+would be inexact, or (c) a coordinate is NaN or infinite (outside the
+contract; the batch wrappers raise ``ValueError`` for such rows). Neither (a)
+nor (b) can happen when the largest non-zero ``|coordinate|`` of the call is at
+most ``2**983`` (orient2d) / ``2**464`` (incircle) times the smallest, so
+``UNDECIDED`` needs coordinates spanning more than about 296 (orient2d) / 139
+(incircle) decimal orders of magnitude within one call, in a way that tiny
+bits meet tiny bits in a product: for example ``orient2d((1e-300, 0), (1e300,
+0), (2e300, 1e-300))``, ``incircle((0, 0), (1, 0), (0, 1), (0.5, 1e-300))`` or
+``incircle((1e80, 0), (0, 1e80), (-1e80, 0), (1e-80, 1e-80))``. Wide ranges are
+often still decided, e.g. ``orient2d((0, 0), (1, 0), (0.5, 1e-300))`` or
+``incircle((0, 0), (1, 0), (0, 1), (0.5, 1e-140))``.
 
 >>> orient2d_nb(0.0, 0.0, 1.0, 0.0, 0.5, 1e-300)
 1
@@ -647,11 +660,14 @@ def orient2d_nb_ws(ax, ay, bx, by, cx, cy, work):
     """:func:`orient2d_nb` using the caller's scratch ``work``.
 
     ``work`` is a C-contiguous float64 array of length >= 52 (any
-    :func:`workspace` will do); reuse it across calls to avoid allocation.
+    :func:`workspace` will do; a shorter one raises ``ValueError`` when the
+    exact stage needs it); reuse it across calls to avoid allocation.
     """
     r = _orient2d_filter(ax, ay, bx, by, cx, cy)
     if r != _FILTER_FAIL:
         return r
+    if work.shape[0] < 52:
+        raise ValueError("orient2d_nb_ws: workspace too short")
     return _orient2d_slow(ax, ay, bx, by, cx, cy, _data_ptr(work))
 
 
@@ -842,11 +858,14 @@ def incircle_nb_ws(ax, ay, bx, by, cx, cy, dx, dy, work):
     """:func:`incircle_nb` using the caller's scratch ``work``.
 
     ``work`` is a C-contiguous float64 array of length >= ``WORKSPACE_SIZE``
-    (see :func:`workspace`); reuse it across calls to avoid allocation.
+    (see :func:`workspace`; a shorter one raises ``ValueError`` when the exact
+    stage needs it); reuse it across calls to avoid allocation.
     """
     r = _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy)
     if r != _FILTER_FAIL:
         return r
+    if work.shape[0] < WORKSPACE_SIZE:
+        raise ValueError("incircle_nb_ws: workspace shorter than WORKSPACE_SIZE")
     return _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, _data_ptr(work))
 
 
@@ -975,3 +994,41 @@ def incircle_batch(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -
     if _incircle_rows(pts[0], pts[1], pts[2], pts[3], out):
         _resolve(out, pts, _predicates.incircle_exact)
     return out
+
+
+def _benchmark(n: int = 2_000_000, repeat: int = 3, seed: int = 1) -> None:
+    """Print the throughput of :func:`incircle_batch` against
+    :func:`delcheck.predicates.incircle` on ``n`` all-cocircular grid quads.
+
+    Each quad is an axis-aligned rectangle of grid points (cocircular, so the
+    float filter fails on every row). Not a test; run with
+    ``python -c "from delcheck._kernels import _benchmark; _benchmark()"``.
+    """
+    import time
+
+    rng = np.random.default_rng(seed)
+    for name, step in (("i/10", 0.1), ("i*0.001", 0.001), ("integers", 1.0)):
+        i0 = rng.integers(0, 1000, n)
+        j0 = rng.integers(0, 1000, n)
+        i1 = i0 + rng.integers(1, 20, n)
+        j1 = j0 + rng.integers(1, 20, n)
+        if step == 0.1:
+            x0, x1, y0, y1 = i0 / 10.0, i1 / 10.0, j0 / 10.0, j1 / 10.0
+        else:
+            x0, x1, y0, y1 = i0 * step, i1 * step, j0 * step, j1 * step
+        quads = [np.column_stack(v) for v in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+        incircle_batch(*(q[:10] for q in quads))  # compile or load from cache
+        best = np.inf
+        for _ in range(repeat):
+            t = time.perf_counter()
+            got = incircle_batch(*quads)
+            best = min(best, time.perf_counter() - t)
+        t = time.perf_counter()
+        ref = _predicates.incircle(*quads)
+        t_ref = time.perf_counter() - t
+        assert np.array_equal(got, ref) and not got.any()
+        print(
+            f"{name:9s} n={n}: incircle_batch {best:.3f} s ({best / n * 1e9:.0f} ns/quad), "
+            f"predicates.incircle {t_ref:.3f} s ({t_ref / n * 1e9:.0f} ns/quad, "
+            f"{_predicates.filter_stats['incircle_exact']} exact rows), speed-up {t_ref / best:.1f}x"
+        )
