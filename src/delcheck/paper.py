@@ -100,7 +100,6 @@ from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import next_halfedge, prev_halfedge
 from .predicates import orient2d_scalar
 from .report import Report
-from .star import angle_excess_deg
 from .validity import validate
 
 __all__ = ["verify_paper", "paper_star", "paper_stars", "PaperStar", "METHOD_CODE", "RADII"]
@@ -397,10 +396,15 @@ def _mesh_edges(mesh):
 
 
 def _angle_deg(pts, apex, u, v) -> np.ndarray:
-    a, b = pts[u] - pts[apex], pts[v] - pts[apex]
-    cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
-    return np.degrees(np.arctan2(np.abs(cross), dot))
+    """The angle at ``apex`` between ``u`` and ``v``, in degrees (floating point;
+    each vector is scaled to unit size first, so huge coordinates cannot overflow)."""
+    with np.errstate(all="ignore"):
+        a, b = pts[u] - pts[apex], pts[v] - pts[apex]
+        a = a / np.abs(a).max(axis=1, keepdims=True)
+        b = b / np.abs(b).max(axis=1, keepdims=True)
+        cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+        dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
+        return np.degrees(np.arctan2(np.abs(cross), dot))
 
 
 def verify_paper(
@@ -495,13 +499,12 @@ def verify_paper(
     idx = np.flatnonzero(flagged)
     idx = idx[np.lexsort((hi[idx], lo[idx]))]
 
-    excess = np.empty(len(idx))
+    # The sum of the angles opposite each flagged edge, minus 180 degrees (one
+    # angle for a boundary edge): > 0 exactly where the exact test rejects it.
+    excess = _angle_deg(pts, c[idx], lo[idx], hi[idx]) - 180.0
     inner = interior[idx]
     if inner.any():
-        excess[inner] = angle_excess_deg(mesh, e[idx[inner]])
-    if (~inner).any():
-        b = idx[~inner]
-        excess[~inner] = _angle_deg(pts, c[b], lo[b], hi[b]) - 180.0
+        excess[inner] += _angle_deg(pts, d[idx[inner]], lo[idx[inner]], hi[idx[inner]])
     rows = []
     for k, x in zip(idx.tolist(), excess.tolist()):
         opp = sorted((int(c[k]), int(d[k]))) if interior[k] else [int(c[k])]
