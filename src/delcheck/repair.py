@@ -100,6 +100,10 @@ class RepairResult:
     timings : dict
         Seconds per phase: ``validate``, ``repair`` (filling, flips,
         insertion, or the rebuild), ``stats``, ``self_check``.
+    exact_fallbacks : int
+        Steps the compiled kernels could not decide (coordinates spanning
+        extreme exponent ranges) and that were decided in Python instead:
+        in-circle tests, point walks, or the whole sweep.
     """
 
     points: np.ndarray
@@ -119,6 +123,7 @@ class RepairResult:
     findings: list = field(default_factory=list)
     check: object = None
     timings: dict = field(default_factory=dict)
+    exact_fallbacks: int = 0
 
     @property
     def unchanged(self) -> np.ndarray:
@@ -487,6 +492,8 @@ class _Work:
         self.sp = 0
         self.m = m
         self.flips = 0
+        self.exact_fallbacks = 0
+        self._xy_lists = None
         self.seed = 12345
         self.pend_e = np.empty(self.PENDING, dtype=np.int64)
         self.pend_quad = np.empty((self.PENDING, 4), dtype=np.int64)
@@ -543,6 +550,7 @@ class _Work:
             self.flips += int(flips)
             if npend == 0 and self.sp == 0:
                 return
+            self.exact_fallbacks += int(npend)
             res_e = self.pend_e[:npend].copy()
             res_quad = self.pend_quad[:npend].copy()
             a, b, c, d = (res_quad[:, i] for i in range(4))
@@ -566,8 +574,15 @@ class _Work:
             g = _pv_py(int(H[g]))
         return g
 
+    @property
+    def xy_lists(self) -> tuple[list[float], list[float]]:
+        """Coordinates as Python floats, for the scalar predicate (no numpy overflow warnings)."""
+        if self._xy_lists is None:
+            self._xy_lists = (self.px.tolist(), self.py.tolist())
+        return self._xy_lists
+
     def orient(self, a: int, b: int, c: int) -> int:
-        px, py = self.px, self.py
+        px, py = self.xy_lists
         return orient2d_scalar(px[a], py[a], px[b], py[b], px[c], py[c])
 
     def replace(self, old_slots, new_tris, inner_fixed=None, outside_flags=None) -> list[int]:
@@ -851,7 +866,8 @@ def _fill_hull(w: _Work, mark_outside: bool) -> tuple[bool, int]:
 def _walk_py(w: _Work, t: int, v: int, seed: int, max_steps: int):
     """:func:`_walk_kernel` with Python-exact orientation (for undecided kernels)."""
     came = -1
-    qx, qy = w.px[v], w.py[v]
+    px, py = w.xy_lists
+    qx, qy = px[v], py[v]
     T, H = w.T, w.H
     for _ in range(max_steps):
         base = 3 * t
@@ -864,7 +880,7 @@ def _walk_py(w: _Work, t: int, v: int, seed: int, max_steps: int):
             if e == came:
                 continue
             a, b = int(T[e]), int(T[_nx_py(e)])
-            o = orient2d_scalar(w.px[a], w.py[a], w.px[b], w.py[b], qx, qy)
+            o = orient2d_scalar(px[a], py[a], px[b], py[b], qx, qy)
             if o < 0:
                 tw = int(H[e])
                 if tw < 0:
@@ -987,7 +1003,8 @@ def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
     if m == -2:
         raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
     if m == -1:
-        tris = np.array(_sweep_py(order.tolist(), w.px, w.py), dtype=np.int64)
+        w.exact_fallbacks += 1
+        tris = np.array(_sweep_py(order.tolist(), *w.xy_lists), dtype=np.int64)
         if not len(tris):
             raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
         from .mesh import pair_halfedges
@@ -1196,6 +1213,7 @@ def repair(
     result.lines = out_lines
     result.vertex_map = vertex_map
     result.flips = w.flips
+    result.exact_fallbacks = w.exact_fallbacks
     used = np.zeros(n, dtype=bool)
     used[out.reshape(-1)] = True
     representative = vertex_map == np.arange(n)
@@ -1306,6 +1324,7 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
         max_steps = 4 * w.m + 100
         status, e, w.seed = _walk_kernel(w.T, w.H, w.px, w.py, t, w.px[v], w.py[v], w.seed, max_steps)
         if status == 3:
+            w.exact_fallbacks += 1
             status, e, w.seed = _walk_py(w, t, v, w.seed, max_steps)
         if status == 4 or (status == 2 and not convex_fill):
             status, e = _locate_brute(w, v)

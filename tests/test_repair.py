@@ -1,0 +1,661 @@
+"""Tests of delcheck.repair against independent references.
+
+References: scipy.spatial.Delaunay (Qhull) and Shewchuk's Triangle for the
+Delaunay / constrained Delaunay triangulation in general position (compared as
+sets of sorted triangles), and the brute-force exact oracle (tests/oracle.py,
+Fraction arithmetic, no delcheck code) on every output.
+
+Run as a script for the benchmark (not a test)::
+
+    python tests/test_repair.py 1e5 1e6
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import meshgen
+import oracle
+from delcheck import check as check_module
+from delcheck.errors import InternalError, InvalidMeshError, UsageError
+from delcheck.repair import RepairResult, _lawson, _lawson_reference, repair
+
+
+# --------------------------------------------------------------------------
+# helpers
+
+
+def tri_set(triangles) -> set[tuple[int, ...]]:
+    return {tuple(sorted(int(v) for v in t)) for t in np.asarray(triangles)}
+
+
+def edge_set(triangles) -> set[tuple[int, int]]:
+    out = set()
+    for a, b, c in np.asarray(triangles).tolist():
+        for u, v in ((a, b), (b, c), (c, a)):
+            out.add((min(u, v), max(u, v)))
+    return out
+
+
+def assert_delaunay(points, result: RepairResult):
+    """The oracle's full verdict plus structural checks on a default-mode result."""
+    tris = result.triangles
+    assert tris.dtype == np.int64 and tris.ndim == 2 and tris.shape[1] == 3
+    assert oracle.mesh_problems(points, tris) == []  # valid, strictly CCW as given
+    assert oracle.is_delaunay(points, tris)
+    if len(points) <= 150:
+        assert oracle.is_delaunay_global(points, tris)
+    assert oracle.area2(points, tris) == oracle.hull_area2(points)
+
+
+def assert_stats(points, triangles_in, result: RepairResult):
+    """Every statistic recomputed by brute force."""
+    tin = np.asarray(triangles_in)
+    by_set = {}
+    for i, t in enumerate(tin.tolist()):
+        by_set.setdefault(tuple(sorted(t)), i)
+    expected_src = [by_set.get(tuple(sorted(t)), -1) for t in result.triangles.tolist()]
+    assert result.source_triangles.tolist() == expected_src
+    assert result.edges_changed == len(edge_set(result.triangles) - edge_set(tin)) if len(tin) else True
+    used_in = {int(v) for v in tin.reshape(-1)}
+    used_out = {int(v) for v in result.triangles.reshape(-1)}
+    assert result.inserted_points == len(used_out - used_in)
+    if not result.rebuilt:
+        assert result.triangles_added == len(result.triangles) - len(tin)
+
+
+def flipped(points, triangles, n, seed, fixed=()):
+    return meshgen.perturbed(points, triangles, n, seed, fixed=fixed)
+
+
+# --------------------------------------------------------------------------
+# small exact cases
+
+
+def test_kite_is_flipped(kite):
+    pts, tris = kite
+    r = repair(pts, tris)
+    assert r.flips == 1 and r.edges_changed == 1
+    assert tri_set(r.triangles) == {(0, 1, 3), (1, 2, 3)}
+    assert r.source_triangles.tolist() == [-1, -1]
+    assert r.check.delaunay and not r.rebuilt
+
+
+def test_cocircular_square_unchanged(square):
+    pts, tris = square
+    r = repair(pts, tris)
+    assert r.flips == 0 and np.array_equal(r.triangles, tris)
+    assert r.source_triangles.tolist() == [0, 1]
+
+
+def test_points_untouched_and_same_array():
+    pts, tris = meshgen.random_delaunay(60, 1)
+    bad = flipped(pts, tris, 15, 2)
+    pts_copy, bad_copy = pts.copy(), bad.copy()
+    r = repair(pts, bad)
+    assert r.points is pts
+    assert np.array_equal(pts, pts_copy) and np.array_equal(bad, bad_copy)
+
+
+def test_clockwise_input_reoriented():
+    pts, tris = meshgen.random_delaunay(40, 3)
+    cw = tris[:, [0, 2, 1]]
+    r = repair(pts, cw)
+    assert r.flips == 0 and tri_set(r.triangles) == tri_set(tris)
+    assert r.source_triangles.tolist() == list(range(len(tris)))
+    assert oracle.mesh_problems(pts, r.triangles) == []
+    assert any(f.code == "reoriented_triangles" for f in r.findings)
+
+
+# --------------------------------------------------------------------------
+# default mode: equality with the references in general position
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_random_flips_give_scipy_and_triangle_dt(seed):
+    pts, tris = meshgen.random_delaunay(250, seed)
+    bad = flipped(pts, tris, 120, seed + 10)
+    r = repair(pts, bad)
+    assert tri_set(r.triangles) == tri_set(tris)
+    _, ttri = meshgen.triangle_delaunay(pts)
+    assert tri_set(r.triangles) == tri_set(ttri)
+    assert_delaunay(pts, r)
+    assert_stats(pts, bad, r)
+    assert r.flips >= r.edges_changed > 0
+
+
+def test_sweep_triangulation_input():
+    pts = meshgen.random_points(400, 5)
+    sweep = meshgen.sweep_triangulation(pts)
+    r = repair(pts, sweep)
+    assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(pts))
+    assert_delaunay(pts, r)
+    assert_stats(pts, sweep, r)
+
+
+def test_bare_point_set_and_rebuild():
+    pts = meshgen.random_points(300, 7)
+    dt = meshgen.scipy_delaunay(pts)
+    r = repair(pts)
+    assert r.rebuilt and r.rebuild_reason
+    assert tri_set(r.triangles) == tri_set(dt)
+    assert r.inserted_points == len(pts) and r.triangles_added == len(dt)
+    assert_delaunay(pts, r)
+    r2 = repair(pts, np.zeros((0, 3), dtype=np.int64))
+    assert np.array_equal(r.triangles, r2.triangles)
+    # rebuild ignores (here valid) connectivity; unchanged triangles are still mapped
+    bad = flipped(pts, dt, 40, 1)
+    r3 = repair(pts, bad, rebuild=True)
+    assert r3.rebuilt and tri_set(r3.triangles) == tri_set(dt)
+    assert_stats(pts, bad, r3)
+
+
+def test_kernel_matches_reference_path():
+    for seed in range(4):
+        pts, tris = meshgen.random_delaunay(120, seed)
+        bad = flipped(pts, tris, 60, seed)
+        a, fa = _lawson(pts, bad)
+        b, fb = _lawson_reference(pts, bad)
+        assert np.array_equal(a, b) and fa == fb
+        assert tri_set(a) == tri_set(tris)
+    # a near-degenerate case: integer grid with its sweep triangulation
+    pts, _ = meshgen.grid(7, 6, seed=0)
+    sweep = meshgen.sweep_triangulation(pts)
+    a, fa = _lawson(pts, sweep)
+    b, fb = _lawson_reference(pts, sweep)
+    assert np.array_equal(a, b) and fa == fb
+    assert oracle.non_delaunay_edges(pts, a) == []
+
+
+def test_kernel_matches_reference_with_fixed_edges():
+    pts, tris, segs = meshgen.square_with_segments(3, 60)
+    bad = flipped(pts, tris, 40, 1, fixed=segs)
+    from delcheck.mesh import pair_halfedges
+
+    flat = bad.reshape(-1)
+    end = bad[:, [1, 2, 0]].reshape(-1)
+    keys = {(min(a, b), max(a, b)) for a, b in segs.tolist()}
+    fixed = np.array([(min(a, b), max(a, b)) in keys for a, b in zip(flat.tolist(), end.tolist())])
+    H = pair_halfedges(bad, len(pts)).halfedges
+    a, fa = _lawson(pts, bad, H, fixed)
+    b, fb = _lawson_reference(pts, bad, H, fixed)
+    assert np.array_equal(a, b) and fa == fb
+    assert tri_set(a) == tri_set(tris)
+
+
+def test_determinism():
+    pts, tris = meshgen.random_delaunay(200, 11)
+    bad = flipped(pts, tris, 80, 3)
+    sub = bad[: len(bad) * 2 // 3]
+    r1, r2 = repair(pts, sub), repair(pts, sub)
+    assert np.array_equal(r1.triangles, r2.triangles) and r1.flips == r2.flips
+    assert np.array_equal(r1.source_triangles, r2.source_triangles)
+
+
+def test_idempotent():
+    pts, tris = meshgen.random_delaunay(150, 4)
+    r = repair(pts, flipped(pts, tris, 50, 4))
+    again = repair(pts, r.triangles)
+    assert again.flips == 0 and again.inserted_points == 0 and again.edges_changed == 0
+    assert np.array_equal(again.triangles, r.triangles)
+    assert again.source_triangles.tolist() == list(range(len(r.triangles)))
+
+
+# --------------------------------------------------------------------------
+# default mode: covering the hull, inserting points
+
+
+def test_non_convex_domain_filled():
+    pts, tris, _ = meshgen.l_shape()
+    r = repair(pts, tris)
+    assert r.triangles_added > 0 and not r.rebuilt
+    assert_delaunay(pts, r)
+    assert_stats(pts, tris, r)
+    # the input triangles are kept where they are already Delaunay
+    assert np.count_nonzero(r.unchanged) >= len(tris) - 2 * r.flips
+
+
+def test_hole_filled():
+    pts, tris, _ = meshgen.square_with_hole()
+    r = repair(pts, tris)
+    assert r.triangles_added > 0 and not r.rebuilt
+    assert_delaunay(pts, r)
+    assert_stats(pts, tris, r)
+
+
+def test_triangular_hole_and_vertex_star_removed():
+    pts, tris = meshgen.random_delaunay(120, 8)
+    # one interior triangle removed: a 3-edge hole closed by a single ear
+    from delcheck.mesh import pair_halfedges
+
+    H = pair_halfedges(tris, len(pts)).halfedges.reshape(-1, 3)
+    interior = np.flatnonzero((H >= 0).all(axis=1))
+    t = int(interior[len(interior) // 2])
+    r = repair(pts, np.delete(tris, t, axis=0))
+    assert tri_set(r.triangles) == tri_set(tris) and r.flips == 0 and r.triangles_added == 1
+    # the whole star of an interior vertex removed: polygon hole plus an unused point
+    counts = np.bincount(tris.reshape(-1), minlength=len(pts))
+    hull = set(oracle.boundary_edges(tris))
+    hull_v = {v for e in hull for v in e}
+    v = next(int(i) for i in np.argsort(-counts) if int(i) not in hull_v)
+    holed = tris[~(tris == v).any(axis=1)]
+    r = repair(pts, holed)
+    assert r.inserted_points == 1 and tri_set(r.triangles) == tri_set(tris)
+    assert_stats(pts, holed, r)
+
+
+def test_holes_touching_at_a_vertex():
+    """Two holes sharing one vertex (a pinch in the boundary loops)."""
+    pts, tris = meshgen.jittered_grid(8, 8, 0.2, 1)
+    v = 3 * 8 + 3
+    star = np.flatnonzero((tris == v).any(axis=1))
+    # remove two non-adjacent triangles of v's star: holes touch only at v
+    a = int(star[0])
+    shared = lambda s, t: len(set(tris[s].tolist()) & set(tris[t].tolist()))  # noqa: E731
+    b = next(int(s) for s in star[1:] if shared(a, s) == 1)
+    holed = np.delete(tris, [a, b], axis=0)
+    r = repair(pts, holed)
+    assert tri_set(r.triangles) == tri_set(tris)
+    assert_delaunay(pts, r)
+
+
+def test_unused_points_inserted_everywhere():
+    pts, tris = meshgen.grid(6, 6, seed=1)  # integer coordinates 0..5
+    extra = np.array([
+        [1.5, 0.0],  # on a hull edge
+        [1.5, 1.5],  # on an interior diagonal or inside a cell
+        [0.5, 1.0],  # on an interior axis-parallel edge
+        [2.25, 3.75],  # strictly inside
+        [6.0, 0.0],  # outside, collinear with the bottom hull edge
+        [-1.0, -1.0],  # outside a corner
+        [2.5, 9.0],  # far outside, sees several hull edges
+    ])
+    P = np.vstack([pts, extra])
+    r = repair(P, tris)
+    assert r.inserted_points == len(extra) and len(r.unused_points) == 0
+    assert_delaunay(P, r)
+    assert_stats(P, tris, r)
+
+
+def test_unused_points_random():
+    pts, tris = meshgen.random_delaunay(300, 9)
+    keep = tris[pts[tris].mean(axis=1)[:, 0] < 0.5]  # half of the mesh
+    r = repair(pts, keep)
+    assert tri_set(r.triangles) == tri_set(tris)
+    assert_delaunay(pts, r)
+    assert_stats(pts, keep, r)
+
+
+def test_several_components_rebuild():
+    p, t = meshgen.random_delaunay(40, 3)
+    P = np.vstack([p, p + [3.0, 0.0]])
+    T = np.vstack([t, t + len(p)])
+    r = repair(P, T)
+    assert r.rebuilt and "components" in r.rebuild_reason
+    assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(P))
+    assert_stats(P, T, r)
+
+
+def test_cocircular_grid_unchanged():
+    for seed in range(3):
+        pts, tris = meshgen.grid(9, 7, seed=seed)
+        r = repair(pts, tris)
+        assert r.flips == 0 and np.array_equal(r.triangles, tris)
+        pts, tris = meshgen.grid(6, 6, seed=seed, divisor=10)
+        r = repair(pts, tris)
+        assert r.flips == 0 and np.array_equal(r.triangles, tris)
+
+
+def test_cocircular_grid_minimal_change():
+    """Flips away from a grid repair only the broken cells: every cocircular cell diagonal kept."""
+    pts, tris = meshgen.grid(8, 8, seed=5)
+    bad = flipped(pts, tris, 12, 2)
+    r = repair(pts, bad)
+    assert_delaunay(pts, r)
+    # input triangles that were grid half-cells are all still there
+    half_cells = tri_set(bad) & tri_set(tris)
+    assert half_cells <= tri_set(r.triangles)
+
+
+def test_extreme_coordinates_use_exact_fallbacks():
+    rng = np.random.default_rng(0)
+    # in-circle undecided by the kernels: 1e-100 cluster with 1e100 points
+    p = np.vstack([rng.uniform(-1, 1, (15, 2)) * 1e-100, [[1e100, 0], [-1e100, 1e100], [0, -1e100]]])
+    r = repair(p, meshgen.sweep_triangulation(p))
+    assert r.exact_fallbacks > 0
+    assert_delaunay(p, r)
+    # orientation undecided: 1e-300 with 1e300 (Python sweep and walk)
+    q = np.vstack([rng.uniform(-1, 1, (15, 2)) * 1e-300, [[1e300, 0], [-1e300, 1e300], [0, -1e300]]])
+    r = repair(q)
+    assert r.exact_fallbacks > 0
+    assert_delaunay(q, r)
+    sweep = meshgen.sweep_triangulation(q)
+    r = repair(q, sweep[: len(sweep) // 2])
+    assert r.exact_fallbacks > 0 and r.inserted_points > 0
+    assert_delaunay(q, r)
+
+
+# --------------------------------------------------------------------------
+# constrained mode
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_constrained_cdt_input_unchanged(seed):
+    pts, tris, segs = meshgen.square_with_segments(seed, 50)
+    r = repair(pts, tris, segs, mode="constrained")
+    assert r.flips == 0 and np.array_equal(r.triangles, tris)
+    assert r.source_triangles.tolist() == list(range(len(tris)))
+    for make in (meshgen.l_shape, meshgen.square_with_hole):
+        p, t, s = make()
+        r = repair(p, t, s, mode="constrained")
+        assert r.flips == 0 and np.array_equal(r.triangles, t)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_constrained_repair_gives_triangle_cdt(seed):
+    pts, tris, segs = meshgen.square_with_segments(seed, 60)
+    bad = flipped(pts, tris, 50, seed, fixed=segs)
+    r = repair(pts, bad, segs, mode="constrained")
+    assert tri_set(r.triangles) == tri_set(tris)  # Triangle's CDT
+    fixed = [tuple(s) for s in segs.tolist()]
+    assert oracle.non_delaunay_edges(pts, r.triangles, fixed=fixed) == []
+    assert {tuple(sorted(s)) for s in fixed} <= edge_set(r.triangles)
+    assert set(oracle.boundary_edges(r.triangles)) == set(oracle.boundary_edges(bad))
+    assert_stats(pts, bad, r)
+    # the default mode on the same input ignores the constraints
+    d = repair(pts, bad, segs)
+    assert tri_set(d.triangles) == tri_set(meshgen.scipy_delaunay(pts))
+
+
+def test_constrained_keeps_domain_of_non_convex_input():
+    for make in (meshgen.l_shape, meshgen.square_with_hole):
+        p, t, s = make()
+        bad = flipped(p, t, 30, 1, fixed=s)
+        r = repair(p, bad, mode="constrained")  # no lines: only the boundary is fixed
+        assert oracle.area2(p, r.triangles) == oracle.area2(p, t)
+        assert set(oracle.boundary_edges(r.triangles)) == set(oracle.boundary_edges(t))
+        assert oracle.non_delaunay_edges(p, r.triangles) == []
+        assert r.check.valid and not r.check.non_delaunay_edges
+
+
+def test_constrained_unused_points():
+    pts, tris, segs = meshgen.square_with_hole()
+    extra = np.array([
+        [0.513, 0.5137],  # inside the domain
+        [1.5, 1.5],  # inside the hole: stays unused
+        [-1.0, -1.0],  # outside the square: stays unused
+        [1.5317, 1.0],  # on the hole's boundary: inserted, splits a boundary segment
+        [3.0, 1.737],  # on the outer boundary: inserted, splits a segment
+        [2.537, 0.2531],  # inside
+    ])
+    P = np.vstack([pts, extra])
+    n = len(pts)
+    r = repair(P, tris, segs, mode="constrained")
+    assert sorted(r.unused_points.tolist()) == [n + 1, n + 2]
+    assert r.inserted_points == 4
+    lines = [tuple(x) for x in r.lines.tolist()]
+    assert len(lines) == len(segs) + 2
+    assert set(lines) <= edge_set(r.triangles)
+    assert oracle.non_delaunay_edges(P, r.triangles, fixed=lines) == []
+    assert oracle.area2(P, r.triangles) == oracle.area2(pts, tris)
+    assert_stats(P, tris, r)
+    # the default mode inserts all of them and fills the hole
+    d = repair(P, tris, segs)
+    assert len(d.unused_points) == 0
+    assert_delaunay(P, d)
+
+
+def test_constrained_lines_must_be_edges():
+    pts, tris, segs = meshgen.square_with_segments(0, 30)
+    with pytest.raises(InvalidMeshError, match="not edges"):
+        repair(pts, tris, np.array([[8, 20]]) if (8, 20) not in edge_set(tris) else np.array([[8, 21]]),
+               mode="constrained")
+    with pytest.raises(InvalidMeshError):
+        repair(pts, tris, np.array([[0, len(pts)]]), mode="constrained")
+    with pytest.raises(UsageError):
+        repair(pts, tris, segs, mode="constrained", rebuild=True)
+
+
+# --------------------------------------------------------------------------
+# errors
+
+
+def test_invalid_inputs():
+    with pytest.raises(InvalidMeshError, match="collinear"):
+        repair(np.array([[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0]]))
+    with pytest.raises(InvalidMeshError, match="at least 3"):
+        repair(np.array([[0.0, 0.0], [1.0, 1.0]]))
+    with pytest.raises(InvalidMeshError, match="at least 3"):
+        repair(np.array([[0.0, 0.0], [1.0, 1.0], [0.0, 0.0]]), merge_duplicates=True)
+    with pytest.raises(InvalidMeshError, match="NaN"):
+        repair(np.array([[0.0, 0.0], [1.0, np.nan], [0.0, 1.0]]))
+    pts, tris = meshgen.random_delaunay(30, 0)
+    with pytest.raises(InvalidMeshError, match="^non_manifold_edges|^folded_edges|^overlapping"):
+        repair(pts, np.vstack([tris, tris[:1]]))
+    with pytest.raises(InvalidMeshError, match="^index_out_of_range"):
+        repair(pts, np.vstack([tris, [[0, 1, 99]]]))
+    r = repair(pts, np.vstack([tris, [[0, 1, 99]]]), rebuild=True)
+    assert r.rebuilt and tri_set(r.triangles) == tri_set(tris)
+    with pytest.raises(UsageError):
+        repair(pts, tris, mode="nope")
+    with pytest.raises(UsageError):
+        repair(pts[:, :1], tris)
+
+
+def test_duplicates():
+    pts, tris = meshgen.random_delaunay(40, 2)
+    P = np.vstack([pts, pts[:3]])
+    with pytest.raises(InvalidMeshError, match="duplicate"):
+        repair(P, tris)
+    with pytest.raises(InvalidMeshError, match="duplicate"):
+        repair(P)
+    # a triangle using the duplicate copy of vertex 0
+    T = tris.copy()
+    T[T == 0] = len(pts)
+    r = repair(P, T, merge_duplicates=True)
+    assert tri_set(r.triangles) == tri_set(tris)
+    assert r.vertex_map[len(pts)] == 0 and len(r.unused_points) == 0
+    r = repair(P, merge_duplicates=True)
+    assert tri_set(r.triangles) == tri_set(tris)
+
+
+def test_self_check_failure_raises(monkeypatch):
+    pts, tris = meshgen.random_delaunay(30, 0)
+    real = check_module.verify
+
+    def lying_verify(*args, **kwargs):
+        report = real(*args, **kwargs)
+        report.delaunay = False
+        return report
+
+    monkeypatch.setattr(check_module, "verify", lying_verify)
+    with pytest.raises(InternalError):
+        repair(pts, flipped(pts, tris, 5, 0))
+
+
+# --------------------------------------------------------------------------
+# property tests
+
+
+@st.composite
+def random_mesh(draw):
+    seed = draw(st.integers(0, 2**32 - 1))
+    n = draw(st.integers(4, 60))
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1, 1, (n, 2)) * draw(st.sampled_from([1e-8, 1.0, 1e8]))
+    return pts, seed
+
+
+@given(random_mesh(), st.integers(0, 40), st.booleans())
+@settings(max_examples=25)
+def test_property_random_points(mesh, n_flips, drop):
+    pts, seed = mesh
+    tris = meshgen.sweep_triangulation(pts) if seed % 2 else meshgen.scipy_delaunay(pts)
+    bad = flipped(pts, tris, n_flips, seed)
+    if drop and len(bad) > 2:  # leave some points unused / open concavities
+        bad = bad[: len(bad) // 2 + 1]
+    r = repair(pts, bad)
+    assert tri_set(r.triangles) == tri_set(meshgen.triangle_delaunay(pts)[1])
+    assert_delaunay(pts, r)
+    assert_stats(pts, bad, r)
+    again = repair(pts, r.triangles)
+    assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
+
+
+@st.composite
+def grid_points(draw):
+    cells = draw(st.sets(st.tuples(st.integers(0, 7), st.integers(0, 7)), min_size=3, max_size=40))
+    pts = np.array(sorted(cells), dtype=np.float64)
+    pts *= draw(st.sampled_from([1.0, 0.1, 2.0**-30, 3.0e20]))
+    return pts
+
+
+def _collinear(pts):
+    p0, p1 = pts[0], pts[1]
+    return all(oracle.orient(p0, p1, p) == 0 for p in pts)
+
+
+@given(grid_points(), st.integers(0, 2**16), st.integers(0, 30))
+@settings(max_examples=30)
+def test_property_integer_grids(pts, seed, n_flips):
+    """Many exactly cocircular and collinear points: any DT is fine, but it must be one."""
+    if _collinear(pts):
+        with pytest.raises(InvalidMeshError):
+            repair(pts)
+        return
+    sweep = flipped(pts, meshgen.sweep_triangulation(pts), n_flips, seed)
+    r = repair(pts, sweep)
+    assert_delaunay(pts, r)
+    assert_stats(pts, sweep, r)
+    again = repair(pts, r.triangles)
+    assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
+    b = repair(pts)
+    assert_delaunay(pts, b)
+    a, fa = _lawson(pts, sweep)
+    ref, fr = _lawson_reference(pts, sweep)
+    assert np.array_equal(a, ref) and fa == fr
+
+
+@given(st.integers(3, 24), st.integers(1, 3), st.integers(0, 2**16), st.booleans())
+@settings(max_examples=20)
+def test_property_cocircular_rings(n, rings, seed, center):
+    rng = np.random.default_rng(seed)
+    parts = [meshgen.circle_points(n, radius=float(k), phase=float(rng.uniform(0, 6.3)), with_center=False)
+             for k in range(1, rings + 1)]
+    if center:
+        parts.append(np.zeros((1, 2)))
+    pts = np.vstack(parts)
+    if len({tuple(p) for p in pts.tolist()}) < len(pts):
+        return
+    tris = flipped(pts, meshgen.sweep_triangulation(pts), 20, seed)
+    r = repair(pts, tris)
+    assert_delaunay(pts, r)
+    again = repair(pts, r.triangles)
+    assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
+
+
+@given(st.integers(0, 2**16), st.integers(0, 40), st.integers(0, 8))
+@settings(max_examples=15)
+def test_property_constrained(seed, n_flips, n_extra):
+    pts, tris, segs = meshgen.square_with_segments(seed, 30)
+    fixed = [tuple(s) for s in segs.tolist()]
+    bad = flipped(pts, tris, n_flips, seed, fixed=fixed)
+    rng = np.random.default_rng(seed)
+    P = np.vstack([pts, rng.uniform(-0.5, 3.5, (n_extra, 2))])
+    r = repair(P, bad, segs, mode="constrained")
+    lines = [tuple(x) for x in r.lines.tolist()]
+    assert set(lines) <= edge_set(r.triangles)
+    assert oracle.non_delaunay_edges(P, r.triangles, fixed=lines) == []
+    assert oracle.area2(P, r.triangles) == oracle.area2(pts, tris)
+    outside = [int(i) for i in range(len(pts), len(P)) if not (0 <= P[i, 0] <= 3 and 0 <= P[i, 1] <= 3)]
+    assert r.unused_points.tolist() == outside
+    if n_extra == 0:
+        assert tri_set(r.triangles) == tri_set(tris)
+    again = repair(P, r.triangles, r.lines, mode="constrained")
+    assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
+
+
+# --------------------------------------------------------------------------
+# benchmark (not a test): python tests/test_repair.py 1e5 1e6
+
+
+def _perturb_fast(points, triangles, fraction, seed):
+    """Flip a random ``fraction`` of the interior edges (an independent set, strictly convex quads)."""
+    from numba import njit
+
+    from delcheck._kernels import orient2d_nb
+    from delcheck.mesh import pair_halfedges
+    from delcheck.repair import _flip_nb
+
+    @njit
+    def run(T, H, px, py, fraction, seed):
+        np.random.seed(seed)
+        ids = np.arange(T.shape[0])
+        cand = ids[H > ids]
+        np.random.shuffle(cand)
+        target = int(fraction * cand.shape[0])
+        used = np.zeros(T.shape[0] // 3, np.uint8)
+        fixed = np.zeros(T.shape[0], np.uint8)
+        stack = np.empty(T.shape[0], np.int64)
+        instack = np.ones(T.shape[0], np.uint8)  # nothing is pushed
+        done = 0
+        for e in cand:
+            if done >= target:
+                break
+            tw = H[e]
+            if used[e // 3] or used[tw // 3]:
+                continue
+            a, b = T[e], T[e - 2 if e % 3 == 2 else e + 1]
+            c, d = T[e + 2 if e % 3 == 0 else e - 1], T[tw + 2 if tw % 3 == 0 else tw - 1]
+            if (orient2d_nb(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
+                    and orient2d_nb(px[d], py[d], px[b], py[b], px[c], py[c]) > 0):
+                _flip_nb(T, H, fixed, stack, 0, instack, e)
+                used[e // 3] = used[tw // 3] = 1
+                done += 1
+        return done
+
+    T = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1).copy()
+    H = pair_halfedges(triangles, len(points)).halfedges.copy()
+    done = run(T, H, points[:, 0].copy(), points[:, 1].copy(), fraction, seed)
+    return T.reshape(-1, 3), done
+
+
+def _benchmark(n: int) -> None:
+    rng = np.random.default_rng(0)
+    pts = rng.uniform(0, 1, (n, 2))
+    repair(pts[:500])  # load the compiled kernels
+
+    def show(label, r, total):
+        phases = ", ".join(f"{k} {v:.2f}" for k, v in r.timings.items())
+        print(f"n={n:>8}  {label:<34} {total:6.2f} s  (flips {r.flips:>9}; {phases})")
+
+    t = time.perf_counter()
+    r = repair(pts)
+    show("bare points (sweep + Lawson)", r, time.perf_counter() - t)
+    dt = r.triangles
+    bad, k = _perturb_fast(pts, dt, 0.10, 1)
+    t = time.perf_counter()
+    r = repair(pts, bad)
+    show(f"10% interior edges flipped ({k})", r, time.perf_counter() - t)
+    sweep = meshgen.sweep_triangulation(pts) if n <= 20_000 else None
+    if sweep is None:
+        from delcheck.repair import _Work, _sweep_kernel
+
+        order = np.lexsort((pts[:, 1], pts[:, 0]))
+        w = _Work(pts, np.zeros((0, 3), np.int64), np.zeros(0, np.int64), 2 * n)
+        m = _sweep_kernel(order, w.px, w.py, w.T, w.H)
+        sweep = w.T[: 3 * m].reshape(-1, 3).copy()
+    t = time.perf_counter()
+    r = repair(pts, sweep)
+    show("x-sorted sweep triangulation", r, time.perf_counter() - t)
+
+
+if __name__ == "__main__":
+    for arg in sys.argv[1:] or ["1e5"]:
+        _benchmark(int(float(arg)))
