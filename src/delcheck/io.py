@@ -28,7 +28,6 @@ from __future__ import annotations
 
 import builtins
 import contextlib
-import inspect
 import io
 import os
 import secrets
@@ -64,6 +63,9 @@ _MULTI_FILE_FORMATS = frozenset({"tetgen", "xdmf"})
 # meshio maps ".msh" to ["ansys", "gmsh"] and writes ANSYS by default; Gmsh is
 # by far the more common meaning of ".msh", so it is tried (and written) first.
 _PREFERRED_ORDER = {"gmsh": 0}
+
+# Writers with a working ``binary`` option (MDPA and FLAC3D have one that fails).
+_BINARY_OPTION_FORMATS = frozenset({"ply", "vtk", "vtu", "gmsh", "stl"})
 
 _MAX_MESSAGE = 200
 
@@ -171,13 +173,18 @@ def project_to_plane(points: np.ndarray) -> Projection:
 # Quiet meshio
 
 
+# numpy 2 reprs scalars as "np.float64(0.5)"; meshio's ASCII Gmsh data and DOLFIN
+# XML writers format numbers with repr() and would write that into the file.
+_LEGACY_REPR: dict[str, Any] = {"legacy": "1.25"} if int(np.__version__.split(".")[0]) >= 2 else {}
+
+
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
     """Swallow everything meshio prints (rich console on stderr, print on stdout) and warns."""
     sink = io.StringIO()
     with warnings.catch_warnings(), contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
         warnings.simplefilter("ignore")
-        with np.errstate(all="ignore"):
+        with np.errstate(all="ignore"), np.printoptions(**_LEGACY_REPR):
             yield
 
 
@@ -594,8 +601,8 @@ def write_mesh(
         A meshio format name (``"ply"``, ``"obj"``, ``"off"``, ``"vtk"``,
         ``"gmsh"``, ...), overriding the extension.
     binary : bool, default True
-        Binary output for the writers that offer it (PLY, VTK, VTU, Gmsh, STL,
-        ...); ignored by the others.
+        Binary or ASCII output for PLY, VTK, VTU, Gmsh and STL; ignored by the
+        other formats (which write their own default).
 
     Raises
     ------
@@ -611,6 +618,11 @@ def write_mesh(
     The data is written to a new file in the target's directory, flushed to
     disk and renamed over the target; on any failure, ``KeyboardInterrupt``
     included, the temporary file is removed. A symlink target is followed.
+
+    Coordinates round-trip exactly (float64) through OBJ, PLY, OFF, VTK, binary
+    VTU, Gmsh, Medit, Tecplot, Abaqus, ANSYS, Netgen and DOLFIN XML. They do
+    not through ASCII VTU (12 digits), Nastran (fixed width), STL and
+    neuroglancer (float32); STL and WKT also do not keep shared vertices.
     """
     pts = np.asarray(points, dtype=np.float64)
     if pts.ndim != 2 or pts.shape[1] not in (2, 3):
@@ -658,14 +670,7 @@ def write_mesh(
         point_data=pdata,
         cell_data={k: [v] for k, v in cdata.items()},
     )
-    writer = _MESHIO_WRITERS[fmt] if _MESHIO_WRITERS is not None else None
-    kwargs: dict[str, Any] = {}
-    if writer is not None:
-        try:
-            if "binary" in inspect.signature(writer).parameters:
-                kwargs["binary"] = binary
-        except (TypeError, ValueError):  # pragma: no cover - no signature
-            pass
+    kwargs: dict[str, Any] = {"binary": bool(binary)} if fmt in _BINARY_OPTION_FORMATS else {}
 
     try:
         tmp = _create_temp(directory, target.name, _extension_formats(target)[0])
