@@ -31,6 +31,7 @@ import contextlib
 import io
 import os
 import secrets
+import sys
 import threading
 import warnings
 from dataclasses import dataclass, field
@@ -287,8 +288,6 @@ _MISSING = object()
 
 
 def _meshio_modules() -> list[Any]:
-    import sys
-
     return [m for name, m in list(sys.modules.items()) if m is not None and (name == "meshio" or name.startswith("meshio."))]
 
 
@@ -589,8 +588,9 @@ def write_mesh(
         The target; its extension picks the format unless `file_format` is given
         (``.msh`` means Gmsh 4.1).
     points : array_like of float, shape (n, 2) or (n, 3)
-        Written as float64. For OBJ, PLY and OFF (whose meshio writers or
-        readers need three coordinates) 2D points get a zero z column.
+        Written as float64. For OBJ, PLY, OFF, neuroglancer and WKT (whose
+        meshio writers or readers need three coordinates) 2D points get a zero
+        z column; most other formats pad them themselves.
     triangles : array_like of int, shape (m, 3)
     point_data : dict of str to array_like, optional
         Arrays of length n. Formats that cannot store some of them (OBJ, OFF;
