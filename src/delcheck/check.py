@@ -151,9 +151,10 @@ def verify(
                 "tolerated_edges", INFO,
                 f"{report.tolerated_edges} non-Delaunay edges accepted within {tolerance_deg} degrees",
                 count=report.tolerated_edges))
-    order = np.lexsort((test.edges[failing, 1], test.edges[failing, 0]))
-    failing, excess = failing[order], excess[order]
-    edges, opposite = test.edges[failing], test.opposite[failing]
+    edges = test.endpoints(failing)
+    order = np.lexsort((edges[:, 1], edges[:, 0]))
+    failing, excess, edges = failing[order], excess[order], edges[order]
+    opposite = test.opposites(failing)
     midpoint = (mesh.points[edges[:, 0]] + mesh.points[edges[:, 1]]) / 2
     report.non_delaunay_edges = [
         {"edge": e, "opposite": o, "angle_excess_deg": float(x), "location": loc}

@@ -14,8 +14,8 @@ opposite in its twin's is locally Delaunay iff ``incircle(a, b, c, d) <= 0``:
 >>> from delcheck.mesh import Mesh
 >>> square = Mesh.from_triangles([[0, 0], [1, 0], [1, 1], [0, 1.0]], [[0, 1, 2], [0, 2, 3]])
 >>> test = edge_test(square)
->>> test.edges.tolist(), test.sign.tolist()
-([[0, 2]], [0])
+>>> test.edges.tolist(), test.opposite.tolist(), test.sign.tolist()
+([[0, 2]], [[1, 3]], [0])
 >>> star(square, 0)
 StarLink(vertex=0, link=[1, 2, 3], outgoing=[0, 3], closed=False)
 """
@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._dispatch import fast_kernels
 from .mesh import Mesh, next_halfedge, prev_halfedge
 from .predicates import incircle
 
@@ -38,21 +39,37 @@ class EdgeTest:
 
     Attributes
     ----------
+    mesh : Mesh
     halfedge : ndarray of int64, shape (k,)
         The half-edge ``e`` of each edge with ``e < halfedges[e]``.
-    edges : ndarray of int64, shape (k, 2)
-        Endpoints ``(i, j)`` with ``i < j``.
-    opposite : ndarray of int64, shape (k, 2)
-        The two vertices opposite the edge, in ascending order.
     sign : ndarray of int8, shape (k,)
         ``incircle`` of the edge's quadrilateral: ``> 0`` not Delaunay,
         ``0`` cocircular, ``< 0`` Delaunay.
     """
 
+    mesh: Mesh
     halfedge: np.ndarray
-    edges: np.ndarray
-    opposite: np.ndarray
     sign: np.ndarray
+
+    def endpoints(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """Endpoints ``(i, j)``, ``i < j``, of the edges in ``rows`` (all by default); shape (r, 2)."""
+        e = self.halfedge if rows is None else self.halfedge[rows]
+        a, b = self.mesh.triangles.reshape(-1)[e], self.mesh.triangles.reshape(-1)[next_halfedge(e)]
+        return np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1)
+
+    def opposites(self, rows: np.ndarray | None = None) -> np.ndarray:
+        """The two vertices opposite each edge in ``rows``, ascending; shape (r, 2)."""
+        e = self.halfedge if rows is None else self.halfedge[rows]
+        _, _, c, d = _quad(self.mesh, e)
+        return np.stack([np.minimum(c, d), np.maximum(c, d)], axis=1)
+
+    @property
+    def edges(self) -> np.ndarray:
+        return self.endpoints()
+
+    @property
+    def opposite(self) -> np.ndarray:
+        return self.opposites()
 
 
 def _quad(mesh: Mesh, e: np.ndarray):
@@ -76,18 +93,22 @@ def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None) -> EdgeTest:
     -------
     EdgeTest
     """
-    if halfedges is None:
-        ids = np.arange(len(mesh.halfedges))
-        halfedges = ids[mesh.halfedges > ids]
-    a, b, c, d = _quad(mesh, halfedges)
     pts = mesh.points
-    sign = incircle(pts[a], pts[b], pts[c], pts[d])
-    return EdgeTest(
-        halfedge=halfedges,
-        edges=np.stack([np.minimum(a, b), np.maximum(a, b)], axis=1),
-        opposite=np.stack([np.minimum(c, d), np.maximum(c, d)], axis=1),
-        sign=sign,
-    )
+    fast = fast_kernels(mesh.n_triangles) if halfedges is None else None
+    if fast is not None:
+        signs = fast.incircle_halfedges_fast(pts, mesh.triangles, mesh.halfedges)
+        halfedges = np.flatnonzero(mesh.halfedges > np.arange(len(mesh.halfedges)))
+        sign = signs[halfedges]
+        undecided = np.flatnonzero(sign == fast.UNDECIDED)
+        if len(undecided):
+            a, b, c, d = _quad(mesh, halfedges[undecided])
+            sign[undecided] = incircle(pts[a], pts[b], pts[c], pts[d])
+    else:
+        if halfedges is None:
+            halfedges = np.flatnonzero(mesh.halfedges > np.arange(len(mesh.halfedges)))
+        a, b, c, d = _quad(mesh, halfedges)
+        sign = incircle(pts[a], pts[b], pts[c], pts[d])
+    return EdgeTest(mesh=mesh, halfedge=halfedges, sign=sign)
 
 
 def _angle_at(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:

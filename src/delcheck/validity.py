@@ -29,7 +29,8 @@ from fractions import Fraction
 import numpy as np
 
 from .findings import ERROR, INFO, WARNING, Finding
-from .mesh import Mesh, next_halfedge, pair_halfedges
+from ._dispatch import fast_kernels
+from .mesh import HalfedgePairing, Mesh, next_halfedge, pair_halfedges
 from .predicates import orient2d, orient2d_scalar
 
 __all__ = ["Validation", "validate", "is_valid", "is_valid_reason", "convex_hull"]
@@ -82,6 +83,10 @@ def _triangles_with_edges(triangles: np.ndarray, edges: np.ndarray) -> np.ndarra
 def _duplicate_groups(points: np.ndarray) -> np.ndarray:
     """Map each vertex to the lowest-numbered vertex with identical coordinates."""
     n = len(points)
+    # Most point sets have distinct x coordinates: one float sort proves it.
+    xs = np.sort(points[:, 0])
+    if not (xs[1:] == xs[:-1]).any():
+        return np.arange(n)
     order = np.lexsort((np.arange(n), points[:, 1], points[:, 0]))
     sp = points[order]
     new_group = np.r_[True, (sp[1:] != sp[:-1]).any(axis=1)]
@@ -115,18 +120,31 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     n = len(points)
     if n < 3:
         return np.arange(n)
-    order = np.lexsort((points[:, 1], points[:, 0]))
     # Akl-Toussaint: points strictly inside a convex polygon of input points
     # cannot be hull corners. The polygon is the exact hull of the points that
     # are extreme in 16 directions (found in float: any input point will do).
     angles = np.arange(16) * (np.pi / 8)
-    extreme = np.unique(np.argmax(points @ np.stack([np.cos(angles), np.sin(angles)]), axis=0))
+    directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
+    fast = fast_kernels(n // 2)
+    if fast is not None:
+        extreme = np.unique(fast.extremes_fast(points, directions))
+    else:
+        extreme = np.unique(np.argmax(points @ directions.T, axis=0))
     polygon = extreme[_monotone_chain(points[extreme], np.lexsort((points[extreme, 1], points[extreme, 0])))]
-    inside = np.full(n, len(polygon) >= 3)
-    for a, b in zip(polygon, np.roll(polygon, -1)):
-        inside &= orient2d(points[a], points[b], points) > 0
-    candidates = order[~inside[order]]
-    return candidates[_monotone_chain(points[candidates], np.arange(len(candidates)))]
+    if len(polygon) < 3:
+        candidates = np.arange(n)
+    elif fast is not None:
+        outside = fast.not_strictly_inside_fast(points, polygon)
+        for i in np.flatnonzero(outside == fast.UNDECIDED):
+            outside[i] = not (orient2d(points[polygon], points[np.roll(polygon, -1)], points[i]) > 0).all()
+        candidates = np.flatnonzero(outside)
+    else:
+        inside = np.ones(n, dtype=bool)
+        for a, b in zip(polygon, np.roll(polygon, -1)):
+            inside &= orient2d(points[a], points[b], points) > 0
+        candidates = np.flatnonzero(~inside)
+    order = np.lexsort((points[candidates, 1], points[candidates, 0]))
+    return candidates[_monotone_chain(points[candidates], order)]
 
 
 def _monotone_chain(points: np.ndarray, order: np.ndarray) -> np.ndarray:
@@ -268,6 +286,20 @@ def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
     return w
 
 
+_NO_EDGES = np.zeros((0, 2), dtype=np.int64)
+
+
+def _triangle_orientation(points: np.ndarray, triangles: np.ndarray, fast) -> np.ndarray:
+    if fast is None:
+        return orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
+    orientation = fast.orient_triangles_fast(points, triangles)
+    undecided = np.flatnonzero(orientation == fast.UNDECIDED)
+    if len(undecided):
+        t = triangles[undecided]
+        orientation[undecided] = orient2d(points[t[:, 0]], points[t[:, 1]], points[t[:, 2]])
+    return orientation
+
+
 def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False) -> Validation:
     """Check that ``triangles`` triangulate a planar domain on ``points``.
 
@@ -329,7 +361,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
                                          "(--merge-duplicates welds them)", vertices=dup))
             return result
 
-    orientation = orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
+    fast = fast_kernels(m)
+    orientation = _triangle_orientation(points, triangles, fast)
     flat = np.flatnonzero(orientation == 0)
     if len(flat):
         findings.append(Finding.make("zero_area_triangles", ERROR,
@@ -343,7 +376,9 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
                                      f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
                                      triangles=clockwise))
 
-    pairing = pair_halfedges(triangles, n)
+    halfedges = fast.pair_halfedges_fast(triangles, n) if fast is not None else None
+    # The numpy path also explains a failure (non-manifold or folded edges).
+    pairing = HalfedgePairing(halfedges, _NO_EDGES, _NO_EDGES) if halfedges is not None else pair_halfedges(triangles, n)
     if len(pairing.non_manifold):
         findings.append(Finding.make(
             "non_manifold_edges", ERROR,
