@@ -44,7 +44,11 @@ Method
    formed exactly as two-component expansions of the *raw* coordinates, and
    the determinant (``acx*bcy - acy*bcx``, resp. ``alift*bc + blift*ca +
    clift*ab``) is evaluated as a product-of-expansions, compressed after every
-   step so that "nice" inputs (grids, binary fractions) stay short.
+   step so that "nice" inputs (grids, binary fractions) stay short. The stage
+   is not adaptive: it always computes the exact determinant, which is what
+   the exactly-cocircular rows need anyway. ``llvm.fma.f64`` is correctly
+   rounded on every target (a hardware FMA, else libm's ``fma``), and no
+   other expression is contracted into an FMA (numba sets no fast-math flags).
 
 When the exact stage is exact, and when the sentinel is returned
 --------------------------------------------------------------------
