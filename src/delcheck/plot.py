@@ -177,10 +177,10 @@ def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_tria
         elif star_vertex is not None:
             around = np.unique(tris[(tris == star_vertex).any(axis=1)])
             focus = xy[around] if len(around) else xy[[star_vertex]]
-            scale = float(np.hypot(*(focus - xy[star_vertex]).T).max())
+            scale = 0.5 * float(np.hypot(*(focus - xy[star_vertex]).T).max())
         if focus is not None:
             x0, x1, y0, y1 = _bbox(focus)
-            m = max(0.1 * max(x1 - x0, y1 - y0), 1.5 * scale, 1e-9 * extent)
+            m = max(0.1 * max(x1 - x0, y1 - y0), scale, 1e-9 * extent)
             limits = (max(x0 - m, full[0]), min(x1 + m, full[1]), max(y0 - m, full[2]), min(y1 + m, full[3]))
 
     n_edges = max(len(_edges(t)) for _, t, _, _ in panels)
