@@ -70,6 +70,10 @@ _BINARY_OPTION_FORMATS = frozenset({"ply", "vtk", "vtu", "gmsh", "stl"})
 
 _MAX_MESSAGE = 200
 
+# Formats that store line cells beside triangles (OBJ and OFF cannot; Gmsh
+# needs entity tags for a second cell block).
+_LINE_FORMATS = frozenset({"ply", "vtk", "vtu"})
+
 
 @dataclass
 class MeshData:
@@ -579,6 +583,7 @@ def write_mesh(
     triangle_data: Mapping[str, np.ndarray] | None = None,
     file_format: str | None = None,
     binary: bool = True,
+    lines: np.ndarray | None = None,
 ) -> None:
     """Write a triangle mesh atomically, in any format meshio writes.
 
@@ -603,6 +608,9 @@ def write_mesh(
     binary : bool, default True
         Binary or ASCII output for PLY, VTK, VTU, Gmsh and STL; ignored by the
         other formats (which write their own default).
+    lines : array_like of int, shape (k, 2), optional
+        Line cells (constraint segments), written where the format stores them
+        beside triangles (PLY, VTK, VTU); the other formats drop them.
 
     Raises
     ------
@@ -664,12 +672,12 @@ def write_mesh(
             raise WriteError("vertex indices do not fit in PLY's 32-bit integers")
         tris = tris.astype(np.int32)
 
-    mesh = meshio.Mesh(
-        pts,
-        [("triangle", tris)],
-        point_data=pdata,
-        cell_data={k: [v] for k, v in cdata.items()},
-    )
+    blocks = [("triangle", tris)]
+    segments = np.zeros((0, 2), dtype=tris.dtype) if lines is None else np.asarray(lines).reshape(-1, 2)
+    if len(segments) and fmt in _LINE_FORMATS:
+        blocks.append(("line", segments.astype(tris.dtype)))
+    cell_data = {k: [v] + [np.zeros(len(segments), dtype=v.dtype)] * (len(blocks) - 1) for k, v in cdata.items()}
+    mesh = meshio.Mesh(pts, blocks, point_data=pdata, cell_data=cell_data)
     kwargs: dict[str, Any] = {"binary": bool(binary)} if fmt in _BINARY_OPTION_FORMATS else {}
 
     try:
