@@ -132,6 +132,23 @@ def incircle_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -
     return _sign(det)
 
 
+# Above this many undecided rows (degenerate input: grids, cocircular sets) the
+# compiled expansion arithmetic of delcheck._kernels pays for numba's import.
+COMPILED_EXACT_MIN_ROWS = 50_000
+
+
+def _exact_rows(name: str, *rows: np.ndarray) -> np.ndarray:
+    """The exact path for rows the filter left undecided: compiled when many, else integers."""
+    if len(rows[0]) >= COMPILED_EXACT_MIN_ROWS:
+        try:
+            from . import _kernels
+        except ImportError:  # numba missing: the integer path is complete
+            pass
+        else:
+            return getattr(_kernels, f"{name}_batch")(*rows)
+    return (orient2d_exact if name == "orient2d" else incircle_exact)(*rows)
+
+
 def orient2d(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     """Orientation of the triangle ``(a, b, c)``.
 
@@ -173,7 +190,7 @@ def _orient2d_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     undecided = np.flatnonzero(~decided)
     filter_stats["orient2d_exact"] = len(undecided)
     if len(undecided):
-        result[undecided] = orient2d_exact(a[undecided], b[undecided], c[undecided])
+        result[undecided] = _exact_rows("orient2d", a[undecided], b[undecided], c[undecided])
     return result
 
 
@@ -228,7 +245,7 @@ def _incircle_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -
     undecided = np.flatnonzero(~decided)
     filter_stats["incircle_exact"] = len(undecided)
     if len(undecided):
-        result[undecided] = incircle_exact(a[undecided], b[undecided], c[undecided], d[undecided])
+        result[undecided] = _exact_rows("incircle", a[undecided], b[undecided], c[undecided], d[undecided])
     return result
 
 
