@@ -285,9 +285,9 @@ def plot(points, triangles, out_path, *, bad_edges=None, star_vertex=None, repai
 
 
 def _metadata(fmt: str) -> dict:
-    # Reproducible files: no creation date (SVG and PDF), no software version noise.
+    # Reproducible files: no creation date (SVG, PDF), no software version (PNG).
     if fmt == "svg":
         return {"Date": None}
     if fmt == "pdf":
         return {"CreationDate": None}
-    return {}
+    return {"Software": None}
