@@ -67,7 +67,7 @@ def run_once(cmd: list[str], timeout: float) -> Run:
         p.returncode = os.waitstatus_to_exitcode(status)
         err.seek(0)
         lines = [ln for ln in err.read().decode("utf-8", "replace").splitlines() if ln.strip()]
-    last = lines[-1].strip() if lines else ""
+    last = lines[-1].strip().replace(str(ROOT) + os.sep, "") if lines else ""
     if p.returncode < 0:
         last = f"killed by signal {-p.returncode}" + (f" (timeout {timeout:.0f} s)" if wall >= timeout else "")
     return Run(wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss / 1024.0, p.returncode, last[:200])
