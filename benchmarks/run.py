@@ -407,8 +407,8 @@ def report(workloads, args, help_imports, gen_seconds) -> str:
     parts += ["## Machine\n", table(["", ""], [[k, v] for k, v in machine()]), "",
               f"Load average when the run started: {args.load_start}; other processes on the machine "
               "compete with both sides alike (they alternate), but they make the wall times noisier.", "",
-              f"Generating the inputs (not timed above) took {gen_seconds:.0f} s on this run "
-              "(0 when they were already cached).", ""]
+              ("The inputs were already in the cache." if gen_seconds < 1 else
+               f"Generating the inputs (not timed above) took {gen_seconds:.0f} s on this run."), ""]
     return "\n".join(parts)
 
 
