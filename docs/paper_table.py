@@ -61,6 +61,29 @@ def meshes():
     yield "small x50", "50 meshes of 10 uniform points, Qhull Delaunay (counts and times summed)", None, small
 
 
+def literal_step2(pts, tris) -> tuple[int, int, int]:
+    """The *literal* reading of step 2, for comparison (float64, a demonstration only):
+    keep S'_i when it is outside the diametral circle of S_p and every other S'_j.
+
+    Returns (mesh edges, mesh edges some endpoint keeps, vertices whose nearest
+    candidate is kept).
+    """
+    edges = {tuple(e) for e in np.unique(np.sort(np.concatenate(
+        [tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1), axis=0).tolist()}
+    kept, nearest_kept = set(), 0
+    for p in np.unique(tris).tolist():
+        c = paper_stars(pts, [p])[p].candidates
+        mid = (pts[p] + pts[c]) / 2
+        rad2 = ((pts[p] - mid) ** 2).sum(axis=1)
+        d2 = ((pts[c][:, None, :] - mid[None, :, :]) ** 2).sum(axis=2)  # [i, j]: |S'_i - M_j|^2
+        inside = (d2 < rad2[None, :]) & ~np.eye(len(c), dtype=bool)
+        keep = c[~inside.any(axis=1)]
+        kept |= {(min(p, w), max(p, w)) for w in keep.tolist()}
+        nearest = c[np.argmin(((pts[c] - pts[p]) ** 2).sum(axis=1))]
+        nearest_kept += int(nearest in keep)
+    return len(edges), len(edges & kept), nearest_kept
+
+
 def edge_set(report) -> set:
     return {tuple(e["edge"]) for e in report.non_delaunay_edges}
 
@@ -136,6 +159,18 @@ def main() -> None:
     print("| mesh | printed (`/2`) | prose (no `/2`) | all (`S' = S`) |")
     print("|---|---|---|---|")
     print("\n".join(readings))
+    print()
+    print("Step 2 read literally (`S'_j` the midpoint of `S_p` and the j-th candidate, `S'_i` tested against it):")
+    print()
+    print("| mesh | edges | accepted (Gabriel reading) | accepted (literal reading) "
+          "| vertices | nearest candidate kept (literal) |")
+    print("|---|---|---|---|---|---|")
+    for name, _, pts, tris in meshes():
+        if name not in ("random", "gmsh-like", "perturbed"):
+            continue
+        n_edges, literal, nearest = literal_step2(pts, tris)
+        gabriel = n_edges - len(verify_paper(pts, tris).non_delaunay_edges)
+        print(f"| {name} | {n_edges} | {gabriel} | {literal} | {len(np.unique(tris))} | {nearest} |")
     print()
     print(f"Measured with Python {platform.python_version()}, numpy {np.__version__} on {platform.machine()}; "
           "exact time best of 3, paper time one run.")
