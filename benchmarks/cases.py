@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 from fractions import Fraction
 from pathlib import Path
@@ -301,10 +302,24 @@ def fixed_cases(cache: Path) -> Path:
     return d
 
 
-if __name__ == "__main__":  # python benchmarks/cases.py N: generate and time
-    import sys
+def main(argv=None) -> int:
+    import argparse
 
-    here = Path(__file__).resolve().parent
-    n = int(float(sys.argv[1])) if len(sys.argv) > 1 else 100_000
-    print(random_cases(here / ".cache", n), fixed_cases(here / ".cache"))
-    os._exit(0)
+    ap = argparse.ArgumentParser(description="Generate (or find cached) benchmark inputs.")
+    ap.add_argument("points", nargs="?", type=float, default=None, help="random points N: delaunay, flipped10, sweep")
+    ap.add_argument("--cache", type=Path, default=Path(__file__).resolve().parent / ".cache")
+    ap.add_argument("--fixed", action="store_true", help="also the grid and the 1000-point case")
+    ap.add_argument("--delaunay-only", action="store_true", help="only the delaunay PLY of the random points")
+    args = ap.parse_args(argv)
+    if args.points is None and not args.fixed:
+        args.points, args.fixed = 1e5, True
+    if args.points is not None:
+        print(random_cases(args.cache, int(args.points), with_derived=not args.delaunay_only))
+    if args.fixed:
+        print(fixed_cases(args.cache))
+    return 0
+
+
+if __name__ == "__main__":  # python benchmarks/cases.py [N] [--fixed]: generate, print the directories
+    sys.stdout.flush()
+    os._exit(main())  # skip interpreter teardown of large arrays

@@ -32,7 +32,6 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(HERE))
 
 DELCHECK = [sys.executable, "-m", "delcheck"]
 PEER = [sys.executable, str(HERE / "peer.py")]
@@ -126,16 +125,16 @@ def _fail_reason(r: Run) -> str:
 
 def measure(w: Workload, repeat: int, timeout: float) -> None:
     sides = [s for s in (w.delcheck, w.peer) if s is not None]
-    outputs = [w.output, w.peer_output]
 
-    def clean():
-        for o in outputs:
-            if o is not None:
+    def clean(s=None):
+        """Remove the output of side s (of both when None) before it runs."""
+        for side, o in ((w.delcheck, w.output), (w.peer, w.peer_output)):
+            if o is not None and (s is None or s is side):
                 o.unlink(missing_ok=True)
 
     # warm-up: one untimed run of each command (numba JIT caches, page cache)
     for s in sides:
-        clean()
+        clean(s)
         r = run_once(s.cmd, timeout)
         print(f"  warm-up {_fmt_cmd(s.cmd)}: {r.wall:.2f} s, exit {r.rc}", flush=True)
         _check(s, r)
@@ -147,7 +146,7 @@ def measure(w: Workload, repeat: int, timeout: float) -> None:
         for s in sides:
             if s.failed:
                 continue
-            clean()
+            clean(s)
             r = run_once(s.cmd, timeout)
             _check(s, r)
             s.runs.append(r)
@@ -405,9 +404,11 @@ def report(workloads, args, help_imports, gen_seconds) -> str:
         parts += [f"`delcheck --help` imports of note: {', '.join(help_imports) or 'none'} "
                   "(of numpy, meshio, numba, scipy, rich).", ""]
     parts += ["## Machine\n", table(["", ""], [[k, v] for k, v in machine()]), "",
+              f"Peak RSS of an empty `python -c pass` child, the floor of every RSS figure: "
+              f"{args.rss_floor:.0f} MB.", "",
               f"Load average when the run started: {args.load_start}; other processes on the machine "
               "compete with both sides alike (they alternate), but they make the wall times noisier.", "",
-              ("The inputs were already in the cache." if gen_seconds < 1 else
+              ("The inputs were already in the cache." if not gen_seconds else
                f"Generating the inputs (not timed above) took {gen_seconds:.0f} s on this run."), ""]
     return "\n".join(parts)
 
@@ -438,16 +439,24 @@ def main(argv=None) -> int:
     if args.points10m and "verify-10m" not in cases:
         cases.append("verify-10m")
 
-    import cases as gen  # numpy, numba, triangle: only the harness process pays for them
-
+    # generation runs in its own process: the harness stays small (no numpy), because a child's
+    # peak RSS as rusage reports it starts from the RSS of the process it was spawned from
     args.load_start = _loadavg()
     t0 = time.perf_counter()
     cache = args.cache.resolve()
     need_random = {"verify-ply", "verify-obj", "repair-flipped", "repair-sweep", "memory"} & set(cases)
-    rnd = gen.random_cases(cache, n) if need_random else None
-    fixed = gen.fixed_cases(cache) if {"verify-grid", "startup"} & set(cases) else None
-    big = gen.random_cases(cache, 10_000_000, with_derived=False) if "verify-10m" in cases else None
-    gen_seconds = time.perf_counter() - t0
+    rnd = cache / f"random_{n}" if need_random else None
+    fixed = cache / "fixed" if {"verify-grid", "startup"} & set(cases) else None
+    big = cache / "random_10000000" if "verify-10m" in cases else None
+    gen = [sys.executable, str(HERE / "cases.py"), "--cache", str(cache)]
+    generated = any(not (d / "meta.json").exists() for d in (rnd, fixed, big) if d is not None)
+    if rnd is not None:
+        subprocess.run(gen + [str(n)] + (["--fixed"] if fixed else []), check=True)
+    elif fixed is not None:
+        subprocess.run(gen + ["--fixed"], check=True)
+    if big is not None:
+        subprocess.run(gen + ["1e7", "--delaunay-only"], check=True)
+    gen_seconds = time.perf_counter() - t0 if generated else 0.0
     outdir = cache / "out"
     outdir.mkdir(parents=True, exist_ok=True)
     label_n = f"{n / 1e6:g}M" if n >= 1_000_000 else f"{n / 1e3:g}k"
@@ -489,6 +498,7 @@ def main(argv=None) -> int:
         print(f"== {w.name}", flush=True)
         measure(w, args.repeat, args.timeout)
     help_imports = imports_of_help(args.timeout) if "startup" in cases else None
+    args.rss_floor = run_once([sys.executable, "-c", "pass"], args.timeout).rss_mb
 
     if "memory" in cases:
         ply = next(w for w in workloads if w.name == "verify-ply")
