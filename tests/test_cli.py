@@ -209,3 +209,23 @@ def test_star_command_matches_the_oracle(flipped_file):
 def test_star_command_rejects_a_bad_vertex(delaunay_file):
     code, out, err = run("star", delaunay_file[0], 999)
     assert code == 2 and out == "" and "VERTEX" in err
+
+
+@pytest.mark.parametrize("fmt", ["gmsh", "gmsh22", "vtk"])
+def test_quality_mesh_in_gmsh_and_vtk_files(tmp_path, fmt):
+    """A Triangle quality mesh (conforming Delaunay) of a square, written as gmsh MSH / VTK."""
+    import meshio
+    import triangle
+
+    square = {"vertices": [[0, 0], [1, 0], [1, 1], [0, 1]], "segments": [[0, 1], [1, 2], [2, 3], [3, 0]]}
+    out = triangle.triangulate(square, "pq30a0.002Q")
+    pts, tris = out["vertices"], out["triangles"]
+    path = tmp_path / ("mesh.msh" if fmt.startswith("gmsh") else "mesh.vtk")
+    meshio.write(str(path), meshio.Mesh(np.column_stack([pts, np.zeros(len(pts))]), [("triangle", tris)]),
+                 file_format=fmt)
+    code, out_json, _ = run("verify", "--format", "json", path)
+    doc = json.loads(out_json)
+    expected = [[list(e), list(o)] for e, o in oracle.non_delaunay_edges(pts, tris)]
+    assert [[e["edge"], e["opposite"]] for e in doc["non_delaunay_edges"]] == expected
+    assert code == (0 if not expected and oracle.is_delaunay(pts, tris) else 1)
+    assert doc["triangles"] == len(tris) and doc["points"] == len(pts)
