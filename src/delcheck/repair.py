@@ -175,6 +175,21 @@ def _push_nb(stack, sp, instack, H, fixed, e):
 
 
 @njit(cache=True, nogil=True)
+def _push_all_nb(H, fixed, stack, instack, n):
+    """Stack every interior, non-fixed edge once (by its smaller half-edge id, ascending)."""
+    sp = 0
+    for e in range(n):
+        t = H[e]
+        if t > e and fixed[e] == 0 and fixed[t] == 0:
+            stack[sp] = e
+            instack[e] = 1
+            sp += 1
+        else:
+            instack[e] = 0
+    return sp
+
+
+@njit(cache=True, nogil=True)
 def _flip_nb(T, H, fixed, stack, sp, instack, e):
     """Flip the interior edge ``e`` and push the four outer edges of its quad.
 
@@ -481,8 +496,9 @@ class _Work:
         self.points = points
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
-        self.T = np.full(3 * cap, -1, dtype=np.int64)
-        self.H = np.full(3 * cap, -1, dtype=np.int64)
+        # Only [: 3 * m] is ever read; np.empty / np.zeros avoid touching the rest.
+        self.T = np.empty(3 * cap, dtype=np.int64)
+        self.H = np.empty(3 * cap, dtype=np.int64)
         self.T[: 3 * m] = triangles.reshape(-1)
         self.H[: 3 * m] = halfedges
         self.fixed = np.zeros(3 * cap, dtype=np.uint8)
@@ -505,7 +521,7 @@ class _Work:
         cap = len(self.outside)
         if need <= cap:
             return
-        new = max(need, 2 * cap)
+        new = max(need, cap + cap // 2 + 64)
 
         def grow(a, size, fill):
             b = np.full(size, fill, dtype=a.dtype)
@@ -528,15 +544,7 @@ class _Work:
 
     def push_all(self) -> None:
         """Queue every interior, non-fixed edge once (ascending half-edge id)."""
-        n = 3 * self.m
-        ids = np.arange(n)
-        H, fixed = self.H[:n], self.fixed[:n]
-        sel = ids[(H > ids) & (fixed == 0) & (fixed[np.maximum(H, 0)] == 0)]
-        k = len(sel)
-        self.stack[:k] = sel
-        self.instack[:n] = 0
-        self.instack[sel] = 1
-        self.sp = k
+        self.sp = int(_push_all_nb(self.H, self.fixed, self.stack, self.instack, 3 * self.m))
 
     def lawson(self) -> None:
         """Run the compiled flip loop until the stack is empty, deciding sentinels exactly."""
@@ -999,6 +1007,7 @@ def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
     n = len(order)
     cap = 2 * n
     w = _Work(points, np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64), cap)
+    w.H[:] = -1  # the sweep links twins only; every other half-edge is boundary
     m = int(_sweep_kernel(order, w.px, w.py, w.T, w.H))
     if m == -2:
         raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
@@ -1032,6 +1041,121 @@ def _member(keys: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
     return sorted_set[i] == keys
 
 
+@njit(cache=True, nogil=True)
+def _hash_slot(key, mask):
+    h = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
+    return np.int64((h >> np.uint64(20)) & np.uint64(mask))
+
+
+@njit(cache=True, nogil=True)
+def _stats_kernel(T, H, keep, tris_in, n):
+    """``source_triangles`` and ``edges_changed`` in one pass (input triangles kept their slots).
+
+    A slot that still holds its input triangle's vertex set is its own source;
+    the other output triangles are looked up among the changed input triangles
+    (a hash table of sorted vertex triples). An edge of a changed triangle is
+    an input edge when its other triangle is unchanged or when a changed input
+    triangle had it (a hash set of edge keys).
+    """
+    m_in = tris_in.shape[0]
+    m = keep.shape[0]
+    same = np.zeros(m, np.bool_)
+    n_changed = 0
+    for s in range(m_in):
+        a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
+        x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
+        same[s] = ((a == x or a == y or a == z) and (b == x or b == y or b == z)
+                   and (c == x or c == y or c == z))
+        if not same[s]:
+            n_changed += 1
+    size = 16
+    while size < 2 * n_changed + 16:
+        size *= 2
+    mask = size - 1
+    tval = np.full(size, -1, np.int64)  # input slot ids, keyed by their sorted vertex triple
+    esize = 16
+    while esize < 4 * n_changed + 16:  # a triangulation has about 1.5 edges per triangle
+        esize *= 2
+    emask = esize - 1
+    ekey = np.full(esize, -1, np.int64)
+    for s in range(m_in):
+        if same[s]:
+            continue
+        x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
+        lo = min(x, min(y, z))
+        hi = max(x, max(y, z))
+        i = _hash_slot((lo * n + (x + y + z - lo - hi)) * 31 + hi, mask)
+        while tval[i] >= 0:
+            i = (i + 1) & mask
+        tval[i] = s
+        for k in range(3):
+            u = tris_in[s, k]
+            v = tris_in[s, (k + 1) % 3]
+            key = min(u, v) * n + max(u, v)
+            j = _hash_slot(key, emask)
+            while ekey[j] >= 0 and ekey[j] != key:
+                j = (j + 1) & emask
+            ekey[j] = key
+    n_out = 0
+    for s in range(m):
+        if keep[s]:
+            n_out += 1
+    src = np.full(n_out, -1, np.int64)
+    changed_edges = 0
+    r = 0
+    for s in range(m):
+        if not keep[s]:
+            continue
+        if s < m_in and same[s]:
+            src[r] = s
+            r += 1
+            continue
+        a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
+        lo = min(a, min(b, c))
+        hi = max(a, max(b, c))
+        mid = a + b + c - lo - hi
+        i = _hash_slot((lo * n + mid) * 31 + hi, mask)
+        while tval[i] >= 0:
+            t = tval[i]
+            x, y, z = tris_in[t, 0], tris_in[t, 1], tris_in[t, 2]
+            xl = min(x, min(y, z))
+            xh = max(x, max(y, z))
+            if xl == lo and xh == hi and x + y + z - xl - xh == mid:
+                if src[r] < 0 or t < src[r]:
+                    src[r] = t
+            i = (i + 1) & mask
+        r += 1
+        for x in range(3 * s, 3 * s + 3):
+            y = H[x]
+            if y >= 0:
+                ty = y // 3
+                if ty < m_in and same[ty]:
+                    continue  # shared with an unchanged input triangle
+                if keep[ty] and y < x:
+                    continue  # counted from its twin
+            u = T[x]
+            v = T[x - 2 if x % 3 == 2 else x + 1]
+            key = min(u, v) * n + max(u, v)
+            j = _hash_slot(key, emask)
+            found = False
+            while ekey[j] >= 0:
+                if ekey[j] == key:
+                    found = True
+                    break
+                j = (j + 1) & emask
+            if not found:
+                changed_edges += 1
+    return src, changed_edges
+
+
+def _sort3(tris: np.ndarray) -> np.ndarray:
+    """Each row of an (m, 3) integer array sorted ascending (a sorting network, no per-row sort)."""
+    a, b, c = tris[:, 0], tris[:, 1], tris[:, 2]
+    lo = np.minimum(np.minimum(a, b), c)
+    hi = np.maximum(np.maximum(a, b), c)
+    return np.stack([lo, a + b + c - lo - hi, hi], axis=1)
+
+
 def _halfedge_keys(tris: np.ndarray, n: int) -> np.ndarray:
     a = tris.reshape(-1)
     b = tris[:, [1, 2, 0]].reshape(-1)
@@ -1051,7 +1175,7 @@ def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
     src = np.full(len(out), -1, dtype=np.int64)
     if len(out) == 0 or len(inp) == 0:
         return src
-    allr = np.sort(np.vstack([inp, out]), axis=1)
+    allr = _sort3(np.vstack([inp, out]))
     n = int(allr.max()) + 1
     if n < (1 << 21):
         key = (allr[:, 0] * n + allr[:, 1]) * n + allr[:, 2]
@@ -1072,33 +1196,10 @@ def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
 
 
 def _stats_in_place(w: _Work, keep: np.ndarray, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
-    """``source_triangles`` and ``edges_changed`` when input triangles kept their slots.
-
-    Only the slots whose triangle changed are compared in full: an unchanged
-    slot is its own source, and an edge of a changed triangle is an input edge
-    exactly when its other triangle is unchanged or a changed input triangle
-    had it.
-    """
-    m = len(tris_in)
-    slots = np.flatnonzero(keep)
-    out = w.T[: 3 * w.m].reshape(-1, 3)[slots]
-    same_slot = np.zeros(w.m, dtype=bool)
-    same_slot[:m] = (np.sort(w.T[: 3 * m].reshape(-1, 3), axis=1) == np.sort(tris_in, axis=1)).all(axis=1)
-    same = same_slot[slots]
-    src = np.where(same, slots, -1)
-    changed_rows = np.flatnonzero(~same)
-    changed_in = np.flatnonzero(~same_slot[:m])
-    if len(changed_rows) == 0:
-        return src, 0
-    if len(changed_in):
-        sub = _source_map(out[changed_rows], tris_in[changed_in])
-        src[changed_rows] = np.where(sub >= 0, changed_in[np.maximum(sub, 0)], -1)
-    he = (3 * slots[changed_rows][:, None] + np.arange(3)).reshape(-1)
-    twin = w.H[he]
-    old = (twin >= 0) & same_slot[np.maximum(twin, 0) // 3]
-    keys = _halfedge_keys(out[changed_rows], n)
-    old |= _member(keys, _sorted_unique(_halfedge_keys(tris_in[changed_in], n)))
-    return src, len(_sorted_unique(keys[~old]))
+    """``source_triangles`` and ``edges_changed`` when input triangles kept their slots."""
+    src, changed = _stats_kernel(w.T, w.H, np.ascontiguousarray(keep), np.ascontiguousarray(tris_in, np.int64),
+                                 np.int64(max(n, 1)))
+    return src, int(changed)
 
 
 def repair(
@@ -1208,7 +1309,7 @@ def repair(
 
     lap("repair")
     keep = ~w.outside[: w.m]
-    out = w.triangles()[keep]
+    out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
     result.triangles = out
     result.lines = out_lines
     result.vertex_map = vertex_map
@@ -1218,20 +1319,25 @@ def repair(
     used[out.reshape(-1)] = True
     representative = vertex_map == np.arange(n)
     result.unused_points = np.flatnonzero(~used & representative)
-    valid_rows = np.flatnonzero(((tris_in >= 0) & (tris_in < n)).all(axis=1))
-    mapped_in = vertex_map[tris_in[valid_rows]]
-    used_in = np.zeros(n, dtype=bool)
-    used_in[mapped_in.reshape(-1)] = True
-    result.inserted_points = int(np.count_nonzero(used & ~used_in))
     result.triangles_added = len(out) if result.rebuilt else len(out) - len(tris_in)
     if not result.rebuilt:
-        result.source_triangles, result.edges_changed = _stats_in_place(w, keep, mapped_in, n)
+        # Input vertices are never dropped: the inserted ones are the unused ones now used.
+        result.inserted_points = len(validation.unused_points) - len(result.unused_points)
+        result.source_triangles, result.edges_changed = _stats_in_place(w, keep, mesh.triangles, n)
     else:
+        valid_rows = np.flatnonzero(((tris_in >= 0) & (tris_in < n)).all(axis=1))
+        mapped_in = vertex_map[tris_in[valid_rows]]
+        used_in = np.zeros(n, dtype=bool)
+        used_in[mapped_in.reshape(-1)] = True
+        result.inserted_points = int(np.count_nonzero(used & ~used_in))
         src = _source_map(out, mapped_in)
         result.source_triangles = np.where(src >= 0, valid_rows[np.maximum(src, 0)], -1) if len(valid_rows) else src
-        new_keys = _sorted_unique(_halfedge_keys(out, n))
-        old_keys = _sorted_unique(_halfedge_keys(mapped_in, n))
-        result.edges_changed = len(new_keys) - _common_count(new_keys, old_keys)
+        if len(mapped_in):
+            new_keys = _sorted_unique(_halfedge_keys(out, n))
+            old_keys = _sorted_unique(_halfedge_keys(mapped_in, n))
+            result.edges_changed = len(new_keys) - _common_count(new_keys, old_keys)
+        else:  # every edge is new: (3 m + boundary edges) / 2
+            result.edges_changed = (3 * w.m + int(np.count_nonzero(w.H[: 3 * w.m] < 0))) // 2
 
     lap("stats")
     _self_check(result, merge_duplicates, expected_unused)
@@ -1265,7 +1371,7 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     tris = mesh.triangles
     m = len(tris)
     unused = validation.unused_points
-    w = _Work(points, tris, mesh.halfedges, max(2 * n, m) + 8)
+    w = _Work(points, tris, mesh.halfedges, m + 2 * len(unused) + 16)
 
     line_set: set[tuple[int, int]] = set()
     if constrained and len(lines_in):
