@@ -11,7 +11,6 @@ exact test rejects is flagged: no false negatives) must hold.
 from __future__ import annotations
 
 import math
-from fractions import Fraction
 from functools import cmp_to_key
 
 import numpy as np
