@@ -386,3 +386,28 @@ def test_library_never_prints(capsys):
     verify_paper(pts, tris)
     out = capsys.readouterr()
     assert out.out == "" and out.err == ""
+
+
+@pytest.mark.parametrize("fmt", ["obj", "ply_binary"])
+def test_verify_paper_file_matches_arrays(tmp_path, fmt):
+    pytest.importorskip("delcheck.io")
+    from delcheck.paper import verify_paper_file
+
+    pts, tris = meshgen.random_delaunay(30, 9)
+    tris = meshgen.perturbed(pts, tris, 4, 9)
+    path = meshgen.write(tmp_path, pts, tris, fmt)
+    r = verify_paper_file(path)
+    assert r.file == str(path) and r.projection in ("2d", "planar")
+    assert flagged(r) == flagged(verify_paper(pts, tris))
+    assert r.findings[-1].code == "method_paper"
+
+
+def test_verify_paper_file_height_field(tmp_path):
+    pytest.importorskip("delcheck.io")
+    from delcheck.paper import verify_paper_file
+
+    pts3, tris = meshgen.terrain(40, 2)
+    path = meshgen.write(tmp_path, pts3, tris, "obj")
+    r = verify_paper_file(path)
+    assert r.projection == "height_field" and r.findings[0].code == "height_field"
+    assert flagged(r) == flagged(verify_paper(pts3[:, :2], tris))

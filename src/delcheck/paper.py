@@ -102,7 +102,7 @@ from .predicates import orient2d_scalar
 from .report import Report
 from .validity import validate
 
-__all__ = ["verify_paper", "paper_star", "paper_stars", "PaperStar", "METHOD_CODE", "RADII"]
+__all__ = ["verify_paper", "verify_paper_file", "paper_star", "paper_stars", "PaperStar", "METHOD_CODE", "RADII"]
 
 METHOD_CODE = "method_paper"
 
@@ -527,4 +527,33 @@ def verify_paper(
     report.findings.append(marker)
     report.delaunay = not rows and not report.unused_points and report.boundary_is_convex_hull
     report.seconds = time.perf_counter() - started
+    return report
+
+
+def verify_paper_file(path, *, merge_duplicates: bool = False, file_format: str | None = None,
+                      radius: str = "printed") -> Report:
+    """Read a mesh file and check it with :func:`verify_paper`.
+
+    The counterpart of :func:`delcheck.check.verify_file` (``--method paper``
+    of ``delcheck verify``): 3D height fields are checked in their xy
+    projection, and cells other than triangles and lines are reported in an
+    ``ignored_cells`` warning. Line cells play no part (the paper's method
+    has no constraints).
+
+    Raises
+    ------
+    delcheck.errors.ReadError
+        When the file cannot be read as a mesh.
+    """
+    from .io import project_to_plane, read_mesh
+
+    data = read_mesh(path, file_format=file_format)
+    projection = project_to_plane(data.points)
+    report = verify_paper(projection.xy, data.triangles, file=str(path), projection=projection.kind,
+                          merge_duplicates=merge_duplicates, radius=radius)
+    if data.ignored_cells:
+        kinds = ", ".join(f"{count} {kind}" for kind, count in sorted(data.ignored_cells.items()))
+        report.findings.insert(0, Finding.make(
+            "ignored_cells", WARNING, f"cells other than triangles and lines were ignored: {kinds}",
+            count=sum(data.ignored_cells.values())))
     return report
