@@ -161,6 +161,11 @@ def test_missing_matplotlib_is_a_usage_error(monkeypatch, tmp_path, mesh):
 
     with pytest.raises(UsageError, match=r"pip install 'delcheck\[plot\]'"):
         plot(*mesh, tmp_path / "m.png")
+    # plot_file says so before reading anything (the file does not even exist).
+    from delcheck.plot import plot_file
+
+    with pytest.raises(UsageError, match="matplotlib is not installed"):
+        plot_file(tmp_path / "missing.obj", tmp_path / "m.png")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -171,3 +176,42 @@ def test_importing_the_module_does_not_import_matplotlib():
     code = "import sys, delcheck.plot; print('matplotlib' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_plot_file(tmp_path, mesh):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("delcheck.io")
+    from delcheck.plot import plot_file
+
+    path = meshgen.write(tmp_path, *mesh, "obj")
+    out, report = plot_file(path, tmp_path / "m.png", star_vertex=3, zoom=True)
+    assert out.read_bytes().startswith(HEADERS["png"]) and not report.delaunay and report.non_delaunay_edges
+    out, paper = plot_file(path, tmp_path / "p.svg", method="paper")
+    assert paper.findings[-1].code == "method_paper" and b"<svg" in out.read_bytes()[:1000]
+    with pytest.raises(UsageError):
+        plot_file(path, tmp_path / "m.png", method="fast")
+    with pytest.raises(UsageError):
+        plot_file(path, tmp_path / "m.gif")
+
+
+def test_plot_file_repaired(tmp_path, mesh):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("delcheck.io")
+    pytest.importorskip("delcheck.repair")
+    from delcheck.plot import plot_file
+
+    path = meshgen.write(tmp_path, *mesh, "obj")
+    out, _ = plot_file(path, tmp_path / "r.pdf", repaired=True)
+    assert out.read_bytes().startswith(HEADERS["pdf"])
+
+
+def test_plot_file_invalid_mesh_is_drawn(tmp_path):
+    pytest.importorskip("matplotlib")
+    pytest.importorskip("delcheck.io")
+    from delcheck.plot import plot_file
+
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    tris = np.array([[0, 1, 2], [0, 1, 3]])  # folded: both triangles on one side of (0, 1)
+    path = meshgen.write(tmp_path, pts, tris, "obj")
+    out, report = plot_file(path, tmp_path / "bad.png")
+    assert not report.valid and report.exit_code == 3 and out.stat().st_size > 1000

@@ -23,7 +23,7 @@ import numpy as np
 
 from .errors import InvalidMeshError, UsageError, WriteError
 
-__all__ = ["plot", "figure", "FORMATS"]
+__all__ = ["plot", "plot_file", "figure", "FORMATS"]
 
 FORMATS = ("png", "svg", "pdf")
 _RASTERIZE_ABOVE = 5000  # edges
@@ -282,6 +282,90 @@ def plot(points, triangles, out_path, *, bad_edges=None, star_vertex=None, repai
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
     return out
+
+
+def plot_file(path, out_path, *, star_vertex=None, repaired=False, zoom=False, method="exact",
+              merge_duplicates=False, file_format=None, title=None):
+    """Read a mesh file, check it, and :func:`plot` it (``delcheck plot``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        Any mesh file :func:`delcheck.io.read_mesh` reads; 3D height fields
+        are drawn in their xy projection.
+    out_path : str or os.PathLike
+        ``.png``, ``.svg`` or ``.pdf``.
+    star_vertex : int, optional
+        As for :func:`plot`.
+    repaired : bool
+        Add a second panel with :func:`delcheck.repair.repair` of the mesh.
+    zoom : bool
+        As for :func:`plot`.
+    method : {"exact", "paper"}
+        Which check marks the red edges: :func:`delcheck.check.verify` or the
+        seed paper's :func:`delcheck.paper.verify_paper`.
+    merge_duplicates : bool
+        Passed to the check and the repair.
+    file_format : str, optional
+        A meshio format name, instead of guessing from the extension.
+    title : str, optional
+        Default: the file name and the verdict.
+
+    Returns
+    -------
+    (pathlib.Path, Report)
+        The picture written, and the report whose edges are drawn in red (an
+        invalid mesh is drawn without red edges).
+
+    Raises
+    ------
+    delcheck.errors.UsageError
+        matplotlib missing, bad format or method, or the repair is not
+        available.
+    delcheck.errors.ReadError
+        The mesh file cannot be read.
+    delcheck.errors.InvalidMeshError
+        ``repaired`` on a mesh the repair refuses (e.g. not a valid triangulation).
+    delcheck.errors.WriteError
+        The picture cannot be written.
+    """
+    _matplotlib()  # fail before reading and checking when matplotlib is missing
+    if method not in ("exact", "paper"):
+        raise UsageError(f"method must be 'exact' or 'paper', not {method!r}")
+    out = Path(out_path)
+    if out.suffix.lower().lstrip(".") not in FORMATS:
+        raise UsageError(f"cannot tell the picture format from {str(out)!r}: use a .png, .svg or .pdf name")
+    from .io import project_to_plane, read_mesh
+
+    data = read_mesh(path, file_format=file_format)
+    xy = project_to_plane(data.points).xy
+    if method == "paper":
+        from .paper import verify_paper
+
+        report = verify_paper(xy, data.triangles, file=str(path), merge_duplicates=merge_duplicates)
+    else:
+        from .check import verify
+
+        report = verify(xy, data.triangles, file=str(path), merge_duplicates=merge_duplicates)
+    repaired_triangles = None
+    if repaired:
+        try:
+            from .repair import repair
+        except ImportError as exc:
+            raise UsageError(f"the repair is not available: {exc}") from exc
+        repaired_triangles = repair(xy, data.triangles, merge_duplicates=merge_duplicates).triangles
+    if title is None:
+        name = Path(str(path)).name
+        if not report.valid:
+            title = f"{name}: not a valid triangulation"
+        elif report.delaunay:
+            title = f"{name}: Delaunay"
+        else:
+            title = f"{name}: {len(report.non_delaunay_edges)} non-Delaunay edges" + (
+                " (paper's method)" if method == "paper" else "")
+    written = plot(xy, data.triangles, out, bad_edges=report if report.valid else None, star_vertex=star_vertex,
+                   repaired_triangles=repaired_triangles, zoom=zoom, title=title)
+    return written, report
 
 
 def _metadata(fmt: str) -> dict:
