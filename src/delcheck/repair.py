@@ -45,7 +45,7 @@ from numba import njit
 
 from ._kernels import UNDECIDED, WORKSPACE_SIZE, incircle_nb_ws, orient2d_nb_ws
 from .errors import InternalError, InvalidMeshError, UsageError
-from .findings import ERROR, Finding
+from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
 
 __all__ = ["repair", "RepairResult", "MODES"]
