@@ -1,0 +1,362 @@
+"""Fast readers and writers for OBJ, OFF and PLY, with meshio as the reference.
+
+One module per format (:mod:`~delcheck.formats.obj`, :mod:`~delcheck.formats.off`,
+:mod:`~delcheck.formats.ply`), each with a ``read(path)`` that parses the whole
+file with numpy and returns exactly the :class:`~delcheck.io.MeshData` that
+:func:`delcheck.io.read_mesh` builds from meshio's reader for that format: the
+same point coordinates (bit for bit: text is parsed by the very function
+Python's ``float()`` uses), triangles, lines, ignored cell counts, point data
+and triangle data, dtypes included.
+
+A fast reader *declines* every variant it does not reproduce exactly (it raises
+the internal :class:`_Unsupported`), and :func:`read` then returns ``None`` so
+that the caller falls back to meshio. It raises
+:class:`~delcheck.errors.ReadError` itself only where meshio would fail too and
+the fast path can tell sooner and safely: a header that declares more data than
+the file can hold (meshio would try to allocate it), a truncated file.
+
+:func:`write` writes binary little-endian PLY with :meth:`numpy.ndarray.tobytes`
+in the layout meshio's own writer uses, so meshio reads it back identically.
+
+>>> import os, tempfile
+>>> import numpy as np
+>>> d = tempfile.mkdtemp()
+>>> path = os.path.join(d, "t.obj")
+>>> with open(path, "w") as f:
+...     _ = f.write("v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nv 1 1 0\\nf 1 2 3\\nf 1 2 4 3\\n")
+>>> mesh = read(path, "obj")
+>>> mesh.triangles.tolist(), mesh.ignored_cells
+([[0, 1, 2]], {'quad': 1})
+>>> read(path, "vtk") is None  # not a fast format: meshio's job
+True
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import warnings
+from typing import TYPE_CHECKING, Any, Mapping
+
+import numpy as np
+
+from delcheck.errors import ReadError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from delcheck.io import MeshData
+
+__all__ = ["FAST_READ_FORMATS", "FAST_WRITE_FORMATS", "read", "write"]
+
+#: meshio format names with a fast reader.
+FAST_READ_FORMATS = frozenset({"obj", "off", "ply"})
+
+#: meshio format names with a fast writer (binary only).
+FAST_WRITE_FORMATS = frozenset({"ply"})
+
+
+class _Unsupported(Exception):
+    """A fast reader or writer declines: the caller falls back to meshio."""
+
+
+def read(path: str | os.PathLike[str], file_format: str) -> MeshData | None:
+    """Read `path` with the fast reader for `file_format`, or decline.
+
+    Parameters
+    ----------
+    path : str or path-like
+        An existing, non-empty regular file.
+    file_format : str
+        A meshio format name; only those in :data:`FAST_READ_FORMATS` are read.
+
+    Returns
+    -------
+    MeshData or None
+        The mesh, equal field by field to what :func:`delcheck.io.read_mesh`
+        gets through meshio, with ``file_format`` set; ``None`` if the format
+        or this variant of it is left to meshio.
+
+    Raises
+    ------
+    ReadError
+        For a file meshio cannot read either, found cheaply: header counts
+        larger than the file can hold, a truncated file.
+    """
+    if file_format not in FAST_READ_FORMATS:
+        return None
+    module = importlib.import_module(f"delcheck.formats.{file_format}")
+    try:
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return module.read(path)
+    except (_Unsupported, MemoryError, RecursionError):
+        return None
+    except ReadError:
+        raise
+    except Exception:  # noqa: BLE001 - an unforeseen variant: meshio decides about it
+        return None
+
+
+def write(
+    path: str | os.PathLike[str],
+    file_format: str,
+    points: np.ndarray,
+    triangles: np.ndarray,
+    point_data: Mapping[str, np.ndarray] | None = None,
+    *,
+    binary: bool = True,
+) -> bool:
+    """Write with a fast writer if there is one for this format and data.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The file to create or overwrite (:func:`delcheck.io.write_mesh` passes
+        its temporary file).
+    file_format : str
+        A meshio format name; only binary ``"ply"`` is written here.
+    points : ndarray of float64, shape (n, 3)
+    triangles : ndarray of int32, shape (m, 3)
+    point_data : dict of str to ndarray, optional
+        Per-vertex arrays of length n. One-dimensional numeric arrays are
+        written as vertex properties; others are dropped, as meshio drops them.
+    binary : bool, default True
+        ASCII output is left to meshio.
+
+    Returns
+    -------
+    bool
+        True if the file was written, False if the caller must use meshio
+        (nothing was written then).
+    """
+    if file_format not in FAST_WRITE_FORMATS or not binary:
+        return False
+    from delcheck.formats import ply
+
+    try:
+        ply.write_binary(path, points, triangles, point_data or {})
+    except _Unsupported:
+        return False
+    return True
+
+
+# ---------------------------------------------------------------------------
+# Shared text parsing. All of it works on whole buffers with numpy; Python
+# loops only run over header lines and over runs of same-kind lines.
+
+_DIGITS = b"0123456789"
+#: Bytes a decimal floating-point token may contain (no inf/nan/hex/underscores).
+FLOAT_CHARS = _DIGITS + b"+-.eE"
+#: Bytes a decimal integer token may contain.
+INT_CHARS = _DIGITS + b"+-"
+#: The whitespace numpy's text parser skips (C ``isspace``), minus \\v and \\f.
+SPACE_CHARS = b" \t\r\n"
+
+# The largest index magnitude trusted from numpy's integer parser, which
+# saturates instead of failing; a mesh index this large is nonsense anyway.
+_INT_LIMIT = 2**62
+
+
+def only_bytes(data: bytes | bytearray | memoryview, allowed: bytes) -> bool:
+    """Whether every byte of `data` is one of `allowed`.
+
+    >>> only_bytes(b"1.5 -2e3\\n", FLOAT_CHARS + SPACE_CHARS), only_bytes(b"nan", FLOAT_CHARS)
+    (True, False)
+    """
+    return not bytes(data).translate(None, allowed) if not isinstance(data, bytes) else not data.translate(None, allowed)
+
+
+def parse_floats(text: bytes, count: int) -> np.ndarray:
+    """Parse exactly `count` whitespace-separated decimal numbers as float64.
+
+    Parameters
+    ----------
+    text : bytes
+        Tokens made of :data:`FLOAT_CHARS`, separated by :data:`SPACE_CHARS`.
+    count : int
+        The number of tokens expected.
+
+    Returns
+    -------
+    ndarray of float64, shape (count,)
+        Each value is bit-identical to Python's ``float(token)``: numpy's text
+        parser calls ``PyOS_string_to_double``, as ``float()`` does, and a token
+        that does not parse whole stops the parse (which is then declined).
+
+    Raises
+    ------
+    _Unsupported
+        If a byte is outside those sets, a token is not a number, or the number
+        of values is not `count`.
+
+    >>> parse_floats(b" 1.5 -0 1e999\\n.5e-3", 4).tolist()
+    [1.5, -0.0, inf, 0.0005]
+    """
+    if text.translate(None, FLOAT_CHARS + SPACE_CHARS):
+        raise _Unsupported("a number with characters other than digits, signs, '.', 'e'")
+    values = _fromstring(text, np.float64)
+    if len(values) != count:
+        raise _Unsupported(f"{len(values)} numbers where {count} were expected")
+    return values
+
+
+def parse_ints(text: bytes, count: int) -> np.ndarray:
+    """Parse exactly `count` whitespace-separated decimal integers as int64.
+
+    Parameters
+    ----------
+    text : bytes
+        Tokens made of :data:`INT_CHARS`, separated by :data:`SPACE_CHARS`.
+    count : int
+
+    Returns
+    -------
+    ndarray of int64, shape (count,)
+        The values Python's ``int(token)`` gives (optional sign, leading zeros
+        allowed), each of magnitude below 2**62.
+
+    Raises
+    ------
+    _Unsupported
+        If a token is not such an integer or the count differs.
+
+    >>> parse_ints(b"3 +4 -5 007", 4).tolist()
+    [3, 4, -5, 7]
+    """
+    if text.translate(None, INT_CHARS + SPACE_CHARS):
+        raise _Unsupported("an integer with characters other than digits and signs")
+    values = _fromstring(text, np.int64)
+    if len(values) != count:
+        raise _Unsupported(f"{len(values)} integers where {count} were expected")
+    if count and (int(values.max()) >= _INT_LIMIT or int(values.min()) <= -_INT_LIMIT):
+        raise _Unsupported("an integer too large to trust")
+    return values
+
+
+def _fromstring(text: bytes, dtype: Any) -> np.ndarray:
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # "could not be read to its end" is a warning in older numpy
+        try:
+            return np.fromstring(text, dtype=dtype, sep=" ")
+        except (ValueError, DeprecationWarning) as exc:
+            raise _Unsupported(f"not a number: {exc}") from None
+
+
+def token_starts(a: np.ndarray) -> np.ndarray:
+    """Boolean mask of the bytes that begin a token (whitespace is byte <= 32).
+
+    Parameters
+    ----------
+    a : ndarray of uint8, shape (k,)
+
+    Returns
+    -------
+    ndarray of bool, shape (k,)
+
+    >>> token_starts(np.frombuffer(b" ab  c\\nd", np.uint8)).nonzero()[0].tolist()
+    [1, 5, 7]
+    """
+    tok = a > 32
+    start = tok.copy()
+    start[1:] &= ~tok[:-1]
+    return start
+
+
+def count_per_segment(mask: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
+    """How many True values of `mask` lie in each segment.
+
+    Parameters
+    ----------
+    mask : ndarray of bool, shape (k,)
+    seg_starts : ndarray of intp, shape (s,)
+        Increasing start offsets; segment i is ``[seg_starts[i], seg_starts[i + 1])``
+        and the last one runs to the end.
+
+    Returns
+    -------
+    ndarray of int64, shape (s,)
+
+    >>> count_per_segment(np.array([1, 0, 1, 1, 0], bool), np.array([0, 2, 4])).tolist()
+    [1, 2, 0]
+    """
+    where = np.flatnonzero(mask)
+    before = np.searchsorted(where, seg_starts)
+    return np.diff(np.append(before, len(where))).astype(np.int64, copy=False)
+
+
+def split_lines(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Start offsets and newline offsets of the lines of a buffer ending in ``\\n``.
+
+    Parameters
+    ----------
+    a : ndarray of uint8, shape (k,)
+        Must end with a newline byte (10).
+
+    Returns
+    -------
+    starts, ends : ndarray of intp, shape (L,)
+        Line i is ``a[starts[i]:ends[i]]``; ``a[ends[i]]`` is its newline.
+
+    >>> s, e = split_lines(np.frombuffer(b"ab\\n\\nc\\n", np.uint8))
+    >>> s.tolist(), e.tolist()
+    ([0, 3, 4], [2, 3, 5])
+    """
+    ends = np.flatnonzero(a == 10)
+    starts = np.empty_like(ends)
+    if len(ends):
+        starts[0] = 0
+        starts[1:] = ends[:-1] + 1
+    return starts, ends
+
+
+def gather_lines(buf: bytes | bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray) -> tuple[bytes, np.ndarray]:
+    """Concatenate some lines of a buffer (each with its newline).
+
+    Parameters
+    ----------
+    buf : bytes or bytearray
+    starts, ends : ndarray of intp, shape (L,)
+        As returned by :func:`split_lines`.
+    rows : ndarray of intp, shape (r,)
+        Increasing line numbers to keep.
+
+    Returns
+    -------
+    text : bytes
+        The lines, in order; consecutive lines are copied as one slice.
+    line_starts : ndarray of intp, shape (r,)
+        Where each kept line begins in `text`.
+
+    >>> b = b"v 1\\nx\\nv 2\\nv 3\\n"
+    >>> s, e = split_lines(np.frombuffer(b, np.uint8))
+    >>> gather_lines(b, s, e, np.array([0, 2, 3]))
+    (b'v 1\\nv 2\\nv 3\\n', array([0, 4, 8]))
+    """
+    if len(rows) == 0:
+        return b"", np.zeros(0, dtype=np.intp)
+    lengths = ends[rows] - starts[rows] + 1
+    line_starts = np.zeros(len(rows), dtype=np.intp)
+    np.cumsum(lengths[:-1], out=line_starts[1:])
+    breaks = np.flatnonzero(np.diff(rows) != 1) + 1
+    first = np.concatenate(([0], breaks))
+    last = np.concatenate((breaks - 1, [len(rows) - 1]))
+    run_starts = starts[rows[first]].tolist()
+    run_ends = (ends[rows[last]] + 1).tolist()
+    view = memoryview(buf)
+    if len(run_starts) == 1:
+        return bytes(view[run_starts[0] : run_ends[0]]), line_starts
+    return b"".join([view[s:e] for s, e in zip(run_starts, run_ends)]), line_starts
+
+
+def check_size(count: int, per_item: int, available: int, what: str) -> None:
+    """Raise ReadError if `count` items of at least `per_item` bytes cannot fit.
+
+    >>> check_size(10, 2, 20, "vertices")
+    >>> check_size(999999999999, 2, 20, "vertices")
+    Traceback (most recent call last):
+    ...
+    delcheck.errors.ReadError: header declares 999999999999 vertices, more than the 20 bytes left can hold (truncated or corrupt file)
+    """
+    if count * per_item > available:
+        raise ReadError(
+            f"header declares {count} {what}, more than the {available} bytes left can hold (truncated or corrupt file)"
+        )

@@ -1,0 +1,230 @@
+"""Fast Wavefront OBJ reader, equal to meshio's.
+
+meshio's reader (``meshio/obj/_obj.py``) reads the file line by line in text
+mode and keeps:
+
+* ``v`` lines as points (every line must have the same number of values),
+* ``vn`` and ``vt`` lines as point data ``"obj:vn"`` and ``"obj:vt"``,
+* ``f`` lines as faces, the first ``/``-separated number of each item, minus
+  one: triangles, quads, and every other size as polygons,
+* ``g`` lines as group boundaries: each face gets the cell data
+  ``"obj:group_ids"``, the number of ``g`` lines before it minus one,
+
+and ignores everything else (comments, ``o``, ``s``, ``usemtl``, ``mtllib``,
+``l``, ...). :func:`read` does the same on the whole buffer at once: it finds
+the lines of each kind with numpy, copies each kind's lines out in runs and
+parses them with numpy's text parser, which calls the same
+``PyOS_string_to_double`` as ``float()``.
+
+Notes
+-----
+Negative OBJ indices are *relative* (``-1`` is the latest vertex), but meshio
+subtracts one from every index, so ``f -3 -2 -1`` gives the triangle
+``[-4, -3, -2]``. This reader reproduces that, as it must to agree with the
+meshio path; the indices then fail validation as out of range.
+
+Declined (meshio decides): non-ASCII bytes outside comment lines, numbers
+written with anything but digits, signs, ``.`` and ``e`` (``nan``, ``inf``,
+``1_000``), ``f`` items that do not start with an integer or whose tail after
+``/`` is not made of integers, ``v`` lines with other than 2 or 3 values or
+with varying counts, ``vn``/``vt`` counts that differ from the vertex count or
+vary, a file without vertices.
+
+>>> import os, tempfile
+>>> path = os.path.join(tempfile.mkdtemp(), "q.obj")
+>>> with open(path, "w") as f:
+...     _ = f.write("# square\\r\\nv 0 0\\r\\nv 1 0\\r\\nv 1 1\\r\\nv 0 1\\r\\ng a\\r\\nf 1//1 2//1 3//1\\r\\nf -4 -2 -1\\r\\n")
+>>> m = read(path)
+>>> m.points.shape, m.triangles.tolist(), m.triangle_data["obj:group_ids"].tolist()
+((4, 2), [[0, 1, 2], [-5, -3, -2]], [0, 0])
+"""
+
+from __future__ import annotations
+
+import locale
+import os
+import re
+
+import numpy as np
+
+from delcheck.formats import (
+    _Unsupported,
+    count_per_segment,
+    gather_lines,
+    parse_floats,
+    parse_ints,
+    split_lines,
+    token_starts,
+)
+from delcheck.io import MeshData
+
+__all__ = ["read"]
+
+# Whitespace for str.split() that is not a line break for readline(): spaces.
+_TO_SPACE = bytes.maketrans(b"\t\x0b\x0c\x1c\x1d\x1e\x1f", b"       ")
+_SPACE, _NL, _HASH, _SLASH = 32, 10, ord("#"), ord("/")
+_V, _N, _T, _F, _G = (ord(c) for c in "vntfg")
+
+
+def read(path: str | os.PathLike[str]) -> MeshData:
+    """Read an OBJ file exactly as meshio does.
+
+    Parameters
+    ----------
+    path : str or path-like
+
+    Returns
+    -------
+    MeshData
+        ``points`` float64 (n, 2) or (n, 3); ``triangles`` int64 (m, 3), the
+        3-item faces in file order, each index minus one; ``lines`` empty;
+        ``ignored_cells`` counts ``quad`` (4 items) and ``polygon`` (any other
+        number); ``point_data`` ``"obj:vt"``/``"obj:vn"`` float64 (n, k) when
+        present; ``triangle_data["obj:group_ids"]`` int64 (m,) when m > 0.
+
+    Raises
+    ------
+    _Unsupported
+        For every variant left to meshio (see the module notes).
+    """
+    buf = _normalized(path)
+    a = np.frombuffer(buf, dtype=np.uint8)
+    starts, ends = split_lines(a)
+    last = len(a) - 1
+    c0 = a[starts]
+    c1 = a[np.minimum(starts + 1, last)]
+    c2 = a[np.minimum(starts + 2, last)]
+    end1 = (c1 == _SPACE) | (c1 == _NL)
+    end2 = (c2 == _SPACE) | (c2 == _NL)
+    is_v = (c0 == _V) & end1
+    is_vn = (c0 == _V) & (c1 == _N) & end2
+    is_vt = (c0 == _V) & (c1 == _T) & end2
+    is_f = (c0 == _F) & end1
+    is_g = (c0 == ord("g")) & end1
+
+    if not buf.isascii():
+        _check_non_ascii(buf, a, ends, c0)
+
+    rows_v = np.flatnonzero(is_v)
+    rows_vn = np.flatnonzero(is_vn)
+    rows_vt = np.flatnonzero(is_vt)
+    rows_f = np.flatnonzero(is_f)
+    if len(rows_v) == 0:
+        raise _Unsupported("no vertices")
+
+    # Blank the keywords so that each kind's lines hold nothing but numbers.
+    a[starts[rows_v]] = _SPACE
+    a[starts[rows_f]] = _SPACE
+    for rows in (rows_vn, rows_vt):
+        a[starts[rows]] = _SPACE
+        a[starts[rows] + 1] = _SPACE
+
+    points = _value_block(buf, starts, ends, rows_v, "v")
+    if points.shape[1] not in (2, 3):
+        raise _Unsupported(f"vertices with {points.shape[1]} values")
+    point_data: dict[str, np.ndarray] = {}
+    for key, rows in (("obj:vt", rows_vt), ("obj:vn", rows_vn)):
+        if len(rows):
+            values = _value_block(buf, starts, ends, rows, key)
+            if len(values) != len(points) or values.shape[1] == 0:
+                raise _Unsupported(f"{key} has {len(values)} rows for {len(points)} vertices")
+            point_data[key] = values
+
+    sizes, indices = _faces(buf, starts, ends, rows_f)
+    group_ids = (np.cumsum(is_g, dtype=np.int64)[rows_f] - 1) if len(rows_f) else np.zeros(0, np.int64)
+
+    is_tri = sizes == 3
+    if len(sizes) and bool(is_tri.all()):
+        triangles = indices.reshape(-1, 3)
+    else:
+        offsets = np.cumsum(sizes) - sizes
+        triangles = indices[offsets[is_tri][:, None] + np.arange(3)]
+    triangles = triangles - 1
+    ignored: dict[str, int] = {}
+    n_quad = int(np.count_nonzero(sizes == 4))
+    n_poly = len(sizes) - int(np.count_nonzero(is_tri)) - n_quad
+    if n_quad:
+        ignored["quad"] = n_quad
+    if n_poly:
+        ignored["polygon"] = n_poly
+    triangle_data = {"obj:group_ids": group_ids[is_tri]} if len(triangles) else {}
+
+    return MeshData(
+        path=str(path),
+        points=np.ascontiguousarray(points, dtype=np.float64),
+        triangles=np.ascontiguousarray(triangles, dtype=np.int64),
+        lines=np.zeros((0, 2), dtype=np.int64),
+        ignored_cells=ignored,
+        point_data=point_data,
+        triangle_data=triangle_data,
+        file_format="obj",
+    )
+
+
+def _normalized(path: str | os.PathLike[str]) -> bytearray:
+    """The file as meshio's text-mode readline sees it, in a writable buffer.
+
+    Universal newlines become ``\\n``; the other ASCII characters ``str.split``
+    treats as whitespace become spaces; leading spaces are removed (meshio
+    strips every line); the buffer ends with a newline.
+    """
+    with open(path, "rb") as f:
+        data = bytearray(f.read())
+    if b"\r" in data:
+        data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
+    if any(c in data for c in (b"\t", b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x1f")):
+        data = data.translate(_TO_SPACE)
+    if data[:1] == b" " or b"\n " in data:
+        data = bytearray(re.sub(rb"\n +", b"\n", data).lstrip(b" "))
+    if not data.endswith(b"\n"):
+        data += b"\n"
+    return data
+
+
+def _check_non_ascii(buf: bytearray, a: np.ndarray, ends: np.ndarray, c0: np.ndarray) -> None:
+    """Accept non-ASCII bytes only in comment lines of a file meshio can decode."""
+    try:
+        bytes(buf).decode(locale.getpreferredencoding(False))
+    except (UnicodeDecodeError, LookupError):
+        raise _Unsupported("not decodable in the locale encoding") from None
+    rows = np.searchsorted(ends, np.flatnonzero(a >= 128))
+    if not np.all(c0[rows] == _HASH):
+        raise _Unsupported("non-ASCII characters outside comments")
+
+
+def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, what: str) -> np.ndarray:
+    """The numbers of the given (keyword-blanked) lines as float64 (r, k); k must not vary."""
+    text, line_starts = gather_lines(buf, starts, ends, rows)
+    counts = count_per_segment(token_starts(np.frombuffer(text, np.uint8)), line_starts)
+    width = int(counts[0])
+    if np.any(counts != width):
+        raise _Unsupported(f"{what} lines with different numbers of values")
+    return parse_floats(text, width * len(rows)).reshape(len(rows), width)
+
+
+def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Items per ``f`` line, int64 (r,), and the first number of every item, int64 (sum,)."""
+    if len(rows) == 0:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64)
+    text, line_starts = gather_lines(buf, starts, ends, rows)
+    t = np.frombuffer(text, np.uint8)
+    item_start = token_starts(t)
+    sizes = count_per_segment(item_start, line_starts)
+    if np.any(sizes == 0):
+        raise _Unsupported("an f line without items")
+    total = int(sizes.sum())
+    if b"/" not in text:
+        return sizes, parse_ints(text, total)
+    # "a/b/c", "a//c", "a/b": parse every /-separated number, keep each item's first.
+    slash = t == _SLASH
+    if np.any(item_start & slash):
+        raise _Unsupported("an f item that starts with '/'")
+    number = (t > 32) & ~slash
+    number_start = number.copy()
+    number_start[1:] &= ~number[:-1]
+    where = np.flatnonzero(number_start)
+    values = parse_ints(text.replace(b"/", b" "), len(where))
+    first = values[item_start[where]]
+    if len(first) != total:  # pragma: no cover - every item starts with a number
+        raise _Unsupported("f items without a leading number")
+    return sizes, first
