@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import sys
 import traceback
+from contextlib import contextmanager
 
 import click
 
@@ -84,10 +85,14 @@ _INPUT_FORMAT = click.option("--input-format", metavar="FMT", default=None,
               help="Accept an edge whose opposite angles sum to at most 180 + DEG degrees. Exact by default.")
 @click.option("--max-rows", type=click.IntRange(min=0), default=20, show_default=True,
               help="Rows of the non-Delaunay edge table shown in text output.")
+@click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
+              help="exact: the empty-circle test of every edge. paper: the seed paper's Algorithms 1-2 "
+                   "(a Gabriel test; see docs/paper.md).")
 @_FORMAT
 @_INPUT_FORMAT
 @_DEBUG
-def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, output_format, input_format, debug):
+def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, method, output_format, input_format,
+           debug):
     """Say exactly whether each FILE is a Delaunay triangulation.
 
     FILE is any mesh meshio reads (OBJ, PLY, OFF, VTK, MSH, ...). 3D points
@@ -97,13 +102,22 @@ def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, output
     from .check import verify_file
     from .report import render_json, render_text
 
+    if method == "paper" and (constrained or tolerance_deg is not None):
+        raise click.UsageError("--method paper has no --constrained or --tolerance")
     mode = "constrained" if constrained else "delaunay"
+
+    def check(path):
+        if method == "paper":
+            from .paper import verify_paper_file
+
+            return verify_paper_file(path, merge_duplicates=merge_duplicates, file_format=input_format)
+        return verify_file(path, mode=mode, merge_duplicates=merge_duplicates, tolerance_deg=tolerance_deg,
+                           file_format=input_format)
+
     outcome: list[int] = []
     console = None
     for path in files:
-        report, code, message = _run(path, debug, lambda: verify_file(
-            path, mode=mode, merge_duplicates=merge_duplicates, tolerance_deg=tolerance_deg,
-            file_format=input_format))
+        report, code, message = _run(path, debug, lambda: check(path))
         if report is None:
             if output_format == "json":
                 click.echo(json.dumps({"file": str(path), "error": message, "exit_code": code}))
@@ -161,3 +175,112 @@ def star(file, vertex, merge_duplicates, output_format, input_format, debug):
 
         render_star(info, _console())
     sys.exit(code)
+
+
+@main.command()
+@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("out", type=click.Path(dir_okay=False))
+@click.option("--star", "star_vertex", type=int, default=None, metavar="V",
+              help="Highlight the star of vertex V (0-based), like the paper's Figure 2.")
+@click.option("--repaired", is_flag=True, help="The input and its repair side by side, like Figure 4.")
+@click.option("--zoom", is_flag=True, help="Zoom to the non-Delaunay edges.")
+@click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
+              help="Which check marks the edges in red.")
+@click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
+@click.option("--title", default=None, help="A title for the figure.")
+@_INPUT_FORMAT
+@_DEBUG
+def plot(file, out, star_vertex, repaired, zoom, method, merge_duplicates, title, input_format, debug):
+    """Draw FILE to OUT (.png, .svg or .pdf) with its non-Delaunay edges in red.
+
+    Needs matplotlib: pip install 'delcheck[plot]'. Exits 0 once OUT is written.
+    """
+
+    def job():
+        from .plot import plot_file
+
+        return plot_file(file, out, star_vertex=star_vertex, repaired=repaired, zoom=zoom, method=method,
+                         merge_duplicates=merge_duplicates, file_format=input_format, title=title)
+
+    result, code, _ = _run(file, debug, job)
+    if result is None:
+        sys.exit(code)
+    written, report = result
+    click.echo(f"wrote {written}: {len(report.non_delaunay_edges)} non-Delaunay edges in red", err=True)
+    sys.exit(EXIT_OK)
+
+
+def _same_file(a, b) -> bool:
+    import os
+
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return os.path.abspath(a) == os.path.abspath(b)
+
+
+@main.command()
+@click.argument("input_file", metavar="IN", type=click.Path(dir_okay=False))
+@click.argument("output_file", metavar="OUT", required=False, type=click.Path(dir_okay=False))
+@click.option("--constrained", is_flag=True,
+              help="Keep boundary edges and line cells: the constrained Delaunay triangulation of the domain.")
+@click.option("--rebuild", is_flag=True,
+              help="Ignore the connectivity and build the Delaunay triangulation from the points alone.")
+@click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
+@click.option("--in-place", is_flag=True, help="Allow OUT to be IN (or omit OUT) and replace it atomically.")
+@click.option("--dry-run", is_flag=True, help="Repair and report, but write nothing.")
+@click.option("--mesh-format", metavar="FMT", default=None,
+              help="meshio format of OUT, instead of guessing from its extension.")
+@_FORMAT
+@_INPUT_FORMAT
+@_DEBUG
+def repair(input_file, output_file, constrained, rebuild, merge_duplicates, in_place, dry_run, mesh_format,
+           output_format, input_format, debug):
+    """Flip IN to the exact Delaunay triangulation of its points and write it to OUT.
+
+    Every vertex is kept in its order with its coordinates (z included) and
+    point data; triangles that did not change keep their cell data. OUT's
+    format follows its extension (or --mesh-format). The file is written
+    atomically, and only after the result passed the exact check.
+    """
+    if output_file is None and not (in_place or dry_run):
+        raise click.UsageError("give OUT, or --in-place to replace IN, or --dry-run")
+    if in_place and output_file is None:
+        output_file = input_file
+    if output_file is not None and not in_place and _same_file(input_file, output_file):
+        raise click.UsageError(f"OUT is IN ({output_file}): refusing to overwrite the input without --in-place")
+
+    def job():
+        from .repair import repair_file
+
+        with _progress(f"repairing {input_file}"):
+            return repair_file(input_file, None if dry_run else output_file,
+                               mode="constrained" if constrained else "delaunay", rebuild=rebuild,
+                               merge_duplicates=merge_duplicates, input_format=input_format,
+                               output_format=mesh_format)
+
+    summary, code, _ = _run(input_file, debug, job)
+    if summary is None:
+        sys.exit(code)
+    summary["output"] = None if dry_run else str(output_file)
+    summary["dry_run"] = dry_run
+    if output_format == "json":
+        click.echo(json.dumps(summary))
+    else:
+        from .report import render_repair
+
+        render_repair(summary, _console())
+    sys.exit(EXIT_OK)
+
+
+@contextmanager
+def _progress(description: str):
+    """A spinner on stderr for long work, only when stderr is a terminal."""
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    if not console.is_terminal:
+        yield
+        return
+    with console.status(description):
+        yield

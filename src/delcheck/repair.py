@@ -48,7 +48,7 @@ from .errors import InternalError, InvalidMeshError, UsageError
 from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
 
-__all__ = ["repair", "RepairResult", "MODES"]
+__all__ = ["repair", "repair_file", "RepairResult", "MODES"]
 
 MODES = ("delaunay", "constrained")
 
@@ -1509,3 +1509,84 @@ def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused) -
         problems.append("points inside the domain were left unused")
     if problems:
         raise InternalError("repair result is not constrained Delaunay: " + ", ".join(problems))
+
+
+def _carry_cell_data(data: dict, source: np.ndarray) -> dict:
+    """Cell data for the output triangles: kept where a triangle is unchanged.
+
+    A new or changed triangle has no input triangle to take data from: floats
+    get NaN, signed integers -1, unsigned integers and booleans 0.
+    """
+    carried = {}
+    kept = source >= 0
+    for name, values in data.items():
+        values = np.asarray(values)
+        if values.dtype.kind == "f":
+            fill = np.nan
+        elif values.dtype.kind == "i":
+            fill = -1
+        else:
+            fill = 0
+        out = np.full((len(source),) + values.shape[1:], fill, dtype=values.dtype)
+        out[kept] = values[source[kept]]
+        carried[name] = out
+    return carried
+
+
+def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
+                input_format: str | None = None, output_format: str | None = None) -> dict:
+    """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
+
+    Every vertex is written in its original order with its stored coordinates
+    (z included) and point data. Output triangles that are input triangles
+    keep their cell data; see :func:`_carry_cell_data` for the others. Line
+    cells are written back (in constrained mode, split where an inserted
+    point fell on one) where the output format stores them.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    out : str or os.PathLike, optional
+        Where to write; nothing is written when None (a dry run). The file is
+        written atomically, and only after the result passed the exact check.
+    mode, rebuild, merge_duplicates
+        As for :func:`repair`.
+    input_format, output_format : str, optional
+        meshio format names, instead of guessing from the extensions.
+
+    Returns
+    -------
+    dict
+        The repair statistics (:meth:`RepairResult.to_dict`) with ``file``,
+        ``points``, ``input_triangles``, ``projection``, ``delaunay`` (of the
+        output, in ``mode``) and the input's non-error ``findings``.
+
+    Raises
+    ------
+    ReadError, WriteError, InvalidMeshError, InternalError
+    """
+    from .io import project_to_plane, read_mesh, write_mesh
+
+    data = read_mesh(path, file_format=input_format)
+    projection = project_to_plane(data.points)
+    result = repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
+                    rebuild=rebuild, merge_duplicates=merge_duplicates)
+    report = result.check
+    # repair() raised InternalError had the result not passed; in constrained mode
+    # unused points outside the domain are allowed (they cannot be inserted).
+    delaunay = bool(report.valid and not report.non_delaunay_edges and not report.missing_constraints
+                    and (mode == "constrained" or report.delaunay))
+    if out is not None:
+        lines = result.lines if mode == "constrained" else data.lines
+        write_mesh(out, data.points, result.triangles, point_data=data.point_data,
+                   triangle_data=_carry_cell_data(data.triangle_data, result.source_triangles),
+                   file_format=output_format, lines=lines)
+    return {
+        "file": str(path),
+        "points": int(len(data.points)),
+        "input_triangles": int(len(data.triangles)),
+        "projection": projection.kind,
+        **result.to_dict(),
+        "delaunay": delaunay,
+        "findings": [f.to_dict() for f in result.findings],
+    }

@@ -1,0 +1,159 @@
+"""`delcheck repair`: the CLI contract, what is kept, and safety of the files."""
+
+import json
+import os
+
+import meshio
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from delcheck.cli import main
+
+import meshgen
+import oracle
+
+
+def run(*args):
+    result = CliRunner().invoke(main, list(map(str, args)), catch_exceptions=False)
+    return result.exit_code, result.stdout, result.stderr
+
+
+def snapshot(path):
+    return path.read_bytes(), os.stat(path).st_mtime_ns
+
+
+def test_repair_flipped_mesh_to_the_exact_delaunay_triangulation(tmp_path):
+    pts, tris = meshgen.random_delaunay(200, seed=11)
+    bad = meshgen.perturbed(pts, tris, 30, seed=11)
+    src = meshgen.write(tmp_path / "in.ply", pts, bad, "ply")
+    before = snapshot(src)
+    out = tmp_path / "out.ply"
+    code, stdout, stderr = run("repair", "--format", "json", src, out)
+    assert code == 0 and stderr == ""
+    doc = json.loads(stdout)
+    assert doc["flips"] >= 1 and doc["inserted_points"] == 0 and doc["delaunay"] is True
+    assert snapshot(src) == before  # the input is untouched
+    result = meshio.read(out)
+    assert np.array_equal(result.points[:, :2], pts)  # every point, in order, bit for bit
+    new = result.cells_dict["triangle"]
+    assert oracle.is_delaunay(pts, new)
+    # General position: the Delaunay triangulation is unique; compare with Triangle's.
+    reference = meshgen.triangle_delaunay(pts)[1]
+    assert {tuple(sorted(t)) for t in new.tolist()} == {tuple(sorted(t)) for t in reference.tolist()}
+    # Idempotent: repairing the output changes nothing.
+    code, stdout, _ = run("repair", "--format", "json", out, tmp_path / "again.ply")
+    assert code == 0 and json.loads(stdout)["flips"] == 0
+    assert np.array_equal(meshio.read(tmp_path / "again.ply").cells_dict["triangle"], new)
+
+
+def test_terrain_keeps_z_and_point_data(tmp_path):
+    pts, tris = meshgen.terrain(120, seed=5)
+    bad = meshgen.perturbed(pts[:, :2], tris, 10, seed=5)
+    src = tmp_path / "tin.vtk"
+    height = pts[:, 2] * 2.0
+    meshio.write(src, meshio.Mesh(pts, [("triangle", bad)], point_data={"height": height},
+                                  cell_data={"region": [np.arange(len(bad), dtype=np.int64)]}))
+    out = tmp_path / "tin_out.vtk"
+    code, stdout, _ = run("repair", "--format", "json", src, out)
+    assert code == 0
+    doc = json.loads(stdout)
+    assert doc["projection"] == "height_field"
+    result = meshio.read(out)
+    assert np.array_equal(result.points, pts)
+    assert np.array_equal(result.point_data["height"], height)
+    region = result.cell_data["region"][0]
+    new = result.cells_dict["triangle"]
+    assert oracle.is_delaunay(pts[:, :2], new)
+    # Unchanged triangles keep their data; new ones get -1.
+    original = {tuple(t): i for i, t in enumerate(bad.tolist())}
+    for t, r in zip(new.tolist(), region.tolist()):
+        assert r == original.get(tuple(t), -1)
+    assert (region == -1).sum() == len(new) - doc["unchanged_triangles"]
+
+
+def test_non_convex_domain_is_filled_and_constrained_keeps_it(tmp_path):
+    pts, tris, segments = meshgen.square_with_hole()
+    src = meshgen.write(tmp_path / "hole.ply", pts, tris, "ply")
+    code, stdout, _ = run("repair", "--format", "json", src, tmp_path / "filled.ply")
+    assert code == 0 and json.loads(stdout)["triangles_added"] > 0
+    filled = meshio.read(tmp_path / "filled.ply").cells_dict["triangle"]
+    assert oracle.is_delaunay(pts, filled) and oracle.is_convex_hull_boundary(pts, filled)
+    code, stdout, _ = run("repair", "--format", "json", "--constrained", src, tmp_path / "cdt.ply")
+    doc = json.loads(stdout)
+    assert code == 0 and doc["flips"] == 0  # Triangle's CDT is already constrained Delaunay
+    assert np.array_equal(meshio.read(tmp_path / "cdt.ply").cells_dict["triangle"], tris)
+
+
+def test_bare_point_set_is_triangulated(tmp_path):
+    pts = np.random.default_rng(8).random((100, 2))
+    src = tmp_path / "points.vtk"
+    meshio.write(src, meshio.Mesh(np.column_stack([pts, np.zeros(100)]), [("vertex", np.arange(100)[:, None])]))
+    code, stdout, _ = run("repair", "--format", "json", src, tmp_path / "dt.ply")
+    assert code == 0 and json.loads(stdout)["rebuilt"] is True
+    assert oracle.is_delaunay(pts, meshio.read(tmp_path / "dt.ply").cells_dict["triangle"])
+
+
+def test_refuses_to_overwrite_the_input_without_in_place(tmp_path):
+    pts, tris = meshgen.random_delaunay(50, seed=1)
+    src = meshgen.write(tmp_path / "m.ply", pts, meshgen.perturbed(pts, tris, 5, seed=1), "ply")
+    before = snapshot(src)
+    code, stdout, stderr = run("repair", src, src)
+    assert code == 2 and "--in-place" in stderr and stdout == ""
+    assert snapshot(src) == before
+    code, _, _ = run("repair", "--in-place", src)
+    assert code == 0 and snapshot(src)[0] != before[0]
+    assert oracle.is_delaunay(pts, meshio.read(src).cells_dict["triangle"])
+
+
+def test_dry_run_writes_nothing(tmp_path):
+    pts, tris = meshgen.random_delaunay(50, seed=2)
+    src = meshgen.write(tmp_path / "m.obj", pts, meshgen.perturbed(pts, tris, 5, seed=2), "obj")
+    out = tmp_path / "out.obj"
+    code, stdout, _ = run("repair", "--dry-run", "--format", "json", src, out)
+    doc = json.loads(stdout)
+    assert code == 0 and doc["dry_run"] is True and doc["flips"] >= 1 and doc["output"] is None
+    assert not out.exists()
+
+
+def test_invalid_input_exits_3_and_writes_nothing(tmp_path):
+    pts = np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, 2.0]])
+    src = meshgen.write(tmp_path / "fold.off", pts, np.array([[0, 1, 2], [0, 1, 3]]), "off")
+    out = tmp_path / "out.off"
+    code, stdout, stderr = run("repair", src, out)
+    assert code == 3 and stdout == "" and "folded_edges" in stderr and not out.exists()
+    assert stderr.count("\n") == 1
+    code, stdout, _ = run("repair", "--rebuild", "--format", "json", src, out)
+    assert code == 0 and json.loads(stdout)["rebuilt"] is True and out.exists()
+
+
+def test_unreadable_input_and_unwritable_output_exit_2(tmp_path):
+    bad = tmp_path / "bad.ply"
+    bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 5\n")
+    code, stdout, stderr = run("repair", bad, tmp_path / "o.ply")
+    assert code == 2 and stdout == "" and str(bad) in stderr and not (tmp_path / "o.ply").exists()
+    pts, tris = meshgen.random_delaunay(30, seed=3)
+    src = meshgen.write(tmp_path / "m.ply", pts, tris, "ply")
+    code, _, stderr = run("repair", src, tmp_path / "no" / "such" / "dir" / "o.ply")
+    assert code == 2 and "directory does not exist" in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.ply", "m.ply"]  # no temporary left behind
+
+
+def test_missing_out_is_a_usage_error(tmp_path):
+    pts, tris = meshgen.random_delaunay(30, seed=3)
+    src = meshgen.write(tmp_path / "m.ply", pts, tris, "ply")
+    code, _, stderr = run("repair", src)
+    assert code == 2 and "OUT" in stderr
+
+
+@pytest.mark.parametrize("fmt,ext", [("obj", "obj"), ("ply", "ply"), ("off", "off")])
+def test_2d_points_write_safely_in_obj_ply_off(tmp_path, fmt, ext):
+    pts, tris = meshgen.random_delaunay(40, seed=4)
+    src = tmp_path / "m2d.vtk"
+    meshio.write(src, meshio.Mesh(pts, [("triangle", meshgen.perturbed(pts, tris, 4, seed=4))]))
+    out = tmp_path / f"out.{ext}"
+    code, _, stderr = run("repair", src, out)
+    assert code == 0, stderr
+    result = meshio.read(out)
+    assert np.array_equal(result.points[:, :2], pts)
+    assert oracle.is_delaunay(pts, result.cells_dict["triangle"])
