@@ -157,3 +157,31 @@ def test_2d_points_write_safely_in_obj_ply_off(tmp_path, fmt, ext):
     result = meshio.read(out)
     assert np.array_equal(result.points[:, :2], pts)
     assert oracle.is_delaunay(pts, result.cells_dict["triangle"])
+
+
+@pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("delay", [0.3, 1.0, 2.0])
+def test_interrupted_repair_leaves_no_partial_output(tmp_path, signame, delay):
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    pts = np.random.default_rng(12).random((40_000, 2))
+    tris = meshgen.sweep_triangulation(pts)  # far from Delaunay: the repair takes a while
+    src = meshgen.write(tmp_path / "in.ply", pts, tris, "ply")
+    before = snapshot(src)
+    out = tmp_path / "out.ply"
+    proc = subprocess.Popen([sys.executable, "-m", "delcheck", "repair", str(src), str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(delay)
+    proc.send_signal(getattr(signal, signame))
+    stdout, stderr = proc.communicate(timeout=120)
+    assert "Traceback" not in stderr
+    assert snapshot(src) == before
+    names = sorted(p.name for p in tmp_path.iterdir())
+    if proc.returncode == 130:
+        assert names == ["in.ply"] and stderr.strip().endswith("interrupted")
+    else:  # finished before the signal arrived: then the output is complete
+        assert proc.returncode == 0 and names == ["in.ply", "out.ply"], (proc.returncode, names, stderr)
+        assert len(meshio.read(out).cells_dict["triangle"]) == len(tris)

@@ -1,3 +1,3 @@
-from delcheck.cli import main
+from delcheck.cli import entry
 
-main()
+entry()

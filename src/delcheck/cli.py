@@ -284,3 +284,34 @@ def _progress(description: str):
         return
     with console.status(description):
         yield
+
+
+EXIT_INTERRUPTED = 130
+
+
+def entry() -> None:
+    """The ``delcheck`` console script: :func:`main` with interrupts mapped to exit 130.
+
+    click would report Ctrl-C as exit 1, which means "not Delaunay" here.
+    SIGTERM is turned into the same interrupt, so an atomic write in progress
+    removes its temporary file and the target is never left partial.
+    """
+    import signal
+
+    def terminate(signum, frame):
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
+    try:
+        main.main(prog_name="delcheck", standalone_mode=False)
+    except click.exceptions.Abort:
+        _error_line(None, "interrupted")
+        sys.exit(EXIT_INTERRUPTED)
+    except KeyboardInterrupt:
+        _error_line(None, "interrupted")
+        sys.exit(EXIT_INTERRUPTED)
+    except click.ClickException as exc:
+        exc.show()
+        sys.exit(exc.exit_code)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
