@@ -41,6 +41,7 @@ from typing import Any, Iterator, Mapping
 import meshio
 import numpy as np
 
+from delcheck import formats as _fast
 from delcheck.errors import ReadError, WriteError
 
 try:  # meshio's registry of readers and writers; public in spirit, private in name
@@ -474,6 +475,10 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
     Nothing is printed and no warning escapes. Formats that store 3D points
     (OFF, VTK, Gmsh, ...) return (n, 3) even for a flat mesh: see
     :func:`project_to_plane`.
+
+    OBJ, OFF and PLY files are parsed by :mod:`delcheck.formats` (numpy, many
+    times faster), which gives the same MeshData as meshio and hands every
+    variant it does not reproduce exactly back to meshio.
     """
     p = Path(os.fspath(path))
     try:
@@ -507,6 +512,9 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
     failures: list[tuple[str, str]] = []
     for fmt in candidates:
         try:
+            fast = _fast.read(p, fmt)  # OBJ, OFF, PLY: numpy readers equal to meshio's; None = use meshio
+            if fast is not None:
+                return fast
             with _quiet(), _eof_guard():
                 mesh = _read_with(fmt, p)
             return _to_meshdata(mesh, p, fmt)

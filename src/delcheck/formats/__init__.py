@@ -16,7 +16,10 @@ the fast path can tell sooner and safely: a header that declares more data than
 the file can hold (meshio would try to allocate it), a truncated file.
 
 :func:`write` writes binary little-endian PLY with :meth:`numpy.ndarray.tobytes`
-in the layout meshio's own writer uses, so meshio reads it back identically.
+in the layout meshio's own writer uses (the same bytes but for the comment
+line), so meshio reads it back identically. :func:`delcheck.io.write_mesh` does
+not call it: meshio's binary PLY writer is vectorized too and about as fast
+(0.12 s against 0.10 s for 1M points and 2M triangles).
 
 >>> import os, tempfile
 >>> import numpy as np
@@ -241,8 +244,8 @@ def _fromstring(text: bytes, dtype: Any) -> np.ndarray:
             raise _Unsupported(f"not a number: {exc}") from None
 
 
-def token_starts(a: np.ndarray) -> np.ndarray:
-    """Boolean mask of the bytes that begin a token (whitespace is byte <= 32).
+def token_positions(a: np.ndarray) -> np.ndarray:
+    """Offsets of the bytes that begin a token (whitespace is any byte <= 32).
 
     Parameters
     ----------
@@ -250,23 +253,28 @@ def token_starts(a: np.ndarray) -> np.ndarray:
 
     Returns
     -------
-    ndarray of bool, shape (k,)
+    ndarray of intp, shape (t,)
+        Increasing. The work is proportional to the number of whitespace bytes,
+        not to the length of the tokens.
 
-    >>> token_starts(np.frombuffer(b" ab  c\\nd", np.uint8)).nonzero()[0].tolist()
-    [1, 5, 7]
+    >>> token_positions(np.frombuffer(b"x ab  c\\nd", np.uint8)).tolist()
+    [0, 2, 6, 8]
     """
-    tok = a > 32
-    start = tok.copy()
-    start[1:] &= ~tok[:-1]
-    return start
+    after = np.flatnonzero(a <= 32) + 1
+    after = after[after < len(a)]
+    starts = after[a[after] > 32]
+    if len(a) and a[0] > 32:
+        starts = np.concatenate(([0], starts))
+    return starts
 
 
-def count_per_segment(mask: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
-    """How many True values of `mask` lie in each segment.
+def count_per_segment(positions: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
+    """How many of the sorted `positions` lie in each segment.
 
     Parameters
     ----------
-    mask : ndarray of bool, shape (k,)
+    positions : ndarray of intp, shape (p,)
+        Increasing offsets.
     seg_starts : ndarray of intp, shape (s,)
         Increasing start offsets; segment i is ``[seg_starts[i], seg_starts[i + 1])``
         and the last one runs to the end.
@@ -275,12 +283,11 @@ def count_per_segment(mask: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
     -------
     ndarray of int64, shape (s,)
 
-    >>> count_per_segment(np.array([1, 0, 1, 1, 0], bool), np.array([0, 2, 4])).tolist()
+    >>> count_per_segment(np.array([0, 2, 3]), np.array([0, 2, 4])).tolist()
     [1, 2, 0]
     """
-    where = np.flatnonzero(mask)
-    before = np.searchsorted(where, seg_starts)
-    return np.diff(np.append(before, len(where))).astype(np.int64, copy=False)
+    before = np.searchsorted(positions, seg_starts)
+    return np.diff(np.append(before, len(positions))).astype(np.int64, copy=False)
 
 
 def split_lines(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

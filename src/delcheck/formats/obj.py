@@ -54,7 +54,7 @@ from delcheck.formats import (
     parse_floats,
     parse_ints,
     split_lines,
-    token_starts,
+    token_positions,
 )
 from delcheck.io import MeshData
 
@@ -172,8 +172,8 @@ def _normalized(path: str | os.PathLike[str]) -> bytearray:
         data = bytearray(f.read())
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
-    if any(c in data for c in (b"\t", b"\x0b", b"\x0c", b"\x1c", b"\x1d", b"\x1e", b"\x1f")):
-        data = data.translate(_TO_SPACE)
+    if np.count_nonzero(np.frombuffer(data, np.uint8) < 32) != data.count(b"\n"):
+        data = data.translate(_TO_SPACE)  # tabs and the like
     if data[:1] == b" " or b"\n " in data:
         data = bytearray(re.sub(rb"\n +", b"\n", data).lstrip(b" "))
     if not data.endswith(b"\n"):
@@ -195,7 +195,7 @@ def _check_non_ascii(buf: bytearray, a: np.ndarray, ends: np.ndarray, c0: np.nda
 def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, what: str) -> np.ndarray:
     """The numbers of the given (keyword-blanked) lines as float64 (r, k); k must not vary."""
     text, line_starts = gather_lines(buf, starts, ends, rows)
-    counts = count_per_segment(token_starts(np.frombuffer(text, np.uint8)), line_starts)
+    counts = count_per_segment(token_positions(np.frombuffer(text, np.uint8)), line_starts)
     width = int(counts[0])
     if np.any(counts != width):
         raise _Unsupported(f"{what} lines with different numbers of values")
@@ -208,23 +208,18 @@ def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarra
         return np.zeros(0, np.int64), np.zeros(0, np.int64)
     text, line_starts = gather_lines(buf, starts, ends, rows)
     t = np.frombuffer(text, np.uint8)
-    item_start = token_starts(t)
-    sizes = count_per_segment(item_start, line_starts)
+    items = token_positions(t)
+    sizes = count_per_segment(items, line_starts)
     if np.any(sizes == 0):
         raise _Unsupported("an f line without items")
-    total = int(sizes.sum())
+    total = len(items)
     if b"/" not in text:
         return sizes, parse_ints(text, total)
     # "a/b/c", "a//c", "a/b": parse every /-separated number, keep each item's first.
-    slash = t == _SLASH
-    if np.any(item_start & slash):
+    unslashed = text.replace(b"/", b" ")
+    numbers = token_positions(np.frombuffer(unslashed, np.uint8))
+    values = parse_ints(unslashed, len(numbers))
+    first = np.searchsorted(numbers, items)
+    if np.any(first >= len(numbers)) or np.any(numbers[np.minimum(first, len(numbers) - 1)] != items):
         raise _Unsupported("an f item that starts with '/'")
-    number = (t > 32) & ~slash
-    number_start = number.copy()
-    number_start[1:] &= ~number[:-1]
-    where = np.flatnonzero(number_start)
-    values = parse_ints(text.replace(b"/", b" "), len(where))
-    first = values[item_start[where]]
-    if len(first) != total:  # pragma: no cover - every item starts with a number
-        raise _Unsupported("f items without a leading number")
-    return sizes, first
+    return sizes, values[first]

@@ -19,9 +19,15 @@ it then reads the colors as the next face's numbers and fails ("Can only read
 triangular faces") or reads garbage. The fast reader does exactly the same
 (declining where meshio raises), so the two paths never disagree.
 
+meshio parses with ``numpy.fromfile``, whose number scanner differs from
+``float()`` in two ways: it rejects a point directly followed by the exponent
+(``1.e5``) and accepts a dangling exponent (``1.5e``). Tokens of both kinds
+are declined, so the values parsed here are those of both functions.
+
 Declined (meshio decides): a file with non-ASCII bytes, negative or zero
-vertex counts, numbers other than plain decimals (``nan``, ``inf``, hex),
-faces that are not triangles. Too few numbers for the counts (a truncated
+vertex counts, numbers other than plain decimals (``nan``, ``inf``, hex,
+``1.e5``), faces that are not triangles, header lines ending in a lone
+carriage return (meshio cannot continue after them). Too few numbers for the counts (a truncated
 file, or counts far larger than the file) is a
 :class:`~delcheck.errors.ReadError`.
 
@@ -42,7 +48,7 @@ import re
 import numpy as np
 
 from delcheck.errors import ReadError
-from delcheck.formats import _Unsupported, parse_floats, parse_ints, token_starts
+from delcheck.formats import _Unsupported, parse_floats, parse_ints, token_positions
 from delcheck.io import MeshData
 
 __all__ = ["read"]
@@ -80,14 +86,18 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     body = np.frombuffer(data, np.uint8, offset=pos)
     need_v, need_f = 3 * n_verts, 4 * n_faces
     # Every number takes at least one byte and one separator.
+    declared = f"header declares {n_verts} vertices and {n_faces} faces"
     if need_v + need_f > (len(body) + 1) // 2:
-        raise ReadError(f"header declares {n_verts} vertices and {n_faces} faces, more than the file holds (truncated?)")
-    tokens = np.flatnonzero(token_starts(body))
+        raise ReadError(f"{declared}, the file holds at most {(len(body) + 1) // 2} numbers (truncated file?)")
+    tokens = token_positions(body)
     if len(tokens) < need_v + need_f:
-        raise ReadError(f"{len(tokens)} numbers for {n_verts} vertices and {n_faces} faces (truncated file?)")
+        raise ReadError(f"{declared}, {need_v + need_f} numbers, found {len(tokens)} (truncated file?)")
     stop_v = int(tokens[need_v]) if need_v < len(tokens) else len(body)
     stop_f = int(tokens[need_v + need_f]) if need_v + need_f < len(tokens) else len(body)
-    points = parse_floats(data[pos : pos + stop_v], need_v).reshape(n_verts, 3)
+    text = data[pos : pos + stop_v]
+    if b".e" in text or b".E" in text:
+        raise _Unsupported("numbers like '1.e5', which numpy.fromfile (meshio's parser) rejects")
+    points = parse_floats(text, need_v).reshape(n_verts, 3)
     faces = parse_ints(data[pos + stop_v : pos + stop_f], need_f).reshape(n_faces, 4)
     if not np.all(faces[:, 0] == 3):
         raise _Unsupported("faces that are not triangles (meshio raises)")

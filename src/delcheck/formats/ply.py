@@ -51,7 +51,7 @@ from typing import Mapping
 import numpy as np
 
 from delcheck.errors import ReadError
-from delcheck.formats import _Unsupported, count_per_segment, parse_floats, parse_ints, token_starts
+from delcheck.formats import _Unsupported, count_per_segment, parse_floats, parse_ints, token_positions
 from delcheck.io import MeshData
 
 __all__ = ["read", "write_binary"]
@@ -267,9 +267,8 @@ def _read_binary(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np
     start = header.data_start
     available = len(data) - start
     if header.n_verts * vdtype.itemsize > available:
-        raise ReadError(
-            f"header declares {header.n_verts} vertices of {vdtype.itemsize} bytes, the file has {available} bytes of data (truncated?)"
-        )
+        found = available // vdtype.itemsize
+        raise ReadError(f"header declares {header.n_verts} vertices, found {found} (truncated file?)")
     vertices = np.frombuffer(data, dtype=vdtype, count=header.n_verts, offset=start)
     points = np.column_stack([vertices["x"], vertices["y"], vertices["z"]]).astype(np.float64)
     point_data = {name: vertices[name] for name in names if name not in ("x", "y", "z")}
@@ -290,7 +289,8 @@ def _binary_lists(data: bytes, start: int, n: int, ct: np.dtype, it: np.dtype) -
     available = len(data) - start
     cs, isz = ct.itemsize, it.itemsize
     if n * (cs + isz) > available:
-        raise ReadError(f"header declares {n} faces, the file has {available} bytes left for them (truncated?)")
+        most = available // (cs + isz)
+        raise ReadError(f"header declares {n} faces, the file holds at most {most} (truncated file?)")
     uct = np.dtype(f"{ct.byteorder if ct.byteorder in '<>' else '='}u{cs}")
     first = int(np.frombuffer(data, dtype=uct, count=1, offset=start)[0])
     if first >= 1 and n * (cs + first * isz) <= available:
@@ -325,7 +325,7 @@ def _walk(data: bytes, start: int, n: int, cs: int, big: bool, isz: int) -> tupl
     counts = np.empty(n, dtype=np.int64)
     done = walk(np.frombuffer(data, np.uint8), start, n, cs, big, isz, offsets, counts)
     if done < n:
-        raise ReadError(f"the file ends inside face {done} of {n} (truncated?)")
+        raise ReadError(f"header declares {n} faces, found {done} (truncated file?)")
     return offsets, counts
 
 
@@ -380,13 +380,13 @@ def _read_ascii(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.
 
     body = data[header.data_start :]
     n_lines = header.n_verts + n_faces
-    if n_lines > (len(body) + 1) // 2:
-        raise ReadError(f"header declares {header.n_verts} vertices and {n_faces} faces, more than the file holds (truncated?)")
+    found = body.count(b"\n") + (1 if body[-1:] not in (b"", b"\n") else 0)  # a last line may lack "\n"
+    if found < header.n_verts:
+        raise ReadError(f"header declares {header.n_verts} vertices, found {found} (truncated file?)")
+    if found < n_lines:
+        raise ReadError(f"header declares {n_faces} faces, found {found - header.n_verts} (truncated file?)")
     a = np.frombuffer(body, np.uint8)
-    ends = np.flatnonzero(a == 10)
-    if len(ends) < n_lines and not (len(ends) == n_lines - 1 and len(body) and body[-1:] != b"\n"):
-        raise ReadError(f"the file ends before its {header.n_verts} vertices and {n_faces} faces (truncated?)")
-    ends = np.append(ends[:n_lines], len(body))[:n_lines]  # a last line may lack its newline
+    ends = np.append(np.flatnonzero(a == 10)[:n_lines], len(body))[:n_lines]
 
     # Vertices: as numpy.genfromtxt(max_rows=n) with meshio's structured dtype.
     stop_v = int(ends[header.n_verts - 1]) + 1
@@ -395,7 +395,7 @@ def _read_ascii(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.
         raise _Unsupported("comments in the vertex data")
     nprops = len(names)
     starts_v = np.concatenate(([0], ends[: header.n_verts - 1] + 1))
-    tok = token_starts(a[:stop_v])
+    tok = token_positions(a[:stop_v])
     if np.any(count_per_segment(tok, starts_v) != nprops):
         raise _Unsupported("vertex lines with a different number of values")
     values = parse_floats(text, header.n_verts * nprops).reshape(header.n_verts, nprops)
@@ -423,7 +423,7 @@ def _read_ascii(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.
     stop_f = int(ends[n_lines - 1]) + 1
     ftext = body[stop_v:stop_f]
     starts_f = np.concatenate(([0], ends[header.n_verts : n_lines - 1] + 1 - stop_v))
-    per_line = count_per_segment(token_starts(a[stop_v:stop_f]), starts_f)
+    per_line = count_per_segment(token_positions(a[stop_v:stop_f]), starts_f)
     if np.any(per_line == 0):
         raise _Unsupported("blank face lines")
     flat = parse_ints(ftext, int(per_line.sum()))
@@ -462,7 +462,7 @@ def _check_integer_columns(a: np.ndarray, tok: np.ndarray, nprops: int, int_cols
     marks = np.flatnonzero((a == ord(".")) | (a == ord("e")) | (a == ord("E")))
     if len(marks) == 0:
         return
-    token_index = np.searchsorted(np.flatnonzero(tok), marks, side="right") - 1
+    token_index = np.searchsorted(tok, marks, side="right") - 1
     if np.isin(token_index % nprops, int_cols).any():
         raise _Unsupported("a non-integer value in an integer property (genfromtxt makes it -1)")
 

@@ -1,0 +1,620 @@
+"""The fast OBJ, OFF and PLY readers and the binary PLY writer agree with meshio.
+
+Every corpus file is read twice, by the fast reader (called directly, so that a
+decline fails the test) and by :func:`delcheck.io.read_mesh` with the fast path
+switched off (meshio), and the two MeshData must be equal field by field, with
+equal dtypes and bit-identical floats. Variants the fast path declines must give
+exactly meshio's result through :func:`read_mesh`. Absurd header counts and
+truncated files must raise ReadError within a second.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import importlib
+import re
+import time
+from pathlib import Path
+from unittest import mock
+
+import meshio
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from delcheck import formats
+from delcheck.errors import ReadError
+from delcheck.io import MeshData, read_mesh, write_mesh
+
+FIXTURES = Path(__file__).parent / "fixtures" / "formats"
+
+
+# ---------------------------------------------------------------------------
+# Helpers
+
+
+@contextlib.contextmanager
+def meshio_only():
+    """read_mesh with the fast readers switched off (and formats.write declining)."""
+    with mock.patch.object(formats, "read", return_value=None), mock.patch.object(formats, "write", return_value=False):
+        yield
+
+
+def read_meshio(path, file_format=None):
+    """What read_mesh gives through meshio: a MeshData or the ReadError it raises."""
+    with meshio_only():
+        try:
+            return read_mesh(path, file_format)
+        except ReadError as exc:
+            return exc
+
+
+def read_fast(path, fmt):
+    """The fast reader's result, called directly: declining raises and fails the test."""
+    return importlib.import_module(f"delcheck.formats.{fmt}").read(path)
+
+
+def bits(a):
+    a = np.ascontiguousarray(a)
+    return a.view(np.uint8) if a.dtype.kind == "f" else a
+
+
+def assert_same_array(a, b, what):
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.dtype == b.dtype, (what, a.dtype, b.dtype)
+    assert a.shape == b.shape, (what, a.shape, b.shape)
+    assert np.array_equal(bits(a), bits(b)), what
+
+
+def assert_same_mesh(fast: MeshData, ref: MeshData):
+    assert isinstance(ref, MeshData), f"meshio failed: {ref}"
+    for name in ("points", "triangles", "lines"):
+        assert_same_array(getattr(fast, name), getattr(ref, name), name)
+    assert fast.ignored_cells == ref.ignored_cells
+    for name in ("point_data", "triangle_data"):
+        got, want = getattr(fast, name), getattr(ref, name)
+        assert list(got) == list(want), (name, list(got), list(want))
+        for key in want:
+            assert_same_array(got[key], want[key], f"{name}[{key!r}]")
+    assert fast.file_format == ref.file_format
+    assert fast.path == ref.path
+
+
+def check_equal(path: Path, fmt: str) -> MeshData:
+    """The fast reader reads `path` (no decline) exactly like meshio; read_mesh uses it."""
+    fast = read_fast(path, fmt)
+    ref = read_meshio(path)
+    assert_same_mesh(fast, ref)
+    assert_same_mesh(read_mesh(path), ref)
+    return fast
+
+
+def check_declined(path: Path, fmt: str):
+    """The fast path hands `path` to meshio, and read_mesh gives meshio's result."""
+    assert formats.read(path, fmt) is None
+    ref = read_meshio(path)
+    try:
+        got = read_mesh(path)
+    except ReadError as exc:
+        assert isinstance(ref, ReadError) and str(exc) == str(ref)
+    else:
+        assert_same_mesh(got, ref)
+
+
+def write(tmp_path: Path, name: str, content: str | bytes) -> Path:
+    path = tmp_path / name
+    path.write_bytes(content.encode() if isinstance(content, str) else content)
+    return path
+
+
+# ---------------------------------------------------------------------------
+# OBJ
+
+QUAD4 = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n"
+
+OBJ_CORPUS = {
+    "basic": QUAD4 + "f 1 2 3\nf 1 3 4\n",
+    "comments_blank_trailing": "# made by hand\n\n" + QUAD4.replace("\n", "   \n") + "\n# faces\nf 1 2 3  \n\n",
+    "crlf": (QUAD4 + "f 1 2 3\nf 1 3 4\n").replace("\n", "\r\n"),
+    "cr_only": (QUAD4 + "f 1 2 3\n").replace("\n", "\r"),
+    "no_final_newline": QUAD4 + "f 1 2 3",
+    "tabs_and_leading_space": "\tv\t0 0 0\n  v 1\t0 0\nv  1  1  0\t\n v 0 1 0\n\t f 1\t2 3\n",
+    "normals_texcoords": QUAD4 + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n" + "vn 0 0 1\n" * 4
+    + "f 1/1/1 2/2/2 3/3/3\nf 1//1 3//3 4//4\nf 1/1 2/2 4/4\n",
+    "interleaved_v_vn": "".join(f"v {x} {y} 0\nvn 0 0 1\nvt {x} {y} 0.5\n" for x, y in [(0, 0), (1, 0), (1, 1), (0, 1)])
+    + "f 1 2 3\n",
+    "negative_indices": QUAD4 + "f -4 -3 -2\nf 1 -2 -1\n",
+    "quads_polygons_mixed": QUAD4 + "v 2 0 0\nf 1 2 3\nf 1 2 3 4\nf 1 2 5 3 4\nf 2 3 4\nf 1 2\nf 3\nf 1 2 3 4\nf 4 1 2\n",
+    "groups_objects_materials": "mtllib m.mtl\no thing\n" + QUAD4 + "g left\nusemtl red\ns 1\nf 1 2 3\ns off\ng\ng right\nusemtl blue\n"
+    "f 1 3 4\nf 1 2 3 4\nl 1 2\nvp 0.5\ncstype bezier\n",
+    "faces_before_vertices": "f 1 2 3\n" + QUAD4,
+    "two_dimensional": "v 0 0\nv 1 0\nv 0 1\nf 1 2 3\n",
+    "float_forms": "v 1e-320 -0.0 1.7976931348623157e308\nv .5 5. +1E+3\nv 0.1 0.2 0.30000000000000004\n"
+    "v 1e400 -1e400 4.9e-324\nv 123456789012345678901234567890 -0 00012.5000\nf 1 2 3\nf 3 4 5\n",
+    "plus_and_zero_padded_indices": QUAD4 + "f +1 002 3\n",
+    "utf8_comment": "# caf\u00e9 \u2014 \u00e9t\u00e9\n" + QUAD4 + "f 1 2 3\n",
+    "vertices_only": QUAD4,
+    "keywords_lookalike": QUAD4 + "vx 1 2 3\nfo 1 2 3\nF 1 2 3\nV 9 9 9\n#v 9 9 9\nf 1 2 3\n",
+    "large_indices": QUAD4 + "f 1 2 3000000000\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(OBJ_CORPUS))
+def test_obj_corpus_equals_meshio(tmp_path, name):
+    check_equal(write(tmp_path, f"{name}.obj", OBJ_CORPUS[name]), "obj")
+
+
+def test_obj_details(tmp_path):
+    m = check_equal(write(tmp_path, "a.obj", OBJ_CORPUS["quads_polygons_mixed"]), "obj")
+    assert m.triangles.tolist() == [[0, 1, 2], [1, 2, 3], [3, 0, 1]]
+    assert m.ignored_cells == {"quad": 2, "polygon": 3}
+    m = check_equal(write(tmp_path, "b.obj", OBJ_CORPUS["negative_indices"]), "obj")
+    assert m.triangles.tolist() == [[-5, -4, -3], [0, -3, -2]]  # meshio subtracts one, relative or not
+    m = check_equal(write(tmp_path, "c.obj", OBJ_CORPUS["groups_objects_materials"]), "obj")
+    assert m.triangle_data["obj:group_ids"].tolist() == [0, 2]
+    m = check_equal(write(tmp_path, "d.obj", OBJ_CORPUS["normals_texcoords"]), "obj")
+    assert m.point_data["obj:vt"].shape == (4, 2) and m.point_data["obj:vn"].shape == (4, 3)
+
+
+OBJ_DECLINED = {
+    "nan": "v nan 0 0\nv 1 inf 0\nv 0 1 0\nf 1 2 3\n",
+    "underscores": "v 1_000 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    "tail_garbage": QUAD4 + "f 1/a 2/b 3\n",
+    "four_values": "v 0 0 0 1\nv 1 0 0 1\nv 0 1 0 1\nf 1 2 3\n",
+    "ragged": "v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n",
+    "normals_count": QUAD4 + "vn 0 0 1\nf 1 2 3\n",
+    "empty_face": QUAD4 + "f\n",
+    "bad_index": QUAD4 + "f 1 2 x\n",
+    "float_index": QUAD4 + "f 1 2 3.0\n",
+    "slash_first": QUAD4 + "f /1 2 3\n",
+    "no_vertices": "# nothing\nf 1 2 3\n",
+    "latin1": b"# caf\xe9\n" + QUAD4.encode() + b"f 1 2 3\n",
+    "non_ascii_in_data": "v 0 0 0\nv 1 0 0\nv 0 1 0\u00a0\nf 1 2 3\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(OBJ_DECLINED))
+def test_obj_declined_variants_give_meshio_result(tmp_path, name):
+    check_declined(write(tmp_path, f"{name}.obj", OBJ_DECLINED[name]), "obj")
+
+
+# ---------------------------------------------------------------------------
+# OFF
+
+OFF_CORPUS = {
+    "basic": "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n",
+    "comments_blank": "OFF\n# a comment\n\n   # indented comment\n\t\n4 2 6\n"
+    "0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n",
+    "crlf": "OFF\r\n3 1 0\r\n0 0 0\r\n1 0 0\r\n0 1 0\r\n3 0 1 2\r\n",
+    "one_line_data": "OFF\n3 1 0\n0 0 0 1 0 0 0 1 0 3 0 1 2",
+    "no_faces": "OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n",
+    "tabs_and_spaces": "OFF\n3 1 0\n0\t0   0\n 1 0 0 \n0 1 0\n3\t0  1 2\t\n",
+    "color_single_face": "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2 255 0 0\n",
+    "trailing_garbage": "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\nthis is not read\n",
+    "counts_field_three_anything": "OFF\n3 1 whatever\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "float_forms": "OFF\n3 1 0\n1e-320 -0.0 1e400\n.5 5. +1E+3\n0.1 0.2 0.30000000000000004\n3 0 1 2\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(OFF_CORPUS))
+def test_off_corpus_equals_meshio(tmp_path, name):
+    check_equal(write(tmp_path, f"{name}.off", OFF_CORPUS[name]), "off")
+
+
+OFF_DECLINED = {
+    "colors_on_faces": "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 255 0 0\n3 0 2 3 0 255 0\n",
+    "float_colors_on_faces": "OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2 0.5 0 0\n3 0 2 3 0 0.5 0\n",
+    "quad": "OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
+    "coff": "COFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "counts_on_first_line": "OFF 3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "double_space_counts": "OFF\n3  1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "negative_count": "OFF\n-1 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "nan": "OFF\n3 1 0\nnan 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "cr_only": "OFF\r3 1 0\r0 0 0\r1 0 0\r0 1 0\r3 0 1 2\r",
+    "only_header": "OFF\n",
+    "comment_in_data": "OFF\n3 1 0\n0 0 0\n# c\n1 0 0\n0 1 0\n3 0 1 2\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(OFF_DECLINED))
+def test_off_declined_variants_give_meshio_result(tmp_path, name):
+    check_declined(write(tmp_path, f"{name}.off", OFF_DECLINED[name]), "off")
+
+
+# ---------------------------------------------------------------------------
+# PLY
+
+PLY_TYPES = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4", "uint": "u4",
+             "float": "f4", "double": "f8", "int8": "i1", "uint8": "u1", "int16": "i2", "uint16": "u2",
+             "int32": "i4", "uint32": "u4", "int64": "i8", "uint64": "u8", "float32": "f4", "float64": "f8"}
+
+
+def ply_bytes(encoding, props, columns, faces=None, count_type="uchar", index_type="int", header_extra=(), crlf=False):
+    """A PLY file: vertex properties [(type, name)], their columns, faces as lists."""
+    order = {"ascii": None, "binary_little_endian": "<", "binary_big_endian": ">"}[encoding]
+    n = len(columns[0])
+    head = ["ply", f"format {encoding} 1.0", "comment test file", "obj_info generated", f"element vertex {n}"]
+    head += [f"property {t} {name}" for t, name in props]
+    if faces is not None:
+        head += [f"element face {len(faces)}", f"property list {count_type} {index_type} vertex_indices"]
+    head += list(header_extra) + ["end_header"]
+    nl = "\r\n" if crlf else "\n"
+    out = (nl.join(head) + nl).encode()
+    if order is None:
+        rows = [" ".join(repr(float(c[i])) if PLY_TYPES[t][0] == "f" else str(int(c[i])) for (t, _), c in zip(props, columns))
+                for i in range(n)]
+        out += (nl.join(rows) + nl).encode()
+        if faces is not None:
+            out += "".join(f"{len(f)} " + " ".join(map(str, f)) + nl for f in faces).encode()
+    else:
+        rec = np.empty(n, np.dtype([(name, order + PLY_TYPES[t]) for t, name in props]))
+        for (_, name), c in zip(props, columns):
+            rec[name] = c
+        out += rec.tobytes()
+        for f in faces or []:
+            out += np.array([len(f)], order + PLY_TYPES[count_type]).tobytes() + np.array(f, order + PLY_TYPES[index_type]).tobytes()
+    return out
+
+
+ENCODINGS = ["ascii", "binary_little_endian", "binary_big_endian"]
+_rng = np.random.default_rng(7)
+X, Y, Z = _rng.standard_normal((3, 6)) * 10.0 ** _rng.integers(-30, 30, (3, 6))
+XYZ_D = [("double", "x"), ("double", "y"), ("double", "z")]
+XYZ_F = [("float", "x"), ("float", "y"), ("float", "z")]
+TRIS = [[0, 1, 2], [1, 2, 3], [2, 3, 4], [3, 4, 5]]
+MIXED = [[0, 1, 2], [0, 1, 2, 3], [3, 4, 5], [1, 2], [0], [0, 1, 2, 3, 4], [2, 3, 4], [4, 5]]
+
+PLY_CORPUS = {}
+for _enc in ENCODINGS:
+    PLY_CORPUS[f"{_enc}-float"] = ply_bytes(_enc, XYZ_F, [X, Y, Z], TRIS)
+    PLY_CORPUS[f"{_enc}-double"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], TRIS)
+    PLY_CORPUS[f"{_enc}-int-coords"] = ply_bytes(_enc, [("int", "x"), ("int", "y"), ("uint", "z")],
+                                                 [np.arange(6) - 3, np.arange(6) * 7, np.arange(6)], TRIS)
+    PLY_CORPUS[f"{_enc}-colors-normals"] = ply_bytes(
+        _enc, XYZ_F + [("float", "nx"), ("float", "ny"), ("float", "nz"), ("uchar", "red"), ("uchar", "green"),
+                       ("uchar", "blue"), ("int", "label"), ("double", "quality")],
+        [X, Y, Z, Y, Z, X, np.array([0, 255, 3, 4, 200, 1]), np.arange(6), np.arange(6) * 40, -np.arange(6), X * Y], TRIS)
+    PLY_CORPUS[f"{_enc}-mixed-sizes"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], MIXED)
+    PLY_CORPUS[f"{_enc}-int-count-uint-index"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], MIXED, count_type="int", index_type="uint")
+    PLY_CORPUS[f"{_enc}-uint8-int32"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], TRIS, count_type="uint8", index_type="int32")
+    PLY_CORPUS[f"{_enc}-no-faces"] = ply_bytes(_enc, XYZ_D, [X, Y, Z])
+    PLY_CORPUS[f"{_enc}-zero-faces"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], [])
+    PLY_CORPUS[f"{_enc}-only-quads"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], [[0, 1, 2, 3], [2, 3, 4, 5]])
+for _enc in ENCODINGS[1:]:
+    PLY_CORPUS[f"{_enc}-xyz-not-first"] = ply_bytes(_enc, [("float", "nx"), ("double", "z"), ("double", "x"), ("float", "y")],
+                                                    [Y, Z, X, Y], TRIS)
+    PLY_CORPUS[f"{_enc}-long-lists"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], [[0, 1, 2] * 70, [0, 1, 2]])
+    PLY_CORPUS[f"{_enc}-int64-index"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], TRIS, count_type="uint8", index_type="int64")
+PLY_CORPUS["ascii-crlf"] = ply_bytes("ascii", XYZ_D, [X, Y, Z], MIXED, crlf=True)
+PLY_CORPUS["binary-crlf-header"] = ply_bytes("binary_little_endian", XYZ_D, [X, Y, Z], TRIS, crlf=True)
+PLY_CORPUS["ascii-2d-with-data"] = ply_bytes("ascii", [("double", "x"), ("double", "y"), ("float", "h")], [X, Y, Z], TRIS)
+PLY_CORPUS["ascii-char-short"] = ply_bytes("ascii", XYZ_D + [("char", "c"), ("short", "s"), ("ushort", "u")],
+                                           [X, Y, Z, np.arange(6) - 3, np.arange(6) * -1000, np.arange(6) * 1000], TRIS)
+PLY_CORPUS["ascii-uchar-list-150"] = ply_bytes("ascii", XYZ_D, [X, Y, Z], [list(range(6)) * 25, [0, 1, 2]])
+
+
+@pytest.mark.parametrize("name", sorted(PLY_CORPUS))
+def test_ply_corpus_equals_meshio(tmp_path, name):
+    check_equal(write(tmp_path, f"{name}.ply", PLY_CORPUS[name]), "ply")
+
+
+def test_ply_details(tmp_path):
+    m = check_equal(write(tmp_path, "a.ply", PLY_CORPUS["binary_big_endian-colors-normals"]), "ply")
+    assert m.point_data["red"].dtype == np.dtype(">i1")  # meshio's binary table reads uchar as signed
+    assert m.point_data["red"].tolist() == [0, -1, 3, 4, -56, 1]
+    m = check_equal(write(tmp_path, "b.ply", PLY_CORPUS["ascii-colors-normals"]), "ply")
+    assert m.point_data["red"].dtype == np.dtype("u1") and m.point_data["red"].tolist() == [0, 255, 3, 4, 200, 1]
+    m = check_equal(write(tmp_path, "c.ply", PLY_CORPUS["binary_little_endian-mixed-sizes"]), "ply")
+    assert m.triangles.tolist() == [[0, 1, 2], [3, 4, 5], [2, 3, 4]]
+    assert m.lines.tolist() == [[1, 2], [4, 5]]
+    assert m.ignored_cells == {"quad": 1, "vertex": 1, "polygon": 1}
+
+
+def _face_colors(enc):
+    head = ply_bytes(enc, XYZ_D, [X, Y, Z], None, header_extra=["element face 1", "property list uchar int vertex_indices",
+                                                                  "property uchar red"])
+    return head + (b"3 0 1 2 255\n" if enc == "ascii" else b"\x03" + np.array([0, 1, 2], "<i4").tobytes() + b"\xff")
+
+
+PLY_DECLINED = {
+    "face-colors-ascii": _face_colors("ascii"),
+    "face-colors-binary": _face_colors("binary_little_endian"),
+    "vertex-index-name": ply_bytes("binary_little_endian", XYZ_D, [X, Y, Z], None,
+                                   header_extra=["element face 0", "property list uchar int vertex_index"]),
+    "float64-binary": ply_bytes("binary_little_endian", [("float64", "x"), ("float64", "y"), ("float64", "z")], [X, Y, Z], TRIS),
+    "int16-ascii": ply_bytes("ascii", XYZ_D + [("int16", "q")], [X, Y, Z, X * 0], TRIS),
+    "edge-element": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS, header_extra=["element edge 0", "property int vertex1"]),
+    "ascii-comment-in-data": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS).replace(b"end_header\n", b"end_header\n# c\n"),
+    "ascii-blank-in-data": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS).replace(b"end_header\n", b"end_header\n\n"),
+    "ascii-nan": ply_bytes("ascii", XYZ_D, [np.full(6, np.nan), Y, Z], TRIS),
+    "ascii-float-in-int-property": ply_bytes("ascii", XYZ_D + [("int", "k")], [X, Y, Z, X], TRIS).replace(b" 0\n", b" 0.0\n", 1),
+    "ascii-2-props": ply_bytes("ascii", [("double", "x"), ("double", "y")], [X, Y], TRIS),
+    "ascii-renamed-property": ply_bytes("ascii", XYZ_D + [("float", "a-b")], [X, Y, Z, X], TRIS),
+    "ascii-extra-face-values": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS).replace(b"3 0 1 2\n", b"3 0 1 2 9 9\n"),
+    "binary-no-z": ply_bytes("binary_little_endian", [("double", "x"), ("double", "y")], [X, Y], TRIS),
+    "empty-face-binary": ply_bytes("binary_little_endian", XYZ_D, [X, Y, Z], [[0, 1, 2], []]),
+    "float-indices": ply_bytes("binary_little_endian", XYZ_D, [X, Y, Z], TRIS, index_type="float"),
+    "not-ply": b"plyx\nformat ascii 1.0\nend_header\n",
+    "unknown-format": b"ply\nformat ascii 2.0\nelement vertex 0\nend_header\n",
+    "header-only": b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n",
+    "faces-before-vertices": b"ply\nformat ascii 1.0\nelement face 0\nproperty list uchar int vertex_indices\n"
+    b"element vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n0 0 0\n1 0 0\n0 1 0\n",
+}
+
+
+@pytest.mark.parametrize("name", sorted(PLY_DECLINED))
+def test_ply_declined_variants_give_meshio_result(tmp_path, name):
+    check_declined(write(tmp_path, f"{name}.ply", PLY_DECLINED[name]), "ply")
+
+
+# ---------------------------------------------------------------------------
+# Committed fixtures (written by other tools' conventions)
+
+
+@pytest.mark.parametrize("path", sorted(FIXTURES.glob("*.*")), ids=lambda p: p.name)
+def test_fixture_files_equal_meshio(path):
+    check_equal(path, path.suffix[1:])
+
+
+def test_explicit_file_format_uses_the_fast_path(tmp_path):
+    path = write(tmp_path, "mesh.txt", OBJ_CORPUS["basic"])
+    with mock.patch.object(meshio, "read", side_effect=AssertionError("meshio used")):
+        m = read_mesh(path, file_format="obj")
+    assert m.file_format == "obj" and m.triangles.tolist() == [[0, 1, 2], [0, 2, 3]]
+    assert_same_mesh(m, read_meshio(path, "obj"))
+
+
+# ---------------------------------------------------------------------------
+# Absurd counts and truncation: ReadError, at once
+
+
+def _ply_header(enc, n_verts, n_faces=None):
+    head = f"ply\nformat {enc} 1.0\nelement vertex {n_verts}\nproperty double x\nproperty double y\nproperty double z\n"
+    if n_faces is not None:
+        head += f"element face {n_faces}\nproperty list uchar int vertex_indices\n"
+    return (head + "end_header\n").encode()
+
+
+def _truncations():
+    cases = {
+        "absurd.off": b"OFF\n999999999999 999999999999 0\n0 0 0\n",
+        "absurd-faces.off": b"OFF\n3 999999999999 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+        "cut-vertices.off": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1\n",
+        "cut-faces.off": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
+    }
+    for enc in ENCODINGS:
+        body = ply_bytes(enc, XYZ_D, [X, Y, Z], MIXED)[len(_ply_header(enc, 6, len(MIXED))):]
+        cases[f"absurd-vertices-{enc}.ply"] = _ply_header(enc, 99999999999, 2) + body
+        cases[f"absurd-faces-{enc}.ply"] = _ply_header(enc, 6, 99999999999) + body
+        cases[f"absurd-vertices-no-faces-{enc}.ply"] = _ply_header(enc, 99999999999) + body
+        full = ply_bytes(enc, XYZ_D, [X, Y, Z], MIXED)
+        start = len(_ply_header(enc, 6, len(MIXED)))
+        for frac in (0.3, 0.7, 0.95):
+            cut = start + int((len(full) - start) * frac)
+            if enc == "ascii":
+                cut = full.rindex(b"\n", 0, cut) + 1  # whole lines: meshio notices only missing lines
+            cases[f"cut-{frac}-{enc}.ply"] = full[:cut]
+    return cases
+
+
+TRUNCATED = _truncations()
+
+
+@pytest.mark.parametrize("name", sorted(TRUNCATED))
+def test_absurd_counts_and_truncation_raise_read_error_quickly(tmp_path, name):
+    path = write(tmp_path, name, TRUNCATED[name])
+    t0 = time.perf_counter()
+    with pytest.raises(ReadError, match="truncated"):
+        read_fast(path, path.suffix[1:])
+    with pytest.raises(ReadError, match="truncated"):
+        read_mesh(path)
+    assert time.perf_counter() - t0 < 1.0
+
+
+def test_truncated_at_every_byte_never_escapes(tmp_path):
+    """Cut a binary PLY with mixed faces at every offset: a mesh or a ReadError, never a traceback."""
+    full = PLY_CORPUS["binary_big_endian-mixed-sizes"]
+    path = tmp_path / "cut.ply"
+    for cut in range(1, len(full)):
+        path.write_bytes(full[:cut])
+        try:
+            read_mesh(path)
+        except ReadError:
+            pass
+
+
+# ---------------------------------------------------------------------------
+# Writing
+
+
+def _stamp_free(data: bytes) -> bytes:
+    return re.sub(rb"comment [^\n]*\n", b"", data, count=1)
+
+
+def write_both(directory: Path, pts, tris, pdata=None, name="m"):
+    """The same mesh through formats.write and through meshio's writer: (fast path, meshio path)."""
+    pts = np.asarray(pts, dtype=np.float64)
+    if pts.shape[1] == 2:  # as write_mesh pads for PLY
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    tris = np.asarray(tris).astype(np.int32).reshape(-1, 3)
+    fast, slow = directory / f"{name}-fast.ply", directory / f"{name}-meshio.ply"
+    assert formats.write(fast, "ply", pts, tris, pdata or {})
+    with mock.patch("warnings.warn"):
+        meshio.write(slow, meshio.Mesh(pts, [("triangle", tris)], point_data=dict(pdata or {})), binary=True)
+    return fast, slow
+
+
+def test_fast_ply_writer_matches_meshio_bytes_and_reads_back(tmp_path):
+    rng = np.random.default_rng(3)
+    pts = rng.standard_normal((50, 3))
+    tris = rng.integers(0, 50, (80, 3))
+    pdata = {"h": rng.standard_normal(50), "k": np.arange(50, dtype=np.int32), "f": rng.random(50).astype(np.float32),
+             "u": np.arange(50, dtype=np.uint8), "vec": rng.standard_normal((50, 3))}
+    fast, slow = write_both(tmp_path, pts, tris, pdata)
+    assert b"written by delcheck" in fast.read_bytes()[:200] and b"meshio" in slow.read_bytes()[:200]
+    assert _stamp_free(fast.read_bytes()) == _stamp_free(slow.read_bytes())
+    back = meshio.read(fast)
+    assert np.array_equal(bits(back.points), bits(pts))
+    assert np.array_equal(back.cells_dict["triangle"], tris)
+    assert sorted(back.point_data) == ["f", "h", "k", "u"]  # multi-component data dropped, as meshio drops it
+    for key in ("f", "h", "k"):
+        assert_same_array(back.point_data[key], pdata[key], key)
+    assert_same_mesh(read_fast(fast, "ply"), read_meshio(fast))
+
+
+def test_fast_ply_writer_without_triangles(tmp_path):
+    fast, slow = write_both(tmp_path, [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], np.zeros((0, 3), int))
+    assert b"element face" not in fast.read_bytes()
+    assert _stamp_free(fast.read_bytes()) == _stamp_free(slow.read_bytes())
+    assert_same_mesh(read_fast(fast, "ply"), read_meshio(fast))
+
+
+@pytest.mark.parametrize(
+    "pdata",
+    [{"a b": np.arange(3.0)}, {"x": np.arange(3.0)}, {"flag": np.array([True, False, True])},
+     {"c": np.arange(3, dtype=np.complex128)}, {"s": np.array(["a", "b", "c"])}],
+    ids=["space-in-name", "name-x", "bool", "complex", "strings"],
+)
+def test_fast_ply_writer_declines_what_it_does_not_write_like_meshio(tmp_path, pdata):
+    pts = np.eye(3)
+    tris = np.array([[0, 1, 2]], dtype=np.int32)
+    assert not formats.write(tmp_path / "t.ply", "ply", pts, tris, pdata)
+    assert not (tmp_path / "t.ply").exists()
+
+
+def test_fast_writer_only_for_binary_ply(tmp_path):
+    pts, tris = np.eye(3), np.array([[0, 1, 2]], dtype=np.int32)
+    assert not formats.write(tmp_path / "t.ply", "ply", pts, tris, binary=False)
+    assert not formats.write(tmp_path / "t.vtk", "vtk", pts, tris)
+    assert not formats.write(tmp_path / "t.ply", "ply", pts, tris.astype(np.int64))  # write_mesh passes int32
+    assert not list(tmp_path.iterdir())
+
+
+# ---------------------------------------------------------------------------
+# Property tests
+
+# Decimal text as people and programs write it, and the float64 edge cases.
+_special = st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, 1e-300, 1e300,
+                            0.1, 1 / 3, 2.0**53 + 1, 9007199254740993.0])
+_floats = st.one_of(_special, st.floats(allow_nan=False, allow_infinity=False),
+                    st.floats(min_value=-1e6, max_value=1e6, allow_nan=False))
+
+
+@st.composite
+def number_text(draw):
+    """A decimal token Python's float() accepts, made of digits, signs, '.', 'e'."""
+    kind = draw(st.integers(0, 4))
+    if kind == 0:
+        return repr(draw(_floats))
+    if kind == 1:
+        return f"{draw(_floats):.{draw(st.integers(0, 25))}e}"
+    if kind == 2:
+        return f"{draw(_floats):.{draw(st.integers(1, 25))}g}"
+    sign = draw(st.sampled_from(["", "+", "-"]))
+    whole = draw(st.text("0123456789", max_size=30))
+    frac = draw(st.text("0123456789", max_size=30))
+    if not whole and not frac:
+        whole = "0"
+    mant = whole + ("." + frac if frac or draw(st.booleans()) else "")
+    if kind == 4:
+        mant += draw(st.sampled_from(["e", "E"])) + draw(st.sampled_from(["", "+", "-"])) + str(draw(st.integers(0, 400)))
+    return sign + mant
+
+
+_space = st.sampled_from([" ", "  ", "\t", " \t "])
+
+
+@settings(max_examples=60)
+@given(st.data())
+def test_obj_floats_bit_identical_to_python_float(tmp_path_factory, data):
+    dim = data.draw(st.sampled_from([2, 3]))
+    n = data.draw(st.integers(3, 12))
+    coords = [[data.draw(number_text()) for _ in range(dim)] for _ in range(n)]
+    newline = data.draw(st.sampled_from(["\n", "\r\n"]))
+    lines = []
+    for row in coords:
+        lines.append(data.draw(st.sampled_from(["", " ", "\t"])) + "v" + "".join(data.draw(_space) + c for c in row)
+                     + data.draw(st.sampled_from(["", " ", "\t "])))
+        if data.draw(st.booleans()):
+            lines.append(data.draw(st.sampled_from(["# note", "", "s 1", "g part", "o x", "usemtl m"])))
+    faces = data.draw(st.lists(st.lists(st.integers(-n, n).filter(bool), min_size=3, max_size=5), max_size=8))
+    style = data.draw(st.sampled_from(["{}", "{}/1", "{}//1", "{}/1/1"]))
+    lines += ["f " + " ".join(style.format(i) for i in face) for face in faces]
+    path = tmp_path_factory.mktemp("obj") / "h.obj"
+    path.write_bytes(newline.join(lines).encode() + data.draw(st.sampled_from([b"", newline.encode()])))
+    fast = check_equal(path, "obj")
+    expected = np.array([[float(c) for c in row] for row in coords])
+    assert np.array_equal(bits(fast.points), bits(expected))
+
+
+@settings(max_examples=40)
+@given(st.data())
+def test_off_and_ascii_ply_floats_bit_identical(tmp_path_factory, data):
+    n = data.draw(st.integers(3, 10))
+    coords = [[data.draw(number_text()) for _ in range(3)] for _ in range(n)]
+    tris = data.draw(st.lists(st.lists(st.integers(0, n - 1), min_size=3, max_size=3), max_size=6))
+    expected = np.array([[float(c) for c in row] for row in coords])
+    d = tmp_path_factory.mktemp("txt")
+    off = "OFF\n# c\n" + f"{n} {len(tris)} 0\n" + "\n".join(" ".join(r) for r in coords) + "\n"
+    off += "".join(f"3 {a} {b} {c}\n" for a, b, c in tris)
+    if any(".e" in c.lower() for row in coords for c in row):  # numpy.fromfile, meshio's OFF parser, rejects "1.e5"
+        check_declined(write(d, "h.off", off), "off")
+    else:
+        m = check_equal(write(d, "h.off", off), "off")
+        assert np.array_equal(bits(m.points), bits(expected))
+    ply = f"ply\nformat ascii 1.0\nelement vertex {n}\nproperty double x\nproperty double y\nproperty double z\n"
+    ply += f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n"
+    ply += "\n".join(data.draw(st.sampled_from(["", " "])) + data.draw(_space).join(r) for r in coords) + "\n"
+    ply += "".join(f"3 {a} {b} {c}\n" for a, b, c in tris)
+    m = check_equal(write(d, "h.ply", ply), "ply")
+    assert np.array_equal(bits(m.points), bits(expected))
+
+
+@settings(max_examples=40)
+@given(st.data())
+def test_binary_ply_random_layouts(tmp_path_factory, data):
+    enc = data.draw(st.sampled_from(ENCODINGS[1:]))
+    n = data.draw(st.integers(1, 12))
+    coord_type = data.draw(st.sampled_from(["float", "double", "int", "float32"]))
+    dt = np.dtype(PLY_TYPES[coord_type])
+    if dt.kind == "f":
+        values = _floats if dt.itemsize == 8 else st.floats(width=32, allow_nan=False, allow_infinity=False)
+        xyz = data.draw(st.lists(st.lists(values, min_size=3, max_size=3), min_size=n, max_size=n))
+    else:
+        xyz = data.draw(st.lists(st.lists(st.integers(-(2**31), 2**31 - 1), min_size=3, max_size=3), min_size=n, max_size=n))
+    cols = [np.array([r[i] for r in xyz], dtype=dt) for i in range(3)]
+    props = [(coord_type, "x"), (coord_type, "y"), (coord_type, "z")]
+    for i in range(data.draw(st.integers(0, 3))):
+        t = data.draw(st.sampled_from(["uchar", "int", "float", "double", "uint16"]))
+        props.insert(data.draw(st.integers(0, len(props))), (t, f"p{i}"))
+        cols.insert(props.index((t, f"p{i}")), np.arange(n).astype(PLY_TYPES[t]))
+    faces = data.draw(st.lists(st.lists(st.integers(0, n - 1), min_size=1, max_size=6), max_size=10))
+    count_type = data.draw(st.sampled_from(["uchar", "uint8", "int", "uint"]))
+    index_type = data.draw(st.sampled_from(["int", "uint", "int32", "uint32"]))
+    path = write(tmp_path_factory.mktemp("ply"), "h.ply", ply_bytes(enc, props, cols, faces, count_type, index_type))
+    check_equal(path, "ply")
+
+
+@settings(max_examples=30)
+@given(st.data())
+def test_write_mesh_round_trip(tmp_path_factory, data):
+    n = data.draw(st.integers(3, 30))
+    dim = data.draw(st.sampled_from([2, 3]))
+    pts = np.array(data.draw(st.lists(st.lists(_floats, min_size=dim, max_size=dim), min_size=n, max_size=n)))
+    tris = np.array(data.draw(st.lists(st.lists(st.integers(0, n - 1), min_size=3, max_size=3), max_size=20)),
+                    dtype=np.int64).reshape(-1, 3)
+    h = np.array(data.draw(st.lists(_floats, min_size=n, max_size=n)))
+    d = tmp_path_factory.mktemp("rt")
+    fast, slow = write_both(d, pts, tris, {"h": h})
+    assert _stamp_free(fast.read_bytes()) == _stamp_free(slow.read_bytes())
+    padded = np.column_stack([pts, np.zeros(n)]) if dim == 2 else pts
+    for path in (fast, slow):
+        m = check_equal(path, "ply")  # meshio writer -> fast reader, and fast writer -> both readers
+        assert np.array_equal(bits(m.points), bits(padded)) and np.array_equal(m.triangles, tris)
+        assert np.array_equal(bits(m.point_data["h"]), bits(h))
+    # the other text formats, written by meshio, read by the fast readers
+    for suffix in ("obj", "off"):
+        write_mesh(d / f"m.{suffix}", pts, tris)
+        m = check_equal(d / f"m.{suffix}", suffix)
+        assert np.array_equal(bits(m.points), bits(padded)) and np.array_equal(m.triangles, tris)
