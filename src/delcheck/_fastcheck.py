@@ -19,7 +19,7 @@ from numba import njit
 
 from ._kernels import UNDECIDED, incircle_nb_ws, orient2d_nb_ws, workspace
 
-__all__ = ["pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
+__all__ = ["check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
            "not_strictly_inside_fast", "UNDECIDED"]
 
 
@@ -47,37 +47,76 @@ def _pair(triangles, n_points, halfedges):
             return 2
         count[v + 1] += count[v]
     fill = count[:-1].copy()
-    # Each bucket holds (half-edge, larger endpoint, direction) contiguously,
-    # so matching reads memory sequentially.
-    bucket_e = np.empty(m3, dtype=np.int64)
-    bucket_hi = np.empty(m3, dtype=np.int64)
-    bucket_up = np.empty(m3, dtype=np.bool_)
+    # One packed word per half-edge, (larger endpoint, direction, id), so the
+    # matching below reads each bucket sequentially.
+    bucket = np.empty(m3, dtype=np.int64)
     for e in range(m3):
         en = e - 2 if e % 3 == 2 else e + 1
         a, b = flat[e], flat[en]
         lo = min(a, b)
-        k = fill[lo]
-        bucket_e[k] = e
-        bucket_hi[k] = max(a, b)
-        bucket_up[k] = a < b
+        bucket[fill[lo]] = (max(a, b) << 33) | (np.int64(a < b) << 32) | e
         fill[lo] += 1
+    low32 = (np.int64(1) << 32) - 1
     for v in range(n_points):
         start, end = count[v], count[v + 1]
         for p in range(start, end):
-            if bucket_hi[p] < 0:
+            word = bucket[p]
+            if word < 0:
                 continue  # already paired
-            hi = bucket_hi[p]
+            hi, up = word >> 33, (word >> 32) & 1
             mate = -1
             for q in range(p + 1, end):
-                if bucket_hi[q] == hi:
-                    if mate != -1 or bucket_up[q] == bucket_up[p]:
+                other = bucket[q]
+                if other >= 0 and other >> 33 == hi:
+                    if mate != -1 or (other >> 32) & 1 == up:
                         return 1  # used three times, or twice in one direction
                     mate = q
             if mate != -1:
-                halfedges[bucket_e[p]] = bucket_e[mate]
-                halfedges[bucket_e[mate]] = bucket_e[p]
-                bucket_hi[mate] = -1
+                e, f = word & low32, bucket[mate] & low32
+                halfedges[e] = f
+                halfedges[f] = e
+                bucket[mate] = -1
     return 0
+
+
+@njit(cache=True, nogil=True)
+def _check(points, triangles, orientation, halfedges, signs):
+    """Orientation, pairing and the in-circle test in one compiled entry point.
+
+    (numba loads each cached function separately at start-up, ~0.1 s each.)
+    Returns 0 when all three ran; 1 when some triangle is not strictly
+    counter-clockwise (or undecided) and 2 when pairing failed: the caller
+    then takes the step-by-step path, which explains the findings.
+    """
+    _orient_triangles(points, triangles, orientation)
+    for t in range(orientation.shape[0]):
+        if orientation[t] != 1:
+            return 1
+    if _pair(triangles, points.shape[0], halfedges) != 0:
+        return 2
+    _incircle_halfedges(points, triangles.reshape(-1), halfedges, signs)
+    return 0
+
+
+def check_arrays(points: np.ndarray, triangles: np.ndarray):
+    """Orientation, twins and in-circle signs of a mesh in one compiled pass.
+
+    Returns
+    -------
+    orientation : ndarray of int8, shape (m,)
+    halfedges : ndarray of int64, shape (3m,) or None
+        None unless every triangle is counter-clockwise and pairing succeeded.
+    signs : ndarray of int8, shape (3m,) or None
+        As :func:`incircle_halfedges_fast`, when ``halfedges`` is not None.
+    """
+    points = np.ascontiguousarray(points)
+    triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+    orientation = np.empty(len(triangles), dtype=np.int8)
+    halfedges = np.full(3 * len(triangles), -1, dtype=np.int64)
+    signs = np.empty(3 * len(triangles), dtype=np.int8)
+    if _check(points, triangles, orientation, halfedges, signs) != 0:
+        return orientation, None, None
+    return orientation, halfedges, signs
 
 
 def pair_halfedges_fast(triangles: np.ndarray, n_points: int) -> np.ndarray | None:
@@ -203,3 +242,67 @@ def extremes_fast(points: np.ndarray, directions: np.ndarray) -> np.ndarray:
     _extremes(np.ascontiguousarray(points), np.ascontiguousarray(directions[:, 0]),
               np.ascontiguousarray(directions[:, 1]), out)
     return out
+
+
+@njit(cache=True, nogil=True)
+def _hull_candidates(points, cos, sin, outside):
+    """Akl-Toussaint in one pass: mark the points that may be hull corners.
+
+    The filter polygon is the exact convex hull (monotone chain) of the points
+    extreme in the given directions. Returns -1 when an orientation was
+    undecided there (the caller uses the numpy path), else the polygon size.
+    """
+    k = cos.shape[0]
+    extreme = np.zeros(k, dtype=np.int64)
+    _extremes(points, cos, sin, extreme)
+    ids = np.unique(extreme)
+    # Lexicographic order of the few extreme points (insertion sort).
+    for i in range(1, ids.shape[0]):
+        j = i
+        while j > 0 and (points[ids[j], 0] < points[ids[j - 1], 0] or (
+                points[ids[j], 0] == points[ids[j - 1], 0] and points[ids[j], 1] < points[ids[j - 1], 1])):
+            ids[j], ids[j - 1] = ids[j - 1], ids[j]
+            j -= 1
+    w = workspace()
+    hull = np.empty(2 * ids.shape[0] + 1, dtype=np.int64)
+    h = 0
+    for rev in range(2):
+        base = h
+        for i in range(ids.shape[0]):
+            v = ids[i] if rev == 0 else ids[ids.shape[0] - 1 - i]
+            while h - base >= 2:
+                a, b = hull[h - 2], hull[h - 1]
+                s = orient2d_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                                   points[v, 0], points[v, 1], w)
+                if s == UNDECIDED:
+                    return -1
+                if s > 0:
+                    break
+                h -= 1
+            hull[h] = v
+            h += 1
+        h -= 1  # the chain's last point starts the other chain
+    polygon = hull[:h]
+    if h < 3:
+        for p in range(points.shape[0]):
+            outside[p] = 1
+        return h
+    _not_strictly_inside(points, polygon, outside)
+    return h
+
+
+def hull_candidates_fast(points: np.ndarray, directions: np.ndarray) -> np.ndarray | None:
+    """Ids of the points that may be convex hull corners (the others provably are not).
+
+    Returns None when the filter polygon needs the exact integer path.
+    """
+    outside = np.empty(len(points), dtype=np.int8)
+    status = _hull_candidates(np.ascontiguousarray(points), np.ascontiguousarray(directions[:, 0]),
+                              np.ascontiguousarray(directions[:, 1]), outside)
+    if status < 0:
+        return None
+    candidates = np.flatnonzero(outside)
+    undecided = outside[candidates] == UNDECIDED
+    if undecided.any():
+        return None
+    return candidates

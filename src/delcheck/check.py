@@ -119,7 +119,7 @@ def verify(
             "boundary_not_convex_hull", WARNING if mode == "delaunay" else INFO,
             "the boundary is not the convex hull of the points (holes or concavities)"))
 
-    test = edge_test(mesh)
+    test = edge_test(mesh, signs=validation.halfedge_signs)
     checked = np.ones(len(test.halfedge), dtype=bool)
     if mode == "constrained" and len(lines):
         keys = _constraint_keys(lines, validation.vertex_map, n)

@@ -80,7 +80,7 @@ def _quad(mesh: Mesh, e: np.ndarray):
     return a, b, c, d
 
 
-def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None) -> EdgeTest:
+def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None, *, signs: np.ndarray | None = None) -> EdgeTest:
     """Test interior edges against the empty-circle property, exactly.
 
     Parameters
@@ -88,6 +88,9 @@ def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None) -> EdgeTest:
     mesh : Mesh
     halfedges : ndarray of int64, optional
         Half-edges to test; by default every interior edge once.
+    signs : ndarray of int8, shape (3m,), optional
+        Signs per half-edge already computed by the compiled pass
+        (:attr:`delcheck.validity.Validation.halfedge_signs`).
 
     Returns
     -------
@@ -96,7 +99,8 @@ def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None) -> EdgeTest:
     pts = mesh.points
     fast = fast_kernels(mesh.n_triangles) if halfedges is None else None
     if fast is not None:
-        signs = fast.incircle_halfedges_fast(pts, mesh.triangles, mesh.halfedges)
+        if signs is None:
+            signs = fast.incircle_halfedges_fast(pts, mesh.triangles, mesh.halfedges)
         halfedges = np.flatnonzero(mesh.halfedges > np.arange(len(mesh.halfedges)))
         sign = signs[halfedges]
         undecided = np.flatnonzero(sign == fast.UNDECIDED)

@@ -52,6 +52,9 @@ class Validation:
         Vertices no triangle uses (merged duplicates excluded).
     boundary_is_convex_hull : bool
         The region covered is exactly the convex hull of all points.
+    halfedge_signs : ndarray of int8, shape (3m,) or None
+        In-circle signs per half-edge when the compiled pass computed them
+        (see :func:`delcheck._fastcheck.check_arrays`), for :func:`delcheck.star.edge_test`.
     """
 
     mesh: Mesh | None
@@ -59,6 +62,7 @@ class Validation:
     vertex_map: np.ndarray | None = None
     unused_points: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     boundary_is_convex_hull: bool = False
+    halfedge_signs: np.ndarray | None = None
 
     @property
     def valid(self) -> bool:
@@ -126,20 +130,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     angles = np.arange(16) * (np.pi / 8)
     directions = np.stack([np.cos(angles), np.sin(angles)], axis=1)
     fast = fast_kernels(n // 2)
-    if fast is not None:
-        extreme = np.unique(fast.extremes_fast(points, directions))
-    else:
+    candidates = fast.hull_candidates_fast(points, directions) if fast is not None else None
+    if candidates is None:
         extreme = np.unique(np.argmax(points @ directions.T, axis=0))
-    polygon = extreme[_monotone_chain(points[extreme], np.lexsort((points[extreme, 1], points[extreme, 0])))]
-    if len(polygon) < 3:
-        candidates = np.arange(n)
-    elif fast is not None:
-        outside = fast.not_strictly_inside_fast(points, polygon)
-        for i in np.flatnonzero(outside == fast.UNDECIDED):
-            outside[i] = not (orient2d(points[polygon], points[np.roll(polygon, -1)], points[i]) > 0).all()
-        candidates = np.flatnonzero(outside)
-    else:
-        inside = np.ones(n, dtype=bool)
+        polygon = extreme[_monotone_chain(points[extreme], np.lexsort((points[extreme, 1], points[extreme, 0])))]
+        inside = np.full(n, len(polygon) >= 3)
         for a, b in zip(polygon, np.roll(polygon, -1)):
             inside &= orient2d(points[a], points[b], points) > 0
         candidates = np.flatnonzero(~inside)
@@ -289,17 +284,6 @@ def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
 _NO_EDGES = np.zeros((0, 2), dtype=np.int64)
 
 
-def _triangle_orientation(points: np.ndarray, triangles: np.ndarray, fast) -> np.ndarray:
-    if fast is None:
-        return orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
-    orientation = fast.orient_triangles_fast(points, triangles)
-    undecided = np.flatnonzero(orientation == fast.UNDECIDED)
-    if len(undecided):
-        t = triangles[undecided]
-        orientation[undecided] = orient2d(points[t[:, 0]], points[t[:, 1]], points[t[:, 2]])
-    return orientation
-
-
 def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False) -> Validation:
     """Check that ``triangles`` triangulate a planar domain on ``points``.
 
@@ -362,7 +346,16 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
             return result
 
     fast = fast_kernels(m)
-    orientation = _triangle_orientation(points, triangles, fast)
+    halfedges = None
+    if fast is not None:
+        # One compiled pass; it stops early (halfedges None) on anything to report.
+        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles)
+        undecided = np.flatnonzero(orientation == fast.UNDECIDED)
+        if len(undecided):
+            t = triangles[undecided]
+            orientation[undecided] = orient2d(points[t[:, 0]], points[t[:, 1]], points[t[:, 2]])
+    else:
+        orientation = orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
     flat = np.flatnonzero(orientation == 0)
     if len(flat):
         findings.append(Finding.make("zero_area_triangles", ERROR,
@@ -376,7 +369,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
                                      f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
                                      triangles=clockwise))
 
-    halfedges = fast.pair_halfedges_fast(triangles, n) if fast is not None else None
+    if halfedges is None and fast is not None:
+        halfedges = fast.pair_halfedges_fast(triangles, n)
     # The numpy path also explains a failure (non-manifold or folded edges).
     pairing = HalfedgePairing(halfedges, _NO_EDGES, _NO_EDGES) if halfedges is not None else pair_halfedges(triangles, n)
     if len(pairing.non_manifold):
