@@ -229,3 +229,45 @@ def test_quality_mesh_in_gmsh_and_vtk_files(tmp_path, fmt):
     assert [[e["edge"], e["opposite"]] for e in doc["non_delaunay_edges"]] == expected
     assert code == (0 if not expected and oracle.is_delaunay(pts, tris) else 1)
     assert doc["triangles"] == len(tris) and doc["points"] == len(pts)
+
+
+BAD_INPUTS = {
+    # code: (OBJ text, exit code, words the stderr line must contain)
+    "nonfinite_coordinates": ("v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n", 3, "NaN or infinite"),
+    "index_out_of_range": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 9\n", 3, "outside"),
+    "repeated_index": ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 2\n", 3, "repeat a vertex"),
+    "no_triangles": ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n", 3, "no triangle cells"),
+    "zero_area_triangles": ("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 1 1 0\nf 1 2 4\nf 2 3 4\nf 1 2 3\n", 3, "zero area"),
+    "duplicate_points": ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 1 0\nf 1 2 5\nf 1 3 4\n", 3, "share coordinates"),
+    "non_manifold_edges": ("v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.6 2 0\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", 3,
+                           "more than two triangles"),
+    "folded_edges": ("v 0 0 0\nv 2 0 0\nv 1 1 0\nv 1 2 0\nf 1 2 3\nf 1 2 4\n", 3, "same side"),
+    "overlapping_triangles": ("v 0 0 0\nv 2 0 0\nv 1 2 0\nv 0 1 0\nv 2 1 0\nv 1 -1 0\nf 1 2 3\nf 4 6 5\n", 3,
+                              "overlap"),
+}
+
+
+@pytest.mark.parametrize("code", sorted(BAD_INPUTS))
+def test_every_bad_input_class_exit_code_and_message(tmp_path, code):
+    text, exit_code, words = BAD_INPUTS[code]
+    path = tmp_path / f"{code}.obj"
+    path.write_text(text)
+    before = path.read_bytes()
+    status, out, err = run("verify", "--format", "json", path)
+    assert status == exit_code
+    doc = json.loads(out)
+    assert code in [f["code"] for f in doc["findings"]]
+    assert err.count("\n") == 1 and err.startswith(f"delcheck: {path}: ") and words in err
+    assert path.read_bytes() == before
+
+
+@pytest.mark.parametrize("text,code,exit_code", [
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.3 0.3 0\nf 1 2 3\n", "unused_points", 1),
+    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 3 2\n", "reoriented_triangles", 0),
+])
+def test_warnings_keep_the_verdict(tmp_path, text, code, exit_code):
+    path = tmp_path / "w.obj"
+    path.write_text(text)
+    status, out, err = run("verify", "--format", "json", path)
+    assert status == exit_code and err == ""
+    assert code in [f["code"] for f in json.loads(out)["findings"]]

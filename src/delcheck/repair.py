@@ -1533,6 +1533,16 @@ def _carry_cell_data(data: dict, source: np.ndarray) -> dict:
     return carried
 
 
+def _gmsh_major_version(path) -> int | None:
+    """The major version in a gmsh file's ``$MeshFormat`` header, if it has one."""
+    try:
+        with open(path, "rb") as f:
+            head = f.read(256).split()
+        return int(float(head[head.index(b"$MeshFormat") + 1]))
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
                 input_format: str | None = None, output_format: str | None = None) -> dict:
     """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
@@ -1577,6 +1587,8 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     delaunay = bool(report.valid and not report.non_delaunay_edges and not report.missing_constraints
                     and (mode == "constrained" or report.delaunay))
     if out is not None:
+        if output_format is None and data.file_format == "gmsh" and _gmsh_major_version(path) == 2:
+            output_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
         lines = result.lines if mode == "constrained" else data.lines
         write_mesh(out, data.points, result.triangles, point_data=data.point_data,
                    triangle_data=_carry_cell_data(data.triangle_data, result.source_triangles),
