@@ -134,6 +134,7 @@ OBJ_CORPUS = {
     "v 1e400 -1e400 4.9e-324\nv 123456789012345678901234567890 -0 00012.5000\nf 1 2 3\nf 3 4 5\n",
     "plus_and_zero_padded_indices": QUAD4 + "f +1 002 3\n",
     "utf8_comment": "# caf\u00e9 \u2014 \u00e9t\u00e9\n" + QUAD4 + "f 1 2 3\n",
+    "utf8_names": "mtllib mat\u00e9riaux.mtl\no pi\u00e8ce\n" + QUAD4 + "g c\u00f4t\u00e9\nusemtl rouge\u00a0vif\nf 1 2 3\n",
     "vertices_only": QUAD4,
     "keywords_lookalike": QUAD4 + "vx 1 2 3\nfo 1 2 3\nF 1 2 3\nV 9 9 9\n#v 9 9 9\nf 1 2 3\n",
     "large_indices": QUAD4 + "f 1 2 3000000000\n",
@@ -171,6 +172,10 @@ OBJ_DECLINED = {
     "no_vertices": "# nothing\nf 1 2 3\n",
     "latin1": b"# caf\xe9\n" + QUAD4.encode() + b"f 1 2 3\n",
     "non_ascii_in_data": "v 0 0 0\nv 1 0 0\nv 0 1 0\u00a0\nf 1 2 3\n",
+    "non_ascii_space_after_keyword": "v 0 0 0\nv 1 0 0\nv\u00a00 1 0\nf 1 2 3\n",
+    "non_ascii_space_before_keyword": "v 0 0 0\nv 1 0 0\n\u3000v 0 1 0\nf 1 2 3\n",
+    "non_ascii_keyword": QUAD4 + "usemtl\u00e9 x\nf 1 2 3\n",
+    "bom": "\ufeffv 0 0 0\n" + QUAD4 + "f 1 2 3\n",
 }
 
 

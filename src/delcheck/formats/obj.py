@@ -23,7 +23,8 @@ subtracts one from every index, so ``f -3 -2 -1`` gives the triangle
 ``[-4, -3, -2]``. This reader reproduces that, as it must to agree with the
 meshio path; the indices then fail validation as out of range.
 
-Declined (meshio decides): non-ASCII bytes outside comment lines, numbers
+Declined (meshio decides): non-ASCII bytes in ``v``/``vn``/``vt``/``f`` lines
+or in a keyword, or a file the locale encoding cannot decode, numbers
 written with anything but digits, signs, ``.`` and ``e`` (``nan``, ``inf``,
 ``1_000``), ``f`` items that do not start with an integer or whose tail after
 ``/`` is not made of integers, ``v`` lines with other than 2 or 3 values or
@@ -87,9 +88,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     _Unsupported
         For every variant left to meshio (see the module notes).
     """
-    buf = _normalized(path)
-    a = np.frombuffer(buf, dtype=np.uint8)
-    starts, ends = split_lines(a)
+    buf, a, starts, ends = _normalized(path)
     last = len(a) - 1
     c0 = a[starts]
     c1 = a[np.minimum(starts + 1, last)]
@@ -103,7 +102,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     is_g = (c0 == ord("g")) & end1
 
     if not buf.isascii():
-        _check_non_ascii(buf, a, ends, c0)
+        _check_non_ascii(buf, a, starts, ends, is_v | is_vn | is_vt | is_f, is_g | (c0 == _HASH))
 
     rows_v = np.flatnonzero(is_v)
     rows_vn = np.flatnonzero(is_vn)
@@ -161,35 +160,65 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     )
 
 
-def _normalized(path: str | os.PathLike[str]) -> bytearray:
+def _normalized(path: str | os.PathLike[str]) -> tuple[bytearray, np.ndarray, np.ndarray, np.ndarray]:
     """The file as meshio's text-mode readline sees it, in a writable buffer.
 
     Universal newlines become ``\\n``; the other ASCII characters ``str.split``
     treats as whitespace become spaces; leading spaces are removed (meshio
     strips every line); the buffer ends with a newline.
+
+    Returns
+    -------
+    buf : bytearray
+    a : ndarray of uint8, shape (len(buf),)
+        A writable view of `buf`.
+    starts, ends : ndarray of intp, shape (L,)
+        The lines, as :func:`~delcheck.formats.split_lines` gives them.
     """
+    size = os.path.getsize(path)
+    data = bytearray(size + 1)  # room for a final newline
     with open(path, "rb") as f:
-        data = bytearray(f.read())
+        got = f.readinto(data)
+    del data[got:]
     if b"\r" in data:
         data = data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")
-    if np.count_nonzero(np.frombuffer(data, np.uint8) < 32) != data.count(b"\n"):
-        data = data.translate(_TO_SPACE)  # tabs and the like
-    if data[:1] == b" " or b"\n " in data:
-        data = bytearray(re.sub(rb"\n +", b"\n", data).lstrip(b" "))
     if not data.endswith(b"\n"):
         data += b"\n"
-    return data
+    a = np.frombuffer(data, dtype=np.uint8)
+    starts, ends = split_lines(a)
+    if np.count_nonzero(a < 32) != len(ends):  # tabs and the like: spaces (same offsets)
+        data = data.translate(_TO_SPACE)
+        a = np.frombuffer(data, dtype=np.uint8)
+    if data[:1] == b" " or b"\n " in data:
+        data = bytearray(re.sub(rb"\n +", b"\n", data).lstrip(b" "))
+        a = np.frombuffer(data, dtype=np.uint8)
+        starts, ends = split_lines(a)
+    return data, a, starts, ends
 
 
-def _check_non_ascii(buf: bytearray, a: np.ndarray, ends: np.ndarray, c0: np.ndarray) -> None:
-    """Accept non-ASCII bytes only in comment lines of a file meshio can decode."""
+def _check_non_ascii(buf: bytearray, a: np.ndarray, starts: np.ndarray, ends: np.ndarray, data_line: np.ndarray,
+                     safe_line: np.ndarray) -> None:
+    """Accept non-ASCII text only where meshio ignores it, in a file it can decode.
+
+    Comment and ``g`` lines may hold any text. Another line may if its keyword
+    ends with an ASCII space before the first non-ASCII character (``usemtl
+    Matériau``): a non-ASCII space could otherwise make it a ``v`` or ``f``
+    line for ``str.split``. Lines with vertex or face data must be ASCII.
+    """
     try:
         bytes(buf).decode(locale.getpreferredencoding(False))
     except (UnicodeDecodeError, LookupError):
         raise _Unsupported("not decodable in the locale encoding") from None
-    rows = np.searchsorted(ends, np.flatnonzero(a >= 128))
-    if not np.all(c0[rows] == _HASH):
-        raise _Unsupported("non-ASCII characters outside comments")
+    where = np.flatnonzero(a >= 128)
+    rows, first = np.unique(np.searchsorted(ends, where), return_index=True)
+    if np.any(data_line[rows]):
+        raise _Unsupported("non-ASCII characters in vertex or face lines")
+    other = ~safe_line[rows]
+    if np.count_nonzero(other) > 10_000:
+        raise _Unsupported("many lines with non-ASCII characters")
+    for row, pos in zip(rows[other].tolist(), where[first][other].tolist()):
+        if buf.find(b" ", int(starts[row]), pos) < 0:
+            raise _Unsupported("a non-ASCII character in a line's keyword")
 
 
 def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, what: str) -> np.ndarray:
