@@ -316,6 +316,37 @@ def test_ply_details(tmp_path):
     assert m.ignored_cells == {"quad": 1, "vertex": 1, "polygon": 1}
 
 
+@pytest.mark.parametrize("order", ["<", ">"])
+def test_ply_many_mixed_faces_compiled_walk(tmp_path, order):
+    """Enough mixed-size binary faces for the compiled walk; cut inside them: ReadError."""
+    from delcheck.formats import ply
+
+    rng = np.random.default_rng(5)
+    n_faces = ply._COMPILED_WALK_FROM + 1000
+    sizes = rng.choice([3, 4, 3, 5, 2], n_faces)
+    pts = rng.standard_normal((500, 3))
+    head = (f"ply\nformat binary_{'little' if order == '<' else 'big'}_endian 1.0\nelement vertex 500\n"
+            "property double x\nproperty double y\nproperty double z\n"
+            f"element face {n_faces}\nproperty list uchar uint vertex_indices\nend_header\n").encode()
+    counts = sizes.astype(np.uint8)
+    idx = rng.integers(0, 500, int(sizes.sum())).astype(order + "u4")
+    # interleave count bytes and index bytes
+    row_bytes = 1 + 4 * sizes
+    out = np.zeros(int(row_bytes.sum()), np.uint8)
+    row_start = np.cumsum(row_bytes) - row_bytes
+    out[row_start] = counts
+    keep = np.ones(len(out), bool)
+    keep[row_start] = False
+    out[keep] = np.frombuffer(idx.tobytes(), np.uint8)
+    data = head + pts.astype(order + "f8").tobytes() + out.tobytes()
+    path = write(tmp_path, "many.ply", data)
+    m = check_equal(path, "ply")
+    assert len(m.triangles) == int(np.count_nonzero(sizes == 3)) and len(m.lines) == int(np.count_nonzero(sizes == 2))
+    path.write_bytes(data[: len(data) - 7])
+    with pytest.raises(ReadError, match="truncated"):
+        read_fast(path, "ply")
+
+
 def _face_colors(enc):
     head = ply_bytes(enc, XYZ_D, [X, Y, Z], None, header_extra=["element face 1", "property list uchar int vertex_indices",
                                                                   "property uchar red"])

@@ -318,15 +318,41 @@ def _as_int64(values: np.ndarray) -> np.ndarray:
     return values.astype(np.int64)
 
 
+# Below this many faces the walk runs in Python (importing numba costs more).
+_COMPILED_WALK_FROM = 100_000
+
+
 def _walk(data: bytes, start: int, n: int, cs: int, big: bool, isz: int) -> tuple[np.ndarray, np.ndarray]:
-    """Row offsets and counts of `n` variable-length binary lists (compiled loop)."""
-    walk = _compiled_walk()
+    """Row offsets and counts of `n` variable-length binary lists.
+
+    A sequential walk (each row's length is in the row): a compiled loop for
+    large `n`, a Python one (meshio's) for small `n`.
+    """
     offsets = np.empty(n, dtype=np.int64)
     counts = np.empty(n, dtype=np.int64)
+    walk = _compiled_walk() if n >= _COMPILED_WALK_FROM else _python_walk
     done = walk(np.frombuffer(data, np.uint8), start, n, cs, big, isz, offsets, counts)
     if done < n:
         raise ReadError(f"header declares {n} faces, found {done} (truncated file?)")
     return offsets, counts
+
+
+def _python_walk(buf, at, n, cs, big, isz, offsets, counts):  # type: ignore[no-untyped-def]
+    """The compiled walk's contract, in Python; returns the number of complete rows."""
+    data = memoryview(buf)
+    size = len(data)
+    order = "big" if big else "little"
+    for i in range(n):
+        if at + cs > size:
+            return i
+        c = int.from_bytes(data[at : at + cs], order)
+        end = at + cs + c * isz
+        if end > size:
+            return i
+        offsets[i] = at
+        counts[i] = c
+        at = end
+    return n
 
 
 _WALK = None
