@@ -91,11 +91,9 @@ def read(path: str | os.PathLike[str], file_format: str) -> MeshData | None:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore")
             return module.read(path)
-    except (_Unsupported, MemoryError, RecursionError):
-        return None
     except ReadError:
         raise
-    except Exception:  # noqa: BLE001 - an unforeseen variant: meshio decides about it
+    except Exception:  # noqa: BLE001 - _Unsupported, or an unforeseen variant: meshio decides
         return None
 
 
@@ -157,15 +155,6 @@ SPACE_CHARS = b" \t\r\n"
 # The largest index magnitude trusted from numpy's integer parser, which
 # saturates instead of failing; a mesh index this large is nonsense anyway.
 _INT_LIMIT = 2**62
-
-
-def only_bytes(data: bytes | bytearray | memoryview, allowed: bytes) -> bool:
-    """Whether every byte of `data` is one of `allowed`.
-
-    >>> only_bytes(b"1.5 -2e3\\n", FLOAT_CHARS + SPACE_CHARS), only_bytes(b"nan", FLOAT_CHARS)
-    (True, False)
-    """
-    return not bytes(data).translate(None, allowed) if not isinstance(data, bytes) else not data.translate(None, allowed)
 
 
 def parse_floats(text: bytes, count: int) -> np.ndarray:
@@ -254,16 +243,14 @@ def token_positions(a: np.ndarray) -> np.ndarray:
     Returns
     -------
     ndarray of intp, shape (t,)
-        Increasing. The work is proportional to the number of whitespace bytes,
-        not to the length of the tokens.
+        Increasing.
 
     >>> token_positions(np.frombuffer(b"x ab  c\\nd", np.uint8)).tolist()
     [0, 2, 6, 8]
     """
-    after = np.flatnonzero(a <= 32) + 1
-    after = after[after < len(a)]
-    starts = after[a[after] > 32]
-    if len(a) and a[0] > 32:
+    word = a > 32
+    starts = np.flatnonzero(word[1:] & ~word[:-1]) + 1
+    if len(a) and word[0]:
         starts = np.concatenate(([0], starts))
     return starts
 
@@ -352,18 +339,3 @@ def gather_lines(buf: bytes | bytearray, starts: np.ndarray, ends: np.ndarray, r
     if len(run_starts) == 1:
         return bytes(view[run_starts[0] : run_ends[0]]), line_starts
     return b"".join([view[s:e] for s, e in zip(run_starts, run_ends)]), line_starts
-
-
-def check_size(count: int, per_item: int, available: int, what: str) -> None:
-    """Raise ReadError if `count` items of at least `per_item` bytes cannot fit.
-
-    >>> check_size(10, 2, 20, "vertices")
-    >>> check_size(999999999999, 2, 20, "vertices")
-    Traceback (most recent call last):
-    ...
-    delcheck.errors.ReadError: header declares 999999999999 vertices, more than the 20 bytes left can hold (truncated or corrupt file)
-    """
-    if count * per_item > available:
-        raise ReadError(
-            f"header declares {count} {what}, more than the {available} bytes left can hold (truncated or corrupt file)"
-        )

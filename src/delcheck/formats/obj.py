@@ -63,7 +63,7 @@ __all__ = ["read"]
 
 # Whitespace for str.split() that is not a line break for readline(): spaces.
 _TO_SPACE = bytes.maketrans(b"\t\x0b\x0c\x1c\x1d\x1e\x1f", b"       ")
-_SPACE, _NL, _HASH, _SLASH = 32, 10, ord("#"), ord("/")
+_SPACE, _NL, _HASH = 32, 10, ord("#")
 _V, _N, _T, _F, _G = (ord(c) for c in "vntfg")
 
 
@@ -89,6 +89,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         For every variant left to meshio (see the module notes).
     """
     buf, a, starts, ends = _normalized(path)
+    per_line = count_per_segment(token_positions(a), starts)  # keyword included
     last = len(a) - 1
     c0 = a[starts]
     c1 = a[np.minimum(starts + 1, last)]
@@ -99,7 +100,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     is_vn = (c0 == _V) & (c1 == _N) & end2
     is_vt = (c0 == _V) & (c1 == _T) & end2
     is_f = (c0 == _F) & end1
-    is_g = (c0 == ord("g")) & end1
+    is_g = (c0 == _G) & end1
 
     if not buf.isascii():
         _check_non_ascii(buf, a, starts, ends, is_v | is_vn | is_vt | is_f, is_g | (c0 == _HASH))
@@ -118,18 +119,18 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         a[starts[rows]] = _SPACE
         a[starts[rows] + 1] = _SPACE
 
-    points = _value_block(buf, starts, ends, rows_v, "v")
+    points = _value_block(buf, starts, ends, rows_v, per_line[rows_v] - 1, "v")
     if points.shape[1] not in (2, 3):
         raise _Unsupported(f"vertices with {points.shape[1]} values")
     point_data: dict[str, np.ndarray] = {}
     for key, rows in (("obj:vt", rows_vt), ("obj:vn", rows_vn)):
         if len(rows):
-            values = _value_block(buf, starts, ends, rows, key)
+            values = _value_block(buf, starts, ends, rows, per_line[rows] - 1, key)
             if len(values) != len(points) or values.shape[1] == 0:
                 raise _Unsupported(f"{key} has {len(values)} rows for {len(points)} vertices")
             point_data[key] = values
 
-    sizes, indices = _faces(buf, starts, ends, rows_f)
+    sizes, indices = _faces(buf, starts, ends, rows_f, per_line[rows_f] - 1)
     group_ids = (np.cumsum(is_g, dtype=np.int64)[rows_f] - 1) if len(rows_f) else np.zeros(0, np.int64)
 
     is_tri = sizes == 3
@@ -221,34 +222,33 @@ def _check_non_ascii(buf: bytearray, a: np.ndarray, starts: np.ndarray, ends: np
             raise _Unsupported("a non-ASCII character in a line's keyword")
 
 
-def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, what: str) -> np.ndarray:
-    """The numbers of the given (keyword-blanked) lines as float64 (r, k); k must not vary."""
-    text, line_starts = gather_lines(buf, starts, ends, rows)
-    counts = count_per_segment(token_positions(np.frombuffer(text, np.uint8)), line_starts)
+def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, counts: np.ndarray,
+                 what: str) -> np.ndarray:
+    """The numbers of the given (keyword-blanked) lines, `counts` per line, as float64 (r, k); k must not vary."""
     width = int(counts[0])
     if np.any(counts != width):
         raise _Unsupported(f"{what} lines with different numbers of values")
+    text, _ = gather_lines(buf, starts, ends, rows)
     return parse_floats(text, width * len(rows)).reshape(len(rows), width)
 
 
-def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Items per ``f`` line, int64 (r,), and the first number of every item, int64 (sum,)."""
+def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray,
+           sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The first number of every item of the given (keyword-blanked) ``f`` lines, int64 (sizes.sum(),)."""
     if len(rows) == 0:
-        return np.zeros(0, np.int64), np.zeros(0, np.int64)
-    text, line_starts = gather_lines(buf, starts, ends, rows)
-    t = np.frombuffer(text, np.uint8)
-    items = token_positions(t)
-    sizes = count_per_segment(items, line_starts)
+        return sizes, np.zeros(0, np.int64)
     if np.any(sizes == 0):
         raise _Unsupported("an f line without items")
-    total = len(items)
+    text, _ = gather_lines(buf, starts, ends, rows)
+    total = int(sizes.sum())
     if b"/" not in text:
         return sizes, parse_ints(text, total)
     # "a/b/c", "a//c", "a/b": parse every /-separated number, keep each item's first.
+    items = token_positions(np.frombuffer(text, np.uint8))
     unslashed = text.replace(b"/", b" ")
     numbers = token_positions(np.frombuffer(unslashed, np.uint8))
     values = parse_ints(unslashed, len(numbers))
     first = np.searchsorted(numbers, items)
-    if np.any(first >= len(numbers)) or np.any(numbers[np.minimum(first, len(numbers) - 1)] != items):
+    if len(items) != total or np.any(first >= len(numbers)) or np.any(numbers[np.minimum(first, len(numbers) - 1)] != items):
         raise _Unsupported("an f item that starts with '/'")
     return sizes, values[first]
