@@ -32,6 +32,22 @@ def _constraint_keys(lines: np.ndarray, vertex_map: np.ndarray, n: int) -> np.nd
     return np.unique(np.minimum(a, b) * n + np.maximum(a, b))
 
 
+def record_coverage(report: Report, validation) -> None:
+    """Mark ``report`` valid and record what the valid mesh covers: unused points and the hull."""
+    report.valid = True
+    report.unused_points = validation.unused_points.tolist()
+    report.boundary_is_convex_hull = validation.boundary_is_convex_hull
+    if len(validation.unused_points):
+        report.findings.append(Finding.make(
+            "unused_points", WARNING,
+            f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
+            vertices=validation.unused_points))
+    if not validation.boundary_is_convex_hull:
+        report.findings.append(Finding.make(
+            "boundary_not_convex_hull", WARNING if report.mode == "delaunay" else INFO,
+            "the boundary is not the convex hull of the points (holes or concavities)"))
+
+
 def verify(
     points: np.ndarray,
     triangles: np.ndarray,
@@ -106,18 +122,7 @@ def verify(
         report.seconds = time.perf_counter() - started
         return report
 
-    report.valid = True
-    report.unused_points = validation.unused_points.tolist()
-    report.boundary_is_convex_hull = validation.boundary_is_convex_hull
-    if len(validation.unused_points):
-        report.findings.append(Finding.make(
-            "unused_points", WARNING,
-            f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
-            vertices=validation.unused_points))
-    if not validation.boundary_is_convex_hull:
-        report.findings.append(Finding.make(
-            "boundary_not_convex_hull", WARNING if mode == "delaunay" else INFO,
-            "the boundary is not the convex hull of the points (holes or concavities)"))
+    record_coverage(report, validation)
 
     test = edge_test(mesh, signs=validation.halfedge_signs)
     checked = np.ones(len(test.halfedge), dtype=bool)

@@ -100,6 +100,7 @@ from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import next_halfedge, prev_halfedge
 from .predicates import orient2d_scalar
 from .report import Report
+from .check import record_coverage
 from .validity import validate
 
 __all__ = ["verify_paper", "verify_paper_file", "paper_star", "paper_stars", "PaperStar", "METHOD_CODE", "RADII"]
@@ -470,18 +471,7 @@ def verify_paper(
         report.seconds = time.perf_counter() - started
         return report
 
-    report.valid = True
-    report.unused_points = validation.unused_points.tolist()
-    report.boundary_is_convex_hull = validation.boundary_is_convex_hull
-    if len(validation.unused_points):
-        report.findings.append(Finding.make(
-            "unused_points", WARNING,
-            f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
-            vertices=validation.unused_points))
-    if not validation.boundary_is_convex_hull:
-        report.findings.append(Finding.make(
-            "boundary_not_convex_hull", WARNING,
-            "the boundary is not the convex hull of the points (holes or concavities)"))
+    record_coverage(report, validation)
 
     pts = mesh.points
     active = np.flatnonzero(validation.vertex_map == np.arange(n))
