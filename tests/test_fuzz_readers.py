@@ -1,0 +1,762 @@
+"""Fuzzing the readers: no input may crash, hang or blow up ``delcheck verify``.
+
+Every first-class reader (OBJ, OFF, ASCII PLY, binary PLY in both byte orders)
+and the meshio fallback (legacy VTK, VTU, Gmsh 2.2 and 4.1 ``.msh`` in ASCII and
+binary, Medit, STL) gets
+
+* random bytes under each extension,
+* plausible headers (random counts, types, keywords) followed by random bytes,
+* mutations of real files (``examples/``, ``tests/fixtures/formats/`` and
+  meshes generated here in every format): bit flips, byte changes,
+  truncations, insertions and deletions of bytes, duplicated, deleted,
+  swapped and garbled lines, numbers replaced by absurd ones
+  (``999999999999``, ``-1``, ``2**63``, ``nan``, ...), repeated regions,
+
+and for every input:
+
+* ``read_mesh(FILE)`` returns a MeshData or raises
+  :class:`~delcheck.errors.ReadError` with a one-line message, nothing else;
+* ``delcheck verify FILE`` (in-process, click's CliRunner on
+  :func:`delcheck.cli.main`) exits 2 or 3 with exactly one stderr line
+  ``delcheck: FILE: ...``, or 0 or 1 with an empty stderr (an input that
+  happens to be a valid mesh), never 4, never a traceback; with
+  ``--format json`` stdout is exactly one JSON object carrying the same
+  exit code;
+* each of the two takes less than :data:`TIME_LIMIT` seconds, and a guard
+  aborts an input after :data:`HANG_LIMIT` seconds (a hang);
+* memory stays bounded: the campaign runs under ``RLIMIT_AS`` = current
+  address space + 2 GB (Linux), and the growth of the peak resident set over
+  the whole campaign is checked; absurd-count files run in a subprocess
+  limited to 2 GB of address space.
+
+Every input also goes through the differential check of the fast readers: when
+a fast reader accepts a file, meshio's reader must give the same MeshData (or
+fail too).
+
+CI runs a few hundred inputs (under 90 s). The long campaign::
+
+    DELCHECK_FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz_readers.py -p no:cacheprovider
+
+sets the number of examples of *each* hypothesis test (``docs/robustness.md``
+says what it found). ``DELCHECK_FUZZ_SEED`` fixes hypothesis' seed.
+Minimal reproducers of past findings live in ``tests/fixtures/fuzz/`` and are
+replayed by :func:`test_fixture_reproducers`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import re
+import resource
+import signal
+import struct
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+from unittest import mock
+
+import meshio
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from hypothesis import HealthCheck, given, seed, settings
+from hypothesis import strategies as st
+
+import meshgen
+from delcheck import formats
+from delcheck.cli import main
+from delcheck.errors import ReadError
+from delcheck.io import MeshData, read_mesh, write_mesh
+
+ROOT = Path(__file__).resolve().parent.parent
+FIXTURES = Path(__file__).resolve().parent / "fixtures"
+REPRODUCERS = FIXTURES / "fuzz"
+
+#: Seconds one read or one ``delcheck verify`` may take.
+TIME_LIMIT = 2.0
+#: Seconds after which an input counts as a hang and is aborted.
+HANG_LIMIT = 20.0
+#: Peak resident set growth allowed over a whole campaign (bytes).
+RSS_GROWTH_LIMIT = 1 << 30
+
+LONG = int(os.environ.get("DELCHECK_FUZZ_EXAMPLES", "0"))
+
+
+def examples(default: int) -> int:
+    """CI example count, or the long campaign's."""
+    return LONG or default
+
+
+_SEED = os.environ.get("DELCHECK_FUZZ_SEED")
+
+
+def fuzz_settings(default: int):
+    """Hypothesis settings of one fuzz test: its example count, no deadline (timed here instead)."""
+    return settings(max_examples=examples(default), deadline=None, suppress_health_check=list(HealthCheck))
+
+
+def _maybe_seed(f):
+    return seed(int(_SEED))(f) if _SEED else f
+
+
+# Inputs checked per test, for docs/robustness.md (printed with -s, or written
+# as JSON to $DELCHECK_FUZZ_COUNTS).
+COUNTS: dict[str, int] = {}
+
+
+# ---------------------------------------------------------------------------
+# Seed files
+
+
+def _ply_binary(points, tris, endian: str, *, extra_point_prop=False, count_type="uchar", index_type="int"):
+    """A binary PLY written by hand, in either byte order."""
+    order = "<" if endian == "little" else ">"
+    n, m = len(points), len(tris)
+    head = [f"ply", f"format binary_{endian}_endian 1.0", "comment fuzz seed", f"element vertex {n}",
+            "property double x", "property double y", "property double z"]
+    vdt = [("x", order + "f8"), ("y", order + "f8"), ("z", order + "f8")]
+    if extra_point_prop:
+        head.append("property float quality")
+        vdt.append(("quality", order + "f4"))
+    head += [f"element face {m}", f"property list {count_type} {index_type} vertex_indices", "end_header"]
+    verts = np.zeros(n, dtype=vdt)
+    verts["x"], verts["y"] = points[:, 0], points[:, 1]
+    verts["z"] = points[:, 2] if points.shape[1] > 2 else 0.0
+    if extra_point_prop:
+        verts["quality"] = np.arange(n)
+    cdt = {"uchar": "u1", "uint8": "u1", "ushort": "u2", "int": "i4", "uint": "u4"}
+    fdt = np.dtype([("k", order + cdt[count_type]), ("v", order + cdt[index_type], (3,))])
+    faces = np.zeros(m, dtype=fdt)
+    faces["k"] = 3
+    faces["v"] = tris
+    return ("\n".join(head) + "\n").encode() + verts.tobytes() + faces.tobytes()
+
+
+def _ply_mixed(points, endian: str) -> bytes:
+    """A binary PLY whose face list mixes sizes 1 to 5 (the sequential walk)."""
+    order = "<" if endian == "little" else ">"
+    head = (f"ply\nformat binary_{endian}_endian 1.0\nelement vertex {len(points)}\nproperty double x\n"
+            "property double y\nproperty double z\nelement face 7\nproperty list uchar int vertex_indices\n"
+            "end_header\n").encode()
+    body = np.asarray(points, dtype=order + "f8").tobytes()
+    for face in ([0, 1, 2], [0, 1, 2, 3], [3, 4, 5], [1, 2], [0], [0, 1, 2, 3, 4], [2, 3, 4]):
+        body += struct.pack(order + "B" + "i" * len(face), len(face), *face)
+    return head + body
+
+
+def _meshio_bytes(tmp: Path, name: str, points, tris, fmt, lines=None, **kw) -> bytes:
+    path = tmp / name
+    cells = [("triangle", np.asarray(tris, dtype=np.int32 if fmt == "ply" else np.int64))]
+    if lines is not None:
+        cells.append(("line", np.asarray(lines, dtype=cells[0][1].dtype)))
+    cell_data = {}
+    if fmt in ("gmsh", "gmsh22"):
+        cell_data = {"gmsh:physical": [np.ones(len(c[1]), dtype=np.int32) for c in cells],
+                     "gmsh:geometrical": [np.ones(len(c[1]), dtype=np.int32) for c in cells]}
+    mesh = meshio.Mesh(points, cells, cell_data=cell_data)
+    with warnings_off():
+        meshio.write(path, mesh, file_format=fmt, **kw)
+    return path.read_bytes()
+
+
+@contextlib.contextmanager
+def warnings_off():
+    import io as _io
+    import warnings
+
+    with warnings.catch_warnings(), contextlib.redirect_stdout(_io.StringIO()), \
+            contextlib.redirect_stderr(_io.StringIO()):
+        warnings.simplefilter("ignore")
+        yield
+
+
+def _generated_seeds(tmp: Path) -> dict[str, bytes]:
+    pts2, tris = meshgen.random_delaunay(9, seed=5)
+    tris = meshgen.perturbed(pts2, tris, 2, seed=5)
+    pts3 = np.column_stack([pts2, np.zeros(len(pts2))])
+    terrain = np.column_stack([pts2, np.sin(pts2[:, 0])])
+    lines = np.array([[0, 1], [1, 2]])
+    seeds = {}
+    seeds["gen.obj"] = _meshio_bytes(tmp, "a.obj", pts3, tris, "obj")
+    seeds["gen2d.obj"] = ("".join(f"v {x!r} {y!r}\n" for x, y in pts2.tolist()) + "g one\n"
+                          + "".join(f"f {a + 1}/1 {b + 1}/2 {c + 1}/3\n" for a, b, c in tris[:-1])
+                          + "g two\nf 1 2 3 4\n" + f"f {' '.join(map(str, tris[-1] - len(pts2)))}\n").encode()
+    seeds["gen.off"] = _meshio_bytes(tmp, "a.off", pts3, tris, "off")
+    seeds["gen_ascii.ply"] = _meshio_bytes(tmp, "a.ply", terrain, tris, "ply", binary=False)
+    seeds["gen_le.ply"] = _meshio_bytes(tmp, "b.ply", pts3, tris, "ply", binary=True)
+    seeds["gen_lines_le.ply"] = _meshio_bytes(tmp, "c.ply", pts3, tris, "ply", lines=lines, binary=True)
+    seeds["gen_be.ply"] = _ply_binary(pts3, tris, "big", extra_point_prop=True)
+    seeds["gen_be_uint.ply"] = _ply_binary(pts3, tris, "big", count_type="uint8", index_type="uint")
+    seeds["gen_le_hand.ply"] = _ply_binary(terrain, tris, "little", extra_point_prop=True)
+    seeds["gen_mixed_le.ply"] = _ply_mixed(pts3, "little")
+    seeds["gen_mixed_be.ply"] = _ply_mixed(pts3, "big")
+    seeds["gen_ascii.vtk"] = _meshio_bytes(tmp, "a.vtk", pts3, tris, "vtk", binary=False)
+    seeds["gen_binary.vtk"] = _meshio_bytes(tmp, "b.vtk", pts3, tris, "vtk", binary=True)
+    seeds["gen_ascii.vtu"] = _meshio_bytes(tmp, "a.vtu", pts3, tris, "vtu", binary=False)
+    seeds["gen_binary.vtu"] = _meshio_bytes(tmp, "b.vtu", pts3, tris, "vtu", binary=True)
+    seeds["gen22_ascii.msh"] = _meshio_bytes(tmp, "a.msh", pts3, tris, "gmsh22", binary=False)
+    seeds["gen22_binary.msh"] = _meshio_bytes(tmp, "b.msh", pts3, tris, "gmsh22", binary=True)
+    seeds["gen41_ascii.msh"] = _meshio_bytes(tmp, "c.msh", pts3, tris, "gmsh", binary=False)
+    seeds["gen41_binary.msh"] = _meshio_bytes(tmp, "d.msh", pts3, tris, "gmsh", binary=True)
+    seeds["gen.mesh"] = _meshio_bytes(tmp, "a.mesh", pts3, tris, "medit")
+    seeds["gen_ascii.stl"] = _meshio_bytes(tmp, "a.stl", pts3, tris, "stl", binary=False)
+    seeds["gen_binary.stl"] = _meshio_bytes(tmp, "b.stl", pts3, tris, "stl", binary=True)
+    return seeds
+
+
+def _file_seeds() -> dict[str, bytes]:
+    seeds = {}
+    for path in sorted((ROOT / "examples").glob("*.*")) + sorted((FIXTURES / "formats").glob("*.*")):
+        if path.suffix in (".obj", ".off", ".ply"):
+            seeds[f"file_{path.name}"] = path.read_bytes()
+    return seeds
+
+
+def _build_seeds() -> dict[str, bytes]:
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as d:
+        seeds = _generated_seeds(Path(d))
+    seeds.update(_file_seeds())
+    return seeds
+
+
+SEEDS = _build_seeds()
+SEED_NAMES = sorted(SEEDS)
+EXTENSIONS = [".obj", ".off", ".ply", ".vtk", ".vtu", ".msh", ".mesh", ".stl"]
+
+
+def _ext(name: str) -> str:
+    return "." + name.rsplit(".", 1)[1]
+
+
+# ---------------------------------------------------------------------------
+# The contract
+
+
+class Hang(BaseException):
+    """An input took longer than HANG_LIMIT (BaseException: nothing in delcheck may swallow it)."""
+
+
+@contextlib.contextmanager
+def hang_guard(limit: float = HANG_LIMIT):
+    if not hasattr(signal, "SIGALRM"):
+        yield
+        return
+
+    def fire(signum, frame):
+        raise Hang(f"no result after {limit} s")
+
+    old = signal.signal(signal.SIGALRM, fire)
+    signal.setitimer(signal.ITIMER_REAL, limit)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+def check_read(path: Path) -> MeshData | None:
+    """read_mesh gives a MeshData or a one-line ReadError, in time."""
+    t0 = time.perf_counter()
+    with hang_guard():
+        try:
+            data = read_mesh(path)
+        except ReadError as exc:
+            message = str(exc)
+            assert message and "\n" not in message, repr(message)
+            data = None
+    elapsed = time.perf_counter() - t0
+    if elapsed >= TIME_LIMIT:
+        raise SlowRun(f"read_mesh took {elapsed:.2f} s")
+    if data is not None:
+        assert isinstance(data, MeshData)
+        assert data.points.dtype == np.float64 and data.points.ndim == 2 and data.points.shape[1] in (2, 3)
+        assert data.triangles.dtype == np.int64 and data.triangles.shape[1:] == (3,)
+        assert data.lines.dtype == np.int64 and data.lines.shape[1:] == (2,)
+    return data
+
+
+def check_cli(path: Path, json_output: bool) -> int:
+    """``delcheck verify`` keeps the exit-code and stderr contract, in time."""
+    before = path.read_bytes()
+    args = ["verify"] + (["--format", "json"] if json_output else []) + [str(path)]
+    t0 = time.perf_counter()
+    with hang_guard():
+        result = CliRunner().invoke(main, args)
+    elapsed = time.perf_counter() - t0
+    out, err = result.stdout, result.stderr
+    assert result.exception is None or isinstance(result.exception, SystemExit), (
+        f"exception escaped: {result.exception!r}")
+    code = result.exit_code
+    assert "Traceback" not in err and "Traceback" not in out
+    assert code in (0, 1, 2, 3), f"exit {code}: {err!r}"
+    if code in (2, 3):
+        assert err.count("\n") == 1 and err.endswith("\n"), repr(err)
+        assert err.startswith(f"delcheck: {path}: "), repr(err)
+    else:
+        assert err == "", repr(err)
+    if json_output:
+        lines = out.splitlines()
+        assert len(lines) == 1, out
+        doc = json.loads(lines[0])
+        assert doc["exit_code"] == code and doc["file"] == str(path)
+        assert ("error" in doc) == (code == 2)
+    if elapsed >= TIME_LIMIT:
+        raise SlowRun(f"verify took {elapsed:.2f} s")
+    assert path.read_bytes() == before
+    return code
+
+
+@contextlib.contextmanager
+def meshio_only():
+    with mock.patch.object(formats, "read", return_value=None):
+        yield
+
+
+def check_differential(path: Path, data: MeshData | None) -> None:
+    """Where a fast reader accepts a file, meshio's path gives the same MeshData or fails too."""
+    ext = path.suffix.lower()
+    fmt = {".obj": "obj", ".off": "off", ".ply": "ply"}.get(ext)
+    if fmt is None or data is None:
+        return
+    with hang_guard():
+        try:
+            fast = formats.read(path, fmt)
+        except ReadError:
+            return
+    if fast is None:
+        return
+    with hang_guard(), meshio_only():
+        try:
+            ref = read_mesh(path)
+        except ReadError:
+            return  # meshio fails where the fast reader succeeds: allowed (the fast reader is stricter nowhere else)
+    for name in ("points", "triangles", "lines"):
+        a, b = getattr(fast, name), getattr(ref, name)
+        assert a.dtype == b.dtype and a.shape == b.shape, (name, a.dtype, a.shape, b.dtype, b.shape)
+        assert a.tobytes() == b.tobytes(), name
+    assert fast.ignored_cells == ref.ignored_cells
+    assert list(fast.point_data) == list(ref.point_data)
+    assert list(fast.triangle_data) == list(ref.triangle_data)
+
+
+@contextlib.contextmanager
+def compiled_paths(on: bool):
+    """With ``on``, every compiled path runs however small the input: the fast check
+    (normally from 200k triangles), the compiled PLY face walk (from 100k faces) and the
+    compiled exact predicates (from 50k undecided rows)."""
+    if not on:
+        yield
+        return
+    from delcheck import _dispatch, predicates
+    from delcheck.formats import ply
+
+    with mock.patch.object(_dispatch, "FAST_MIN_TRIANGLES", 0), mock.patch.object(ply, "_COMPILED_WALK_FROM", 0), \
+            mock.patch.object(predicates, "COMPILED_EXACT_MIN_ROWS", 0):
+        yield
+
+
+def _timed(check, *args):
+    """``check(*args)``; a run slower than TIME_LIMIT is repeated twice (a loaded CI machine),
+    and fails only if every run is slow."""
+    for attempt in range(3):
+        try:
+            return check(*args)
+        except SlowRun:
+            if attempt == 2:
+                raise
+
+
+class SlowRun(AssertionError):
+    pass
+
+
+def check_input(directory: Path, name: str, content: bytes, json_output: bool, counter: str,
+                compiled: bool = False) -> int:
+    path = directory / name
+    path.write_bytes(content)
+    with compiled_paths(compiled):
+        data = _timed(check_read, path)
+        code = _timed(check_cli, path, json_output)
+    if data is None:
+        assert code == 2, f"read_mesh refused the file but verify exited {code}"
+    else:
+        assert code in (0, 1, 3)
+        check_differential(path, data)
+    COUNTS[counter] = COUNTS.get(counter, 0) + 1
+    COUNTS[f"{counter}:exit{code}"] = COUNTS.get(f"{counter}:exit{code}", 0) + 1
+    return code
+
+
+# ---------------------------------------------------------------------------
+# Memory: an address-space limit for the campaign, and the peak RSS growth
+
+
+def _address_space() -> int | None:
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmSize:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
+
+
+def _maxrss() -> int:
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss if sys.platform == "darwin" else rss * 1024
+
+
+@pytest.fixture(scope="module")
+def campaign(tmp_path_factory):
+    """A scratch directory; warm caches; RLIMIT_AS = now + 2 GB for the module; RSS growth checked."""
+    directory = tmp_path_factory.mktemp("fuzz")
+    (directory / "warm.obj").write_bytes(SEEDS["gen.obj"])
+    CliRunner().invoke(main, ["verify", str(directory / "warm.obj")])
+    for name in SEED_NAMES:  # import every meshio reader once, outside the limits
+        (directory / ("warm" + _ext(name))).write_bytes(SEEDS[name])
+        with contextlib.suppress(ReadError):
+            read_mesh(directory / ("warm" + _ext(name)))
+    limited = False
+    old = resource.getrlimit(resource.RLIMIT_AS)
+    now = _address_space()
+    if now is not None and old[0] == resource.RLIM_INFINITY:
+        with contextlib.suppress(ValueError, OSError):
+            resource.setrlimit(resource.RLIMIT_AS, (now + (2 << 30), old[1]))
+            limited = True
+    rss0 = _maxrss()
+    try:
+        yield directory
+    finally:
+        if limited:
+            resource.setrlimit(resource.RLIMIT_AS, old)
+        growth = _maxrss() - rss0
+        COUNTS["peak_rss_growth_mb"] = growth >> 20
+        _dump_counts()
+        assert growth < RSS_GROWTH_LIMIT, f"peak RSS grew by {growth >> 20} MB"
+
+
+def _dump_counts():
+    target = os.environ.get("DELCHECK_FUZZ_COUNTS")
+    if target:
+        Path(target).write_text(json.dumps(COUNTS, indent=1, sort_keys=True))
+
+
+# ---------------------------------------------------------------------------
+# Strategies
+
+#: Tokens worth inserting: the edges of every parser.
+TOKENS = [
+    b"\n", b"\r\n", b"\r", b" ", b"\t", b"\x00", b"\xff", b"\xc3\xa9", b"#", b"-", b".", b"e", b"E", b"+",
+    b"nan", b"inf", b"-inf", b"NaN", b"1e308", b"1e309", b"-1e309", b"4.9e-324", b"0x1p3", b"1_0", b"1.e5", b"1.5e",
+    b"0", b"-0", b"-1", b"1", b"2", b"3", b"4", b"255", b"256", b"65536", b"2147483647", b"2147483648",
+    b"4294967296", b"9223372036854775807", b"9223372036854775808", b"18446744073709551616",
+    b"99999999999", b"999999999999", b"1" * 40,
+    b"v 0 0 0\n", b"f 1 2 3\n", b"f -1 -2 -3\n", b"f 1/2/3 2//3 3/4\n", b"f 0 0 0\n", b"vn 0 0 1\n", b"vt 0 0\n",
+    b"g\n", b"o x\n", b"l 1 2\n",
+    b"OFF\n", b"COFF\n", b"NOFF\n", b"OFF 3 1 0\n",
+    b"ply\n", b"format ascii 1.0\n", b"format binary_little_endian 1.0\n", b"format binary_big_endian 1.0\n",
+    b"element vertex 99999999999\n", b"element face 99999999999\n", b"element vertex 0\n", b"element edge 2\n",
+    b"property float x\n", b"property list uchar int vertex_indices\n", b"property list uint int vertex_indices\n",
+    b"property list uchar float vertex_indices\n", b"property list int int vertex_index\n",
+    b"property uchar red\n", b"property double z\n", b"comment c\n", b"obj_info o\n", b"end_header\n",
+    b"POINTS 99999999999 double\n", b"CELLS 2 8\n", b"CELL_TYPES 1\n", b"POINT_DATA 3\n", b"DATASET UNSTRUCTURED_GRID\n",
+    b"$Nodes\n", b"$EndNodes\n", b"$Elements\n", b"$EndElements\n", b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n",
+    b"<Piece NumberOfPoints=\"99999999999\" NumberOfCells=\"1\">", b"<DataArray", b"</VTKFile>",
+    b"Vertices\n", b"Triangles\n", b"End\n", b"facet normal 0 0 1\n", b"endsolid\n",
+]
+ABSURD_NUMBERS = [b"0", b"-1", b"-2", b"1", b"3", b"4", b"255", b"65535", b"2147483647", b"2147483648",
+                  b"4294967295", b"4294967296", b"9223372036854775807", b"9223372036854775808", b"99999999999",
+                  b"999999999999", b"1" * 30, b"1e9", b"1e300", b"nan", b"inf", b"-0", b"0.5"]
+
+_position = st.integers(0, 2**32)
+
+
+@st.composite
+def mutation(draw):
+    kind = draw(st.sampled_from(["flip", "byte", "truncate", "insert", "delete", "dup_line", "del_line",
+                                 "swap_lines", "garble_line", "number", "repeat"]))
+    return (kind, draw(_position), draw(_position),
+            draw(st.one_of(st.sampled_from(TOKENS), st.binary(min_size=1, max_size=12))),
+            draw(st.sampled_from(ABSURD_NUMBERS)))
+
+
+_NUMBER = re.compile(rb"-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
+
+
+def _lines(data: bytes) -> list[bytes]:
+    return data.splitlines(keepends=True) or [b""]
+
+
+def apply_mutation(data: bytes, op) -> bytes:
+    kind, p, q, token, number = op
+    n = len(data)
+    if kind == "flip" and n:
+        i = p % n
+        return data[:i] + bytes([data[i] ^ (1 << (q % 8))]) + data[i + 1:]
+    if kind == "byte" and n:
+        i = p % n
+        return data[:i] + token[:1] + data[i + 1:]
+    if kind == "truncate":
+        return data[: p % (n + 1)]
+    if kind == "insert":
+        i = p % (n + 1)
+        return data[:i] + token * (1 + q % 3) + data[i:]
+    if kind == "delete" and n:
+        i = p % n
+        return data[:i] + data[i + 1 + q % 64:]
+    if kind == "repeat" and n:
+        i = p % n
+        chunk = data[i: i + 1 + q % 256]
+        return data[:i] + chunk * (2 + q % 4) + data[i:]
+    lines = _lines(data)
+    k = p % len(lines)
+    if kind == "dup_line":
+        return b"".join(lines[: k + 1] + lines[k:])
+    if kind == "del_line":
+        return b"".join(lines[:k] + lines[k + 1:])
+    if kind == "swap_lines":
+        j = q % len(lines)
+        lines[k], lines[j] = lines[j], lines[k]
+        return b"".join(lines)
+    if kind == "garble_line":
+        k = p % min(len(lines), 16)  # the header
+        words = lines[k].split()
+        if words:
+            words[q % len(words)] = token.strip() or b"?"
+        lines[k] = b" ".join(words) + b"\n"
+        return b"".join(lines)
+    if kind == "number":
+        found = list(_NUMBER.finditer(data[:65536]))
+        if found:
+            m = found[(p % 24) if q % 2 else p % len(found)] if len(found) > 24 else found[p % len(found)]
+            return data[: m.start()] + number + data[m.end():]
+    return data
+
+
+@st.composite
+def mutated_file(draw):
+    name = draw(st.sampled_from(SEED_NAMES))
+    data = SEEDS[name]
+    for op in draw(st.lists(mutation(), min_size=1, max_size=4)):
+        data = apply_mutation(data, op)
+    ext = draw(st.one_of(st.just(_ext(name)), st.sampled_from(EXTENSIONS))) if draw(st.integers(0, 9)) == 0 \
+        else _ext(name)
+    return name, ext, data
+
+
+_word = st.one_of(st.sampled_from([t.strip() for t in TOKENS if t.strip()] + ABSURD_NUMBERS),
+                  st.text("abcdefxyz0123456789.-+e_", min_size=1, max_size=8).map(str.encode))
+
+
+@st.composite
+def ply_header(draw):
+    """A plausible PLY header with random elements, properties and counts, then random bytes."""
+    enc = draw(st.sampled_from(["ascii", "binary_little_endian", "binary_big_endian", "binary", "ASCII"]))
+    lines = [b"ply", b"format " + enc.encode() + b" " + draw(st.sampled_from([b"1.0", b"1", b"2.0", b""]))]
+    types = [b"char", b"uchar", b"short", b"ushort", b"int", b"uint", b"float", b"double", b"int8", b"uint8",
+             b"int16", b"uint16", b"int32", b"uint32", b"int64", b"float32", b"float64", b"bogus"]
+    for _ in range(draw(st.integers(0, 3))):
+        lines.append(draw(st.sampled_from([b"comment x", b"obj_info y", b"", b"comment"])))
+    for _ in range(draw(st.integers(1, 3))):
+        element = draw(st.sampled_from([b"vertex", b"face", b"edge", b"material", b"vertex"]))
+        count = draw(st.one_of(st.sampled_from(ABSURD_NUMBERS), st.integers(0, 12).map(lambda i: str(i).encode())))
+        lines.append(b"element " + element + b" " + count)
+        for _ in range(draw(st.integers(0, 5))):
+            if draw(st.booleans()):
+                lines.append(b"property " + draw(st.sampled_from(types)) + b" "
+                             + draw(st.sampled_from([b"x", b"y", b"z", b"nx", b"red", b"x", b"quality"])))
+            else:
+                lines.append(b"property list " + draw(st.sampled_from(types)) + b" " + draw(st.sampled_from(types))
+                             + b" " + draw(st.sampled_from([b"vertex_indices", b"vertex_index", b"other"])))
+    lines.append(b"end_header")
+    body = draw(st.one_of(
+        st.binary(max_size=400),
+        st.lists(st.lists(_word, min_size=1, max_size=6).map(b" ".join), max_size=20).map(b"\n".join),
+    ))
+    return b"\n".join(lines) + b"\n" + body
+
+
+@st.composite
+def text_file(draw):
+    """Lines of OBJ / OFF / VTK / Gmsh / Medit keywords and numbers in random order."""
+    ext = draw(st.sampled_from([".obj", ".off", ".vtk", ".msh", ".mesh"]))
+    first = {".obj": [], ".off": [b"OFF"], ".vtk": [b"# vtk DataFile Version 4.2", b"fuzz", b"ASCII",
+                                                      b"DATASET UNSTRUCTURED_GRID"],
+             ".msh": [b"$MeshFormat", draw(st.sampled_from([b"2.2 0 8", b"4.1 0 8", b"4.1 1 8", b"2.2 1 8"])),
+                      b"$EndMeshFormat"],
+             ".mesh": [b"MeshVersionFormatted 2", b"Dimension 3"]}[ext]
+    keywords = {".obj": [b"v", b"vn", b"vt", b"f", b"g", b"o", b"l", b"#", b"s", b"usemtl"],
+                ".off": [b""], ".vtk": [b"POINTS", b"CELLS", b"CELL_TYPES", b"POINT_DATA", b"CELL_DATA",
+                                         b"SCALARS", b"LOOKUP_TABLE", b"FIELD"],
+                ".msh": [b"$Nodes", b"$EndNodes", b"$Elements", b"$EndElements", b"$Entities", b"$EndEntities",
+                         b"$PhysicalNames", b""],
+                ".mesh": [b"Vertices", b"Triangles", b"Edges", b"End", b""]}[ext]
+    body = draw(st.lists(
+        st.tuples(st.sampled_from(keywords), st.lists(_word, max_size=5)).map(lambda t: b" ".join([t[0], *t[1]])),
+        max_size=25))
+    return ext, b"\n".join(first + body) + draw(st.sampled_from([b"\n", b"", b"\r\n"]))
+
+
+# ---------------------------------------------------------------------------
+# The campaign
+
+
+@fuzz_settings(60)
+@_maybe_seed
+@given(ext=st.sampled_from(EXTENSIONS), content=st.binary(min_size=1, max_size=600), json_output=st.booleans())
+def test_random_bytes(campaign, ext, content, json_output):
+    code = check_input(campaign, "bytes" + ext, content, json_output, "random_bytes")
+    assert code in (2, 3)
+
+
+@fuzz_settings(220)
+@_maybe_seed
+@given(case=mutated_file(), json_output=st.booleans(), compiled=st.booleans())
+def test_mutated_files(campaign, case, json_output, compiled):
+    name, ext, content = case
+    check_input(campaign, "mutant" + ext, content, json_output, "mutations", compiled)
+
+
+@fuzz_settings(60)
+@_maybe_seed
+@given(content=ply_header(), json_output=st.booleans(), compiled=st.booleans())
+def test_random_ply_headers(campaign, content, json_output, compiled):
+    check_input(campaign, "header.ply", content, json_output, "ply_headers", compiled)
+
+
+@fuzz_settings(60)
+@_maybe_seed
+@given(case=text_file(), json_output=st.booleans())
+def test_random_keyword_files(campaign, case, json_output):
+    ext, content = case
+    check_input(campaign, "keywords" + ext, content, json_output, "keyword_files")
+
+
+def test_every_seed_is_a_mesh_and_every_truncation_is_handled(campaign):
+    """The seeds read as meshes; every one cut at 24 evenly spread offsets keeps the contract."""
+    for name in SEED_NAMES:
+        data = SEEDS[name]
+        assert check_input(campaign, "seed" + _ext(name), data, False, "seeds") in (0, 1, 3), name
+        for cut in np.unique(np.linspace(1, len(data) - 1, 24).astype(int)):
+            check_input(campaign, "cut" + _ext(name), data[:cut], bool(cut % 2), "truncations")
+
+
+# ---------------------------------------------------------------------------
+# Absurd counts, in a subprocess with 2 GB of address space
+
+ABSURD = {
+    "counts.off": b"OFF\n999999999999 999999999999 0\n0 0 0\n",
+    "faces.off": b"OFF\n3 999999999999 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "int64.off": b"OFF\n9223372036854775807 1 0\n0 0 0\n",
+    "negative.off": b"OFF\n-3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "vertices_ascii.ply": b"ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty double x\n"
+                          b"property double y\nproperty double z\nend_header\n0 0 0\n1 0 0\n",
+    "vertices_le.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\nproperty double x\n"
+                       b"property double y\nproperty double z\nelement face 1\n"
+                       b"property list uchar int vertex_indices\nend_header\n" + bytes(100),
+    "vertices_be.ply": b"ply\nformat binary_big_endian 1.0\nelement vertex 99999999999\nproperty double x\n"
+                       b"property double y\nproperty double z\nend_header\n" + bytes(100),
+    "faces_le.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+                    b"property double y\nproperty double z\nelement face 4294967295\n"
+                    b"property list uchar int vertex_indices\nend_header\n" + bytes(72) + b"\x03" + bytes(12),
+    "list_uint_count.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
+                           b"property double y\nproperty double z\nelement face 1\n"
+                           b"property list uint int vertex_indices\nend_header\n" + bytes(72)
+                           + struct.pack("<I", 4000000000) + bytes(12),
+    "faces_ascii.ply": b"ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+                       b"property double z\nelement face 99999999999\nproperty list uchar int vertex_indices\n"
+                       b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    "huge_list_ascii.ply": b"ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
+                           b"property double z\nelement face 1\nproperty list uint int vertex_indices\n"
+                           b"end_header\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n",
+    "points.vtk": b"# vtk DataFile Version 4.2\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 99999999999 double\n"
+                  b"0 0 0 1 0 0 0 1 0\nCELLS 1 4\n3 0 1 2\nCELL_TYPES 1\n5\n",
+    "cells.vtk": b"# vtk DataFile Version 4.2\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 3 double\n"
+                 b"0 0 0 1 0 0 0 1 0\nCELLS 99999999999 99999999999\n3 0 1 2\nCELL_TYPES 1\n5\n",
+    "points_binary.vtk": b"# vtk DataFile Version 4.2\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\n"
+                         b"POINTS 99999999999 double\n" + bytes(72) + b"\n",
+    "nodes22.msh": b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n99999999999\n1 0 0 0\n$EndNodes\n",
+    "nodes22_binary.msh": b"$MeshFormat\n2.2 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n$Nodes\n99999999999\n"
+                          + bytes(64) + b"\n$EndNodes\n",
+    "elements22.msh": b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n$EndNodes\n"
+                      b"$Elements\n99999999999\n1 2 2 0 1 1 2 3\n$EndElements\n",
+    "nodes41.msh": b"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 99999999999 1 99999999999\n"
+                   b"2 1 0 99999999999\n1\n0 0 0\n$EndNodes\n",
+    "nodes41_binary.msh": b"$MeshFormat\n4.1 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n$Nodes\n"
+                          + struct.pack("<4Q", 1, 99999999999, 1, 99999999999) + bytes(64) + b"\n$EndNodes\n",
+    "points.vtu": b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">'
+                  b'<UnstructuredGrid><Piece NumberOfPoints="99999999999" NumberOfCells="1"><Points>'
+                  b'<DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray>'
+                  b'</Points><Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2</DataArray>'
+                  b'<DataArray type="Int64" Name="offsets" format="ascii">3</DataArray>'
+                  b'<DataArray type="UInt8" Name="types" format="ascii">5</DataArray></Cells></Piece>'
+                  b'</UnstructuredGrid></VTKFile>\n',
+    "vertices.mesh": b"MeshVersionFormatted 2\nDimension 3\nVertices\n99999999999\n0 0 0 0\nEnd\n",
+    "triangles.mesh": b"MeshVersionFormatted 2\nDimension 3\nVertices\n3\n0 0 0 0\n1 0 0 0\n0 1 0 0\n"
+                      b"Triangles\n99999999999\n1 2 3 0\nEnd\n",
+    "facets.stl": b"\x00" * 80 + struct.pack("<I", 4294967295) + bytes(50),
+}
+
+_ABSURD_SCRIPT = textwrap.dedent("""
+    import json, resource, sys, time
+    resource.setrlimit(resource.RLIMIT_AS, (2 << 30, resource.getrlimit(resource.RLIMIT_AS)[1]))
+    from click.testing import CliRunner
+    from delcheck.cli import main
+    out = []
+    for path in sys.argv[1:]:
+        t = time.perf_counter()
+        r = CliRunner().invoke(main, ["verify", path])
+        out.append({"path": path, "code": r.exit_code, "stderr": r.stderr, "stdout": r.stdout,
+                    "exception": None if r.exception is None or isinstance(r.exception, SystemExit)
+                    else repr(r.exception), "seconds": time.perf_counter() - t})
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    print(json.dumps({"results": out, "maxrss_kb": rss}))
+""")
+
+
+def _run_limited(paths: list[Path], timeout: float = 120.0) -> dict:
+    proc = subprocess.run([sys.executable, "-c", _ABSURD_SCRIPT, *map(str, paths)], capture_output=True,
+                          text=True, timeout=timeout, cwd=ROOT)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    return json.loads(proc.stdout.splitlines()[-1])
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS semantics")
+def test_absurd_counts_under_a_2gb_address_space_limit(tmp_path):
+    paths = []
+    for name, content in sorted(ABSURD.items()):
+        path = tmp_path / name
+        path.write_bytes(content)
+        paths.append(path)
+    report = _run_limited(paths)
+    problems = []
+    for r in report["results"]:
+        err = r["stderr"]
+        ok = (r["exception"] is None and r["code"] in (2, 3) and "Traceback" not in err
+              and err.count("\n") == 1 and err.startswith(f"delcheck: {r['path']}: ") and r["seconds"] < TIME_LIMIT)
+        if not ok:
+            problems.append(r)
+    COUNTS["absurd_counts"] = len(report["results"])
+    assert not problems, json.dumps(problems, indent=1)
+    assert report["maxrss_kb"] * 1024 < (1 << 30)
+
+
+# ---------------------------------------------------------------------------
+# Reproducers of past findings
+
+
+def _reproducers() -> list[Path]:
+    return sorted(p for p in REPRODUCERS.glob("*") if p.is_file() and p.name != "README.md")
+
+
+@pytest.mark.parametrize("path", _reproducers(), ids=lambda p: p.name)
+def test_fixture_reproducers(campaign, path):
+    check_input(campaign, path.name, path.read_bytes(), False, "reproducers")
+    check_input(campaign, path.name, path.read_bytes(), True, "reproducers")
