@@ -15,6 +15,7 @@ Exit codes (a contract for scripts, see the README):
 from __future__ import annotations
 
 import json
+import os
 import sys
 import traceback
 from contextlib import contextmanager
@@ -304,12 +305,13 @@ def entry() -> None:
     signal.signal(signal.SIGTERM, terminate)
     try:
         main.main(prog_name="delcheck", standalone_mode=False)
-    except click.exceptions.Abort:
+    except (click.exceptions.Abort, KeyboardInterrupt):
+        # Files being written were already removed on the way up; leave at once,
+        # so a late signal during interpreter shutdown cannot change the exit code.
         _error_line(None, "interrupted")
-        sys.exit(EXIT_INTERRUPTED)
-    except KeyboardInterrupt:
-        _error_line(None, "interrupted")
-        sys.exit(EXIT_INTERRUPTED)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(EXIT_INTERRUPTED)
     except click.ClickException as exc:
         exc.show()
         sys.exit(exc.exit_code)
