@@ -83,6 +83,28 @@ HANG_LIMIT = 20.0
 #: Peak resident set growth allowed over a whole campaign (bytes).
 RSS_GROWTH_LIMIT = 1 << 30
 
+#: An allocation that failed under the campaign's address-space limit: the input asked for gigabytes.
+ALLOCATION_FAILURE = re.compile(r"Unable to allocate|MemoryError|cannot allocate|out of memory", re.I)
+
+#: Open findings (docs/robustness.md, tests/fixtures/fuzz/open/): inputs that hit one are counted in
+#: COUNTS["known:<name>"] instead of failing, until the reader is fixed. meshio's Gmsh readers map node
+#: tags through a dense array of size max(tag) + 1 (``np.full`` in _gmsh41.py, ``np.ones`` in
+#: _gmsh22.py), so one node tag of 2**31 - 1 in a 160-byte file asks for 16 GB.
+KNOWN_OPEN = {
+    "gmsh-dense-node-tags": lambda path, message: path.suffix == ".msh" and bool(ALLOCATION_FAILURE.search(message)),
+}
+
+
+def _allocation_failure(path: Path, message: str) -> None:
+    """Fail on a message reporting a failed huge allocation, unless it is a known open finding."""
+    if not ALLOCATION_FAILURE.search(message):
+        return
+    for name, matches in KNOWN_OPEN.items():
+        if matches(path, message):
+            COUNTS[f"known:{name}"] = COUNTS.get(f"known:{name}", 0) + 1
+            return
+    raise AssertionError(f"memory blow-up: {message}")
+
 LONG = int(os.environ.get("DELCHECK_FUZZ_EXAMPLES", "0"))
 
 
@@ -269,6 +291,7 @@ def check_read(path: Path) -> MeshData | None:
         except ReadError as exc:
             message = str(exc)
             assert message and "\n" not in message, repr(message)
+            _allocation_failure(path, message)
             data = None
     elapsed = time.perf_counter() - t0
     if elapsed >= TIME_LIMIT:
@@ -298,6 +321,7 @@ def check_cli(path: Path, json_output: bool) -> int:
     if code in (2, 3):
         assert err.count("\n") == 1 and err.endswith("\n"), repr(err)
         assert err.startswith(f"delcheck: {path}: "), repr(err)
+        _allocation_failure(path, err)
     else:
         assert err == "", repr(err)
     if json_output:
@@ -753,6 +777,7 @@ def test_absurd_counts_under_a_2gb_address_space_limit(tmp_path):
 
 
 def _reproducers() -> list[Path]:
+    """The fixed findings' reproducers (tests/fixtures/fuzz/*; open ones are in open/, not replayed)."""
     return sorted(p for p in REPRODUCERS.glob("*") if p.is_file() and p.name != "README.md")
 
 
