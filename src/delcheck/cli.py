@@ -45,9 +45,22 @@ def _run(path, debug: bool, job):
     except (KeyboardInterrupt, click.exceptions.Exit, click.ClickException):
         raise
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the contract: never a traceback for users
+        if _caused_by_interrupt(exc):
+            raise KeyboardInterrupt from exc
         if debug:
             traceback.print_exc(file=sys.stderr)
         return None, EXIT_INTERNAL, _error_line(path, f"internal error: {type(exc).__name__}: {exc}")
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """Ctrl-C inside compiled code surfaces as another error (numba: SystemError) chained to it."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def _console():
