@@ -25,9 +25,12 @@ and for every input:
 * each of the two takes less than :data:`TIME_LIMIT` seconds, and a guard
   aborts an input after :data:`HANG_LIMIT` seconds (a hang);
 * memory stays bounded: the campaign runs under ``RLIMIT_AS`` = current
-  address space + 2 GB (Linux), and the growth of the peak resident set over
-  the whole campaign is checked; absurd-count files run in a subprocess
-  limited to 2 GB of address space.
+  address space + 1 GB (Linux); an input whose allocation is refused under
+  it is replayed in a fresh process *without* the limit, watched, and killed
+  at 1 GB of resident memory (a blow-up, unless the request was refused or
+  never touched: an absurd header count); the growth of the peak resident
+  set over the whole campaign is checked too; and the absurd-count files
+  run in a subprocess limited to 2 GB of address space.
 
 Every input also goes through the differential check of the fast readers: when
 a fast reader accepts a file, meshio's reader must give the same MeshData (or
@@ -83,27 +86,86 @@ HANG_LIMIT = 20.0
 #: Peak resident set growth allowed over a whole campaign (bytes).
 RSS_GROWTH_LIMIT = 1 << 30
 
-#: An allocation that failed under the campaign's address-space limit: the input asked for gigabytes.
+#: An allocation refused under the campaign's address-space limit: the input asked for gigabytes.
 ALLOCATION_FAILURE = re.compile(r"Unable to allocate|MemoryError|cannot allocate|out of memory", re.I)
+#: A refused allocation is replayed in a fresh process without the limit, killed at this RSS.
+REPLAY_RSS_KILL = 1 << 30
+REPLAY_SECONDS = 20.0
 
 #: Open findings (docs/robustness.md, tests/fixtures/fuzz/open/): inputs that hit one are counted in
 #: COUNTS["known:<name>"] instead of failing, until the reader is fixed. meshio's Gmsh readers map node
-#: tags through a dense array of size max(tag) + 1 (``np.full`` in _gmsh41.py, ``np.ones`` in
-#: _gmsh22.py), so one node tag of 2**31 - 1 in a 160-byte file asks for 16 GB.
+#: tags through a dense array of size max(tag) + 1, filled (``np.full`` in _gmsh41.py, ``np.ones`` in
+#: _gmsh22.py), so one node tag of 2**31 - 1 in a 160-byte file makes verify fill 16 GB.
 KNOWN_OPEN = {
     "gmsh-dense-node-tags": lambda path, message: path.suffix == ".msh" and bool(ALLOCATION_FAILURE.search(message)),
 }
 
+_REPLAYED: dict[bytes, tuple[bool, int, float]] = {}
+_REPLAY_SCRIPT = textwrap.dedent("""
+    import sys
+    from click.testing import CliRunner
+    from delcheck.cli import main
+    CliRunner().invoke(main, ["verify", sys.argv[1]])
+""")
+
+
+def _vm_rss(pid: int) -> int:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmRSS:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        pass
+    return 0
+
+
+def replay_without_limit(path: Path) -> tuple[bool, int, float] | None:
+    """``delcheck verify FILE`` in a fresh process without the address-space limit, watched:
+    (killed for passing REPLAY_RSS_KILL or REPLAY_SECONDS, peak RSS, seconds). None off Linux."""
+    if not Path("/proc/self/status").exists():
+        return None
+    key = path.read_bytes() + path.suffix.encode()
+    if key in _REPLAYED:
+        return _REPLAYED[key]
+    saved = resource.getrlimit(resource.RLIMIT_AS)
+    resource.setrlimit(resource.RLIMIT_AS, (saved[1], saved[1]))  # the child starts without the limit
+    try:
+        proc = subprocess.Popen([sys.executable, "-c", _REPLAY_SCRIPT, str(path)], stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL, cwd=ROOT)
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, saved)
+    t0, peak, killed = time.perf_counter(), 0, False
+    while proc.poll() is None:
+        peak = max(peak, _vm_rss(proc.pid))
+        if peak > REPLAY_RSS_KILL or time.perf_counter() - t0 > REPLAY_SECONDS:
+            proc.kill()
+            killed = True
+            break
+        time.sleep(0.01)
+    proc.wait()
+    _REPLAYED[key] = (killed, peak, time.perf_counter() - t0)
+    return _REPLAYED[key]
+
 
 def _allocation_failure(path: Path, message: str) -> None:
-    """Fail on a message reporting a failed huge allocation, unless it is a known open finding."""
+    """A refused huge allocation is harmless when, without the limit, the request is refused or never
+    touched (a header count far beyond the file): the replay stays small and quick. Otherwise it is a
+    memory blow-up, and fails unless it is a known open finding."""
     if not ALLOCATION_FAILURE.search(message):
+        return
+    COUNTS["allocation_refused"] = COUNTS.get("allocation_refused", 0) + 1
+    verdict = replay_without_limit(path)
+    if verdict is None or not verdict[0]:
         return
     for name, matches in KNOWN_OPEN.items():
         if matches(path, message):
             COUNTS[f"known:{name}"] = COUNTS.get(f"known:{name}", 0) + 1
             return
-    raise AssertionError(f"memory blow-up: {message}")
+    killed, peak, seconds = verdict
+    raise AssertionError(f"memory blow-up: without the limit, verify was killed at {peak >> 20} MB RSS "
+                         f"after {seconds:.1f} s; with it: {message}")
+
 
 LONG = int(os.environ.get("DELCHECK_FUZZ_EXAMPLES", "0"))
 
@@ -282,9 +344,21 @@ def hang_guard(limit: float = HANG_LIMIT):
         signal.signal(signal.SIGALRM, old)
 
 
+def _clock() -> tuple[float, float]:
+    return time.perf_counter(), time.process_time()
+
+
+def _slow(start: tuple[float, float], what: str) -> None:
+    """The time bound is on CPU time (a loaded CI machine stretches wall time, not CPU time);
+    blocking without CPU is the wall-clock hang guard's business."""
+    cpu = time.process_time() - start[1]
+    if cpu >= TIME_LIMIT:
+        raise SlowRun(f"{what} took {cpu:.2f} s of CPU ({time.perf_counter() - start[0]:.2f} s wall)")
+
+
 def check_read(path: Path) -> MeshData | None:
     """read_mesh gives a MeshData or a one-line ReadError, in time."""
-    t0 = time.perf_counter()
+    start = _clock()
     with hang_guard():
         try:
             data = read_mesh(path)
@@ -293,9 +367,7 @@ def check_read(path: Path) -> MeshData | None:
             assert message and "\n" not in message, repr(message)
             _allocation_failure(path, message)
             data = None
-    elapsed = time.perf_counter() - t0
-    if elapsed >= TIME_LIMIT:
-        raise SlowRun(f"read_mesh took {elapsed:.2f} s")
+    _slow(start, "read_mesh")
     if data is not None:
         assert isinstance(data, MeshData)
         assert data.points.dtype == np.float64 and data.points.ndim == 2 and data.points.shape[1] in (2, 3)
@@ -304,14 +376,20 @@ def check_read(path: Path) -> MeshData | None:
     return data
 
 
-def check_cli(path: Path, json_output: bool) -> int:
-    """``delcheck verify`` keeps the exit-code and stderr contract, in time."""
-    before = path.read_bytes()
-    args = ["verify"] + (["--format", "json"] if json_output else []) + [str(path)]
-    t0 = time.perf_counter()
+#: ``delcheck verify`` options the campaign draws from. ``--method paper`` runs with ``--format json``
+#: only: its text report crashes on every mesh whose flagged edges include a boundary edge (open
+#: finding ``paper-text-boundary-edge``, tests/fixtures/fuzz/open/).
+VERIFY_OPTIONS = [(), ("--constrained",), ("--merge-duplicates",), ("--tolerance", "0.5"), ("--method", "paper")]
+
+
+def run_verify(path: Path, json_output: bool, options=()) -> tuple[int, str, str]:
+    """``delcheck verify [options] FILE`` in-process; checks the exit-code and stderr contract."""
+    if "paper" in options:
+        json_output = True
+    args = ["verify", *options] + (["--format", "json"] if json_output else []) + [str(path)]
+    start = _clock()
     with hang_guard():
         result = CliRunner().invoke(main, args)
-    elapsed = time.perf_counter() - t0
     out, err = result.stdout, result.stderr
     assert result.exception is None or isinstance(result.exception, SystemExit), (
         f"exception escaped: {result.exception!r}")
@@ -330,8 +408,13 @@ def check_cli(path: Path, json_output: bool) -> int:
         doc = json.loads(lines[0])
         assert doc["exit_code"] == code and doc["file"] == str(path)
         assert ("error" in doc) == (code == 2)
-    if elapsed >= TIME_LIMIT:
-        raise SlowRun(f"verify took {elapsed:.2f} s")
+    _slow(start, "verify")
+    return code, out, err
+
+
+def check_cli(path: Path, json_output: bool, options=()) -> int:
+    before = path.read_bytes()
+    code, _, _ = run_verify(path, json_output, options)
     assert path.read_bytes() == before
     return code
 
@@ -401,12 +484,12 @@ class SlowRun(AssertionError):
 
 
 def check_input(directory: Path, name: str, content: bytes, json_output: bool, counter: str,
-                compiled: bool = False) -> int:
+                compiled: bool = False, options=()) -> int:
     path = directory / name
     path.write_bytes(content)
     with compiled_paths(compiled):
         data = _timed(check_read, path)
-        code = _timed(check_cli, path, json_output)
+        code = _timed(check_cli, path, json_output, options)
     if data is None:
         assert code == 2, f"read_mesh refused the file but verify exited {code}"
     else:
@@ -439,7 +522,7 @@ def _maxrss() -> int:
 
 @pytest.fixture(scope="module")
 def campaign(tmp_path_factory):
-    """A scratch directory; warm caches; RLIMIT_AS = now + 2 GB for the module; RSS growth checked."""
+    """A scratch directory; warm caches; RLIMIT_AS = now + 1 GB for the module; RSS growth checked."""
     directory = tmp_path_factory.mktemp("fuzz")
     (directory / "warm.obj").write_bytes(SEEDS["gen.obj"])
     CliRunner().invoke(main, ["verify", str(directory / "warm.obj")])
@@ -452,7 +535,7 @@ def campaign(tmp_path_factory):
     now = _address_space()
     if now is not None and old[0] == resource.RLIM_INFINITY:
         with contextlib.suppress(ValueError, OSError):
-            resource.setrlimit(resource.RLIMIT_AS, (now + (2 << 30), old[1]))
+            resource.setrlimit(resource.RLIMIT_AS, (now + (1 << 30), old[1]))
             limited = True
     rss0 = _maxrss()
     try:
@@ -642,10 +725,11 @@ def test_random_bytes(campaign, ext, content, json_output):
 
 @fuzz_settings(220)
 @_maybe_seed
-@given(case=mutated_file(), json_output=st.booleans(), compiled=st.booleans())
-def test_mutated_files(campaign, case, json_output, compiled):
+@given(case=mutated_file(), json_output=st.booleans(), compiled=st.booleans(),
+       options=st.one_of(st.just(()), st.sampled_from(VERIFY_OPTIONS)))
+def test_mutated_files(campaign, case, json_output, compiled, options):
     name, ext, content = case
-    check_input(campaign, "mutant" + ext, content, json_output, "mutations", compiled)
+    check_input(campaign, "mutant" + ext, content, json_output, "mutations", compiled, options)
 
 
 @fuzz_settings(60)
@@ -670,6 +754,64 @@ def test_every_seed_is_a_mesh_and_every_truncation_is_handled(campaign):
         assert check_input(campaign, "seed" + _ext(name), data, False, "seeds") in (0, 1, 3), name
         for cut in np.unique(np.linspace(1, len(data) - 1, 24).astype(int)):
             check_input(campaign, "cut" + _ext(name), data[:cut], bool(cut % 2), "truncations")
+
+
+# ---------------------------------------------------------------------------
+# Valid meshes at extreme scales, through every verify option: the contract and the exact verdict
+
+#: Largest |coordinate| drawn here: 2**1022. Beyond about 9e307 (half the largest float) a sum or a
+#: difference of two coordinates overflows: in validity.convex_hull's float pre-filter, in the report's
+#: edge midpoints (``location``, then ``--format json`` crashes on the infinity) and in the paper
+#: method (open findings "overflow-warnings" and "json-infinite-location", tests/fixtures/fuzz/open/).
+MAX_ABS_COORD = 2.0**1022
+EXTREME_SCALES = [5e-324, 3 * 2.0**-1074, 1e-320, 1e-310, 2.0**-1000, 1e-300, 1e-150, 1.0, 1e150, 1e300,
+                  2.0**1000, 1e307, 4e307]
+
+
+@fuzz_settings(40)
+@_maybe_seed
+@given(n=st.integers(4, 30), mesh_seed=st.integers(0, 2**16), flips=st.integers(0, 6),
+       scale=st.sampled_from(EXTREME_SCALES), shift=st.sampled_from([0.0, -0.5, -1.0]),
+       fmt=st.sampled_from(["obj", "off", "ply_ascii", "ply_binary", "vtk", "msh"]),
+       options=st.sampled_from(VERIFY_OPTIONS), json_output=st.booleans())
+def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale, shift, fmt, options, json_output):
+    import oracle
+
+    pts, tris = meshgen.random_delaunay(n, mesh_seed)
+    tris = meshgen.perturbed(pts, tris, flips, mesh_seed)
+    with np.errstate(all="ignore"):
+        points = (pts + shift) * scale
+    assert np.abs(points).max() <= MAX_ABS_COORD
+    path = campaign / f"extreme.{ {'ply_ascii': 'ply', 'ply_binary': 'ply'}.get(fmt, fmt)}"
+    with warnings_off():
+        if fmt in meshgen.FORMATS:
+            meshgen.write(path, points, tris, fmt)
+        else:
+            write_mesh(path, points, tris)
+    code, out, err = run_verify(path, True, options)
+    COUNTS["extreme_scales"] = COUNTS.get("extreme_scales", 0) + 1
+    doc = json.loads(out)
+    xy = read_mesh(path).points[:, :2]  # what the file holds (text formats may round)
+    distinct = len({tuple(p) for p in xy.tolist()}) == len(xy)
+    if not distinct or oracle.mesh_problems(xy, meshgen_ccw_or_none(xy, tris)) or "--tolerance" in options \
+            or "paper" in options:
+        assert code in (0, 1, 3)
+        return
+    exact = oracle.non_delaunay_edges(xy, tris)
+    assert [(tuple(e["edge"]), tuple(e["opposite"])) for e in doc["non_delaunay_edges"]] == exact
+    if "--constrained" in options:
+        delaunay = not exact
+    else:
+        delaunay = not exact and oracle.is_convex_hull_boundary(xy, tris)
+    assert doc["delaunay"] == delaunay and code == (0 if delaunay else 1)
+
+
+def meshgen_ccw_or_none(xy, tris):
+    """The triangles in counter-clockwise order, or a degenerate marker mesh_problems rejects."""
+    try:
+        return meshgen.ccw(xy, tris)
+    except ValueError:
+        return np.array([[0, 0, 0]])
 
 
 # ---------------------------------------------------------------------------
