@@ -7,7 +7,7 @@ changes what the exact check says is wrong.
    consecutive boundary half-edges ``a -> b -> c`` that turn right get the
    triangle ``(a, c, b)`` when no other boundary vertex lies in it. When no
    right turn is left, the outer loop is the convex hull and holes are closed.
-2. **Lawson flips**, in a compiled loop (:func:`_lawson_kernel`): every interior
+2. **Lawson flips**, in a compiled loop (:func:`delcheck._repair_kernels.lawson`): every interior
    edge is tested with the exact in-circle kernel; an edge is flipped only when
    ``incircle > 0`` strictly, and the four outer edges of the flipped
    quadrilateral are pushed back onto the stack. Cocircular edges are never
@@ -43,7 +43,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numba import njit
 
-from ._kernels import UNDECIDED, WORKSPACE_SIZE, incircle_nb_ws, orient2d_nb_ws
+from . import _repair_kernels as _rk
+from ._kernels import UNDECIDED, orient2d_nb_ws
 from .errors import InternalError, InvalidMeshError, UsageError
 from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
@@ -175,24 +176,10 @@ def _push_nb(stack, sp, instack, H, fixed, e):
 
 
 @njit(cache=True, nogil=True)
-def _push_all_nb(H, fixed, stack, instack, n):
-    """Stack every interior, non-fixed edge once (by its smaller half-edge id, ascending)."""
-    sp = 0
-    for e in range(n):
-        t = H[e]
-        if t > e and fixed[e] == 0 and fixed[t] == 0:
-            stack[sp] = e
-            instack[e] = 1
-            sp += 1
-        else:
-            instack[e] = 0
-    return sp
-
-
-@njit(cache=True, nogil=True)
 def _flip_nb(T, H, fixed, stack, sp, instack, e):
     """Flip the interior edge ``e`` and push the four outer edges of its quad.
 
+    (The flip loop itself is :func:`delcheck._repair_kernels.lawson`.)
     Triangle ``(pr, pl, p0)`` holds ``e = pr -> pl`` and its twin's triangle
     ``(pl, pr, p1)``; afterwards they are ``(p1, pl, p0)`` and ``(p0, pr, p1)``
     in the same slots, with the new diagonal ``p0 - p1``.
@@ -227,74 +214,6 @@ def _flip_nb(T, H, fixed, stack, sp, instack, e):
     sp = _push_nb(stack, sp, instack, H, fixed, tw)
     sp = _push_nb(stack, sp, instack, H, fixed, br)
     return sp
-
-
-@njit(cache=True, nogil=True)
-def _drain(T, H, fixed, px, py, stack, sp, instack, pend_e, pend_quad, npend, work):
-    """Pop, test and flip until the stack is empty or ``pend_e`` is full.
-
-    An edge the in-circle kernel cannot decide (``UNDECIDED``) is recorded in
-    ``pend_e`` / ``pend_quad`` (its vertices ``a, b, c, d``) and skipped.
-    Returns ``(sp, npend, flips)``.
-    """
-    flips = 0
-    cap = pend_e.shape[0]
-    while sp > 0 and npend < cap:
-        sp -= 1
-        e = stack[sp]
-        instack[e] = 0
-        tw = H[e]
-        if tw < 0 or fixed[e] != 0:
-            continue
-        a = T[e]
-        b = T[_nx(e)]
-        c = T[_pv(e)]
-        d = T[_pv(tw)]
-        s = incircle_nb_ws(px[c], py[c], px[a], py[a], px[b], py[b], px[d], py[d], work)
-        if s == UNDECIDED:
-            pend_e[npend] = e
-            pend_quad[npend, 0] = a
-            pend_quad[npend, 1] = b
-            pend_quad[npend, 2] = c
-            pend_quad[npend, 3] = d
-            npend += 1
-        elif s > 0:
-            sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
-            flips += 1
-    return sp, npend, flips
-
-
-@njit(cache=True, nogil=True)
-def _lawson_kernel(T, H, fixed, px, py, stack, sp, instack, res_e, res_quad, res_sign, pend_e, pend_quad):
-    """The Lawson flip loop over the flat arrays.
-
-    Pops half-edges from ``stack[:sp]`` and flips each whose quad fails the
-    exact in-circle test strictly. Edges the kernel cannot decide (sentinel
-    ``UNDECIDED``) are written to ``pend_e`` / ``pend_quad`` and skipped; the
-    loop returns when the stack is empty or ``pend_e`` is full. The caller
-    decides the pending edges exactly and calls again with them as ``res_e``
-    / ``res_quad`` / ``res_sign``: a resolved edge whose quad is unchanged is
-    flipped when its sign is > 0, one whose quad changed meanwhile is simply
-    re-queued.
-
-    Returns ``(sp, n_pending, flips)``.
-    """
-    work = np.empty(WORKSPACE_SIZE)
-    flips = 0
-    for k in range(res_e.shape[0]):
-        e = res_e[k]
-        tw = H[e]
-        if tw < 0 or fixed[e] != 0:
-            continue
-        if (T[e] != res_quad[k, 0] or T[_nx(e)] != res_quad[k, 1] or T[_pv(e)] != res_quad[k, 2]
-                or T[_pv(tw)] != res_quad[k, 3]):
-            sp = _push_nb(stack, sp, instack, H, fixed, e)
-            continue
-        if res_sign[k] > 0:
-            sp = _flip_nb(T, H, fixed, stack, sp, instack, e)
-            flips += 1
-    sp, npend, more = _drain(T, H, fixed, px, py, stack, sp, instack, pend_e, pend_quad, 0, work)
-    return sp, npend, flips + more
 
 
 @njit(cache=True, nogil=True)
@@ -500,19 +419,38 @@ class _Work:
         self.T = np.empty(3 * cap, dtype=np.int64)
         self.H = np.empty(3 * cap, dtype=np.int64)
         self.T[: 3 * m] = triangles.reshape(-1)
-        self.H[: 3 * m] = halfedges
+        if halfedges is not None:
+            self.H[: 3 * m] = halfedges
         self.fixed = np.zeros(3 * cap, dtype=np.uint8)
+        self.orig = np.zeros(3 * cap, dtype=np.uint8)  # 1: an input edge (only while tracking)
         self.outside = np.zeros(cap, dtype=bool)
         self.stack = np.empty(3 * cap, dtype=np.int64)
         self.instack = np.zeros(3 * cap, dtype=np.uint8)
-        self.sp = 0
+        self.ctl = np.zeros(_rk.CTL_SIZE, dtype=np.int64)
+        self.ctl[_rk.LIMIT] = -1
         self.m = m
-        self.flips = 0
         self.exact_fallbacks = 0
         self._xy_lists = None
         self.seed = 12345
         self.pend_e = np.empty(self.PENDING, dtype=np.int64)
         self.pend_quad = np.empty((self.PENDING, 4), dtype=np.int64)
+        self.signs = np.zeros(1, dtype=np.int8)
+        self.removed = np.zeros(1, dtype=np.int64)
+        self.tracking = False
+        self.edges = None  # the number of edges, when known without H
+        self._resolved = (np.zeros(0, dtype=np.int64), np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.int8))
+
+    @property
+    def sp(self) -> int:
+        return int(self.ctl[_rk.SP])
+
+    @sp.setter
+    def sp(self, value: int) -> None:
+        self.ctl[_rk.SP] = value
+
+    @property
+    def flips(self) -> int:
+        return int(self.ctl[_rk.FLIPS])
 
     # -- storage ----------------------------------------------------------
     def reserve(self, extra: int) -> None:
@@ -531,6 +469,7 @@ class _Work:
         self.T = grow(self.T, 3 * new, -1)
         self.H = grow(self.H, 3 * new, -1)
         self.fixed = grow(self.fixed, 3 * new, 0)
+        self.orig = grow(self.orig, 3 * new, 0)
         self.instack = grow(self.instack, 3 * new, 0)
         self.stack = grow(self.stack, 3 * new, 0)
         self.outside = grow(self.outside, new, False)
@@ -543,27 +482,57 @@ class _Work:
         self.sp = _push_nb(self.stack, self.sp, self.instack, self.H, self.fixed, e)
 
     def push_all(self) -> None:
-        """Queue every interior, non-fixed edge once (ascending half-edge id)."""
-        self.sp = int(_push_all_nb(self.H, self.fixed, self.stack, self.instack, 3 * self.m))
+        """Queue every interior, non-fixed edge once (ascending half-edge id), at the next :meth:`lawson`."""
+        self.ctl[_rk.SEED] = _rk.SEED_ALL
 
-    def lawson(self) -> None:
-        """Run the compiled flip loop until the stack is empty, deciding sentinels exactly."""
-        res_e = np.zeros(0, dtype=np.int64)
-        res_quad = np.zeros((0, 4), dtype=np.int64)
-        res_sign = np.zeros(0, dtype=np.int8)
+    def push_failing(self, signs: np.ndarray) -> None:
+        """Queue, at the next :meth:`lawson`, only the edges whose in-circle sign is 1 or undecided.
+
+        ``signs``: the check's signs per smaller half-edge of the current
+        triangles (:attr:`delcheck.validity.Validation.halfedge_signs`). The
+        other edges are locally Delaunay already, which is all the loop
+        needs to know about an edge that is not queued.
+        """
+        self.signs = np.ascontiguousarray(signs, dtype=np.int8)
+        self.ctl[_rk.SEED] = _rk.SEED_SIGNS
+
+    def start_tracking(self) -> None:
+        """Mark every current edge as an input edge, for :func:`_rk.flip_stats` after flips only."""
+        self.orig[: 3 * self.m] = 1
+        self.removed = np.empty(2 * self.m + 16, dtype=np.int64)
+        self.tracking = True
+
+    def lawson(self, limit: int = -1) -> bool:
+        """Run the compiled flip loop until the stack is empty, deciding sentinels exactly.
+
+        With ``limit`` >= 0, stop early when more flips than that are done or
+        foreseen (see :func:`delcheck._repair_kernels.lawson`) and return
+        False; calling again (without a limit) goes on where it stopped.
+        """
+        ctl = self.ctl
+        ctl[_rk.LIMIT] = limit
+        res_e, res_quad, res_sign = self._resolved
         while True:
-            self.sp, npend, flips = _lawson_kernel(
-                self.T, self.H, self.fixed, self.px, self.py, self.stack, self.sp, self.instack,
-                res_e, res_quad, res_sign, self.pend_e, self.pend_quad)
-            self.flips += int(flips)
+            ctl[_rk.M3] = 3 * self.m
+            npend = int(_rk.lawson(self.T, self.H, self.fixed, self.orig, self.px, self.py, self.stack,
+                                   self.instack, ctl, self.signs, self.removed, res_e, res_quad, res_sign,
+                                   self.pend_e, self.pend_quad))
+            if npend:
+                self.exact_fallbacks += npend
+                res_e = self.pend_e[:npend].copy()
+                res_quad = self.pend_quad[:npend].copy()
+                a, b, c, d = (res_quad[:, i] for i in range(4))
+                P = self.points
+                res_sign = incircle(P[c], P[a], P[b], P[d]).astype(np.int8)
+            else:
+                res_e, res_quad, res_sign = (np.zeros(0, dtype=np.int64), np.zeros((0, 4), dtype=np.int64),
+                                             np.zeros(0, dtype=np.int8))
+            if ctl[_rk.STATUS] == _rk.OVER_LIMIT:
+                self._resolved = (res_e, res_quad, res_sign)
+                return False
             if npend == 0 and self.sp == 0:
-                return
-            self.exact_fallbacks += int(npend)
-            res_e = self.pend_e[:npend].copy()
-            res_quad = self.pend_quad[:npend].copy()
-            a, b, c, d = (res_quad[:, i] for i in range(4))
-            P = self.points
-            res_sign = incircle(P[c], P[a], P[b], P[d]).astype(np.int8)
+                self._resolved = (res_e, res_quad, res_sign)
+                return True
 
     # -- topology helpers (Python level) -----------------------------------
     def succ(self, e: int) -> int:
@@ -657,7 +626,7 @@ def _pv_py(e: int) -> int:
 
 
 def _lawson_reference(points, triangles, halfedges=None, fixed=None):
-    """The same Lawson loop as :func:`_lawson_kernel`, in pure Python.
+    """The same Lawson loop as :func:`delcheck._repair_kernels.lawson` (all edges queued), in pure Python.
 
     Slow; exists so tests can compare the compiled kernel with an obviously
     equivalent implementation (same stack discipline, hence the same result).
@@ -1000,13 +969,29 @@ def _sweep_py(order: list[int], px, py) -> list[tuple[int, int, int]]:
 
 
 def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
-    """A Delaunay triangulation of the points ``ids`` (distinct): sweep, then Lawson flips."""
+    """A Delaunay triangulation of the points ``ids`` (distinct).
+
+    Incremental insertion (:func:`delcheck._repair_kernels.rebuild`); when an
+    exact kernel was undecided there, an x-sorted sweep and Lawson flips,
+    which settle such calls in Python.
+    """
     if len(ids) < 3:
         raise InvalidMeshError(f"cannot triangulate {len(ids)} distinct points: at least 3 are needed")
+    n = len(ids)
+    px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
+    py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
+    tri, keys, status, _ = _rk.rebuild(px, py, np.ascontiguousarray(ids, dtype=np.int64),
+                                       np.int64(max(len(points), 1)))
+    if status == _rk.BUILD_OK:
+        w = _Work(points, tri, None, len(tri))
+        w.H = None  # twins are not linked; the edges are only counted
+        w.edges = len(keys)
+        return w
+    if status == _rk.BUILD_COLLINEAR:
+        raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
+    w = _Work(points, np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64), 2 * n)
+    w.exact_fallbacks += 1  # an exact kernel was undecided
     order = ids[np.lexsort((points[ids, 1], points[ids, 0]))]
-    n = len(order)
-    cap = 2 * n
-    w = _Work(points, np.zeros((0, 3), dtype=np.int64), np.zeros(0, dtype=np.int64), cap)
     w.H[:] = -1  # the sweep links twins only; every other half-edge is boundary
     m = int(_sweep_kernel(order, w.px, w.py, w.T, w.H))
     if m == -2:
@@ -1304,27 +1289,38 @@ def repair(
             result.rebuilt = True
             result.rebuild_reason = repaired
             out_lines = np.zeros((0, 2), dtype=np.int64)
-        else:
-            w, out_lines, expected_unused = repaired
 
     lap("repair")
-    keep = ~w.outside[: w.m]
-    out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
-    result.triangles = out
-    result.lines = out_lines
     result.vertex_map = vertex_map
-    result.flips = w.flips
-    result.exact_fallbacks = w.exact_fallbacks
-    used = np.zeros(n, dtype=bool)
-    used[out.reshape(-1)] = True
-    representative = vertex_map == np.arange(n)
-    result.unused_points = np.flatnonzero(~used & representative)
-    result.triangles_added = len(out) if result.rebuilt else len(out) - len(tris_in)
     if not result.rebuilt:
+        outcome = repaired
+        out = outcome.triangles
+        result.triangles = out
+        result.lines = outcome.lines
+        expected_unused = outcome.expected_unused
+        result.flips = outcome.flips
+        result.exact_fallbacks = outcome.exact_fallbacks
+        result.triangles_added = len(out) - len(tris_in)
+        if outcome.all_used:
+            result.unused_points = np.zeros(0, dtype=np.int64)
+        else:
+            used = np.zeros(n, dtype=bool)
+            used[out.reshape(-1)] = True
+            result.unused_points = np.flatnonzero(~used & (vertex_map == np.arange(n)))
         # Input vertices are never dropped: the inserted ones are the unused ones now used.
         result.inserted_points = len(validation.unused_points) - len(result.unused_points)
-        result.source_triangles, result.edges_changed = _stats_in_place(w, keep, mesh.triangles, n)
+        result.source_triangles, result.edges_changed = outcome.stats()
     else:
+        keep = ~w.outside[: w.m]
+        out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
+        result.triangles = out
+        result.lines = out_lines
+        result.flips = w.flips
+        result.exact_fallbacks = w.exact_fallbacks
+        used = np.zeros(n, dtype=bool)
+        used[out.reshape(-1)] = True
+        result.unused_points = np.flatnonzero(~used & (vertex_map == np.arange(n)))
+        result.triangles_added = len(out)
         valid_rows = np.flatnonzero(((tris_in >= 0) & (tris_in < n)).all(axis=1))
         mapped_in = vertex_map[tris_in[valid_rows]]
         used_in = np.zeros(n, dtype=bool)
@@ -1336,6 +1332,8 @@ def repair(
             new_keys = _sorted_unique(_halfedge_keys(out, n))
             old_keys = _sorted_unique(_halfedge_keys(mapped_in, n))
             result.edges_changed = len(new_keys) - _common_count(new_keys, old_keys)
+        elif w.edges is not None:  # every edge is new
+            result.edges_changed = w.edges
         else:  # every edge is new: (3 m + boundary edges) / 2
             result.edges_changed = (3 * w.m + int(np.count_nonzero(w.H[: 3 * w.m] < 0))) // 2
 
@@ -1365,8 +1363,37 @@ def _rebuild(points, tris_in, lines_in, merge_duplicates):
     return _build(points, reps), vertex_map
 
 
+@dataclass
+class _Outcome:
+    """What :func:`_repair_in_place` produced."""
+
+    triangles: np.ndarray
+    lines: np.ndarray
+    expected_unused: np.ndarray
+    flips: int
+    exact_fallbacks: int
+    all_used: bool  # the result uses exactly the input's vertices (nothing was inserted)
+    stats: object  # () -> (source_triangles, edges_changed)
+
+
+# The far-from-Delaunay path (see _repair_in_place): meshes at least this large
+# (smaller ones flip fast anyway), and the flip budget per vertex before switching.
+FAR_MIN_TRIANGLES = 200_000
+FAR_FLIPS_PER_VERTEX = 2.5
+
+
 def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained):
-    """Steps 1-3 on a valid mesh. Returns (work, lines, expected unused) or a rebuild reason."""
+    """Steps 1-3 on a valid mesh. Returns an :class:`_Outcome`, or a rebuild reason.
+
+    When the mesh only needs flips (it covers the convex hull and uses every
+    point), the loop starts from the edges the check found failing, and the
+    flips are tracked for the statistics. On a large mesh far from Delaunay
+    (the flips foreseen exceed :data:`FAR_FLIPS_PER_VERTEX` per vertex) the
+    Delaunay triangulation is built from the points instead; when that build
+    met no cocircular quadruple, the Delaunay triangulation is unique, so it
+    is exactly what the flips would have reached, and it is put into the
+    input's slots (:func:`_place_rebuilt`). Otherwise the flips go on.
+    """
     n = len(points)
     tris = mesh.triangles
     m = len(tris)
@@ -1407,15 +1434,61 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
         tw = w.H[fill]
         w.fixed[tw[tw >= 0]] = 1
 
-    w.push_all()
-    w.lawson()
+    only_flips = w.m == m and not len(unused)
+    signs = validation.halfedge_signs
+    if signs is not None and w.m == m:
+        w.push_failing(signs)
+    else:
+        w.push_all()
+    no_lines = np.zeros((0, 2), dtype=np.int64)
+    if only_flips:
+        w.start_tracking()
+        if not constrained and signs is not None and m >= FAR_MIN_TRIANGLES:
+            if not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
+                placed = _place_rebuilt(points, mesh, signs, vertex_map, w)
+                if placed is not None:
+                    return placed
+        w.lawson()
+        T = w.T[: 3 * w.m]
+        out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines)
+        return _Outcome(
+            T.reshape(-1, 3), out_lines, np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks, True,
+            lambda: _flip_stats(w, tris, n))
 
+    w.lawson()
     outside_points = []
     if len(unused):
         outside_points = _insert(w, _hilbert_order(points, unused), constrained, convex_fill, line_set)
-    out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained
-                 else np.zeros((0, 2), dtype=np.int64))
-    return w, out_lines, np.array(sorted(outside_points), dtype=np.int64)
+    out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines)
+    keep = ~w.outside[: w.m]
+    out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
+    return _Outcome(out, out_lines, np.array(sorted(outside_points), dtype=np.int64), w.flips, w.exact_fallbacks,
+                    False, lambda: _stats_in_place(w, keep, tris, n))
+
+
+def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
+    src, changed = _rk.flip_stats(w.T, w.H, w.orig, w.m, np.ascontiguousarray(tris_in, dtype=np.int64),
+                                  w.removed, w.ctl[_rk.NREMOVED], np.int64(max(n, 1)))
+    return src, int(changed)
+
+
+def _place_rebuilt(points, mesh, signs, vertex_map, w: _Work) -> _Outcome | None:
+    """The far path of :func:`_repair_in_place`; None when the flips must go on instead."""
+    n = len(points)
+    reps = np.flatnonzero(vertex_map == np.arange(n))
+    tri, rebuilt_keys, status, degenerate = _rk.rebuild(w.px, w.py, reps, np.int64(max(n, 1)))
+    m = len(mesh.triangles)
+    if status != _rk.BUILD_OK or degenerate or len(tri) != m:
+        return None
+    out, src, input_keys = _rk.rebuild_stats(
+        tri, np.ascontiguousarray(mesh.triangles, dtype=np.int64), np.ascontiguousarray(mesh.halfedges),
+        np.ascontiguousarray(signs, dtype=np.int8), np.int64(max(n, 1)))
+
+    def stats():
+        return src, len(rebuilt_keys) - _common_count(rebuilt_keys, input_keys)
+
+    return _Outcome(out, np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks,
+                    True, stats)
 
 
 def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, line_set) -> list[int]:

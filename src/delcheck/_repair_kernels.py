@@ -1,0 +1,834 @@
+"""Compiled kernels of :mod:`delcheck.repair` for large meshes.
+
+* :func:`lawson`: the flip loop, which also records what the statistics
+  need (which edges are still input edges), and :func:`flip_stats`.
+* :func:`rebuild`: the Delaunay triangulation of a point set by incremental
+  insertion in a biased randomized Hilbert order (Bowyer-Watson with a ghost
+  vertex for the outside of the hull), and :func:`rebuild_stats`, which
+  puts it into the input's triangle slots.
+
+Every predicate goes through the exact kernels of :mod:`delcheck._kernels`;
+when one returns ``UNDECIDED`` (coordinates spanning extreme exponent
+ranges) the kernel gives up with a status code and the caller takes the
+slower path that settles such calls in Python.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+from ._kernels import (_FILTER_FAIL, UNDECIDED, WORKSPACE_SIZE, _incircle_filter, _orient2d_filter,
+                       incircle_nb_ws, orient2d_nb_ws)
+
+# ---------------------------------------------------------------------------
+# Predicates: the float filter inlined, the exact stage called only when it fails
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _orient(ax, ay, bx, by, cx, cy, work):
+    r = _orient2d_filter(ax, ay, bx, by, cx, cy)
+    if r != _FILTER_FAIL:
+        return r
+    return orient2d_nb_ws(ax, ay, bx, by, cx, cy, work)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _incircle(ax, ay, bx, by, cx, cy, dx, dy, work):
+    r = _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy)
+    if r != _FILTER_FAIL:
+        return r
+    return incircle_nb_ws(ax, ay, bx, by, cx, cy, dx, dy, work)
+
+
+# ---------------------------------------------------------------------------
+# Insertion order: Hilbert curve, in rounds (BRIO)
+
+_HILBERT_BITS = 16
+_FIRST_ROUND = 1024  # points of the coarsest round (about)
+
+
+# The Hilbert curve by a state table: for state s and quadrant q = 2 * xbit + ybit,
+# _H_DIGIT[4 * s + q] is the curve's digit and _H_NEXT[4 * s + q] the next state.
+_H_DIGIT = np.array([0, 1, 3, 2, 0, 3, 1, 2, 2, 3, 1, 0, 2, 1, 3, 0], dtype=np.int64)
+_H_NEXT = np.array([1, 0, 3, 0, 0, 2, 1, 1, 2, 1, 2, 3, 3, 3, 0, 2], dtype=np.int64)
+
+
+@njit(cache=True, nogil=True)
+def _hilbert_keys(px, py, ids, bits):
+    """Hilbert curve index of each point ``ids[i]`` on a ``2**bits`` grid over their bounding box."""
+    k = ids.shape[0]
+    xmin = np.inf
+    xmax = -np.inf
+    ymin = np.inf
+    ymax = -np.inf
+    for i in range(k):
+        v = ids[i]
+        xmin = min(xmin, px[v])
+        xmax = max(xmax, px[v])
+        ymin = min(ymin, py[v])
+        ymax = max(ymax, py[v])
+    side = (1 << bits) - 1
+    # Halve before subtracting: the extent of finite coordinates may overflow.
+    wx = xmax * 0.5 - xmin * 0.5
+    wy = ymax * 0.5 - ymin * 0.5
+    wx = wx if wx > 0 else 1.0
+    wy = wy if wy > 0 else 1.0
+    digit = _H_DIGIT
+    nxt = _H_NEXT
+    out = np.empty(k, np.int64)
+    for i in range(k):
+        v = ids[i]
+        x = min(max(int((px[v] * 0.5 - xmin * 0.5) / wx * side), 0), side)
+        y = min(max(int((py[v] * 0.5 - ymin * 0.5) / wy * side), 0), side)
+        d = 0
+        state = 0
+        for level in range(bits - 1, -1, -1):
+            q = 4 * state + 2 * ((x >> level) & 1) + ((y >> level) & 1)
+            d = (d << 2) | digit[q]
+            state = nxt[q]
+        out[i] = d
+    return out
+
+
+@njit(cache=True, nogil=True)
+def _radix_argsort(keys, nbits):
+    """Stable argsort of non-negative keys below ``2**nbits`` (LSD radix, 13-bit digits).
+
+    Keys travel with their indices, so every pass reads sequentially.
+    """
+    k = keys.shape[0]
+    idx = np.arange(k)
+    key = keys.copy()
+    idx2 = np.empty(k, np.int64)
+    key2 = np.empty(k, np.int64)
+    shift = 0
+    width = 13
+    nb = 1 << width
+    while shift < nbits:
+        count = np.zeros(nb + 1, np.int64)
+        for i in range(k):
+            count[((key[i] >> shift) & (nb - 1)) + 1] += 1
+        for b in range(nb):
+            count[b + 1] += count[b]
+        for i in range(k):
+            x = key[i]
+            b = (x >> shift) & (nb - 1)
+            c = count[b]
+            key2[c] = x
+            idx2[c] = idx[i]
+            count[b] = c + 1
+        idx, idx2 = idx2, idx
+        key, key2 = key2, key
+        shift += width
+    return idx
+
+
+@njit(cache=True, nogil=True)
+def insertion_order(px, py, ids):
+    """``ids`` in a biased randomized insertion order (Amenta, Choi, Rote).
+
+    Each point goes to a round by a fixed hash of its position in ``ids``
+    (round ``r`` from the end holds about ``2**-(r+1)`` of the points); rounds
+    are inserted coarsest first, each along a Hilbert curve. Deterministic.
+    """
+    k = ids.shape[0]
+    keys = _hilbert_keys(px, py, ids, _HILBERT_BITS)
+    rounds = 0
+    while (_FIRST_ROUND << rounds) < k:
+        rounds += 1
+    for i in range(k):
+        h = np.uint64(i + 1) * np.uint64(0x9E3779B97F4A7C15)
+        h ^= h >> np.uint64(29)
+        h *= np.uint64(0xBF58476D1CE4E5B9)
+        h ^= h >> np.uint64(32)
+        # trailing one bits: 0 with probability 1/2, 1 with 1/4, ...
+        r = 0
+        while r < rounds and (h >> np.uint64(r)) & np.uint64(1) == np.uint64(1):
+            r += 1
+        keys[i] |= np.int64(rounds - r) << (2 * _HILBERT_BITS)
+    nbits = 2 * _HILBERT_BITS
+    while (1 << (nbits - 2 * _HILBERT_BITS)) <= rounds:
+        nbits += 1
+    return ids[_radix_argsort(keys, nbits)]
+
+
+# ---------------------------------------------------------------------------
+# Incremental Delaunay triangulation
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _nx(e):
+    return e - 2 if e % 3 == 2 else e + 1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _pv(e):
+    return e + 2 if e % 3 == 0 else e - 1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _ghost_conflict(qx, qy, x, y, p, work):
+    """Is ``p`` in conflict with the ghost triangle whose finite edge is ``x -> y``?
+
+    The hull edge is ``y -> x``; ``p`` conflicts when it lies strictly outside
+    it, or on it strictly between its endpoints. Returns 1, 0 or UNDECIDED.
+    """
+    o = _orient(qx[x], qy[x], qx[y], qy[y], qx[p], qy[p], work)
+    if o == UNDECIDED:
+        return UNDECIDED
+    if o > 0:
+        return 1
+    if o < 0:
+        return 0
+    if qx[x] != qx[y]:
+        lo = min(qx[x], qx[y])
+        hi = max(qx[x], qx[y])
+        return 1 if lo < qx[p] < hi else 0
+    lo = min(qy[x], qy[y])
+    hi = max(qy[x], qy[y])
+    return 1 if lo < qy[p] < hi else 0
+
+
+BUILD_OK, BUILD_UNDECIDED, BUILD_COLLINEAR, BUILD_STUCK = 0, 1, 2, 3
+
+
+@njit(cache=True, nogil=True)
+def delaunay_build(qx, qy):
+    """Delaunay triangulation of the distinct points ``0 .. k-1`` (insert in that order).
+
+    Bowyer-Watson insertion: locate the point by a visibility walk from the
+    last inserted point, collect the triangles whose circumcircle contains it
+    strictly (its conflict region, a star-shaped polygon), and join its
+    boundary to the point. The outside of the convex hull is covered by ghost
+    triangles on vertex ``k``; a point conflicts with one when it lies strictly
+    outside its hull edge or in the relative interior of that edge.
+
+    Returns ``(T, H, m, status, degenerate)``: ``T`` / ``H`` hold ``m``
+    triangles (ghosts included, ``k`` as their vertex) and their twin
+    half-edges; ``status`` 0 on success, 1 when an exact kernel was
+    undecided, 2 when all points are collinear, 3 when a walk did not
+    terminate (never expected; the caller then uses its slower path).
+
+    ``degenerate`` is True when some in-circle test was exactly 0. When it is
+    False, no interior edge of the result is cocircular, so the result is the
+    unique Delaunay triangulation of the points. (If the result has a
+    degenerate Delaunay polygon, consider the moment its fourth vertex ``z``
+    was inserted: the other three span a triangle of the Delaunay
+    triangulation of the earlier points (their circle is empty and holds no
+    fourth point), ``z`` is on that circle, so the triangle survives and
+    borders the new triangle through ``z``: it was tested, and the test was 0.)
+    """
+    k = qx.shape[0]
+    g = k  # the ghost vertex
+    cap = 2 * k + 8
+    T = np.empty(3 * cap, np.int64)
+    H = np.empty(3 * cap, np.int64)
+    mark = np.zeros(cap, np.int64)
+    start_tri = np.empty(k + 1, np.int64)
+    # Scratch for one insertion; never larger than the whole triangulation.
+    cavity = np.empty(cap, np.int64)
+    stack = np.empty(cap, np.int64)
+    bu = np.empty(cap + 2, np.int64)
+    bv = np.empty(cap + 2, np.int64)
+    btw = np.empty(cap + 2, np.int64)
+    work = np.empty(WORKSPACE_SIZE)
+    degenerate = False
+    if k < 3:
+        return T, H, 0, 2, False
+    # The first point not collinear with points 0 and 1.
+    third = -1
+    o = 0
+    for r in range(2, k):
+        o = _orient(qx[0], qy[0], qx[1], qy[1], qx[r], qy[r], work)
+        if o == UNDECIDED:
+            return T, H, 0, 1, False
+        if o != 0:
+            third = r
+            break
+    if third < 0:
+        return T, H, 0, 2, False
+    a, b, c = (0, 1, third) if o > 0 else (1, 0, third)
+    # Triangle 0 = (a, b, c); ghost 1 + i for its edge i: (end, start, g).
+    T[0] = a
+    T[1] = b
+    T[2] = c
+    for i in range(3):
+        u = T[i]
+        v = T[_nx(i)]
+        s = 3 * (1 + i)
+        T[s] = v
+        T[s + 1] = u
+        T[s + 2] = g
+        H[i] = s
+        H[s] = i
+    for i in range(3):
+        # ghost of edge i holds u -> g at s + 1; the ghost of the previous edge
+        # (ending at u) holds g -> u at its + 2.
+        s = 3 * (1 + i)
+        prev = 3 * (1 + (i + 2) % 3)
+        H[s + 1] = prev + 2
+        H[prev + 2] = s + 1
+    m = 4
+    start = 0
+    stamp = 0
+    for r in range(2, k):
+        if r == third:
+            continue
+        p = r
+        pxr = qx[p]
+        pyr = qy[p]
+        # -- locate: a visibility walk through real triangles
+        t = start
+        came = -1
+        steps = 0
+        located = -1
+        while located < 0:
+            steps += 1
+            if steps > 4 * m + 100:
+                return T, H, m, 3, degenerate
+            base = 3 * t
+            moved = False
+            for j in range(3):
+                e = base + (j + steps) % 3
+                if e == came:
+                    continue
+                u = T[e]
+                v = T[_nx(e)]
+                o = _orient(qx[u], qy[u], qx[v], qy[v], pxr, pyr, work)
+                if o == UNDECIDED:
+                    return T, H, m, 1, degenerate
+                if o < 0:
+                    tw = H[e]
+                    t = tw // 3
+                    came = tw
+                    moved = True
+                    break
+            if not moved:
+                located = t
+            elif T[3 * t] == g or T[3 * t + 1] == g or T[3 * t + 2] == g:
+                located = t  # stepped over the hull: p is outside, in conflict with this ghost
+        # -- the conflict region, by a search from the located triangle
+        stamp += 1
+        mark[located] = stamp
+        stack[0] = located
+        sp = 1
+        nc = 0
+        nb = 0
+        while sp > 0:
+            sp -= 1
+            t = stack[sp]
+            cavity[nc] = t
+            nc += 1
+            for j in range(3):
+                e = 3 * t + j
+                tw = H[e]
+                w = tw // 3
+                mk = mark[w]
+                if mk == stamp:
+                    continue
+                inside = 0
+                if mk != -stamp:
+                    x0 = T[3 * w]
+                    x1 = T[3 * w + 1]
+                    x2 = T[3 * w + 2]
+                    if x2 == g:
+                        inside = _ghost_conflict(qx, qy, x0, x1, p, work)
+                    elif x0 == g:
+                        inside = _ghost_conflict(qx, qy, x1, x2, p, work)
+                    elif x1 == g:
+                        inside = _ghost_conflict(qx, qy, x2, x0, p, work)
+                    else:
+                        inside = _incircle(qx[x0], qy[x0], qx[x1], qy[x1], qx[x2], qy[x2], pxr, pyr, work)
+                        if inside == 0:
+                            degenerate = True
+                    if inside == UNDECIDED:
+                        return T, H, m, 1, degenerate
+                if inside > 0:
+                    mark[w] = stamp
+                    stack[sp] = w
+                    sp += 1
+                else:
+                    mark[w] = -stamp
+                    bu[nb] = T[e]
+                    bv[nb] = T[_nx(e)]
+                    btw[nb] = tw
+                    nb += 1
+        # -- join the boundary of the region to p: nb = nc + 2 new triangles
+        if m + 2 > cap:
+            return T, H, m, 3, degenerate
+        for i in range(nb):
+            s = cavity[i] if i < nc else m + (i - nc)
+            mark[s] = 0
+            base = 3 * s
+            u = bu[i]
+            T[base] = u
+            T[base + 1] = bv[i]
+            T[base + 2] = p
+            tw = btw[i]
+            H[base] = tw
+            H[tw] = base
+            start_tri[u] = base
+        m += 2
+        for i in range(nb):
+            s = cavity[i] if i < nc else m - 2 + (i - nc)
+            base = 3 * s
+            f = start_tri[bv[i]]
+            H[base + 1] = f + 2
+            H[f + 2] = base + 1
+            if bu[i] != g and bv[i] != g:
+                start = s
+    return T, H, m, 0, degenerate
+
+
+@njit(cache=True, nogil=True)
+def rebuild(px, py, ids, n):
+    """The Delaunay triangulation of the distinct points ``ids`` (see :func:`delaunay_build`).
+
+    Returns ``(triangles, edge_keys, status, degenerate)``: counter-clockwise
+    triangles in the original vertex ids, shape (m, 3); the key ``min * n +
+    max`` of each of their edges, once; and the status and flag of
+    :func:`delaunay_build`.
+    """
+    order = insertion_order(px, py, ids)
+    k = order.shape[0]
+    qx = np.empty(k)
+    qy = np.empty(k)
+    for i in range(k):
+        qx[i] = px[order[i]]
+        qy[i] = py[order[i]]
+    T, H, m, status, degenerate = delaunay_build(qx, qy)
+    if status != 0:
+        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64), status, degenerate
+    tri = np.empty((m, 3), np.int64)
+    keys = np.empty(3 * m, np.int64)
+    r = 0
+    nk = 0
+    for t in range(m):
+        a = T[3 * t]
+        b = T[3 * t + 1]
+        c = T[3 * t + 2]
+        if a == k or b == k or c == k:
+            # A ghost (x, y, k): its hull edge's real half-edge y -> x gave the
+            # key when order[y] < order[x]; give it here otherwise.
+            if a == k:
+                x, y = b, c
+            elif b == k:
+                x, y = c, a
+            else:
+                x, y = a, b
+            ox = order[x]
+            oy = order[y]
+            if ox < oy:
+                keys[nk] = ox * n + oy
+                nk += 1
+            continue
+        oa = order[a]
+        ob = order[b]
+        oc = order[c]
+        tri[r, 0] = oa
+        tri[r, 1] = ob
+        tri[r, 2] = oc
+        r += 1
+        if oa < ob:
+            keys[nk] = oa * n + ob
+            nk += 1
+        if ob < oc:
+            keys[nk] = ob * n + oc
+            nk += 1
+        if oc < oa:
+            keys[nk] = oc * n + oa
+            nk += 1
+    return tri[:r], keys[:nk], 0, degenerate
+
+
+# ---------------------------------------------------------------------------
+# The Lawson flip loop, with the bookkeeping for the statistics
+
+# ctl slots of :func:`lawson`
+SP, FLIPS, NREMOVED, SEED, M3, LIMIT, SP0, STATUS, LOWWATER, PROBE = range(10)
+CTL_SIZE = 10
+SEED_NONE, SEED_ALL, SEED_SIGNS = 0, 1, 2
+DONE, OVER_LIMIT = 0, 1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _push(stack, sp, instack, H, fixed, e):
+    """Push half-edge ``e`` unless it is a boundary/fixed edge or already queued."""
+    t = H[e]
+    if t < 0 or fixed[e] != 0:
+        return sp
+    if instack[e] != 0 or instack[t] != 0:
+        return sp
+    instack[e] = 1
+    stack[sp] = e
+    return sp + 1
+
+
+@njit(cache=True, nogil=True)
+def _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n):
+    """Flip the interior edge ``e`` and push the four outer edges of its quad.
+
+    Triangle ``(a, b, c)`` holds ``e = a -> b`` and its twin's triangle
+    ``(b, a, d)``; afterwards they are ``(d, b, c)`` and ``(c, a, d)`` in the
+    same slots, with the new diagonal ``c - d``. ``orig`` (1: the edge in this
+    slot is an input edge) moves with the edges; the new diagonal gets 0, and
+    a removed input edge is appended to ``removed`` (key ``min * n + max``).
+    Returns ``(sp, nrem)``.
+    """
+    tw = H[e]
+    al = _nx(e)
+    ar = _pv(e)
+    br = _nx(tw)
+    bl = _pv(tw)
+    if orig[e] != 0:
+        a = T[e]
+        b = T[al]
+        removed[nrem] = min(a, b) * n + max(a, b)
+        nrem += 1
+    p0 = T[ar]
+    p1 = T[bl]
+    T[e] = p1
+    T[tw] = p0
+    hbl = H[bl]
+    har = H[ar]
+    H[e] = hbl
+    if hbl >= 0:
+        H[hbl] = e
+    H[tw] = har
+    if har >= 0:
+        H[har] = tw
+    fixed[e] = fixed[bl]
+    fixed[tw] = fixed[ar]
+    orig[e] = orig[bl]
+    orig[tw] = orig[ar]
+    H[ar] = bl
+    H[bl] = ar
+    fixed[ar] = 0
+    fixed[bl] = 0
+    orig[ar] = 0
+    orig[bl] = 0
+    sp = _push(stack, sp, instack, H, fixed, e)
+    sp = _push(stack, sp, instack, H, fixed, al)
+    sp = _push(stack, sp, instack, H, fixed, tw)
+    sp = _push(stack, sp, instack, H, fixed, br)
+    return sp, nrem
+
+
+@njit(cache=True, nogil=True)
+def lawson(T, H, fixed, orig, px, py, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign,
+           pend_e, pend_quad):
+    """The Lawson flip loop over the flat arrays; returns the number of pending edges.
+
+    ``ctl`` (int64, :data:`CTL_SIZE`) carries the state between calls: the
+    stack size ``SP``, ``FLIPS`` and ``NREMOVED`` so far. ``SEED`` first
+    fills the stack (then is reset): ``SEED_ALL`` every interior non-fixed
+    edge by its smaller half-edge id, ascending, ``SEED_SIGNS`` only those
+    whose ``signs`` (the check's in-circle signs, by smaller half-edge) are
+    1 or ``UNDECIDED``, the others being locally Delaunay already; ``M3`` is
+    the number of half-edges.
+
+    Half-edges are popped and flipped when their quad fails the exact
+    in-circle test strictly, so cocircular edges are never flipped. An edge
+    the kernel cannot decide goes to ``pend_e`` / ``pend_quad`` (vertices
+    ``a, b, c, d``) and is skipped; the call returns when the stack is empty
+    or ``pend_e`` is full. The caller decides those exactly and passes them
+    back as ``res_e`` / ``res_quad`` / ``res_sign``: one whose quad is
+    unchanged is flipped when its sign is > 0, one whose quad changed is
+    queued again.
+
+    With ``LIMIT`` >= 0 the loop stops early with ``STATUS = OVER_LIMIT``
+    when it has done more flips than that, or when, once ``PROBE`` (1% or
+    1000) of the ``SP0`` edges queued by the seeding are settled, the flips
+    so far extrapolate to more (the caller may then rebuild instead, or
+    clear ``LIMIT`` and call again to go on).
+    """
+    work = np.empty(WORKSPACE_SIZE)
+    n = px.shape[0]
+    sp = ctl[SP]
+    flips = ctl[FLIPS]
+    nrem = ctl[NREMOVED]
+    if ctl[SEED] != SEED_NONE:
+        mode = ctl[SEED]
+        ctl[SEED] = SEED_NONE
+        sp = 0
+        for e in range(ctl[M3]):
+            t = H[e]
+            if (t > e and fixed[e] == 0 and fixed[t] == 0
+                    and (mode == SEED_ALL or signs[e] == 1 or signs[e] == UNDECIDED)):
+                stack[sp] = e
+                instack[e] = 1
+                sp += 1
+            else:
+                instack[e] = 0
+        ctl[SP0] = sp
+        ctl[LOWWATER] = sp
+        ctl[PROBE] = max(1000, sp // 100)
+    for k in range(res_e.shape[0]):
+        e = res_e[k]
+        tw = H[e]
+        if tw < 0 or fixed[e] != 0:
+            continue
+        if (T[e] != res_quad[k, 0] or T[_nx(e)] != res_quad[k, 1] or T[_pv(e)] != res_quad[k, 2]
+                or T[_pv(tw)] != res_quad[k, 3]):
+            sp = _push(stack, sp, instack, H, fixed, e)
+            continue
+        if res_sign[k] > 0:
+            sp, nrem = _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n)
+            flips += 1
+    limit = ctl[LIMIT]
+    sp0 = ctl[SP0]
+    lowwater = ctl[LOWWATER]
+    probe = ctl[PROBE]
+    cap = pend_e.shape[0]
+    npend = 0
+    status = DONE
+    while sp > 0 and npend < cap:
+        if limit >= 0:
+            if flips > limit:
+                status = OVER_LIMIT
+                break
+            if sp < lowwater:
+                lowwater = sp
+                if probe > 0 and sp0 - lowwater >= probe:
+                    probe = 0
+                    if flips * sp0 > limit * (sp0 - lowwater):
+                        status = OVER_LIMIT
+                        break
+        sp -= 1
+        e = stack[sp]
+        instack[e] = 0
+        tw = H[e]
+        if tw < 0 or fixed[e] != 0:
+            continue
+        a = T[e]
+        b = T[_nx(e)]
+        c = T[_pv(e)]
+        d = T[_pv(tw)]
+        s = _incircle(px[c], py[c], px[a], py[a], px[b], py[b], px[d], py[d], work)
+        if s == UNDECIDED:
+            pend_e[npend] = e
+            pend_quad[npend, 0] = a
+            pend_quad[npend, 1] = b
+            pend_quad[npend, 2] = c
+            pend_quad[npend, 3] = d
+            npend += 1
+        elif s > 0:
+            sp, nrem = _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n)
+            flips += 1
+    ctl[SP] = sp
+    ctl[FLIPS] = flips
+    ctl[NREMOVED] = nrem
+    ctl[STATUS] = status
+    ctl[LOWWATER] = lowwater
+    ctl[PROBE] = probe
+    return npend
+
+
+# ---------------------------------------------------------------------------
+# Statistics
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _hash_slot(key, mask):
+    h = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
+    return np.int64((h >> np.uint64(20)) & np.uint64(mask))
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _triple_key(a, b, c):
+    lo = min(a, min(b, c))
+    hi = max(a, max(b, c))
+    mid = a + b + c - lo - hi
+    return (lo * np.int64(0x100000001B3) + mid) * np.int64(0x1000193) + hi, lo, mid, hi
+
+
+@njit(cache=True, nogil=True)
+def _table_size(count):
+    size = 16
+    while size < 2 * count + 16:
+        size *= 2
+    return size
+
+
+_BITMAP_BITS = 24  # a 2 MB prefilter (fits in cache) in front of the triangle table
+
+
+@njit(cache=True, nogil=True)
+def _triangle_table(tris, use):
+    """Open-addressing table of the rows ``tris[s]`` with ``use[s]``, keyed by vertex set.
+
+    Returns ``(table, bitmap)``: ``table`` holds ``(key, row)`` pairs
+    (``row`` -1 when free); ``bitmap`` has the bit of every stored key set,
+    so that most absent keys are rejected without touching the table.
+    """
+    count = 0
+    for s in range(tris.shape[0]):
+        if use[s]:
+            count += 1
+    size = _table_size(count)
+    table = np.full(2 * size, -1, np.int64)
+    bitmap = np.zeros(1 << (_BITMAP_BITS - 6), np.uint64)
+    mask = size - 1
+    for s in range(tris.shape[0]):
+        if not use[s]:
+            continue
+        key, _, _, _ = _triple_key(tris[s, 0], tris[s, 1], tris[s, 2])
+        b = _hash_slot(key, (1 << _BITMAP_BITS) - 1)
+        bitmap[b >> 6] |= np.uint64(1) << np.uint64(b & 63)
+        i = _hash_slot(key, mask)
+        while table[2 * i + 1] >= 0:
+            i = (i + 1) & mask
+        table[2 * i] = key
+        table[2 * i + 1] = s
+    return table, bitmap
+
+
+@njit(cache=True, nogil=True)
+def _triangle_lookup(table, bitmap, tris, a, b, c):
+    """The smallest row of ``tris`` in ``table`` with vertex set ``{a, b, c}``, or -1."""
+    key, lo, mid, hi = _triple_key(a, b, c)
+    bit = _hash_slot(key, (1 << _BITMAP_BITS) - 1)
+    if bitmap[bit >> 6] & (np.uint64(1) << np.uint64(bit & 63)) == np.uint64(0):
+        return -1
+    mask = table.shape[0] // 2 - 1
+    i = _hash_slot(key, mask)
+    best = -1
+    while table[2 * i + 1] >= 0:
+        s = table[2 * i + 1]
+        if table[2 * i] == key:
+            _, xl, xm, xh = _triple_key(tris[s, 0], tris[s, 1], tris[s, 2])
+            if xl == lo and xm == mid and xh == hi and (best < 0 or s < best):
+                best = s
+        i = (i + 1) & mask
+    return best
+
+
+@njit(cache=True, nogil=True)
+def flip_stats(T, H, orig, m, tris_in, removed, nremoved, n):
+    """``source_triangles`` and ``edges_changed`` after flips only (input triangles kept their slots).
+
+    An edge of the result is an input edge when its slot still carries the
+    input flag, or when it is among the input edges a flip removed (it was
+    flipped back later). A slot holding its input triangle's vertex set is
+    its own source; any other triangle whose three edges are input edges is
+    an input triangle too (three input edges around an empty triangle bound
+    an input triangle), looked up among the changed input triangles.
+    """
+    size = _table_size(nremoved)
+    mask = size - 1
+    table = np.full(size, -1, np.int64)
+    for i in range(nremoved):
+        key = removed[i]
+        j = _hash_slot(key, mask)
+        while table[j] >= 0 and table[j] != key:
+            j = (j + 1) & mask
+        table[j] = key
+    inp = np.empty(3 * m, np.uint8)
+    changed_edges = 0
+    for e in range(3 * m):
+        tw = H[e]
+        if 0 <= tw < e:
+            continue
+        v = orig[e]
+        if v == 0:
+            a = T[e]
+            b = T[_nx(e)]
+            key = min(a, b) * n + max(a, b)
+            j = _hash_slot(key, mask)
+            while table[j] >= 0:
+                if table[j] == key:
+                    v = 1
+                    break
+                j = (j + 1) & mask
+        if v == 0:
+            changed_edges += 1
+        inp[e] = v
+        if tw >= 0:
+            inp[tw] = v
+    m_in = tris_in.shape[0]
+    src = np.full(m, -1, np.int64)
+    same = np.zeros(m_in, np.bool_)
+    candidates = 0
+    for s in range(m):
+        a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
+        if s < m_in:
+            x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
+            if ((a == x or a == y or a == z) and (b == x or b == y or b == z)
+                    and (c == x or c == y or c == z)):
+                same[s] = True
+                src[s] = s
+                continue
+        if inp[3 * s] != 0 and inp[3 * s + 1] != 0 and inp[3 * s + 2] != 0:
+            src[s] = -2
+            candidates += 1
+    if candidates:
+        changed = ~same
+        ttable, bitmap = _triangle_table(tris_in, changed)
+        for s in range(m):
+            if src[s] == -2:
+                src[s] = _triangle_lookup(ttable, bitmap, tris_in, T[3 * s], T[3 * s + 1], T[3 * s + 2])
+    return src, changed_edges
+
+
+@njit(cache=True, nogil=True)
+def rebuild_stats(tri, tris_in, h_in, signs, n):
+    """Place a rebuilt triangulation in the input's slots.
+
+    ``tri``: the Delaunay triangulation (as from :func:`rebuild`), with as
+    many triangles as the input ``tris_in`` / ``h_in`` (CCW, the same points
+    and hull). An input edge whose in-circle sign (``signs``, by smaller
+    half-edge) is 1 is in no Delaunay triangulation, nor is an input
+    triangle with such an edge; the other input triangles are hashed, and
+    each rebuilt triangle found among them goes to that slot with the input's
+    vertex order. The other rebuilt triangles fill the free slots in order.
+
+    Returns ``(triangles, source, input_keys)``: the keys (``min * n +
+    max``) of the input edges that may be Delaunay, each once, for counting
+    the changed edges.
+    """
+    m = tris_in.shape[0]
+    bad = np.zeros(3 * m, np.bool_)
+    for e in range(3 * m):
+        tw = h_in[e]
+        if tw > e and signs[e] == 1:
+            bad[e] = True
+            bad[tw] = True
+    cand = np.empty(m, np.bool_)
+    for s in range(m):
+        cand[s] = not (bad[3 * s] or bad[3 * s + 1] or bad[3 * s + 2])
+    table, bitmap = _triangle_table(tris_in, cand)
+    out = np.empty((m, 3), np.int64)
+    src = np.full(m, -1, np.int64)
+    is_new = np.empty(tri.shape[0], np.bool_)
+    for j in range(tri.shape[0]):
+        s = _triangle_lookup(table, bitmap, tris_in, tri[j, 0], tri[j, 1], tri[j, 2])
+        if s >= 0:
+            out[s, 0] = tris_in[s, 0]
+            out[s, 1] = tris_in[s, 1]
+            out[s, 2] = tris_in[s, 2]
+            src[s] = s
+        is_new[j] = s < 0
+    s = 0
+    for j in range(tri.shape[0]):
+        if not is_new[j]:
+            continue
+        while src[s] >= 0:
+            s += 1
+        out[s, 0] = tri[j, 0]
+        out[s, 1] = tri[j, 1]
+        out[s, 2] = tri[j, 2]
+        s += 1
+    count = 0
+    for e in range(3 * m):
+        if h_in[e] < e and not bad[e]:
+            count += 1
+    ikeys = np.empty(count, np.int64)
+    r = 0
+    for e in range(3 * m):
+        if h_in[e] < e and not bad[e]:
+            a = tris_in[e // 3, e % 3]
+            b = tris_in[e // 3, (e % 3 + 1) % 3]
+            ikeys[r] = min(a, b) * n + max(a, b)
+            r += 1
+    return out, src, ikeys
