@@ -122,7 +122,8 @@ def meshes(draw, *, allow_unused=True, allow_removal=True):
     exact_scale = scale in EXACT_SCALES
     base = _usable(raw)
     assume(base is not None)
-    pts = base * scale
+    with np.errstate(over="ignore", under="ignore"):
+        pts = base * scale
     assume(np.all(np.isfinite(pts)))
     pts = _usable(pts)  # inexact scales may merge points
     assume(pts is not None and len(pts) == len(base))
@@ -272,7 +273,9 @@ def test_repair_is_exactly_delaunay_deterministic_and_idempotent(case):
 def test_repair_from_bare_points(raw, scale):
     pts = _usable(raw)
     assume(pts is not None)
-    pts = _usable(pts * scale) if np.all(np.isfinite(pts * scale)) else None
+    with np.errstate(over="ignore", under="ignore"):
+        scaled = pts * scale
+    pts = _usable(scaled) if np.all(np.isfinite(scaled)) else None
     assume(pts is not None)
     r = checked_repair(pts, None)
     assert r.rebuilt
@@ -359,10 +362,13 @@ def constrained_cases(draw):
     fixed = [tuple(x) for x in lines.tolist()]
     tris = mg.perturbed(pts, tris, draw(st.integers(0, 30)), draw(st.integers(0, 2**16)), fixed=fixed)
     scale = draw(st.sampled_from([1.0, 2.0**-600, 2.0**600, 2.0**-1000]))
-    return pts * scale, tris, lines, kind
+    pts = pts * scale
+    # 2**-1000 takes Triangle's Steiner points into the subnormal range, where some lose bits
+    assume(len({tuple(p) for p in pts.tolist()}) == len(pts) and not o.mesh_problems(pts, tris))
+    return pts, tris, lines, kind
 
 
-@settings(max_examples=30)
+@settings(max_examples=max(10, settings.default.max_examples * 3 // 4))  # slower examples: 30 in CI
 @given(constrained_cases())
 def test_constrained_repair_keeps_constraints_and_is_cdt(case):
     pts, tris, lines, kind = case
@@ -370,14 +376,18 @@ def test_constrained_repair_keeps_constraints_and_is_cdt(case):
     r = checked_repair(pts, tris, lines, mode="constrained")
     out = edges(r.triangles)
     kept = {tuple(x) for x in np.sort(lines, axis=1).tolist()}
-    assert kept <= out  # every constraint is still an edge
-    assert {tuple(x) for x in np.sort(r.lines, axis=1).tolist()} == kept  # and they are the result's lines
-    assert set(o.boundary_edges(r.triangles)) == set(o.boundary_edges(tris))  # the domain's boundary too
-    assert o.area2(pts, r.triangles) == o.area2(pts, tris)
+    result_lines = {tuple(x) for x in np.sort(r.lines, axis=1).tolist()}
+    assert result_lines <= out  # every constraint is an edge of the result
+    if r.inserted_points == 0:  # nothing split them: the constraints and the boundary are the input's
+        assert result_lines == kept
+        assert set(o.boundary_edges(r.triangles)) == set(o.boundary_edges(tris))
+    assert o.area2(pts, r.triangles) == o.area2(pts, tris)  # the domain is kept
     assert o.mesh_problems(pts, r.triangles) == []
-    fixed = sorted(kept | set(o.boundary_edges(tris)))
+    fixed = sorted(result_lines | set(o.boundary_edges(r.triangles)))
     assert o.non_delaunay_edges(pts, r.triangles, fixed=fixed) == []
-    assert verify(pts, r.triangles, r.lines, mode="constrained").delaunay
+    check = verify(pts, r.triangles, r.lines, mode="constrained")
+    assert check.valid and not check.non_delaunay_edges and not check.missing_constraints
+    assert check.unused_points == r.unused_points.tolist()  # only points outside the domain
     again = repair(pts, r.triangles, r.lines, mode="constrained")
     assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
 
@@ -386,7 +396,7 @@ def test_constrained_repair_keeps_constraints_and_is_cdt(case):
 # terrain files: repair keeps z bit for bit
 
 
-@settings(max_examples=10)
+@settings(max_examples=max(5, settings.default.max_examples // 4))  # files: 10 in CI
 @given(st.integers(8, 60), st.integers(0, 2**16), st.integers(1, 25), st.sampled_from(["ply", "obj", "off"]),
        st.sampled_from([1.0, 2.0**-300, 2.0**300]))
 def test_terrain_file_repair_keeps_every_coordinate(tmp_path_factory, n, seed, flips, fmt, scale):
