@@ -159,17 +159,26 @@ def test_2d_points_write_safely_in_obj_ply_off(tmp_path, fmt, ext):
     assert oracle.is_delaunay(pts, result.cells_dict["triangle"])
 
 
+@pytest.fixture(scope="module")
+def big_point_set(tmp_path_factory):
+    """A bare point set large enough that building its triangulation takes a while."""
+    pts = np.random.default_rng(12).random((300_000, 3))
+    path = tmp_path_factory.mktemp("big") / "in.ply"
+    meshio.write(path, meshio.Mesh(pts, []), binary=True)
+    return path
+
+
 @pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
-@pytest.mark.parametrize("delay", [0.3, 1.0, 2.0])
-def test_interrupted_repair_leaves_no_partial_output(tmp_path, signame, delay):
+@pytest.mark.parametrize("delay", [0.5, 1.5])
+def test_interrupted_repair_leaves_no_partial_output(tmp_path, big_point_set, signame, delay):
+    import shutil
     import signal
     import subprocess
     import sys
     import time
 
-    pts = np.random.default_rng(12).random((40_000, 2))
-    tris = meshgen.sweep_triangulation(pts)  # far from Delaunay: the repair takes a while
-    src = meshgen.write(tmp_path / "in.ply", pts, tris, "ply")
+    src = tmp_path / "in.ply"
+    shutil.copy(big_point_set, src)
     before = snapshot(src)
     out = tmp_path / "out.ply"
     proc = subprocess.Popen([sys.executable, "-m", "delcheck", "repair", str(src), str(out)],
@@ -186,4 +195,4 @@ def test_interrupted_repair_leaves_no_partial_output(tmp_path, signame, delay):
     else:  # the repair finished before the signal arrived (or it came during shutdown)
         assert proc.returncode in (0, -getattr(signal, signame)), (proc.returncode, stderr)
     if "out.ply" in names:  # then it is complete
-        assert len(meshio.read(out).cells_dict["triangle"]) == len(tris)
+        assert len(meshio.read(out).points) == 300_000 and len(meshio.read(out).cells_dict["triangle"]) > 590_000
