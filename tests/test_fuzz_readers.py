@@ -715,7 +715,7 @@ def text_file(draw):
 # The campaign
 
 
-@fuzz_settings(60)
+@fuzz_settings(100)
 @_maybe_seed
 @given(ext=st.sampled_from(EXTENSIONS), content=st.binary(min_size=1, max_size=600), json_output=st.booleans())
 def test_random_bytes(campaign, ext, content, json_output):
@@ -723,7 +723,7 @@ def test_random_bytes(campaign, ext, content, json_output):
     assert code in (2, 3)
 
 
-@fuzz_settings(220)
+@fuzz_settings(500)
 @_maybe_seed
 @given(case=mutated_file(), json_output=st.booleans(), compiled=st.booleans(),
        options=st.one_of(st.just(()), st.sampled_from(VERIFY_OPTIONS)))
@@ -732,14 +732,14 @@ def test_mutated_files(campaign, case, json_output, compiled, options):
     check_input(campaign, "mutant" + ext, content, json_output, "mutations", compiled, options)
 
 
-@fuzz_settings(60)
+@fuzz_settings(120)
 @_maybe_seed
 @given(content=ply_header(), json_output=st.booleans(), compiled=st.booleans())
 def test_random_ply_headers(campaign, content, json_output, compiled):
     check_input(campaign, "header.ply", content, json_output, "ply_headers", compiled)
 
 
-@fuzz_settings(60)
+@fuzz_settings(120)
 @_maybe_seed
 @given(case=text_file(), json_output=st.booleans())
 def test_random_keyword_files(campaign, case, json_output):
@@ -768,7 +768,7 @@ EXTREME_SCALES = [5e-324, 3 * 2.0**-1074, 1e-320, 1e-310, 2.0**-1000, 1e-300, 1e
                   2.0**1000, 1e307, 4e307]
 
 
-@fuzz_settings(40)
+@fuzz_settings(80)
 @_maybe_seed
 @given(n=st.integers(4, 30), mesh_seed=st.integers(0, 2**16), flips=st.integers(0, 6),
        scale=st.sampled_from(EXTREME_SCALES), shift=st.sampled_from([0.0, -0.5, -1.0]),
