@@ -178,7 +178,11 @@ def expected_report(pts, tris, mode="delaunay", lines=None):
     fixed = None if mode == "delaunay" or lines is None else [tuple(x) for x in np.asarray(lines).tolist()]
     nd = o.non_delaunay_edges(pts, tris, fixed=fixed)
     unused = o.unused_points(pts, tris)
-    hull = o.is_convex_hull_boundary(pts, tris)
+    # The README's boundary_is_convex_hull is geometric: the triangles cover exactly conv(S) (an unused
+    # point on a hull edge is reported as unused, not as a boundary problem).
+    hull = o.area2(pts, mg.ccw(pts, tris)) == o.hull_area2(pts)
+    if not unused:
+        assert hull == o.is_convex_hull_boundary(pts, tris)
     return {"non_delaunay_edges": nd, "cocircular_edges": o.cocircular_edges(pts, tris, fixed=fixed),
             "unused_points": unused, "boundary_is_convex_hull": hull,
             "delaunay": not nd and not unused and (hull or mode == "constrained")}
