@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import sys
 import time
+from contextlib import contextmanager
 
 import numpy as np
 import pytest
@@ -579,6 +580,195 @@ def test_property_constrained(seed, n_flips, n_extra):
         assert tri_set(r.triangles) == tri_set(tris)
     again = repair(P, r.triangles, r.lines, mode="constrained")
     assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
+
+
+# --------------------------------------------------------------------------
+# the large-mesh paths, forced on small meshes: flips seeded from the check's
+# failing edges and tracked for the statistics; far from Delaunay, the rebuild
+# by incremental insertion put into the input's slots; the second thread
+
+
+@contextmanager
+def large_paths(far_flips_per_vertex=None, speculate=None):
+    """Small meshes take the paths of large ones; yields the list of far-path outcomes (True: used)."""
+    import delcheck._dispatch as dispatch
+    import delcheck.repair as rep
+
+    calls = []
+    real = rep._place_rebuilt
+
+    def spy(*args, **kwargs):
+        out = real(*args, **kwargs)
+        calls.append(out is not None)
+        return out
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(dispatch, "FAST_MIN_TRIANGLES", 0)
+        mp.setattr(rep, "FAR_MIN_TRIANGLES", 0)
+        mp.setattr(rep, "_place_rebuilt", spy)
+        if far_flips_per_vertex is not None:
+            mp.setattr(rep, "FAR_FLIPS_PER_VERTEX", far_flips_per_vertex)
+        if speculate is not None:
+            mp.setattr(rep._Speculation, "worth_it", staticmethod(lambda *a: speculate))
+        yield calls
+
+
+def grid_delaunay_edges(pts, triangles):
+    """Edges of a unit grid's triangulation that are Delaunay edges: unit sides and cell diagonals."""
+    out = set()
+    for u, v in edge_set(triangles):
+        d = np.abs(pts[u] - pts[v])
+        if d.max() == 1 and d.min() in (0, 1):
+            out.add((u, v))
+    return out
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_seeded_flips_match_the_references(seed):
+    pts, tris = meshgen.random_delaunay(400, seed)
+    bad = flipped(pts, tris, 150, seed + 3)
+    with large_paths(speculate=False) as calls:
+        r = repair(pts, bad)
+    assert calls == []  # few flips: no rebuild
+    assert tri_set(r.triangles) == tri_set(tris)
+    assert_delaunay(pts, r)
+    assert_stats(pts, bad, r)
+    assert r.flips >= r.edges_changed > 0
+    # an already Delaunay input is left alone, slot for slot
+    with large_paths(speculate=False):
+        again = repair(pts, r.triangles)
+    assert again.flips == 0 and np.array_equal(again.triangles, r.triangles)
+    assert again.source_triangles.tolist() == list(range(len(r.triangles)))
+
+
+def test_far_from_delaunay_rebuilds_into_the_input_slots():
+    pts = meshgen.random_points(3000, 12)
+    sweep = meshgen.sweep_triangulation(pts)
+    with large_paths(speculate=False) as calls:
+        r = repair(pts, sweep)
+    assert calls == [True]
+    assert not r.rebuilt and r.flips < r.edges_changed  # the flips gave up early
+    assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(pts))
+    assert_delaunay(pts, r)
+    assert_stats(pts, sweep, r)
+    kept = np.flatnonzero(r.source_triangles >= 0)
+    assert len(kept) and np.array_equal(r.source_triangles[kept], kept)
+    assert np.array_equal(r.triangles[kept], meshgen.ccw(pts, sweep)[kept])  # same slot, same vertex order
+    # the same answer as flipping all the way, and deterministic
+    flips_only = repair(pts, sweep)
+    assert tri_set(flips_only.triangles) == tri_set(r.triangles)
+    assert flips_only.edges_changed == r.edges_changed
+    assert np.array_equal(flips_only.source_triangles >= 0, r.source_triangles >= 0)
+    with large_paths(speculate=False):
+        r2 = repair(pts, sweep)
+    assert np.array_equal(r2.triangles, r.triangles) and np.array_equal(r2.source_triangles, r.source_triangles)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_far_path_on_cocircular_points_keeps_the_input_choices(seed):
+    """A rebuild that meets a cocircular quadruple is not used: the flips go on from where they stopped."""
+    pts, grid_tris = meshgen.grid(12, 10, seed=seed)
+    sweep = flipped(pts, meshgen.sweep_triangulation(pts), 30, seed)
+    with large_paths(far_flips_per_vertex=0.01, speculate=False) as calls:
+        r = repair(pts, sweep)
+    assert calls == [False]
+    assert_delaunay(pts, r)
+    assert_stats(pts, sweep, r)
+    assert grid_delaunay_edges(pts, sweep) <= edge_set(r.triangles)
+    # an input that is a grid with a few cells broken
+    bad = flipped(pts, grid_tris, 25, seed)
+    with large_paths(far_flips_per_vertex=0.0, speculate=False) as calls:
+        r = repair(pts, bad)
+    assert calls == [False]
+    assert_delaunay(pts, r)
+    assert grid_delaunay_edges(pts, bad) <= edge_set(r.triangles)
+    assert tri_set(bad) & tri_set(grid_tris) <= tri_set(r.triangles)
+
+
+def test_speculative_rebuild_gives_the_same_result():
+    pts = meshgen.random_points(2500, 4)
+    sweep = meshgen.sweep_triangulation(pts)
+    with large_paths(speculate=True) as calls:
+        a = repair(pts, sweep)
+    with large_paths(speculate=False):
+        b = repair(pts, sweep)
+    assert calls == [True]
+    assert np.array_equal(a.triangles, b.triangles) and np.array_equal(a.source_triangles, b.source_triangles)
+    assert a.edges_changed == b.edges_changed
+    # near Delaunay: the speculation is cancelled, the flips' result stands
+    pts, tris = meshgen.random_delaunay(500, 2)
+    bad = flipped(pts, tris, 40, 2)
+    with large_paths(speculate=True) as calls:
+        c = repair(pts, bad)
+    assert calls == [] and tri_set(c.triangles) == tri_set(tris)
+    assert_stats(pts, bad, c)
+    # invalid input (duplicate points): the error, and no thread left behind
+    import threading
+
+    P = np.vstack([pts, pts[:2]])
+    with large_paths(speculate=True), pytest.raises(InvalidMeshError, match="duplicate"):
+        repair(P, tris)
+    assert not any(t.name == "delcheck-rebuild" for t in threading.enumerate())
+
+
+@given(st.integers(0, 2**16), st.integers(0, 60), st.sampled_from([None, 0.0]))
+@settings(max_examples=20, deadline=None)
+def test_property_large_paths(seed, n_flips, far):
+    rng = np.random.default_rng(seed)
+    if seed % 3 == 0:
+        pts, _ = meshgen.grid(int(rng.integers(3, 9)), int(rng.integers(3, 9)), seed=seed)
+        tris = meshgen.sweep_triangulation(pts)
+    else:
+        pts = meshgen.random_points(int(rng.integers(5, 120)), seed)
+        tris = meshgen.sweep_triangulation(pts) if seed % 2 else meshgen.scipy_delaunay(pts)
+    bad = flipped(pts, tris, n_flips, seed)
+    with large_paths(far_flips_per_vertex=far, speculate=False):
+        r = repair(pts, bad)
+    assert_delaunay(pts, r)
+    assert_stats(pts, bad, r)
+    if seed % 3:
+        assert tri_set(r.triangles) == tri_set(meshgen.triangle_delaunay(pts)[1])
+    else:
+        assert grid_delaunay_edges(pts, bad) <= edge_set(r.triangles)
+
+
+def test_rebuild_kernel():
+    from delcheck import _repair_kernels as rk
+
+    def build(p, ids=None, cancel=0):
+        p = np.ascontiguousarray(p, dtype=np.float64)
+        ids = np.arange(len(p)) if ids is None else ids
+        return rk.rebuild(p[:, 0].copy(), p[:, 1].copy(), ids, np.int64(len(p)), np.array([cancel]))
+
+    for seed in range(3):
+        p = meshgen.random_points(2000, seed)
+        tri, keys, status, degenerate = build(p)
+        assert status == rk.BUILD_OK and not degenerate
+        assert tri_set(tri) == tri_set(meshgen.scipy_delaunay(p))
+        assert oracle.mesh_problems(p, tri) == []
+        assert sorted(keys.tolist()) == sorted(u * len(p) + v for u, v in edge_set(tri))
+        order = rk.insertion_order(p[:, 0].copy(), p[:, 1].copy(), np.arange(len(p)))
+        assert sorted(order.tolist()) == list(range(len(p)))
+    # a subset of the points
+    ids = np.arange(0, 2000, 3)
+    tri, _, status, _ = build(p, ids)
+    assert status == rk.BUILD_OK and tri_set(tri) == tri_set(ids[meshgen.scipy_delaunay(p[ids])])
+    # cocircular and collinear points: a Delaunay triangulation, flagged degenerate
+    g, _ = meshgen.grid(15, 9, seed=0)
+    tri, _, status, degenerate = build(g)
+    assert status == rk.BUILD_OK and degenerate
+    assert oracle.mesh_problems(g, tri) == [] and oracle.is_delaunay(g, tri)
+    assert oracle.area2(g, tri) == oracle.hull_area2(g)
+    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
+                                                           for sx in (1, -1) for sy in (1, -1)])
+    tri, _, status, degenerate = build(ring)  # 12 points exactly on one circle
+    assert status == rk.BUILD_OK and degenerate and oracle.is_delaunay(ring, tri)
+    # failures the caller handles
+    assert build(np.array([[0.0, 0], [1, 1], [2, 2], [3, 3]]))[2] == rk.BUILD_COLLINEAR
+    assert build(np.vstack([p, p[:1]]))[2] == rk.BUILD_DUPLICATE
+    assert build(p, cancel=1)[2] == rk.BUILD_CANCELLED
+    q = np.vstack([np.random.default_rng(0).uniform(-1, 1, (15, 2)) * 1e-300, [[1e300, 0], [-1e300, 1e300]]])
+    assert build(q)[2] == rk.BUILD_UNDECIDED
 
 
 # --------------------------------------------------------------------------

@@ -168,34 +168,34 @@ def _pv(e):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _ghost_conflict(qx, qy, x, y, p, work):
+def _ghost_conflict(q, x, y, p, work):
     """Is ``p`` in conflict with the ghost triangle whose finite edge is ``x -> y``?
 
     The hull edge is ``y -> x``; ``p`` conflicts when it lies strictly outside
     it, or on it strictly between its endpoints. Returns 1, 0 or UNDECIDED.
     """
-    o = _orient(qx[x], qy[x], qx[y], qy[y], qx[p], qy[p], work)
+    o = _orient(q[x, 0], q[x, 1], q[y, 0], q[y, 1], q[p, 0], q[p, 1], work)
     if o == UNDECIDED:
         return UNDECIDED
     if o > 0:
         return 1
     if o < 0:
         return 0
-    if qx[x] != qx[y]:
-        lo = min(qx[x], qx[y])
-        hi = max(qx[x], qx[y])
-        return 1 if lo < qx[p] < hi else 0
-    lo = min(qy[x], qy[y])
-    hi = max(qy[x], qy[y])
-    return 1 if lo < qy[p] < hi else 0
+    if q[x, 0] != q[y, 0]:
+        lo = min(q[x, 0], q[y, 0])
+        hi = max(q[x, 0], q[y, 0])
+        return 1 if lo < q[p, 0] < hi else 0
+    lo = min(q[x, 1], q[y, 1])
+    hi = max(q[x, 1], q[y, 1])
+    return 1 if lo < q[p, 1] < hi else 0
 
 
-BUILD_OK, BUILD_UNDECIDED, BUILD_COLLINEAR, BUILD_STUCK = 0, 1, 2, 3
+BUILD_OK, BUILD_UNDECIDED, BUILD_COLLINEAR, BUILD_STUCK, BUILD_DUPLICATE, BUILD_CANCELLED = 0, 1, 2, 3, 4, 5
 
 
 @njit(cache=True, nogil=True)
-def delaunay_build(qx, qy):
-    """Delaunay triangulation of the distinct points ``0 .. k-1`` (insert in that order).
+def delaunay_build(q, cancel):
+    """Delaunay triangulation of the points ``q`` (shape (k, 2)), inserted in their order.
 
     Bowyer-Watson insertion: locate the point by a visibility walk from the
     last inserted point, collect the triangles whose circumcircle contains it
@@ -206,9 +206,11 @@ def delaunay_build(qx, qy):
 
     Returns ``(T, H, m, status, degenerate)``: ``T`` / ``H`` hold ``m``
     triangles (ghosts included, ``k`` as their vertex) and their twin
-    half-edges; ``status`` 0 on success, 1 when an exact kernel was
-    undecided, 2 when all points are collinear, 3 when a walk did not
-    terminate (never expected; the caller then uses its slower path).
+    half-edges; ``status`` is ``BUILD_OK``, or ``BUILD_UNDECIDED`` (an exact
+    kernel was undecided), ``BUILD_COLLINEAR`` (all points collinear, or the
+    first two coincide), ``BUILD_STUCK`` (a walk did not terminate; never
+    expected), ``BUILD_DUPLICATE`` (two points coincide) or
+    ``BUILD_CANCELLED`` (``cancel[0]`` was set, checked every 4096 points).
 
     ``degenerate`` is True when some in-circle test was exactly 0. When it is
     False, no interior edge of the result is cocircular, so the result is the
@@ -219,7 +221,7 @@ def delaunay_build(qx, qy):
     fourth point), ``z`` is on that circle, so the triangle survives and
     borders the new triangle through ``z``: it was tested, and the test was 0.)
     """
-    k = qx.shape[0]
+    k = q.shape[0]
     g = k  # the ghost vertex
     cap = 2 * k + 8
     T = np.empty(3 * cap, np.int64)
@@ -240,7 +242,7 @@ def delaunay_build(qx, qy):
     third = -1
     o = 0
     for r in range(2, k):
-        o = _orient(qx[0], qy[0], qx[1], qy[1], qx[r], qy[r], work)
+        o = _orient(q[0, 0], q[0, 1], q[1, 0], q[1, 1], q[r, 0], q[r, 1], work)
         if o == UNDECIDED:
             return T, H, 0, 1, False
         if o != 0:
@@ -272,12 +274,16 @@ def delaunay_build(qx, qy):
     m = 4
     start = 0
     stamp = 0
+    if cancel[0] != 0:
+        return T, H, m, 5, degenerate
     for r in range(2, k):
         if r == third:
             continue
+        if (r & 4095) == 0 and cancel[0] != 0:
+            return T, H, m, 5, degenerate
         p = r
-        pxr = qx[p]
-        pyr = qy[p]
+        pxr = q[p, 0]
+        pyr = q[p, 1]
         # -- locate: a visibility walk through real triangles
         t = start
         came = -1
@@ -295,7 +301,7 @@ def delaunay_build(qx, qy):
                     continue
                 u = T[e]
                 v = T[_nx(e)]
-                o = _orient(qx[u], qy[u], qx[v], qy[v], pxr, pyr, work)
+                o = _orient(q[u, 0], q[u, 1], q[v, 0], q[v, 1], pxr, pyr, work)
                 if o == UNDECIDED:
                     return T, H, m, 1, degenerate
                 if o < 0:
@@ -306,6 +312,10 @@ def delaunay_build(qx, qy):
                     break
             if not moved:
                 located = t
+                for j in range(3):
+                    u = T[3 * t + j]
+                    if q[u, 0] == pxr and q[u, 1] == pyr:
+                        return T, H, m, 4, degenerate
             elif T[3 * t] == g or T[3 * t + 1] == g or T[3 * t + 2] == g:
                 located = t  # stepped over the hull: p is outside, in conflict with this ghost
         # -- the conflict region, by a search from the located triangle
@@ -333,13 +343,13 @@ def delaunay_build(qx, qy):
                     x1 = T[3 * w + 1]
                     x2 = T[3 * w + 2]
                     if x2 == g:
-                        inside = _ghost_conflict(qx, qy, x0, x1, p, work)
+                        inside = _ghost_conflict(q, x0, x1, p, work)
                     elif x0 == g:
-                        inside = _ghost_conflict(qx, qy, x1, x2, p, work)
+                        inside = _ghost_conflict(q, x1, x2, p, work)
                     elif x1 == g:
-                        inside = _ghost_conflict(qx, qy, x2, x0, p, work)
+                        inside = _ghost_conflict(q, x2, x0, p, work)
                     else:
-                        inside = _incircle(qx[x0], qy[x0], qx[x1], qy[x1], qx[x2], qy[x2], pxr, pyr, work)
+                        inside = _incircle(q[x0, 0], q[x0, 1], q[x1, 0], q[x1, 1], q[x2, 0], q[x2, 1], pxr, pyr, work)
                         if inside == 0:
                             degenerate = True
                     if inside == UNDECIDED:
@@ -382,7 +392,7 @@ def delaunay_build(qx, qy):
 
 
 @njit(cache=True, nogil=True)
-def rebuild(px, py, ids, n):
+def rebuild(px, py, ids, n, cancel):
     """The Delaunay triangulation of the distinct points ``ids`` (see :func:`delaunay_build`).
 
     Returns ``(triangles, edge_keys, status, degenerate)``: counter-clockwise
@@ -392,12 +402,11 @@ def rebuild(px, py, ids, n):
     """
     order = insertion_order(px, py, ids)
     k = order.shape[0]
-    qx = np.empty(k)
-    qy = np.empty(k)
+    q = np.empty((k, 2))
     for i in range(k):
-        qx[i] = px[order[i]]
-        qy[i] = py[order[i]]
-    T, H, m, status, degenerate = delaunay_build(qx, qy)
+        q[i, 0] = px[order[i]]
+        q[i, 1] = py[order[i]]
+    T, H, m, status, degenerate = delaunay_build(q, cancel)
     if status != 0:
         return np.zeros((0, 3), np.int64), np.zeros(0, np.int64), status, degenerate
     tri = np.empty((m, 3), np.int64)
@@ -516,9 +525,11 @@ def _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n):
 
 
 @njit(cache=True, nogil=True)
-def lawson(T, H, fixed, orig, px, py, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign,
+def lawson(T, H, fixed, orig, xy, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign,
            pend_e, pend_quad):
     """The Lawson flip loop over the flat arrays; returns the number of pending edges.
+
+    ``xy``: the points, shape (n, 2), C-contiguous.
 
     ``ctl`` (int64, :data:`CTL_SIZE`) carries the state between calls: the
     stack size ``SP``, ``FLIPS`` and ``NREMOVED`` so far. ``SEED`` first
@@ -544,7 +555,7 @@ def lawson(T, H, fixed, orig, px, py, stack, instack, ctl, signs, removed, res_e
     clear ``LIMIT`` and call again to go on).
     """
     work = np.empty(WORKSPACE_SIZE)
-    n = px.shape[0]
+    n = xy.shape[0]
     sp = ctl[SP]
     flips = ctl[FLIPS]
     nrem = ctl[NREMOVED]
@@ -605,7 +616,7 @@ def lawson(T, H, fixed, orig, px, py, stack, instack, ctl, signs, removed, res_e
         b = T[_nx(e)]
         c = T[_pv(e)]
         d = T[_pv(tw)]
-        s = _incircle(px[c], py[c], px[a], py[a], px[b], py[b], px[d], py[d], work)
+        s = _incircle(xy[c, 0], xy[c, 1], xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1], work)
         if s == UNDECIDED:
             pend_e[npend] = e
             pend_quad[npend, 0] = a
@@ -651,36 +662,47 @@ def _table_size(count):
     return size
 
 
-_BITMAP_BITS = 24  # a 2 MB prefilter (fits in cache) in front of the triangle table
+_BITMAP_BITS = 24  # a 2 MB prefilter (fits in cache) in front of the hash tables
+_BITMAP_MASK = (1 << _BITMAP_BITS) - 1
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _bit_set(bitmap, key):
+    b = _hash_slot(key, _BITMAP_MASK)
+    bitmap[b >> 6] |= np.uint64(1) << np.uint64(b & 63)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _bit_test(bitmap, key):
+    b = _hash_slot(key, _BITMAP_MASK)
+    return bitmap[b >> 6] & (np.uint64(1) << np.uint64(b & 63)) != np.uint64(0)
 
 
 @njit(cache=True, nogil=True)
 def _triangle_table(tris, use):
-    """Open-addressing table of the rows ``tris[s]`` with ``use[s]``, keyed by vertex set.
+    """Open-addressing table of the rows ``s`` of ``tris`` with ``use[s]``, keyed by vertex set.
 
-    Returns ``(table, bitmap)``: ``table`` holds ``(key, row)`` pairs
-    (``row`` -1 when free); ``bitmap`` has the bit of every stored key set,
-    so that most absent keys are rejected without touching the table.
+    Returns ``(table, bitmap)``: ``table`` holds row ids (-1 when free);
+    ``bitmap`` has the bit of every stored key set, so that most absent
+    triangles are rejected without touching the table.
     """
     count = 0
     for s in range(tris.shape[0]):
         if use[s]:
             count += 1
     size = _table_size(count)
-    table = np.full(2 * size, -1, np.int64)
+    table = np.full(size, -1, np.int64)
     bitmap = np.zeros(1 << (_BITMAP_BITS - 6), np.uint64)
     mask = size - 1
     for s in range(tris.shape[0]):
         if not use[s]:
             continue
         key, _, _, _ = _triple_key(tris[s, 0], tris[s, 1], tris[s, 2])
-        b = _hash_slot(key, (1 << _BITMAP_BITS) - 1)
-        bitmap[b >> 6] |= np.uint64(1) << np.uint64(b & 63)
+        _bit_set(bitmap, key)
         i = _hash_slot(key, mask)
-        while table[2 * i + 1] >= 0:
+        while table[i] >= 0:
             i = (i + 1) & mask
-        table[2 * i] = key
-        table[2 * i + 1] = s
+        table[i] = s
     return table, bitmap
 
 
@@ -688,18 +710,16 @@ def _triangle_table(tris, use):
 def _triangle_lookup(table, bitmap, tris, a, b, c):
     """The smallest row of ``tris`` in ``table`` with vertex set ``{a, b, c}``, or -1."""
     key, lo, mid, hi = _triple_key(a, b, c)
-    bit = _hash_slot(key, (1 << _BITMAP_BITS) - 1)
-    if bitmap[bit >> 6] & (np.uint64(1) << np.uint64(bit & 63)) == np.uint64(0):
+    if not _bit_test(bitmap, key):
         return -1
-    mask = table.shape[0] // 2 - 1
+    mask = table.shape[0] - 1
     i = _hash_slot(key, mask)
     best = -1
-    while table[2 * i + 1] >= 0:
-        s = table[2 * i + 1]
-        if table[2 * i] == key:
-            _, xl, xm, xh = _triple_key(tris[s, 0], tris[s, 1], tris[s, 2])
-            if xl == lo and xm == mid and xh == hi and (best < 0 or s < best):
-                best = s
+    while table[i] >= 0:
+        s = table[i]
+        _, xl, xm, xh = _triple_key(tris[s, 0], tris[s, 1], tris[s, 2])
+        if xl == lo and xm == mid and xh == hi and (best < 0 or s < best):
+            best = s
         i = (i + 1) & mask
     return best
 
@@ -718,8 +738,10 @@ def flip_stats(T, H, orig, m, tris_in, removed, nremoved, n):
     size = _table_size(nremoved)
     mask = size - 1
     table = np.full(size, -1, np.int64)
+    bitmap = np.zeros(1 << (_BITMAP_BITS - 6), np.uint64)
     for i in range(nremoved):
         key = removed[i]
+        _bit_set(bitmap, key)
         j = _hash_slot(key, mask)
         while table[j] >= 0 and table[j] != key:
             j = (j + 1) & mask
@@ -731,16 +753,17 @@ def flip_stats(T, H, orig, m, tris_in, removed, nremoved, n):
         if 0 <= tw < e:
             continue
         v = orig[e]
-        if v == 0:
+        if v == 0 and nremoved > 0:
             a = T[e]
             b = T[_nx(e)]
             key = min(a, b) * n + max(a, b)
-            j = _hash_slot(key, mask)
-            while table[j] >= 0:
-                if table[j] == key:
-                    v = 1
-                    break
-                j = (j + 1) & mask
+            if _bit_test(bitmap, key):
+                j = _hash_slot(key, mask)
+                while table[j] >= 0:
+                    if table[j] == key:
+                        v = 1
+                        break
+                    j = (j + 1) & mask
         if v == 0:
             changed_edges += 1
         inp[e] = v
@@ -788,15 +811,14 @@ def rebuild_stats(tri, tris_in, h_in, signs, n):
     the changed edges.
     """
     m = tris_in.shape[0]
-    bad = np.zeros(3 * m, np.bool_)
-    for e in range(3 * m):
-        tw = h_in[e]
-        if tw > e and signs[e] == 1:
-            bad[e] = True
-            bad[tw] = True
     cand = np.empty(m, np.bool_)
     for s in range(m):
-        cand[s] = not (bad[3 * s] or bad[3 * s + 1] or bad[3 * s + 2])
+        ok = True
+        for e in range(3 * s, 3 * s + 3):
+            tw = h_in[e]
+            if tw >= 0 and signs[min(e, tw)] == 1:
+                ok = False
+        cand[s] = ok
     table, bitmap = _triangle_table(tris_in, cand)
     out = np.empty((m, 3), np.int64)
     src = np.full(m, -1, np.int64)
@@ -819,16 +841,14 @@ def rebuild_stats(tri, tris_in, h_in, signs, n):
         out[s, 1] = tri[j, 1]
         out[s, 2] = tri[j, 2]
         s += 1
-    count = 0
-    for e in range(3 * m):
-        if h_in[e] < e and not bad[e]:
-            count += 1
-    ikeys = np.empty(count, np.int64)
+    # Each input edge once (by its larger half-edge, or its only one), unless it fails.
+    ikeys = np.empty(3 * m, np.int64)
     r = 0
     for e in range(3 * m):
-        if h_in[e] < e and not bad[e]:
+        tw = h_in[e]
+        if tw < e and (tw < 0 or signs[tw] != 1):
             a = tris_in[e // 3, e % 3]
             b = tris_in[e // 3, (e % 3 + 1) % 3]
             ikeys[r] = min(a, b) * n + max(a, b)
             r += 1
-    return out, src, ikeys
+    return out, src, ikeys[:r]

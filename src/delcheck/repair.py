@@ -415,6 +415,7 @@ class _Work:
         self.points = points
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
+        self.xy = np.ascontiguousarray(points, dtype=np.float64)
         # Only [: 3 * m] is ever read; np.empty / np.zeros avoid touching the rest.
         self.T = np.empty(3 * cap, dtype=np.int64)
         self.H = np.empty(3 * cap, dtype=np.int64)
@@ -514,7 +515,7 @@ class _Work:
         res_e, res_quad, res_sign = self._resolved
         while True:
             ctl[_rk.M3] = 3 * self.m
-            npend = int(_rk.lawson(self.T, self.H, self.fixed, self.orig, self.px, self.py, self.stack,
+            npend = int(_rk.lawson(self.T, self.H, self.fixed, self.orig, self.xy, self.stack,
                                    self.instack, ctl, self.signs, self.removed, res_e, res_quad, res_sign,
                                    self.pend_e, self.pend_quad))
             if npend:
@@ -981,7 +982,7 @@ def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
     px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
     py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
     tri, keys, status, _ = _rk.rebuild(px, py, np.ascontiguousarray(ids, dtype=np.int64),
-                                       np.int64(max(len(points), 1)))
+                                       np.int64(max(len(points), 1)), np.zeros(1, dtype=np.int64))
     if status == _rk.BUILD_OK:
         w = _Work(points, tri, None, len(tri))
         w.H = None  # twins are not linked; the edges are only counted
@@ -1274,16 +1275,23 @@ def repair(
     else:
         from .validity import validate
 
-        validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
-        lap("validate")
-        errors = [f for f in validation.findings if f.severity == ERROR]
-        if errors or validation.mesh is None:
-            first = errors[0] if errors else None
-            raise InvalidMeshError(f"{first.code}: {first.message}" if first else "the input is not a valid mesh")
-        result.findings = list(validation.findings)
-        vertex_map = validation.vertex_map
-        mesh = validation.mesh
-        repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained)
+        speculation = (_Speculation(points) if _Speculation.worth_it(points, len(tris_in), mode, merge_duplicates)
+                       else None)
+        try:
+            validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
+            lap("validate")
+            errors = [f for f in validation.findings if f.severity == ERROR]
+            if errors or validation.mesh is None:
+                first = errors[0] if errors else None
+                raise InvalidMeshError(f"{first.code}: {first.message}" if first
+                                       else "the input is not a valid mesh")
+            result.findings = list(validation.findings)
+            vertex_map = validation.vertex_map
+            mesh = validation.mesh
+            repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation)
+        finally:
+            if speculation is not None:
+                speculation.stop()
         if isinstance(repaired, str):
             w, vertex_map = _rebuild(points, tris_in, np.zeros((0, 2), dtype=np.int64), merge_duplicates)
             result.rebuilt = True
@@ -1382,7 +1390,7 @@ FAR_MIN_TRIANGLES = 200_000
 FAR_FLIPS_PER_VERTEX = 2.5
 
 
-def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained):
+def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation=None):
     """Steps 1-3 on a valid mesh. Returns an :class:`_Outcome`, or a rebuild reason.
 
     When the mesh only needs flips (it covers the convex hull and uses every
@@ -1393,6 +1401,7 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     met no cocircular quadruple, the Delaunay triangulation is unique, so it
     is exactly what the flips would have reached, and it is put into the
     input's slots (:func:`_place_rebuilt`). Otherwise the flips go on.
+    ``speculation``: a :class:`_Speculation`, stopped as soon as it is not needed.
     """
     n = len(points)
     tris = mesh.triangles
@@ -1445,9 +1454,11 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
         w.start_tracking()
         if not constrained and signs is not None and m >= FAR_MIN_TRIANGLES:
             if not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
-                placed = _place_rebuilt(points, mesh, signs, vertex_map, w)
+                placed = _place_rebuilt(points, mesh, signs, vertex_map, w, speculation)
                 if placed is not None:
                     return placed
+        if speculation is not None:
+            speculation.stop()
         w.lawson()
         T = w.T[: 3 * w.m]
         out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines)
@@ -1455,6 +1466,8 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
             T.reshape(-1, 3), out_lines, np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks, True,
             lambda: _flip_stats(w, tris, n))
 
+    if speculation is not None:
+        speculation.stop()
     w.lawson()
     outside_points = []
     if len(unused):
@@ -1472,11 +1485,65 @@ def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]
     return src, int(changed)
 
 
-def _place_rebuilt(points, mesh, signs, vertex_map, w: _Work) -> _Outcome | None:
+class _Speculation:
+    """The Delaunay triangulation of all the points, built in a second thread meanwhile.
+
+    Started before the input is validated, on large inputs when a second
+    core is there: if the input turns out far from Delaunay, the rebuild is
+    ready (or nearly) when the flips give up. Otherwise :meth:`stop` cancels
+    it (the build checks a flag every 4096 points). It is used only when the
+    input has no duplicate points (it triangulates them all).
+    """
+
+    def __init__(self, points: np.ndarray):
+        import threading
+
+        n = len(points)
+        self.cancel = np.zeros(1, dtype=np.int64)
+        px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
+        py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
+        self._out = None
+
+        def run():
+            try:
+                self._out = _rk.rebuild(px, py, np.arange(n, dtype=np.int64), np.int64(max(n, 1)), self.cancel)
+            except BaseException:  # noqa: BLE001 - a failed speculation is simply not used
+                self._out = None
+
+        self._thread = threading.Thread(target=run, name="delcheck-rebuild", daemon=True)
+        self._thread.start()
+
+    @staticmethod
+    def worth_it(points: np.ndarray, m: int, mode: str, merge_duplicates: bool) -> bool:
+        import os
+
+        from ._dispatch import fast_kernels
+
+        if m < FAR_MIN_TRIANGLES or mode != "delaunay" or merge_duplicates or fast_kernels(m) is None:
+            return False
+        try:
+            cores = len(os.sched_getaffinity(0))
+        except (AttributeError, OSError):
+            cores = os.cpu_count() or 1
+        return cores >= 2 and os.environ.get("DELCHECK_THREADS", "1") != "0"
+
+    def result(self):
+        self._thread.join()
+        return self._out
+
+    def stop(self) -> None:
+        self.cancel[0] = 1
+        self._thread.join()
+
+
+def _place_rebuilt(points, mesh, signs, vertex_map, w: _Work, speculation=None) -> _Outcome | None:
     """The far path of :func:`_repair_in_place`; None when the flips must go on instead."""
     n = len(points)
     reps = np.flatnonzero(vertex_map == np.arange(n))
-    tri, rebuilt_keys, status, degenerate = _rk.rebuild(w.px, w.py, reps, np.int64(max(n, 1)))
+    built = speculation.result() if speculation is not None and len(reps) == n else None
+    if built is None or built[2] == _rk.BUILD_CANCELLED:
+        built = _rk.rebuild(w.px, w.py, reps, np.int64(max(n, 1)), np.zeros(1, dtype=np.int64))
+    tri, rebuilt_keys, status, degenerate = built
     m = len(mesh.triangles)
     if status != _rk.BUILD_OK or degenerate or len(tri) != m:
         return None
