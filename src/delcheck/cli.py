@@ -317,7 +317,19 @@ def entry() -> None:
 
     signal.signal(signal.SIGTERM, terminate)
     try:
-        main.main(prog_name="delcheck", standalone_mode=False)
+        try:
+            main.main(prog_name="delcheck", standalone_mode=False)
+        except SystemExit as done:
+            code = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+        else:
+            code = EXIT_OK
+        # Leave without interpreter finalization: a signal landing there could
+        # otherwise turn a finished run into a crash (numba's teardown) or exit 1.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
     except (click.exceptions.Abort, KeyboardInterrupt):
         # Files being written were already removed on the way up; leave at once,
         # so a late signal during interpreter shutdown cannot change the exit code.
