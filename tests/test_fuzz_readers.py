@@ -788,7 +788,7 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
             meshgen.write(path, points, tris, fmt)
         else:
             write_mesh(path, points, tris)
-    code, out, err = run_verify(path, True, options)
+    code, out, err = _timed(run_verify, path, True, options)
     COUNTS["extreme_scales"] = COUNTS.get("extreme_scales", 0) + 1
     doc = json.loads(out)
     xy = read_mesh(path).points[:, :2]  # what the file holds (text formats may round)
