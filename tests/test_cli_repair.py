@@ -169,9 +169,7 @@ def big_point_set(tmp_path_factory):
 
 
 @pytest.mark.parametrize("signame", ["SIGINT", "SIGTERM"])
-# Only early signals (start-up, reading): a signal around the first call of a
-# compiled kernel can crash numba (SIGSEGV, an open robustness finding).
-@pytest.mark.parametrize("delay", [0.4])
+@pytest.mark.parametrize("delay", [0.4, 1.0, 1.5])
 def test_interrupted_repair_leaves_no_partial_output(tmp_path, big_point_set, signame, delay):
     import shutil
     import signal

@@ -39,7 +39,8 @@ def _run(path, debug: bool, job):
     from .errors import DelcheckError
 
     try:
-        return job(), None, None
+        with _deferred_interrupts():
+            return job(), None, None
     except DelcheckError as exc:
         return None, exc.exit_code, _error_line(path, exc)
     except (KeyboardInterrupt, click.exceptions.Exit, click.ClickException):
@@ -50,6 +51,35 @@ def _run(path, debug: bool, job):
         if debug:
             traceback.print_exc(file=sys.stderr)
         return None, EXIT_INTERNAL, _error_line(path, f"internal error: {type(exc).__name__}: {exc}")
+
+
+@contextmanager
+def _deferred_interrupts():
+    """Hold Ctrl-C and SIGTERM until ``job`` returns, then raise KeyboardInterrupt.
+
+    An interrupt raised inside numba's dispatch machinery can crash the
+    process (SIGSEGV) instead of unwinding, so the library call is never
+    interrupted half-way; files it writes are atomic either way.
+    """
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+
+    def hold(signum, frame):
+        pending.append(signum)
+
+    previous = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+    if pending:
+        raise KeyboardInterrupt
 
 
 def _caused_by_interrupt(exc: BaseException) -> bool:
