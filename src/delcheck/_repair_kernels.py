@@ -455,8 +455,8 @@ def rebuild(px, py, ids, n, cancel):
 # The Lawson flip loop, with the bookkeeping for the statistics
 
 # ctl slots of :func:`lawson`
-SP, FLIPS, NREMOVED, SEED, M3, LIMIT, SP0, STATUS, LOWWATER, PROBE = range(10)
-CTL_SIZE = 10
+SP, FLIPS, NREMOVED, SEED, M3, LIMIT, SP0, STATUS, LOWWATER, PROBE, TRACK = range(11)
+CTL_SIZE = 11
 SEED_NONE, SEED_ALL, SEED_SIGNS = 0, 1, 2
 DONE, OVER_LIMIT = 0, 1
 
@@ -475,22 +475,22 @@ def _push(stack, sp, instack, H, fixed, e):
 
 
 @njit(cache=True, nogil=True)
-def _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n):
+def _flip(T, H, fixed, made, stack, sp, instack, e, removed, nrem, n, track):
     """Flip the interior edge ``e`` and push the four outer edges of its quad.
 
     Triangle ``(a, b, c)`` holds ``e = a -> b`` and its twin's triangle
     ``(b, a, d)``; afterwards they are ``(d, b, c)`` and ``(c, a, d)`` in the
-    same slots, with the new diagonal ``c - d``. ``orig`` (1: the edge in this
-    slot is an input edge) moves with the edges; the new diagonal gets 0, and
-    a removed input edge is appended to ``removed`` (key ``min * n + max``).
-    Returns ``(sp, nrem)``.
+    same slots, with the new diagonal ``c - d``. ``made`` (1: the edge in this
+    slot was made by a flip, 0: it is an input edge) moves with the edges; the
+    new diagonal gets 1. With ``track``, a removed input edge is appended to
+    ``removed`` (key ``min * n + max``). Returns ``(sp, nrem)``.
     """
     tw = H[e]
     al = _nx(e)
     ar = _pv(e)
     br = _nx(tw)
     bl = _pv(tw)
-    if orig[e] != 0:
+    if track and made[e] == 0:
         a = T[e]
         b = T[al]
         removed[nrem] = min(a, b) * n + max(a, b)
@@ -509,14 +509,14 @@ def _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n):
         H[har] = tw
     fixed[e] = fixed[bl]
     fixed[tw] = fixed[ar]
-    orig[e] = orig[bl]
-    orig[tw] = orig[ar]
+    made[e] = made[bl]
+    made[tw] = made[ar]
     H[ar] = bl
     H[bl] = ar
     fixed[ar] = 0
     fixed[bl] = 0
-    orig[ar] = 0
-    orig[bl] = 0
+    made[ar] = 1
+    made[bl] = 1
     sp = _push(stack, sp, instack, H, fixed, e)
     sp = _push(stack, sp, instack, H, fixed, al)
     sp = _push(stack, sp, instack, H, fixed, tw)
@@ -525,14 +525,15 @@ def _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n):
 
 
 @njit(cache=True, nogil=True)
-def lawson(T, H, fixed, orig, xy, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign,
+def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign,
            pend_e, pend_quad):
     """The Lawson flip loop over the flat arrays; returns the number of pending edges.
 
     ``xy``: the points, shape (n, 2), C-contiguous.
 
     ``ctl`` (int64, :data:`CTL_SIZE`) carries the state between calls: the
-    stack size ``SP``, ``FLIPS`` and ``NREMOVED`` so far. ``SEED`` first
+    stack size ``SP``, ``FLIPS`` and ``NREMOVED`` so far (see :func:`_flip`
+    for ``made`` and ``removed``, recorded when ``TRACK`` is set). ``SEED`` first
     fills the stack (then is reset): ``SEED_ALL`` every interior non-fixed
     edge by its smaller half-edge id, ascending, ``SEED_SIGNS`` only those
     whose ``signs`` (the check's in-circle signs, by smaller half-edge) are
@@ -559,6 +560,7 @@ def lawson(T, H, fixed, orig, xy, stack, instack, ctl, signs, removed, res_e, re
     sp = ctl[SP]
     flips = ctl[FLIPS]
     nrem = ctl[NREMOVED]
+    track = ctl[TRACK] != 0
     if ctl[SEED] != SEED_NONE:
         mode = ctl[SEED]
         ctl[SEED] = SEED_NONE
@@ -570,7 +572,7 @@ def lawson(T, H, fixed, orig, xy, stack, instack, ctl, signs, removed, res_e, re
                 stack[sp] = e
                 instack[e] = 1
                 sp += 1
-            else:
+            elif instack[e] != 0:  # (reading leaves a fresh zeroed array untouched)
                 instack[e] = 0
         ctl[SP0] = sp
         ctl[LOWWATER] = sp
@@ -585,7 +587,7 @@ def lawson(T, H, fixed, orig, xy, stack, instack, ctl, signs, removed, res_e, re
             sp = _push(stack, sp, instack, H, fixed, e)
             continue
         if res_sign[k] > 0:
-            sp, nrem = _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n)
+            sp, nrem = _flip(T, H, fixed, made, stack, sp, instack, e, removed, nrem, n, track)
             flips += 1
     limit = ctl[LIMIT]
     sp0 = ctl[SP0]
@@ -625,7 +627,7 @@ def lawson(T, H, fixed, orig, xy, stack, instack, ctl, signs, removed, res_e, re
             pend_quad[npend, 3] = d
             npend += 1
         elif s > 0:
-            sp, nrem = _flip(T, H, fixed, orig, stack, sp, instack, e, removed, nrem, n)
+            sp, nrem = _flip(T, H, fixed, made, stack, sp, instack, e, removed, nrem, n, track)
             flips += 1
     ctl[SP] = sp
     ctl[FLIPS] = flips
@@ -725,12 +727,12 @@ def _triangle_lookup(table, bitmap, tris, a, b, c):
 
 
 @njit(cache=True, nogil=True)
-def flip_stats(T, H, orig, m, tris_in, removed, nremoved, n):
+def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp):
     """``source_triangles`` and ``edges_changed`` after flips only (input triangles kept their slots).
 
-    An edge of the result is an input edge when its slot still carries the
-    input flag, or when it is among the input edges a flip removed (it was
-    flipped back later). A slot holding its input triangle's vertex set is
+    An edge of the result is an input edge when its slot's ``made`` flag is
+    0, or when it is among the input edges a flip removed (it was flipped
+    back later). ``inp``: uint8 scratch of ``3 * m``. A slot holding its input triangle's vertex set is
     its own source; any other triangle whose three edges are input edges is
     an input triangle too (three input edges around an empty triangle bound
     an input triangle), looked up among the changed input triangles.
@@ -746,13 +748,12 @@ def flip_stats(T, H, orig, m, tris_in, removed, nremoved, n):
         while table[j] >= 0 and table[j] != key:
             j = (j + 1) & mask
         table[j] = key
-    inp = np.empty(3 * m, np.uint8)
     changed_edges = 0
     for e in range(3 * m):
         tw = H[e]
         if 0 <= tw < e:
             continue
-        v = orig[e]
+        v = 1 - made[e]
         if v == 0 and nremoved > 0:
             a = T[e]
             b = T[_nx(e)]
@@ -795,14 +796,36 @@ def flip_stats(T, H, orig, m, tris_in, removed, nremoved, n):
 
 
 @njit(cache=True, nogil=True)
-def rebuild_stats(tri, tris_in, h_in, signs, n):
+def edge_flags(h_in, signs):
+    """Per input triangle, what :func:`rebuild_stats` needs of its twins (before flips change them).
+
+    Bit ``j``: edge ``j`` fails (in-circle sign 1); bit ``3 + j``: half-edge
+    ``j`` stands for its edge (it is the larger of the two, or the only one).
+    """
+    m = h_in.shape[0] // 3
+    flags = np.zeros(m, np.uint8)
+    for s in range(m):
+        f = 0
+        for j in range(3):
+            e = 3 * s + j
+            tw = h_in[e]
+            if tw >= 0 and signs[min(e, tw)] == 1:
+                f |= 1 << j
+            if tw < e:
+                f |= 8 << j
+        flags[s] = f
+    return flags
+
+
+@njit(cache=True, nogil=True)
+def rebuild_stats(tri, tris_in, flags, n):
     """Place a rebuilt triangulation in the input's slots.
 
     ``tri``: the Delaunay triangulation (as from :func:`rebuild`), with as
-    many triangles as the input ``tris_in`` / ``h_in`` (CCW, the same points
-    and hull). An input edge whose in-circle sign (``signs``, by smaller
-    half-edge) is 1 is in no Delaunay triangulation, nor is an input
-    triangle with such an edge; the other input triangles are hashed, and
+    many triangles as the input ``tris_in`` (CCW, the same points and hull);
+    ``flags`` from :func:`edge_flags`. An input edge whose in-circle sign is
+    1 is in no Delaunay triangulation, nor is an input triangle with such an
+    edge; the other input triangles are hashed, and
     each rebuilt triangle found among them goes to that slot with the input's
     vertex order. The other rebuilt triangles fill the free slots in order.
 
@@ -813,12 +836,7 @@ def rebuild_stats(tri, tris_in, h_in, signs, n):
     m = tris_in.shape[0]
     cand = np.empty(m, np.bool_)
     for s in range(m):
-        ok = True
-        for e in range(3 * s, 3 * s + 3):
-            tw = h_in[e]
-            if tw >= 0 and signs[min(e, tw)] == 1:
-                ok = False
-        cand[s] = ok
+        cand[s] = (flags[s] & 7) == 0
     table, bitmap = _triangle_table(tris_in, cand)
     out = np.empty((m, 3), np.int64)
     src = np.full(m, -1, np.int64)
@@ -844,11 +862,12 @@ def rebuild_stats(tri, tris_in, h_in, signs, n):
     # Each input edge once (by its larger half-edge, or its only one), unless it fails.
     ikeys = np.empty(3 * m, np.int64)
     r = 0
-    for e in range(3 * m):
-        tw = h_in[e]
-        if tw < e and (tw < 0 or signs[tw] != 1):
-            a = tris_in[e // 3, e % 3]
-            b = tris_in[e // 3, (e % 3 + 1) % 3]
-            ikeys[r] = min(a, b) * n + max(a, b)
-            r += 1
+    for s in range(m):
+        f = flags[s]
+        for j in range(3):
+            if (f >> (3 + j)) & 1 and not (f >> j) & 1:
+                a = tris_in[s, j]
+                b = tris_in[s, (j + 1) % 3]
+                ikeys[r] = min(a, b) * n + max(a, b)
+                r += 1
     return out, src, ikeys[:r]

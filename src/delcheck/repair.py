@@ -409,21 +409,30 @@ class _Work:
 
     PENDING = 4096
 
-    def __init__(self, points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, capacity: int):
+    def __init__(self, points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray | None, capacity: int,
+                 adopt: bool = False):
+        """``adopt``: use ``triangles`` and ``halfedges`` (int64, C-contiguous) as the
+        working arrays themselves, without copying (they are modified); needs
+        ``capacity <= len(triangles)``."""
         m = len(triangles)
         cap = max(capacity, m, 1)
         self.points = points
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
         self.xy = np.ascontiguousarray(points, dtype=np.float64)
-        # Only [: 3 * m] is ever read; np.empty / np.zeros avoid touching the rest.
-        self.T = np.empty(3 * cap, dtype=np.int64)
-        self.H = np.empty(3 * cap, dtype=np.int64)
-        self.T[: 3 * m] = triangles.reshape(-1)
-        if halfedges is not None:
-            self.H[: 3 * m] = halfedges
+        if adopt and cap == m and triangles.dtype == np.int64 and triangles.flags.c_contiguous \
+                and halfedges is not None and halfedges.dtype == np.int64 and halfedges.flags.c_contiguous:
+            self.T = triangles.reshape(-1)
+            self.H = halfedges
+        else:
+            # Only [: 3 * m] is ever read; np.empty / np.zeros avoid touching the rest.
+            self.T = np.empty(3 * cap, dtype=np.int64)
+            self.H = np.empty(3 * cap, dtype=np.int64)
+            self.T[: 3 * m] = triangles.reshape(-1)
+            if halfedges is not None:
+                self.H[: 3 * m] = halfedges
         self.fixed = np.zeros(3 * cap, dtype=np.uint8)
-        self.orig = np.zeros(3 * cap, dtype=np.uint8)  # 1: an input edge (only while tracking)
+        self.made = np.zeros(3 * cap, dtype=np.uint8)  # 1: made by a flip (see _rk._flip)
         self.outside = np.zeros(cap, dtype=bool)
         self.stack = np.empty(3 * cap, dtype=np.int64)
         self.instack = np.zeros(3 * cap, dtype=np.uint8)
@@ -470,7 +479,7 @@ class _Work:
         self.T = grow(self.T, 3 * new, -1)
         self.H = grow(self.H, 3 * new, -1)
         self.fixed = grow(self.fixed, 3 * new, 0)
-        self.orig = grow(self.orig, 3 * new, 0)
+        self.made = grow(self.made, 3 * new, 1)
         self.instack = grow(self.instack, 3 * new, 0)
         self.stack = grow(self.stack, 3 * new, 0)
         self.outside = grow(self.outside, new, False)
@@ -498,9 +507,13 @@ class _Work:
         self.ctl[_rk.SEED] = _rk.SEED_SIGNS
 
     def start_tracking(self) -> None:
-        """Mark every current edge as an input edge, for :func:`_rk.flip_stats` after flips only."""
-        self.orig[: 3 * self.m] = 1
-        self.removed = np.empty(2 * self.m + 16, dtype=np.int64)
+        """Record the input edges flips remove, for :func:`_rk.flip_stats` (after flips only).
+
+        Every current edge must be an input edge (``made`` all 0: nothing but
+        flips has changed the triangles).
+        """
+        self.removed = np.empty(2 * self.m + 16, dtype=np.int64)  # at most one entry per input edge
+        self.ctl[_rk.TRACK] = 1
         self.tracking = True
 
     def lawson(self, limit: int = -1) -> bool:
@@ -515,7 +528,7 @@ class _Work:
         res_e, res_quad, res_sign = self._resolved
         while True:
             ctl[_rk.M3] = 3 * self.m
-            npend = int(_rk.lawson(self.T, self.H, self.fixed, self.orig, self.xy, self.stack,
+            npend = int(_rk.lawson(self.T, self.H, self.fixed, self.made, self.xy, self.stack,
                                    self.instack, ctl, self.signs, self.removed, res_e, res_quad, res_sign,
                                    self.pend_e, self.pend_quad))
             if npend:
@@ -1248,7 +1261,7 @@ def repair(
     tris_in = np.zeros((0, 3), dtype=np.int64) if triangles is None else np.asarray(triangles)
     if tris_in.size and (tris_in.ndim != 2 or tris_in.shape[1] != 3):
         raise UsageError("triangles must have shape (m, 3)")
-    tris_in = tris_in.reshape(-1, 3).astype(np.int64)
+    tris_in = tris_in.reshape(-1, 3).astype(np.int64, copy=False)  # never modified
     constrained = mode == "constrained"
     lines_in = (np.zeros((0, 2), dtype=np.int64) if (lines is None or not constrained)
                 else np.asarray(lines, dtype=np.int64).reshape(-1, 2))
@@ -1288,7 +1301,9 @@ def repair(
             result.findings = list(validation.findings)
             vertex_map = validation.vertex_map
             mesh = validation.mesh
-            repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation)
+            same = not merge_duplicates or bool((vertex_map == np.arange(n)).all())
+            repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation,
+                                        original=tris_in if same else None)
         finally:
             if speculation is not None:
                 speculation.stop()
@@ -1390,7 +1405,8 @@ FAR_MIN_TRIANGLES = 200_000
 FAR_FLIPS_PER_VERTEX = 2.5
 
 
-def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation=None):
+def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation=None,
+                     original=None):
     """Steps 1-3 on a valid mesh. Returns an :class:`_Outcome`, or a rebuild reason.
 
     When the mesh only needs flips (it covers the convex hull and uses every
@@ -1402,12 +1418,23 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     is exactly what the flips would have reached, and it is put into the
     input's slots (:func:`_place_rebuilt`). Otherwise the flips go on.
     ``speculation``: a :class:`_Speculation`, stopped as soon as it is not needed.
+    ``original``: when not None, an array equal to ``mesh.triangles``, kept
+    intact for the statistics, so that the flips may work in the mesh's own
+    arrays.
     """
     n = len(points)
     tris = mesh.triangles
     m = len(tris)
     unused = validation.unused_points
-    w = _Work(points, tris, mesh.halfedges, m + 2 * len(unused) + 16)
+    signs = validation.halfedge_signs
+    plain = (not constrained and not len(unused) and validation.boundary_is_convex_hull and signs is not None
+             and original is not None)
+    if plain:  # flips only, in the mesh's arrays
+        w = _Work(points, tris, mesh.halfedges, m, adopt=True)
+        flags = _rk.edge_flags(mesh.halfedges, signs) if m >= FAR_MIN_TRIANGLES else None
+        tris = original
+    else:
+        w = _Work(points, tris, mesh.halfedges, m + 2 * len(unused) + 16)
 
     line_set: set[tuple[int, int]] = set()
     if constrained and len(lines_in):
@@ -1444,7 +1471,6 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
         w.fixed[tw[tw >= 0]] = 1
 
     only_flips = w.m == m and not len(unused)
-    signs = validation.halfedge_signs
     if signs is not None and w.m == m:
         w.push_failing(signs)
     else:
@@ -1452,9 +1478,9 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     no_lines = np.zeros((0, 2), dtype=np.int64)
     if only_flips:
         w.start_tracking()
-        if not constrained and signs is not None and m >= FAR_MIN_TRIANGLES:
+        if plain and flags is not None:
             if not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
-                placed = _place_rebuilt(points, mesh, signs, vertex_map, w, speculation)
+                placed = _place_rebuilt(points, tris, flags, vertex_map, w, speculation)
                 if placed is not None:
                     return placed
         if speculation is not None:
@@ -1480,8 +1506,9 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
 
 
 def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
-    src, changed = _rk.flip_stats(w.T, w.H, w.orig, w.m, np.ascontiguousarray(tris_in, dtype=np.int64),
-                                  w.removed, w.ctl[_rk.NREMOVED], np.int64(max(n, 1)))
+    # (the queue flags are all 0 again, and no longer needed: scratch for flip_stats)
+    src, changed = _rk.flip_stats(w.T, w.H, w.made, w.m, np.ascontiguousarray(tris_in, dtype=np.int64),
+                                  w.removed, w.ctl[_rk.NREMOVED], np.int64(max(n, 1)), w.instack[: 3 * w.m])
     return src, int(changed)
 
 
@@ -1536,7 +1563,7 @@ class _Speculation:
         self._thread.join()
 
 
-def _place_rebuilt(points, mesh, signs, vertex_map, w: _Work, speculation=None) -> _Outcome | None:
+def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None) -> _Outcome | None:
     """The far path of :func:`_repair_in_place`; None when the flips must go on instead."""
     n = len(points)
     reps = np.flatnonzero(vertex_map == np.arange(n))
@@ -1544,12 +1571,11 @@ def _place_rebuilt(points, mesh, signs, vertex_map, w: _Work, speculation=None) 
     if built is None or built[2] == _rk.BUILD_CANCELLED:
         built = _rk.rebuild(w.px, w.py, reps, np.int64(max(n, 1)), np.zeros(1, dtype=np.int64))
     tri, rebuilt_keys, status, degenerate = built
-    m = len(mesh.triangles)
+    m = len(tris_in)
     if status != _rk.BUILD_OK or degenerate or len(tri) != m:
         return None
-    out, src, input_keys = _rk.rebuild_stats(
-        tri, np.ascontiguousarray(mesh.triangles, dtype=np.int64), np.ascontiguousarray(mesh.halfedges),
-        np.ascontiguousarray(signs, dtype=np.int8), np.int64(max(n, 1)))
+    out, src, input_keys = _rk.rebuild_stats(tri, np.ascontiguousarray(tris_in, dtype=np.int64), flags,
+                                             np.int64(max(n, 1)))
 
     def stats():
         return src, len(rebuilt_keys) - _common_count(rebuilt_keys, input_keys)
