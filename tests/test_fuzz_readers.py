@@ -22,8 +22,9 @@ and for every input:
   happens to be a valid mesh), never 4, never a traceback; with
   ``--format json`` stdout is exactly one JSON object carrying the same
   exit code;
-* each of the two takes less than :data:`TIME_LIMIT` seconds, and a guard
-  aborts an input after :data:`HANG_LIMIT` seconds (a hang);
+* each of the two takes less than :data:`TIME_LIMIT` seconds of CPU (a slow
+  run is repeated twice before it counts), and a wall-clock guard aborts an
+  input after :data:`HANG_LIMIT` seconds (a hang);
 * memory stays bounded: the campaign runs under ``RLIMIT_AS`` = current
   address space + 1 GB (Linux); an input whose allocation is refused under
   it is replayed in a fresh process *without* the limit, watched, and killed
@@ -36,14 +37,21 @@ Every input also goes through the differential check of the fast readers: when
 a fast reader accepts a file, meshio's reader must give the same MeshData (or
 fail too).
 
-CI runs a few hundred inputs (under 90 s). The long campaign::
+Half of the mutated inputs run with the compiled paths forced on (the fast
+check, the compiled PLY face walk, the compiled exact predicates), and each
+draws a verify option (``--constrained``, ``--merge-duplicates``,
+``--tolerance``, ``--method paper``). Valid meshes at extreme scales are also
+checked against the exact oracle through the CLI.
+
+CI runs about 1,700 inputs (about 10 s of CPU). The long campaign::
 
     DELCHECK_FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz_readers.py -p no:cacheprovider
 
 sets the number of examples of *each* hypothesis test (``docs/robustness.md``
 says what it found). ``DELCHECK_FUZZ_SEED`` fixes hypothesis' seed.
-Minimal reproducers of past findings live in ``tests/fixtures/fuzz/`` and are
-replayed by :func:`test_fixture_reproducers`.
+Minimal reproducers of fixed findings live in ``tests/fixtures/fuzz/`` and are
+replayed by :func:`test_fixture_reproducers`; those of open findings are in
+``tests/fixtures/fuzz/open/`` (see its README and :data:`KNOWN_OPEN`).
 """
 
 from __future__ import annotations
@@ -136,14 +144,17 @@ def replay_without_limit(path: Path) -> tuple[bool, int, float] | None:
     finally:
         resource.setrlimit(resource.RLIMIT_AS, saved)
     t0, peak, killed = time.perf_counter(), 0, False
-    while proc.poll() is None:
-        peak = max(peak, _vm_rss(proc.pid))
-        if peak > REPLAY_RSS_KILL or time.perf_counter() - t0 > REPLAY_SECONDS:
+    try:
+        while proc.poll() is None:
+            peak = max(peak, _vm_rss(proc.pid))
+            if peak > REPLAY_RSS_KILL or time.perf_counter() - t0 > REPLAY_SECONDS:
+                killed = True
+                break
+            time.sleep(0.01)
+    finally:
+        if proc.poll() is None:
             proc.kill()
-            killed = True
-            break
-        time.sleep(0.01)
-    proc.wait()
+        proc.wait()
     _REPLAYED[key] = (killed, peak, time.perf_counter() - t0)
     return _REPLAYED[key]
 
@@ -187,8 +198,8 @@ def _maybe_seed(f):
     return seed(int(_SEED))(f) if _SEED else f
 
 
-# Inputs checked per test, for docs/robustness.md (printed with -s, or written
-# as JSON to $DELCHECK_FUZZ_COUNTS).
+# Inputs checked per test and exit code, refused allocations, known findings, the peak RSS growth:
+# for docs/robustness.md, written as JSON to $DELCHECK_FUZZ_COUNTS at the end of the module.
 COUNTS: dict[str, int] = {}
 
 
@@ -359,15 +370,17 @@ def _slow(start: tuple[float, float], what: str) -> None:
 def check_read(path: Path) -> MeshData | None:
     """read_mesh gives a MeshData or a one-line ReadError, in time."""
     start = _clock()
+    message = None
     with hang_guard():
         try:
             data = read_mesh(path)
         except ReadError as exc:
             message = str(exc)
-            assert message and "\n" not in message, repr(message)
-            _allocation_failure(path, message)
             data = None
     _slow(start, "read_mesh")
+    if message is not None:
+        assert message and "\n" not in message, repr(message)
+        _allocation_failure(path, message)
     if data is not None:
         assert isinstance(data, MeshData)
         assert data.points.dtype == np.float64 and data.points.ndim == 2 and data.points.shape[1] in (2, 3)
