@@ -36,6 +36,7 @@ import itertools
 import json
 import math
 import os
+import zlib
 from fractions import Fraction
 
 import numpy as np
@@ -54,7 +55,8 @@ _CONTRIBUTORS: set[str] = set()
 
 @pytest.fixture
 def rng(request):
-    return np.random.default_rng(abs(hash(request.node.name)) % 2**32)
+    """A generator seeded by the test's name: the same rows on every run."""
+    return np.random.default_rng(zlib.crc32(request.node.name.encode()))
 
 
 # ---------------------------------------------------------------------------
@@ -111,8 +113,12 @@ def _subsample(signs: np.ndarray, k: int | None, rng) -> np.ndarray:
 
 
 def _integer_check(fn, pts, got, k, rng):
-    """predicates on a subsample of at most k rows (its integer path) agrees with `got`."""
-    idx = np.arange(len(got)) if len(got) <= k else np.sort(rng.choice(len(got), k, replace=False))
+    """predicates on a subsample of at most k rows (its integer path) agrees with `got`.
+
+    Fewer rows than predicates.COMPILED_EXACT_MIN_ROWS took the integer path already."""
+    if len(got) < P.COMPILED_EXACT_MIN_ROWS:
+        return
+    idx = np.sort(rng.choice(len(got), min(k, len(got)), replace=False))
     sub = fn(*(p[idx] for p in pts))
     bad = np.flatnonzero(sub != got[idx])
     assert len(bad) == 0, f"integer path != kernels at {[p[idx][bad[0]] for p in pts]}: {sub[bad[0]]}"
