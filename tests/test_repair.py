@@ -702,6 +702,16 @@ def test_speculative_rebuild_gives_the_same_result():
         c = repair(pts, bad)
     assert calls == [] and tri_set(c.triangles) == tri_set(tris)
     assert_stats(pts, bad, c)
+    # the heuristic: an input full of obtuse triangles is worth a second thread
+    import os
+
+    import delcheck.repair as rep
+
+    with large_paths():
+        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+        assert rep._Speculation.worth_it(pts, meshgen.sweep_triangulation(pts), "delaunay", False) == (cores >= 2)
+        assert not rep._Speculation.worth_it(pts, tris, "delaunay", False)
+        assert not rep._Speculation.worth_it(pts, meshgen.sweep_triangulation(pts), "constrained", False)
     # invalid input (duplicate points): the error, and no thread left behind
     import threading
 

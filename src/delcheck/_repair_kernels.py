@@ -16,10 +16,39 @@ slower path that settles such calls in Python.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ._kernels import (_FILTER_FAIL, UNDECIDED, WORKSPACE_SIZE, _incircle_filter, _orient2d_filter,
                        incircle_nb_ws, orient2d_nb_ws)
+
+# ---------------------------------------------------------------------------
+# A memory prefetch hint (no effect on results)
+
+
+@intrinsic
+def _prefetch(typingctx, arr, idx):
+    """Ask the CPU to fetch ``arr[idx]`` into cache (LLVM ``llvm.prefetch``); ``idx`` must be in range."""
+    if not isinstance(arr, types.Array):
+        return None
+    sig = types.void(arr, types.intp)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0")
+        # read, high temporal locality, data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
 
 # ---------------------------------------------------------------------------
 # Predicates: the float filter inlined, the exact stage called only when it fails
@@ -597,6 +626,25 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
     npend = 0
     status = DONE
     while sp > 0 and npend < cap:
+        # The loop is bound by memory latency (vertex ids are in no spatial
+        # order): fetch, in stages, what the edges a few places down the
+        # stack will need.
+        if sp > 16:
+            f = stack[sp - 17]
+            _prefetch(T, f)
+            _prefetch(H, f)
+        if sp > 8:
+            f = stack[sp - 9]
+            _prefetch(xy, T[f])
+            _prefetch(xy, T[_nx(f)])
+            _prefetch(xy, T[_pv(f)])
+            g = H[f]
+            if g >= 0:
+                _prefetch(T, _pv(g))
+        if sp > 4:
+            g = H[stack[sp - 5]]
+            if g >= 0:
+                _prefetch(xy, T[_pv(g)])
         if limit >= 0:
             if flips > limit:
                 status = OVER_LIMIT

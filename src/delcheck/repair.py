@@ -1288,7 +1288,7 @@ def repair(
     else:
         from .validity import validate
 
-        speculation = (_Speculation(points) if _Speculation.worth_it(points, len(tris_in), mode, merge_duplicates)
+        speculation = (_Speculation(points) if _Speculation.worth_it(points, tris_in, mode, merge_duplicates)
                        else None)
         try:
             validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
@@ -1515,11 +1515,13 @@ def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]
 class _Speculation:
     """The Delaunay triangulation of all the points, built in a second thread meanwhile.
 
-    Started before the input is validated, on large inputs when a second
-    core is there: if the input turns out far from Delaunay, the rebuild is
-    ready (or nearly) when the flips give up. Otherwise :meth:`stop` cancels
-    it (the build checks a flag every 4096 points). It is used only when the
-    input has no duplicate points (it triangulates them all).
+    Started before the input is validated, on large inputs that look far
+    from Delaunay (:meth:`worth_it`) when a second core is there: if the
+    flips then give up, the rebuild is ready (or nearly). Otherwise
+    :meth:`stop` cancels it (the build checks a flag every 4096 points). It
+    is used only when the input has no duplicate points (it triangulates
+    them all), and only where the same rebuild would be computed anyway: it
+    changes the time taken, never the result.
     """
 
     def __init__(self, points: np.ndarray):
@@ -1540,19 +1542,39 @@ class _Speculation:
         self._thread = threading.Thread(target=run, name="delcheck-rebuild", daemon=True)
         self._thread.start()
 
+    # Speculate when more than this fraction of a sample of the input triangles
+    # has an angle above 150 degrees (Delaunay triangulations of real point
+    # sets have few: 0.7% of the random 1M benchmark's, 6% with 10% of the
+    # edges flipped, 99.6% of the x-sorted sweep's).
+    OBTUSE_FRACTION = 0.25
+    SAMPLE = 4096
+
     @staticmethod
-    def worth_it(points: np.ndarray, m: int, mode: str, merge_duplicates: bool) -> bool:
+    def worth_it(points: np.ndarray, triangles: np.ndarray, mode: str, merge_duplicates: bool) -> bool:
         import os
 
         from ._dispatch import fast_kernels
 
+        m = len(triangles)
         if m < FAR_MIN_TRIANGLES or mode != "delaunay" or merge_duplicates or fast_kernels(m) is None:
+            return False
+        if os.environ.get("DELCHECK_THREADS", "1") == "0":
             return False
         try:
             cores = len(os.sched_getaffinity(0))
         except (AttributeError, OSError):
             cores = os.cpu_count() or 1
-        return cores >= 2 and os.environ.get("DELCHECK_THREADS", "1") != "0"
+        if cores < 2:
+            return False
+        t = triangles[np.linspace(0, m - 1, _Speculation.SAMPLE).astype(np.int64)]
+        if t.min() < 0 or t.max() >= len(points):
+            return False  # invalid: validation will say so
+        with np.errstate(all="ignore"):
+            a, b, c = points[t[:, 0]], points[t[:, 1]], points[t[:, 2]]
+            sq = np.sort(np.stack([((b - c) ** 2).sum(1), ((c - a) ** 2).sum(1), ((a - b) ** 2).sum(1)], 1), 1)
+            # the angle opposite the longest side is above 150 degrees: cos < -cos(30)
+            obtuse = sq[:, 0] + sq[:, 1] - sq[:, 2] < -np.sqrt(3.0) * np.sqrt(sq[:, 0] * sq[:, 1])
+        return bool(np.count_nonzero(obtuse) > _Speculation.OBTUSE_FRACTION * len(t))
 
     def result(self):
         self._thread.join()
