@@ -775,12 +775,13 @@ def _triangle_lookup(table, bitmap, tris, a, b, c):
 
 
 @njit(cache=True, nogil=True)
-def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp):
+def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp, src):
     """``source_triangles`` and ``edges_changed`` after flips only (input triangles kept their slots).
 
     An edge of the result is an input edge when its slot's ``made`` flag is
     0, or when it is among the input edges a flip removed (it was flipped
-    back later). ``inp``: uint8 scratch of ``3 * m``. A slot holding its input triangle's vertex set is
+    back later). ``inp``: uint8 scratch of ``3 * m``; ``src`` (int64, ``m``)
+    receives ``source_triangles``. Returns ``edges_changed``. A slot holding its input triangle's vertex set is
     its own source; any other triangle whose three edges are input edges is
     an input triangle too (three input edges around an empty triangle bound
     an input triangle), looked up among the changed input triangles.
@@ -819,7 +820,6 @@ def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp):
         if tw >= 0:
             inp[tw] = v
     m_in = tris_in.shape[0]
-    src = np.full(m, -1, np.int64)
     same = np.zeros(m_in, np.bool_)
     candidates = 0
     for s in range(m):
@@ -834,13 +834,15 @@ def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp):
         if inp[3 * s] != 0 and inp[3 * s + 1] != 0 and inp[3 * s + 2] != 0:
             src[s] = -2
             candidates += 1
+        else:
+            src[s] = -1
     if candidates:
         changed = ~same
         ttable, bitmap = _triangle_table(tris_in, changed)
         for s in range(m):
             if src[s] == -2:
                 src[s] = _triangle_lookup(ttable, bitmap, tris_in, T[3 * s], T[3 * s + 1], T[3 * s + 2])
-    return src, changed_edges
+    return changed_edges
 
 
 @njit(cache=True, nogil=True)
@@ -866,7 +868,7 @@ def edge_flags(h_in, signs):
 
 
 @njit(cache=True, nogil=True)
-def rebuild_stats(tri, tris_in, flags, n):
+def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
     """Place a rebuilt triangulation in the input's slots.
 
     ``tri``: the Delaunay triangulation (as from :func:`rebuild`), with as
@@ -877,17 +879,17 @@ def rebuild_stats(tri, tris_in, flags, n):
     each rebuilt triangle found among them goes to that slot with the input's
     vertex order. The other rebuilt triangles fill the free slots in order.
 
-    Returns ``(triangles, source, input_keys)``: the keys (``min * n +
-    max``) of the input edges that may be Delaunay, each once, for counting
-    the changed edges.
+    Fills ``out`` (the triangles, (m, 3)), ``src`` (``source_triangles``,
+    (m,)) and ``ikeys`` (room for ``3 * m``: the keys ``min * n + max`` of
+    the input edges that may be Delaunay, each once, for counting the
+    changed edges); returns the number of keys.
     """
     m = tris_in.shape[0]
     cand = np.empty(m, np.bool_)
     for s in range(m):
         cand[s] = (flags[s] & 7) == 0
     table, bitmap = _triangle_table(tris_in, cand)
-    out = np.empty((m, 3), np.int64)
-    src = np.full(m, -1, np.int64)
+    src[:] = -1
     is_new = np.empty(tri.shape[0], np.bool_)
     for j in range(tri.shape[0]):
         s = _triangle_lookup(table, bitmap, tris_in, tri[j, 0], tri[j, 1], tri[j, 2])
@@ -908,7 +910,6 @@ def rebuild_stats(tri, tris_in, flags, n):
         out[s, 2] = tri[j, 2]
         s += 1
     # Each input edge once (by its larger half-edge, or its only one), unless it fails.
-    ikeys = np.empty(3 * m, np.int64)
     r = 0
     for s in range(m):
         f = flags[s]
@@ -918,4 +919,22 @@ def rebuild_stats(tri, tris_in, flags, n):
                 b = tris_in[s, (j + 1) % 3]
                 ikeys[r] = min(a, b) * n + max(a, b)
                 r += 1
-    return out, src, ikeys[:r]
+    return r
+
+
+@njit(cache=True, nogil=True)
+def count_common(a, b):
+    """How many values two sorted, duplicate-free arrays share."""
+    i = 0
+    j = 0
+    c = 0
+    while i < a.shape[0] and j < b.shape[0]:
+        if a[i] < b[j]:
+            i += 1
+        elif a[i] > b[j]:
+            j += 1
+        else:
+            c += 1
+            i += 1
+            j += 1
+    return c

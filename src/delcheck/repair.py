@@ -1506,9 +1506,11 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
 
 
 def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
-    # (the queue flags are all 0 again, and no longer needed: scratch for flip_stats)
-    src, changed = _rk.flip_stats(w.T, w.H, w.made, w.m, np.ascontiguousarray(tris_in, dtype=np.int64),
-                                  w.removed, w.ctl[_rk.NREMOVED], np.int64(max(n, 1)), w.instack[: 3 * w.m])
+    # The flip loop is done: its queue flags (all 0 again) and its stack are free to hold the results
+    # (fresh arrays of this size cost page faults).
+    src = w.stack[: w.m]
+    changed = _rk.flip_stats(w.T, w.H, w.made, w.m, np.ascontiguousarray(tris_in, dtype=np.int64), w.removed,
+                             w.ctl[_rk.NREMOVED], np.int64(max(n, 1)), w.instack[: 3 * w.m], src)
     return src, int(changed)
 
 
@@ -1596,11 +1598,18 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     m = len(tris_in)
     if status != _rk.BUILD_OK or degenerate or len(tri) != m:
         return None
-    out, src, input_keys = _rk.rebuild_stats(tri, np.ascontiguousarray(tris_in, dtype=np.int64), flags,
-                                             np.int64(max(n, 1)))
+    # The flips are abandoned: their arrays hold the results (fresh ones would cost page faults).
+    out = w.T[: 3 * m].reshape(m, 3)
+    src = w.H[:m]
+    input_keys = w.stack[: 3 * m]
+    k = _rk.rebuild_stats(tri, np.ascontiguousarray(tris_in, dtype=np.int64), flags, np.int64(max(n, 1)), out, src,
+                          input_keys)
+    input_keys = input_keys[:k]
 
     def stats():
-        return src, len(rebuilt_keys) - _common_count(rebuilt_keys, input_keys)
+        rebuilt_keys.sort()
+        input_keys.sort()
+        return src, len(rebuilt_keys) - int(_rk.count_common(rebuilt_keys, input_keys))
 
     return _Outcome(out, np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks,
                     True, stats)
