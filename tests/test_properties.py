@@ -18,7 +18,8 @@ or a sweep and random flips. This module adds, for both verify and repair:
   flips** of it, the x-sorted sweep, **non-convex domains** (triangles
   removed: concavities, holes, pinched vertices), **unused points**, the
   L-shaped and holed PSLG domains of meshgen with random interior
-  constraints, and **terrain** files (3D height fields).
+  constraints, **terrain** files (3D height fields), and files repaired
+  from one format into another.
 
 Properties: verify agrees with the exact oracle (tests/oracle.py) in both
 modes; repair's output is exactly Delaunay (constrained Delaunay in
@@ -418,3 +419,37 @@ def test_terrain_file_repair_keeps_every_coordinate(tmp_path_factory, n, seed, f
     again = repair_file(out, d / f"again.{fmt}")
     assert again["flips"] == 0
     assert np.array_equal(read_mesh(d / f"again.{fmt}").triangles, back.triangles)
+
+
+# ---------------------------------------------------------------------------
+# repair_file across formats: the written file reads back, bit for bit, and is Delaunay
+
+# Gmsh (.msh) is left out in both directions: repair of a Gmsh input writes Gmsh whatever OUT's
+# extension, and Gmsh 4.1 output does not read back (open finding "repair-gmsh-output",
+# tests/fixtures/fuzz/open/README.md).
+_IN_FORMATS = ["obj", "off", "ply_ascii", "ply_binary", "vtk"]
+_OUT_EXTENSIONS = [".obj", ".off", ".ply", ".vtk", ".vtu"]
+
+
+@settings(max_examples=max(5, settings.default.max_examples // 2))  # files: 20 in CI
+@given(meshes(), st.sampled_from(_IN_FORMATS), st.sampled_from(_OUT_EXTENSIONS))
+def test_repair_file_round_trip_across_formats(tmp_path_factory, case, fmt, out_ext):
+    from delcheck.io import write_mesh
+
+    pts, tris, how = case
+    d = tmp_path_factory.mktemp("formats")
+    if fmt == "vtk":
+        src = d / "in.vtk"
+        write_mesh(src, pts, tris)
+    else:
+        src = mg.write(d / f"in.{'ply' if fmt.startswith('ply') else fmt}", pts, tris, fmt)
+    before = read_mesh(src)
+    out = d / f"out{out_ext}"
+    summary = repair_file(src, out)
+    assert summary["delaunay"]
+    back = read_mesh(out)
+    assert np.array_equal(bits(back.points[:, :2]), bits(before.points[:, :2]))  # every vertex, in order
+    if back.points.shape[1] == 3 and before.points.shape[1] == 3:
+        assert np.array_equal(bits(back.points[:, 2]), bits(before.points[:, 2]))
+    assert_exact_delaunay(before.points[:, :2], back.triangles)
+    assert verify(back.points[:, :2], back.triangles).delaunay
