@@ -589,8 +589,12 @@ def test_property_constrained(seed, n_flips, n_extra):
 
 
 @contextmanager
-def large_paths(far_flips_per_vertex=None, speculate=None):
-    """Small meshes take the paths of large ones; yields the list of far-path outcomes (True: used)."""
+def large_paths(far_flips_per_vertex=None, speculate=None, far_hint=None):
+    """Small meshes take the paths of large ones; yields the list of far-path outcomes (True: used).
+
+    ``speculate``: force the second thread on or off; ``far_hint``: force the
+    hint that skips the flips on or off (None: the real ones).
+    """
     import delcheck._dispatch as dispatch
     import delcheck.repair as rep
 
@@ -609,7 +613,9 @@ def large_paths(far_flips_per_vertex=None, speculate=None):
         if far_flips_per_vertex is not None:
             mp.setattr(rep, "FAR_FLIPS_PER_VERTEX", far_flips_per_vertex)
         if speculate is not None:
-            mp.setattr(rep._Speculation, "worth_it", staticmethod(lambda *a: speculate))
+            mp.setattr(rep._Speculation, "available", staticmethod(lambda: speculate))
+        if far_hint is not None:
+            mp.setattr(rep, "_looks_far", lambda *a: far_hint)
         yield calls
 
 
@@ -647,7 +653,7 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
     with large_paths(speculate=False) as calls:
         r = repair(pts, sweep)
     assert calls == [True]
-    assert not r.rebuilt and r.flips < r.edges_changed  # the flips gave up early
+    assert not r.rebuilt and r.flips == 0  # far at a glance: not one flip tried
     assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(pts))
     assert_delaunay(pts, r)
     assert_stats(pts, sweep, r)
@@ -662,6 +668,11 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
     with large_paths(speculate=False):
         r2 = repair(pts, sweep)
     assert np.array_equal(r2.triangles, r.triangles) and np.array_equal(r2.source_triangles, r.source_triangles)
+    # without the hint, the flips find out (and give up), to the same result
+    with large_paths(speculate=False, far_hint=False) as calls:
+        r3 = repair(pts, sweep)
+    assert calls == [True] and 0 < r3.flips < r3.edges_changed
+    assert np.array_equal(r3.triangles, r.triangles) and np.array_equal(r3.source_triangles, r.source_triangles)
 
 
 @pytest.mark.parametrize("seed", [0, 3])
@@ -695,28 +706,24 @@ def test_speculative_rebuild_gives_the_same_result():
     assert calls == [True]
     assert np.array_equal(a.triangles, b.triangles) and np.array_equal(a.source_triangles, b.source_triangles)
     assert a.edges_changed == b.edges_changed
-    # near Delaunay: the speculation is cancelled, the flips' result stands
+    # near Delaunay (even if it looked far): the speculation is cancelled, the flips' result stands
     pts, tris = meshgen.random_delaunay(500, 2)
     bad = flipped(pts, tris, 40, 2)
-    with large_paths(speculate=True) as calls:
+    with large_paths(speculate=True, far_hint=True) as calls:
         c = repair(pts, bad)
-    assert calls == [] and tri_set(c.triangles) == tri_set(tris)
+    assert calls == [] and tri_set(c.triangles) == tri_set(tris) and c.flips > 0
     assert_stats(pts, bad, c)
-    # the heuristic: an input full of obtuse triangles is worth a second thread
-    import os
-
+    # the hint: an input full of obtuse triangles looks far from Delaunay
     import delcheck.repair as rep
 
-    with large_paths():
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-        assert rep._Speculation.worth_it(pts, meshgen.sweep_triangulation(pts), "delaunay", False) == (cores >= 2)
-        assert not rep._Speculation.worth_it(pts, tris, "delaunay", False)
-        assert not rep._Speculation.worth_it(pts, meshgen.sweep_triangulation(pts), "constrained", False)
+    assert rep._looks_far(pts, meshgen.sweep_triangulation(pts))
+    assert not rep._looks_far(pts, tris) and not rep._looks_far(pts, bad)
+    assert not rep._looks_far(pts, np.array([[0, 1, len(pts)]]))
     # invalid input (duplicate points): the error, and no thread left behind
     import threading
 
     P = np.vstack([pts, pts[:2]])
-    with large_paths(speculate=True), pytest.raises(InvalidMeshError, match="duplicate"):
+    with large_paths(speculate=True, far_hint=True), pytest.raises(InvalidMeshError, match="duplicate"):
         repair(P, tris)
     assert not any(t.name == "delcheck-rebuild" for t in threading.enumerate())
 

@@ -1288,8 +1288,11 @@ def repair(
     else:
         from .validity import validate
 
-        speculation = (_Speculation(points) if _Speculation.worth_it(points, tris_in, mode, merge_duplicates)
-                       else None)
+        from ._dispatch import fast_kernels
+
+        far_hint = (len(tris_in) >= FAR_MIN_TRIANGLES and mode == "delaunay" and not merge_duplicates
+                    and fast_kernels(len(tris_in)) is not None and _looks_far(points, tris_in))
+        speculation = _Speculation(points) if far_hint and _Speculation.available() else None
         try:
             validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
             lap("validate")
@@ -1303,7 +1306,7 @@ def repair(
             mesh = validation.mesh
             same = not merge_duplicates or bool((vertex_map == np.arange(n)).all())
             repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation,
-                                        original=tris_in if same else None)
+                                        original=tris_in if same else None, far_hint=far_hint)
         finally:
             if speculation is not None:
                 speculation.stop()
@@ -1403,20 +1406,44 @@ class _Outcome:
 # (smaller ones flip fast anyway), and the flip budget per vertex before switching.
 FAR_MIN_TRIANGLES = 200_000
 FAR_FLIPS_PER_VERTEX = 2.5
+# Rebuild at once, without trying flips first, when more than FAR_OBTUSE_FRACTION
+# of a sample of the input triangles has an angle above 150 degrees and at least
+# FAR_FAILING_FRACTION of the interior edges fail the in-circle test. (Delaunay
+# triangulations of real point sets have few such triangles: 0.7% in the random
+# 1M benchmark, 6% with 10% of its edges flipped, 99.6% in its x-sorted sweep.)
+FAR_OBTUSE_FRACTION = 0.25
+FAR_FAILING_FRACTION = 0.10
+FAR_SAMPLE = 4096
+
+
+def _looks_far(points: np.ndarray, triangles: np.ndarray) -> bool:
+    """Does a sample of the triangles have many angles above 150 degrees? (A deterministic hint.)"""
+    m = len(triangles)
+    t = triangles[np.linspace(0, m - 1, min(FAR_SAMPLE, m)).astype(np.int64)]
+    if not len(t) or t.min() < 0 or t.max() >= len(points):
+        return False  # invalid: validation will say so
+    with np.errstate(all="ignore"):
+        a, b, c = points[t[:, 0]], points[t[:, 1]], points[t[:, 2]]
+        sq = np.sort(np.stack([((b - c) ** 2).sum(1), ((c - a) ** 2).sum(1), ((a - b) ** 2).sum(1)], 1), 1)
+        # the angle opposite the longest side is above 150 degrees: its cosine is below -cos(30)
+        obtuse = sq[:, 0] + sq[:, 1] - sq[:, 2] < -np.sqrt(3.0) * np.sqrt(sq[:, 0] * sq[:, 1])
+    return bool(np.count_nonzero(obtuse) > FAR_OBTUSE_FRACTION * len(t))
 
 
 def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation=None,
-                     original=None):
+                     original=None, far_hint=False):
     """Steps 1-3 on a valid mesh. Returns an :class:`_Outcome`, or a rebuild reason.
 
     When the mesh only needs flips (it covers the convex hull and uses every
     point), the loop starts from the edges the check found failing, and the
     flips are tracked for the statistics. On a large mesh far from Delaunay
-    (the flips foreseen exceed :data:`FAR_FLIPS_PER_VERTEX` per vertex) the
+    (``far_hint`` from :func:`_looks_far` and many failing edges, or the
+    flips foreseen exceed :data:`FAR_FLIPS_PER_VERTEX` per vertex) the
     Delaunay triangulation is built from the points instead; when that build
     met no cocircular quadruple, the Delaunay triangulation is unique, so it
     is exactly what the flips would have reached, and it is put into the
-    input's slots (:func:`_place_rebuilt`). Otherwise the flips go on.
+    input's slots (:func:`_place_rebuilt`). Otherwise the flips go on. (Each
+    choice depends on the input alone: the output is deterministic.)
     ``speculation``: a :class:`_Speculation`, stopped as soon as it is not needed.
     ``original``: when not None, an array equal to ``mesh.triangles``, kept
     intact for the statistics, so that the flips may work in the mesh's own
@@ -1479,7 +1506,9 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     if only_flips:
         w.start_tracking()
         if plain and flags is not None:
-            if not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
+            failing = np.count_nonzero(signs == 1)
+            if (far_hint and failing >= FAR_FAILING_FRACTION * 1.5 * m) or \
+                    not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
                 placed = _place_rebuilt(points, tris, flags, vertex_map, w, speculation)
                 if placed is not None:
                     return placed
@@ -1518,12 +1547,13 @@ class _Speculation:
     """The Delaunay triangulation of all the points, built in a second thread meanwhile.
 
     Started before the input is validated, on large inputs that look far
-    from Delaunay (:meth:`worth_it`) when a second core is there: if the
-    flips then give up, the rebuild is ready (or nearly). Otherwise
-    :meth:`stop` cancels it (the build checks a flag every 4096 points). It
-    is used only when the input has no duplicate points (it triangulates
-    them all), and only where the same rebuild would be computed anyway: it
-    changes the time taken, never the result.
+    from Delaunay (:func:`_looks_far`) when a second core is there
+    (:meth:`available`), so that the rebuild is ready (or nearly) when the
+    validation is. When it is not needed after all, :meth:`stop` cancels it
+    (the build checks a flag every 4096 points). It is used only when the
+    input has no duplicate points (it triangulates them all), and only where
+    the same rebuild would be computed anyway: it changes the time taken,
+    never the result.
     """
 
     def __init__(self, points: np.ndarray):
@@ -1544,39 +1574,18 @@ class _Speculation:
         self._thread = threading.Thread(target=run, name="delcheck-rebuild", daemon=True)
         self._thread.start()
 
-    # Speculate when more than this fraction of a sample of the input triangles
-    # has an angle above 150 degrees (Delaunay triangulations of real point
-    # sets have few: 0.7% of the random 1M benchmark's, 6% with 10% of the
-    # edges flipped, 99.6% of the x-sorted sweep's).
-    OBTUSE_FRACTION = 0.25
-    SAMPLE = 4096
-
     @staticmethod
-    def worth_it(points: np.ndarray, triangles: np.ndarray, mode: str, merge_duplicates: bool) -> bool:
+    def available() -> bool:
+        """Is there a second core to build on (and ``DELCHECK_THREADS`` is not 0)?"""
         import os
 
-        from ._dispatch import fast_kernels
-
-        m = len(triangles)
-        if m < FAR_MIN_TRIANGLES or mode != "delaunay" or merge_duplicates or fast_kernels(m) is None:
-            return False
         if os.environ.get("DELCHECK_THREADS", "1") == "0":
             return False
         try:
             cores = len(os.sched_getaffinity(0))
         except (AttributeError, OSError):
             cores = os.cpu_count() or 1
-        if cores < 2:
-            return False
-        t = triangles[np.linspace(0, m - 1, _Speculation.SAMPLE).astype(np.int64)]
-        if t.min() < 0 or t.max() >= len(points):
-            return False  # invalid: validation will say so
-        with np.errstate(all="ignore"):
-            a, b, c = points[t[:, 0]], points[t[:, 1]], points[t[:, 2]]
-            sq = np.sort(np.stack([((b - c) ** 2).sum(1), ((c - a) ** 2).sum(1), ((a - b) ** 2).sum(1)], 1), 1)
-            # the angle opposite the longest side is above 150 degrees: cos < -cos(30)
-            obtuse = sq[:, 0] + sq[:, 1] - sq[:, 2] < -np.sqrt(3.0) * np.sqrt(sq[:, 0] * sq[:, 1])
-        return bool(np.count_nonzero(obtuse) > _Speculation.OBTUSE_FRACTION * len(t))
+        return cores >= 2
 
     def result(self):
         self._thread.join()
