@@ -844,7 +844,7 @@ def _benchmark(n: int) -> None:
 
     t = time.perf_counter()
     r = repair(pts)
-    show("bare points (sweep + Lawson)", r, time.perf_counter() - t)
+    show("bare points (insertion)", r, time.perf_counter() - t)
     dt = r.triangles
     bad, k = _perturb_fast(pts, dt, 0.10, 1)
     t = time.perf_counter()

@@ -8,20 +8,32 @@ changes what the exact check says is wrong.
    triangle ``(a, c, b)`` when no other boundary vertex lies in it. When no
    right turn is left, the outer loop is the convex hull and holes are closed.
 2. **Lawson flips**, in a compiled loop (:func:`delcheck._repair_kernels.lawson`): every interior
-   edge is tested with the exact in-circle kernel; an edge is flipped only when
-   ``incircle > 0`` strictly, and the four outer edges of the flipped
-   quadrilateral are pushed back onto the stack. Cocircular edges are never
-   flipped, so there is no cycling and the input's choice is kept wherever it
-   is already Delaunay. Each flip strictly lowers the lifted-paraboloid volume,
-   so the loop terminates.
+   edge is tested with the exact in-circle kernel (on large meshes only the
+   edges the validation's check found failing are queued: the others are
+   locally Delaunay already); an edge is flipped only when ``incircle > 0``
+   strictly, and the four outer edges of the flipped quadrilateral are pushed
+   back onto the stack. Cocircular edges are never flipped, so there is no
+   cycling, and no edge that is a Delaunay edge of the points (one with an
+   empty circle) is ever flipped: every such input edge is kept, in every
+   order of flips. Each flip strictly lowers the lifted-paraboloid volume, so
+   the loop terminates.
 3. **Insert unused points**: locate each by a walk with exact orientation
    tests, split its triangle (or the edge it lies on), or, outside the hull,
    join it to every hull edge it sees; then legalize with the same flip loop.
 
+A large mesh that needs only flips but is far from Delaunay (most of its
+triangles very obtuse and many edges failing, or more flips foreseen than
+:data:`FAR_FLIPS_PER_VERTEX` per vertex) is instead rebuilt from its points by
+incremental insertion (:func:`delcheck._repair_kernels.rebuild`), possibly in
+a second thread while it is validated. That result is used only when the
+insertion met no four cocircular points: then the Delaunay triangulation is
+unique, it is exactly what the flips would reach, and its triangles that are
+input triangles go to their input slots. Otherwise the flips go on.
+
 With ``mode="constrained"`` boundary edges and ``lines`` are never flipped,
 and the result is the constrained Delaunay triangulation of the input's own
 domain. With no triangles, or ``rebuild=True``, the triangulation is built
-from the points alone (an x-sorted sweep, then Lawson flips).
+from the points alone (incremental insertion).
 
 Before returning, the result is re-verified with :func:`delcheck.check.verify`;
 if it is not (constrained) Delaunay, :class:`~delcheck.errors.InternalError`
@@ -71,7 +83,9 @@ class RepairResult:
         Empty in the default mode.
     mode : str
     flips : int
-        Edge flips performed.
+        Edge flips performed. A large input far from Delaunay that was rebuilt
+        into its own slots (see the module docstring) has few or none: only
+        those tried before giving up; ``edges_changed`` says what changed.
     inserted_points : int
         Vertices the result uses that no input triangle used.
     triangles_added : int
