@@ -875,9 +875,10 @@ def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
     many triangles as the input ``tris_in`` (CCW, the same points and hull);
     ``flags`` from :func:`edge_flags`. An input edge whose in-circle sign is
     1 is in no Delaunay triangulation, nor is an input triangle with such an
-    edge; the other input triangles are hashed, and
-    each rebuilt triangle found among them goes to that slot with the input's
-    vertex order. The other rebuilt triangles fill the free slots in order.
+    edge; the other input triangles that pass a bitmap of the rebuilt ones
+    are hashed, and each rebuilt triangle found among them goes to that slot
+    with the input's vertex order. The other rebuilt triangles fill the free
+    slots in order.
 
     Fills ``out`` (the triangles, (m, 3)), ``src`` (``source_triangles``,
     (m,)) and ``ikeys`` (room for ``3 * m``: the keys ``min * n + max`` of
@@ -885,9 +886,17 @@ def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
     changed edges); returns the number of keys.
     """
     m = tris_in.shape[0]
+    rebuilt = np.zeros(1 << (_BITMAP_BITS - 6), np.uint64)
+    for j in range(tri.shape[0]):
+        key, _, _, _ = _triple_key(tri[j, 0], tri[j, 1], tri[j, 2])
+        _bit_set(rebuilt, key)
     cand = np.empty(m, np.bool_)
     for s in range(m):
-        cand[s] = (flags[s] & 7) == 0
+        ok = (flags[s] & 7) == 0
+        if ok:
+            key, _, _, _ = _triple_key(tris_in[s, 0], tris_in[s, 1], tris_in[s, 2])
+            ok = _bit_test(rebuilt, key)
+        cand[s] = ok
     table, bitmap = _triangle_table(tris_in, cand)
     src[:] = -1
     is_new = np.empty(tri.shape[0], np.bool_)
@@ -920,6 +929,38 @@ def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
                 ikeys[r] = min(a, b) * n + max(a, b)
                 r += 1
     return r
+
+
+@njit(cache=True, nogil=True)
+def shared_candidates(a, b):
+    """Drop from the duplicate-free arrays ``a`` and ``b`` values the other surely lacks.
+
+    Two bitmap passes (``b`` against a bitmap of ``a``, then ``a`` against
+    one of what is left of ``b``) compact the survivors to the front of each
+    array; returns their numbers ``(na, nb)``. Every value the two share
+    survives.
+    """
+    bits = np.zeros(1 << (_BITMAP_BITS - 6), np.uint64)
+    for i in range(a.shape[0]):
+        _bit_set(bits, a[i])
+    nb = 0
+    for i in range(b.shape[0]):
+        x = b[i]
+        if _bit_test(bits, x):
+            b[nb] = x
+            nb += 1
+    # The second pass hashes differently: the survivors of ``b`` all share
+    # bits of the first kind with ``a``.
+    bits[:] = 0
+    for i in range(nb):
+        _bit_set(bits, b[i] ^ np.int64(0x5BD1E9955BD1E995))
+    na = 0
+    for i in range(a.shape[0]):
+        x = a[i]
+        if _bit_test(bits, x ^ np.int64(0x5BD1E9955BD1E995)):
+            a[na] = x
+            na += 1
+    return na, nb
 
 
 @njit(cache=True, nogil=True)

@@ -1630,9 +1630,10 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     input_keys = input_keys[:k]
 
     def stats():
-        rebuilt_keys.sort()
-        input_keys.sort()
-        return src, len(rebuilt_keys) - int(_rk.count_common(rebuilt_keys, input_keys))
+        total = len(rebuilt_keys)
+        na, nb = _rk.shared_candidates(rebuilt_keys, input_keys)
+        a, b = np.sort(rebuilt_keys[:na]), np.sort(input_keys[:nb])
+        return src, total - int(_rk.count_common(a, b))
 
     return _Outcome(out, np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks,
                     True, stats)
