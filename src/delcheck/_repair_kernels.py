@@ -223,7 +223,7 @@ BUILD_OK, BUILD_UNDECIDED, BUILD_COLLINEAR, BUILD_STUCK, BUILD_DUPLICATE, BUILD_
 
 
 @njit(cache=True, nogil=True)
-def delaunay_build(q, cancel):
+def delaunay_build(q, cancel, index):
     """Delaunay triangulation of the points ``q`` (shape (k, 2)), inserted in their order.
 
     Bowyer-Watson insertion: locate the point by a visibility walk from the
@@ -233,7 +233,9 @@ def delaunay_build(q, cancel):
     triangles on vertex ``k``; a point conflicts with one when it lies strictly
     outside its hull edge or in the relative interior of that edge.
 
-    Returns ``(T, H, m, status, degenerate)``: ``T`` / ``H`` hold ``m``
+    ``index``: an empty integer array whose dtype the triangle arrays take
+    (int32 when ``6 * k`` fits, for speed). Returns ``(T, H, m, status,
+    degenerate)``: ``T`` / ``H`` hold ``m``
     triangles (ghosts included, ``k`` as their vertex) and their twin
     half-edges; ``status`` is ``BUILD_OK``, or ``BUILD_UNDECIDED`` (an exact
     kernel was undecided), ``BUILD_COLLINEAR`` (all points collinear, or the
@@ -253,16 +255,16 @@ def delaunay_build(q, cancel):
     k = q.shape[0]
     g = k  # the ghost vertex
     cap = 2 * k + 8
-    T = np.empty(3 * cap, np.int64)
-    H = np.empty(3 * cap, np.int64)
-    mark = np.zeros(cap, np.int64)
-    start_tri = np.empty(k + 1, np.int64)
+    T = np.empty(3 * cap, index.dtype)
+    H = np.empty(3 * cap, index.dtype)
+    mark = np.zeros(cap, index.dtype)
+    start_tri = np.empty(k + 1, index.dtype)
     # Scratch for one insertion; never larger than the whole triangulation.
-    cavity = np.empty(cap, np.int64)
-    stack = np.empty(cap, np.int64)
-    bu = np.empty(cap + 2, np.int64)
-    bv = np.empty(cap + 2, np.int64)
-    btw = np.empty(cap + 2, np.int64)
+    cavity = np.empty(cap, index.dtype)
+    stack = np.empty(cap, index.dtype)
+    bu = np.empty(cap + 2, index.dtype)
+    bv = np.empty(cap + 2, index.dtype)
+    btw = np.empty(cap + 2, index.dtype)
     work = np.empty(WORKSPACE_SIZE)
     degenerate = False
     if k < 3:
@@ -435,7 +437,15 @@ def rebuild(px, py, ids, n, cancel):
     for i in range(k):
         q[i, 0] = px[order[i]]
         q[i, 1] = py[order[i]]
-    T, H, m, status, degenerate = delaunay_build(q, cancel)
+    if 6 * k + 64 < 2**31:
+        return _finish(delaunay_build(q, cancel, np.zeros(0, np.int32)), order, k, n)
+    return _finish(delaunay_build(q, cancel, np.zeros(0, np.int64)), order, k, n)
+
+
+@njit(cache=True, nogil=True)
+def _finish(built, order, k, n):
+    """:func:`rebuild`'s output from :func:`delaunay_build`'s: ghosts dropped, original ids, edge keys."""
+    T, H, m, status, degenerate = built
     if status != 0:
         return np.zeros((0, 3), np.int64), np.zeros(0, np.int64), status, degenerate
     tri = np.empty((m, 3), np.int64)
