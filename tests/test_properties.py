@@ -367,8 +367,10 @@ def constrained_cases(draw):
     fixed = [tuple(x) for x in lines.tolist()]
     tris = mg.perturbed(pts, tris, draw(st.integers(0, 30)), draw(st.integers(0, 2**16)), fixed=fixed)
     scale = draw(st.sampled_from([1.0, 2.0**-600, 2.0**600, 2.0**-1000]))
-    pts = pts * scale
+    with np.errstate(over="ignore", under="ignore"):
+        pts = pts * scale
     # 2**-1000 takes Triangle's Steiner points into the subnormal range, where some lose bits
+    assume(np.all(np.isfinite(pts)))
     assume(len({tuple(p) for p in pts.tolist()}) == len(pts) and not o.mesh_problems(pts, tris))
     return pts, tris, lines, kind
 
