@@ -728,6 +728,29 @@ def test_speculative_rebuild_gives_the_same_result():
     assert not any(t.name == "delcheck-rebuild" for t in threading.enumerate())
 
 
+def test_statistics_beside_the_self_check(monkeypatch):
+    """On large meshes with a second core, the statistics run while the self-check does."""
+    pts, tris = meshgen.random_delaunay(300, 6)
+    bad = flipped(pts, tris, 60, 6)
+    with large_paths(speculate=True):
+        r = repair(pts, bad)
+    assert_stats(pts, bad, r)
+    assert r.timings["stats"] > 0
+    real = check_module.verify
+
+    def lying_verify(*args, **kwargs):
+        report = real(*args, **kwargs)
+        report.delaunay = False
+        return report
+
+    monkeypatch.setattr(check_module, "verify", lying_verify)
+    import threading
+
+    with large_paths(speculate=True), pytest.raises(InternalError):
+        repair(pts, bad)
+    assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
+
+
 @given(st.integers(0, 2**16), st.integers(0, 60), st.sampled_from([None, 0.0]))
 @settings(max_examples=20, deadline=None)
 def test_property_large_paths(seed, n_flips, far):

@@ -1287,6 +1287,7 @@ def repair(
     result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
                           lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
     expected_unused: np.ndarray | None = None
+    stats_job = None
     clock = [time.perf_counter()]
 
     def lap(name):
@@ -1349,7 +1350,10 @@ def repair(
             result.unused_points = np.flatnonzero(~used & (vertex_map == np.arange(n)))
         # Input vertices are never dropped: the inserted ones are the unused ones now used.
         result.inserted_points = len(validation.unused_points) - len(result.unused_points)
-        result.source_triangles, result.edges_changed = outcome.stats()
+        if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
+            stats_job = _Background(outcome.stats)  # meanwhile the self-check runs
+        else:
+            result.source_triangles, result.edges_changed = outcome.stats()
     else:
         keep = ~w.outside[: w.m]
         out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
@@ -1378,10 +1382,47 @@ def repair(
             result.edges_changed = (3 * w.m + int(np.count_nonzero(w.H[: 3 * w.m] < 0))) // 2
 
     lap("stats")
-    _self_check(result, merge_duplicates, expected_unused)
+    try:
+        _self_check(result, merge_duplicates, expected_unused)
+    finally:
+        if stats_job is not None:
+            stats_job.join()
+    if stats_job is not None:
+        result.source_triangles, result.edges_changed = stats_job.result()
+        result.timings["stats"] = result.timings.get("stats", 0.0) + stats_job.seconds
     lap("self_check")
     result.seconds = time.perf_counter() - started
     return result
+
+
+class _Background:
+    """``fn()`` in a second thread (compiled kernels release the GIL); :meth:`result` re-raises."""
+
+    def __init__(self, fn):
+        import threading
+
+        self._out = self._exc = None
+        self.seconds = 0.0
+
+        def run():
+            t = time.perf_counter()
+            try:
+                self._out = fn()
+            except BaseException as exc:  # noqa: BLE001 - re-raised by result()
+                self._exc = exc
+            self.seconds = time.perf_counter() - t
+
+        self._thread = threading.Thread(target=run, name="delcheck-stats", daemon=True)
+        self._thread.start()
+
+    def join(self) -> None:
+        self._thread.join()
+
+    def result(self):
+        self._thread.join()
+        if self._exc is not None:
+            raise self._exc
+        return self._out
 
 
 def _rebuild(points, tris_in, lines_in, merge_duplicates):
