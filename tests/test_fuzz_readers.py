@@ -91,8 +91,13 @@ REPRODUCERS = FIXTURES / "fuzz"
 TIME_LIMIT = 2.0
 #: Seconds after which an input counts as a hang and is aborted.
 HANG_LIMIT = 20.0
-#: Peak resident set growth allowed over a whole campaign (bytes).
-RSS_GROWTH_LIMIT = 1 << 30
+LONG = int(os.environ.get("DELCHECK_FUZZ_EXAMPLES", "0"))
+
+#: Peak resident set growth allowed over a whole campaign, and the address space granted above the
+#: campaign's start (bytes). Long campaigns get 32 KB more per example: click's CliRunner and
+#: hypothesis keep about 10 KB per input (measured: 771 MB over 160,000 inputs), delcheck nothing.
+RSS_GROWTH_LIMIT = (1 << 30) + LONG * (32 << 10)
+ADDRESS_SPACE_HEADROOM = (1 << 30) + LONG * (32 << 10)
 
 #: An allocation refused under the campaign's address-space limit: the input asked for gigabytes.
 ALLOCATION_FAILURE = re.compile(r"Unable to allocate|MemoryError|cannot allocate|out of memory", re.I)
@@ -176,9 +181,6 @@ def _allocation_failure(path: Path, message: str) -> None:
     killed, peak, seconds = verdict
     raise AssertionError(f"memory blow-up: without the limit, verify was killed at {peak >> 20} MB RSS "
                          f"after {seconds:.1f} s; with it: {message}")
-
-
-LONG = int(os.environ.get("DELCHECK_FUZZ_EXAMPLES", "0"))
 
 
 def examples(default: int) -> int:
@@ -548,7 +550,7 @@ def campaign(tmp_path_factory):
     now = _address_space()
     if now is not None and old[0] == resource.RLIM_INFINITY:
         with contextlib.suppress(ValueError, OSError):
-            resource.setrlimit(resource.RLIMIT_AS, (now + (1 << 30), old[1]))
+            resource.setrlimit(resource.RLIMIT_AS, (now + ADDRESS_SPACE_HEADROOM, old[1]))
             limited = True
     rss0 = _maxrss()
     try:
