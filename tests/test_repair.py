@@ -675,25 +675,58 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
     assert np.array_equal(r3.triangles, r.triangles) and np.array_equal(r3.source_triangles, r.source_triangles)
 
 
+def test_far_path_when_the_check_gives_no_signs():
+    """A clockwise triangle sends the check down its step-by-step path: the signs are computed here."""
+    pts = meshgen.random_points(2000, 21)
+    sweep = meshgen.sweep_triangulation(pts)
+    dt = tri_set(meshgen.scipy_delaunay(pts))
+    kept = [i for i, t in enumerate(sweep.tolist()) if tuple(sorted(t)) in dt]
+    cw = kept[:3] + [5]
+    sweep[cw] = sweep[cw][:, [0, 2, 1]]
+    for far in (True, False):
+        with large_paths(speculate=False, far_hint=far) as calls:
+            r = repair(pts, sweep)
+        assert calls == [True]
+        assert any(f.code == "reoriented_triangles" for f in r.findings)
+        assert tri_set(r.triangles) == dt
+        assert_delaunay(pts, r)  # every output triangle counter-clockwise
+        assert_stats(pts, sweep, r)
+        assert (r.source_triangles[kept[:3]] == kept[:3]).all()
+
+
 @pytest.mark.parametrize("seed", [0, 3])
 def test_far_path_on_cocircular_points_keeps_the_input_choices(seed):
-    """A rebuild that meets a cocircular quadruple is not used: the flips go on from where they stopped."""
+    """A rebuild that met cocircular points takes in every input edge that is a Delaunay edge."""
     pts, grid_tris = meshgen.grid(12, 10, seed=seed)
     sweep = flipped(pts, meshgen.sweep_triangulation(pts), 30, seed)
     with large_paths(far_flips_per_vertex=0.01, speculate=False) as calls:
         r = repair(pts, sweep)
-    assert calls == [False]
+    assert calls == [True]
     assert_delaunay(pts, r)
     assert_stats(pts, sweep, r)
     assert grid_delaunay_edges(pts, sweep) <= edge_set(r.triangles)
-    # an input that is a grid with a few cells broken
+    # an input that is a grid with a few cells broken: all its other cells' diagonals are kept
     bad = flipped(pts, grid_tris, 25, seed)
     with large_paths(far_flips_per_vertex=0.0, speculate=False) as calls:
         r = repair(pts, bad)
-    assert calls == [False]
+    assert calls == [True] and r.flips > 0
     assert_delaunay(pts, r)
+    assert_stats(pts, bad, r)
     assert grid_delaunay_edges(pts, bad) <= edge_set(r.triangles)
     assert tri_set(bad) & tri_set(grid_tris) <= tri_set(r.triangles)
+    # 12 points on an empty circle (a Delaunay 12-gon) amid others: the input's chords of it are kept
+    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
+                                                           for sx in (1, -1) for sy in (1, -1)])
+    outer = meshgen.circle_points(9, radius=13.0, phase=0.3 + seed, with_center=False)
+    pts = np.vstack([ring, outer])
+    dt = meshgen.scipy_delaunay(pts)
+    for t in (flipped(pts, dt, 8, seed), flipped(pts, dt, 20, seed + 1)):
+        with large_paths(far_flips_per_vertex=0.0, speculate=False) as calls:
+            r = repair(pts, t)
+        assert_delaunay(pts, r)
+        assert_stats(pts, t, r)
+        chords = {(u, v) for u, v in edge_set(t) if u < 12 and v < 12}
+        assert chords <= edge_set(r.triangles)
 
 
 def test_speculative_rebuild_gives_the_same_result():
@@ -775,10 +808,16 @@ def test_property_large_paths(seed, n_flips, far):
 def test_rebuild_kernel():
     from delcheck import _repair_kernels as rk
 
-    def build(p, ids=None, cancel=0):
+    def build(p, ids=None, cancel=0, index=np.int32):
         p = np.ascontiguousarray(p, dtype=np.float64)
         ids = np.arange(len(p)) if ids is None else ids
-        return rk.rebuild(p[:, 0].copy(), p[:, 1].copy(), ids, np.int64(len(p)), np.array([cancel]))
+        T, H, m, order, _, status, degenerate = rk.rebuild(p[:, 0].copy(), p[:, 1].copy(), ids, np.array([cancel]),
+                                                           np.zeros(0, dtype=index))
+        if status != rk.BUILD_OK:
+            return None, None, status, degenerate
+        assert T.dtype == index
+        tri, keys = rk.finish(T, H, m, order, np.int64(len(p)))
+        return tri, keys, status, degenerate
 
     for seed in range(3):
         p = meshgen.random_points(2000, seed)
@@ -789,6 +828,8 @@ def test_rebuild_kernel():
         assert sorted(keys.tolist()) == sorted(u * len(p) + v for u, v in edge_set(tri))
         order = rk.insertion_order(p[:, 0].copy(), p[:, 1].copy(), np.arange(len(p)))
         assert sorted(order.tolist()) == list(range(len(p)))
+    tri64 = build(p, index=np.int64)[0]
+    assert np.array_equal(tri64, tri)
     # a subset of the points
     ids = np.arange(0, 2000, 3)
     tri, _, status, _ = build(p, ids)

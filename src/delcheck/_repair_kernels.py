@@ -423,13 +423,14 @@ def delaunay_build(q, cancel, index):
 
 
 @njit(cache=True, nogil=True)
-def rebuild(px, py, ids, n, cancel):
+def rebuild(px, py, ids, cancel, index):
     """The Delaunay triangulation of the distinct points ``ids`` (see :func:`delaunay_build`).
 
-    Returns ``(triangles, edge_keys, status, degenerate)``: counter-clockwise
-    triangles in the original vertex ids, shape (m, 3); the key ``min * n +
-    max`` of each of their edges, once; and the status and flag of
-    :func:`delaunay_build`.
+    Returns ``(T, H, m, order, q, status, degenerate)``: the raw result of
+    :func:`delaunay_build` on the points in :func:`insertion_order` (``order``
+    maps its vertex ids, the insertion ranks, to the original ones; ``q`` holds
+    their coordinates; ``index`` the dtype of ``T`` / ``H``); see
+    :func:`finish` and :func:`reconcile`.
     """
     order = insertion_order(px, py, ids)
     k = order.shape[0]
@@ -437,17 +438,18 @@ def rebuild(px, py, ids, n, cancel):
     for i in range(k):
         q[i, 0] = px[order[i]]
         q[i, 1] = py[order[i]]
-    if 6 * k + 64 < 2**31:
-        return _finish(delaunay_build(q, cancel, np.zeros(0, np.int32)), order, k, n)
-    return _finish(delaunay_build(q, cancel, np.zeros(0, np.int64)), order, k, n)
+    T, H, m, status, degenerate = delaunay_build(q, cancel, index)
+    return T, H, m, order, q, status, degenerate
 
 
 @njit(cache=True, nogil=True)
-def _finish(built, order, k, n):
-    """:func:`rebuild`'s output from :func:`delaunay_build`'s: ghosts dropped, original ids, edge keys."""
-    T, H, m, status, degenerate = built
-    if status != 0:
-        return np.zeros((0, 3), np.int64), np.zeros(0, np.int64), status, degenerate
+def finish(T, H, m, order, n):
+    """The triangles of a :func:`rebuild` result in the original ids, and their edges.
+
+    Returns ``(triangles, edge_keys)``: counter-clockwise triangles, shape
+    (m', 3), ghosts dropped; the key ``min * n + max`` of each edge, once.
+    """
+    k = order.shape[0]
     tri = np.empty((m, 3), np.int64)
     keys = np.empty(3 * m, np.int64)
     r = 0
@@ -487,7 +489,117 @@ def _finish(built, order, k, n):
         if oc < oa:
             keys[nk] = oc * n + oa
             nk += 1
-    return tri[:r], keys[:nk], 0, degenerate
+    return tri[:r], keys[:nk]
+
+
+@njit(cache=True, nogil=True)
+def reconcile(T, H, m, q, us, vs):
+    """Bring the edges ``(us[i], vs[i])`` (insertion ranks) into a degenerate :func:`rebuild` result.
+
+    An edge that is a Delaunay edge of the points but not in the
+    triangulation is a chord of one of its cocircular polygons: every edge
+    it crosses is cocircular with its quadrilateral. Each such edge is made
+    by flipping, from ``us[i]``, the edge its wedge crosses, while that edge
+    is cocircular with its quadrilateral (the four points are then in convex
+    position, and both diagonals are Delaunay: the triangulation stays a
+    Delaunay triangulation). An edge that meets a non-cocircular crossing is
+    not a Delaunay edge and is left out. An edge made earlier is never
+    flipped again: the edges given do not cross (they are edges of one
+    triangulation).
+
+    Returns ``(status, flips)``: status ``BUILD_OK``, or ``BUILD_UNDECIDED``
+    when an exact kernel was (the caller then uses its slower path).
+    """
+    k = q.shape[0]
+    g = k
+    work = np.empty(WORKSPACE_SIZE)
+    vh = np.full(k + 1, -1, np.int64)  # a half-edge leaving each vertex
+    for e in range(3 * m):
+        vh[T[e]] = e
+    flips = 0
+    for i in range(us.shape[0]):
+        u = us[i]
+        v = vs[i]
+        while True:
+            # the triangle (u, a, b) around u whose wedge holds the direction to v
+            e0 = vh[u]
+            e = e0
+            found = -1
+            present = False
+            for _ in range(3 * m):
+                a = T[_nx(e)]
+                b = T[_pv(e)]
+                if a == v or b == v:
+                    present = True
+                    break
+                if a != g and b != g:
+                    o1 = _orient(q[u, 0], q[u, 1], q[a, 0], q[a, 1], q[v, 0], q[v, 1], work)
+                    o2 = _orient(q[u, 0], q[u, 1], q[b, 0], q[b, 1], q[v, 0], q[v, 1], work)
+                    if o1 == UNDECIDED or o2 == UNDECIDED:
+                        return 1, flips
+                    if o1 > 0 and o2 < 0:
+                        found = e
+                        break
+                e = H[_pv(e)]  # u -> b: the next triangle counterclockwise
+                if e == e0:
+                    break
+            if present or found < 0:
+                break
+            x = _nx(found)  # a -> b, crossed by u -> v
+            tw = H[x]
+            c = T[_pv(tw)]
+            if c == g:
+                break
+            a = T[x]
+            b = T[_nx(x)]
+            s = _incircle(q[u, 0], q[u, 1], q[a, 0], q[a, 1], q[b, 0], q[b, 1], q[c, 0], q[c, 1], work)
+            if s == UNDECIDED:
+                return 1, flips
+            if s != 0:
+                break  # a strictly Delaunay edge in the way: u - v is not a Delaunay edge
+            # flip a - b into u - c: triangles (c, b, u) in x's slot, (u, a, c) in tw's
+            al = _nx(x)
+            ar = _pv(x)
+            br = _nx(tw)
+            bl = _pv(tw)
+            T[x] = c
+            T[tw] = u
+            hbl = H[bl]
+            har = H[ar]
+            H[x] = hbl
+            H[hbl] = x
+            H[tw] = har
+            H[har] = tw
+            H[ar] = bl
+            H[bl] = ar
+            vh[a] = br
+            vh[b] = al
+            vh[u] = ar
+            vh[c] = bl
+            flips += 1
+            if c == v:
+                break
+    return 0, flips
+
+
+@njit(cache=True, nogil=True)
+def sorted_difference(a, b):
+    """The values of the sorted, duplicate-free ``a`` that are not in the sorted ``b``."""
+    out = np.empty(a.shape[0], a.dtype)
+    i = 0
+    j = 0
+    r = 0
+    while i < a.shape[0]:
+        if j < b.shape[0] and b[j] < a[i]:
+            j += 1
+        elif j < b.shape[0] and b[j] == a[i]:
+            i += 1
+            j += 1
+        else:
+            out[r] = a[i]
+            r += 1
+            i += 1
+    return out[:r]
 
 
 # ---------------------------------------------------------------------------
@@ -878,7 +990,7 @@ def edge_flags(h_in, signs):
 
 
 @njit(cache=True, nogil=True)
-def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
+def rebuild_stats(tri, tris_in, flags, out, src):
     """Place a rebuilt triangulation in the input's slots.
 
     ``tri``: the Delaunay triangulation (as from :func:`rebuild`), with as
@@ -890,10 +1002,8 @@ def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
     with the input's vertex order. The other rebuilt triangles fill the free
     slots in order.
 
-    Fills ``out`` (the triangles, (m, 3)), ``src`` (``source_triangles``,
-    (m,)) and ``ikeys`` (room for ``3 * m``: the keys ``min * n + max`` of
-    the input edges that may be Delaunay, each once, for counting the
-    changed edges); returns the number of keys.
+    Fills ``out`` (the triangles, (m, 3)) and ``src`` (``source_triangles``,
+    (m,)).
     """
     m = tris_in.shape[0]
     rebuilt = np.zeros(1 << (_BITMAP_BITS - 6), np.uint64)
@@ -928,7 +1038,13 @@ def rebuild_stats(tri, tris_in, flags, n, out, src, ikeys):
         out[s, 1] = tri[j, 1]
         out[s, 2] = tri[j, 2]
         s += 1
-    # Each input edge once (by its larger half-edge, or its only one), unless it fails.
+
+
+@njit(cache=True, nogil=True)
+def input_edge_keys(tris_in, flags, n, ikeys):
+    """Into ``ikeys`` (room for ``3 * m``), the keys ``min * n + max`` of the input edges that
+    may be Delaunay (those that do not fail; see :func:`edge_flags`), each once; returns their number."""
+    m = tris_in.shape[0]
     r = 0
     for s in range(m):
         f = flags[s]

@@ -1008,9 +1008,9 @@ def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
     n = len(ids)
     px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
     py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
-    tri, keys, status, _ = _rk.rebuild(px, py, np.ascontiguousarray(ids, dtype=np.int64),
-                                       np.int64(max(len(points), 1)), np.zeros(1, dtype=np.int64))
+    T, H, m, order, _, status, _ = _rebuild_raw(px, py, ids)
     if status == _rk.BUILD_OK:
+        tri, keys = _rk.finish(T, H, m, order, np.int64(max(len(points), 1)))
         w = _Work(points, tri, None, len(tri))
         w.H = None  # twins are not linked; the edges are only counted
         w.edges = len(keys)
@@ -1319,7 +1319,9 @@ def repair(
             result.findings = list(validation.findings)
             vertex_map = validation.vertex_map
             mesh = validation.mesh
-            same = not merge_duplicates or bool((vertex_map == np.arange(n)).all())
+            # The validated triangles are the input's unless vertices were merged or triangles reoriented.
+            same = (not merge_duplicates or bool((vertex_map == np.arange(n)).all())) and not any(
+                f.code == "reoriented_triangles" for f in validation.findings)
             repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation,
                                         original=tris_in if same else None, far_hint=far_hint)
         finally:
@@ -1500,18 +1502,27 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     input's slots (:func:`_place_rebuilt`). Otherwise the flips go on. (Each
     choice depends on the input alone: the output is deterministic.)
     ``speculation``: a :class:`_Speculation`, stopped as soon as it is not needed.
-    ``original``: when not None, an array equal to ``mesh.triangles``, kept
-    intact for the statistics, so that the flips may work in the mesh's own
-    arrays.
+    ``original``: when not None, an array equal to ``mesh.triangles`` (the
+    same rows, in the same vertex order), kept intact for the statistics, so
+    that the flips may work in the mesh's own arrays.
     """
     n = len(points)
     tris = mesh.triangles
     m = len(tris)
     unused = validation.unused_points
     signs = validation.halfedge_signs
-    plain = (not constrained and not len(unused) and validation.boundary_is_convex_hull and signs is not None
-             and original is not None)
+    if signs is None and m >= FAR_MIN_TRIANGLES:
+        # The check took its step-by-step path (a clockwise triangle, or a vertex
+        # of very high degree): the in-circle signs, for the queue and the far path.
+        from ._dispatch import fast_kernels
+
+        fast = fast_kernels(m)
+        if fast is not None:
+            signs = fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
+    plain = not constrained and not len(unused) and validation.boundary_is_convex_hull and signs is not None
     if plain:  # flips only, in the mesh's arrays
+        if original is None:
+            original = tris.copy()
         w = _Work(points, tris, mesh.halfedges, m, adopt=True)
         flags = _rk.edge_flags(mesh.halfedges, signs) if m >= FAR_MIN_TRIANGLES else None
         tris = original
@@ -1622,7 +1633,7 @@ class _Speculation:
 
         def run():
             try:
-                self._out = _rk.rebuild(px, py, np.arange(n, dtype=np.int64), np.int64(max(n, 1)), self.cancel)
+                self._out = _rebuild_raw(px, py, np.arange(n, dtype=np.int64), self.cancel)
             except BaseException:  # noqa: BLE001 - a failed speculation is simply not used
                 self._out = None
 
@@ -1651,24 +1662,50 @@ class _Speculation:
         self._thread.join()
 
 
+def _rebuild_raw(px, py, ids, cancel=None):
+    """:func:`delcheck._repair_kernels.rebuild`, with int32 triangle arrays when they fit."""
+    ids = np.ascontiguousarray(ids, dtype=np.int64)
+    index = np.zeros(0, dtype=np.int32 if 6 * len(ids) + 64 < 2**31 else np.int64)
+    return _rk.rebuild(px, py, ids, np.zeros(1, dtype=np.int64) if cancel is None else cancel, index)
+
+
 def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None) -> _Outcome | None:
-    """The far path of :func:`_repair_in_place`; None when the flips must go on instead."""
+    """The far path of :func:`_repair_in_place`; None when the flips must go on instead.
+
+    When the build met cocircular points, the Delaunay triangulation is not
+    unique: then every input edge that is a Delaunay edge but not in the build
+    is brought in by flipping cocircular edges (:func:`_rk.reconcile`), so
+    that, as with the flips, every input edge with an empty circle is kept.
+    """
     n = len(points)
+    nn = np.int64(max(n, 1))
     reps = np.flatnonzero(vertex_map == np.arange(n))
     built = speculation.result() if speculation is not None and len(reps) == n else None
-    if built is None or built[2] == _rk.BUILD_CANCELLED:
-        built = _rk.rebuild(w.px, w.py, reps, np.int64(max(n, 1)), np.zeros(1, dtype=np.int64))
-    tri, rebuilt_keys, status, degenerate = built
+    if built is None or built[5] == _rk.BUILD_CANCELLED:
+        built = _rebuild_raw(w.px, w.py, reps)
+    T, H, mm, order, q, status, degenerate = built
     m = len(tris_in)
-    if status != _rk.BUILD_OK or degenerate or len(tri) != m:
+    if status != _rk.BUILD_OK:
         return None
+    tri, rebuilt_keys = _rk.finish(T, H, mm, order, nn)
+    if len(tri) != m:
+        return None
+    tris_in = np.ascontiguousarray(tris_in, dtype=np.int64)
     # The flips are abandoned: their arrays hold the results (fresh ones would cost page faults).
+    input_keys = w.stack[: 3 * m]
+    input_keys = input_keys[: _rk.input_edge_keys(tris_in, flags, nn, input_keys)]
+    flips = 0
+    if degenerate:
+        missing = _rk.sorted_difference(np.sort(input_keys), np.sort(rebuilt_keys))
+        rank = np.empty(n, dtype=np.int64)
+        rank[order] = np.arange(len(order))
+        status, flips = _rk.reconcile(T, H, mm, q, rank[missing // nn], rank[missing % nn])
+        if status != _rk.BUILD_OK:
+            return None
+        tri, rebuilt_keys = _rk.finish(T, H, mm, order, nn)
     out = w.T[: 3 * m].reshape(m, 3)
     src = w.H[:m]
-    input_keys = w.stack[: 3 * m]
-    k = _rk.rebuild_stats(tri, np.ascontiguousarray(tris_in, dtype=np.int64), flags, np.int64(max(n, 1)), out, src,
-                          input_keys)
-    input_keys = input_keys[:k]
+    _rk.rebuild_stats(tri, tris_in, flags, out, src)
 
     def stats():
         total = len(rebuilt_keys)
@@ -1676,8 +1713,8 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
         a, b = np.sort(rebuilt_keys[:na]), np.sort(input_keys[:nb])
         return src, total - int(_rk.count_common(a, b))
 
-    return _Outcome(out, np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks,
-                    True, stats)
+    return _Outcome(out, np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64), w.flips + int(flips),
+                    w.exact_fallbacks, True, stats)
 
 
 def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, line_set) -> list[int]:
