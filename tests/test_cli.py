@@ -271,3 +271,8 @@ def test_warnings_keep_the_verdict(tmp_path, text, code, exit_code):
     status, out, err = run("verify", "--format", "json", path)
     assert status == exit_code and err == ""
     assert code in [f["code"] for f in json.loads(out)["findings"]]
+
+
+def test_paper_method_text_report_with_flagged_boundary_edges():
+    code, out, err = run("verify", "--method", "paper", "examples/non_delaunay.ply")
+    assert code == 1 and err == "" and "Non-Delaunay edges" in out

@@ -196,3 +196,11 @@ def test_interrupted_repair_leaves_no_partial_output(tmp_path, big_point_set, si
         assert proc.returncode in (0, -getattr(signal, signame)), (proc.returncode, stderr)
     if "out.ply" in names:  # then it is complete
         assert len(meshio.read(out).points) == 300_000 and len(meshio.read(out).cells_dict["triangle"]) > 590_000
+
+
+def test_gmsh22_input_written_in_the_format_of_out(tmp_path):
+    src = "tests/fixtures/fuzz/open/repair_gmsh22_any_extension.msh"
+    for ext in ("obj", "ply", "vtk"):
+        out = tmp_path / f"out.{ext}"
+        assert run("repair", src, out)[0] == 0
+        assert run("verify", out)[0] == 0

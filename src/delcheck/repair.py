@@ -1886,7 +1886,8 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     delaunay = bool(report.valid and not report.non_delaunay_edges and not report.missing_constraints
                     and (mode == "constrained" or report.delaunay))
     if out is not None:
-        if output_format is None and data.file_format == "gmsh" and _gmsh_major_version(path) == 2:
+        if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
+                and _gmsh_major_version(path) == 2):
             output_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
         lines = result.lines if mode == "constrained" else data.lines
         write_mesh(out, data.points, result.triangles, point_data=data.point_data,

@@ -155,7 +155,7 @@ def render_text(report: Report, console, *, max_rows: int = 20) -> None:
             table.add_column(column, justify="right")
         for row in report.non_delaunay_edges[:max_rows]:
             x, y = row["location"]
-            table.add_row(f"{row['edge'][0]}-{row['edge'][1]}", f"{row['opposite'][0]}, {row['opposite'][1]}",
+            table.add_row(f"{row['edge'][0]}-{row['edge'][1]}", ", ".join(map(str, row["opposite"])),
                           f"{row['angle_excess_deg']:.6g}", f"{x:.6g}, {y:.6g}")
         console.print(table)
         rest = len(report.non_delaunay_edges) - max_rows
