@@ -507,19 +507,27 @@ def reconcile(T, H, m, q, us, vs):
     flipped again: the edges given do not cross (they are edges of one
     triangulation).
 
-    Returns ``(status, flips)``: status ``BUILD_OK``, or ``BUILD_UNDECIDED``
-    when an exact kernel was (the caller then uses its slower path).
+    Each search starts from the endpoint of lower degree. Returns ``(status,
+    flips)``: status ``BUILD_OK``, or ``BUILD_UNDECIDED`` when an exact kernel
+    was, or ``BUILD_STUCK`` when the searches around vertices took more than
+    ``64 * m`` steps in all (vertices of huge degree); the caller then uses
+    its slower path.
     """
     k = q.shape[0]
     g = k
     work = np.empty(WORKSPACE_SIZE)
     vh = np.full(k + 1, -1, np.int64)  # a half-edge leaving each vertex
+    degree = np.zeros(k + 1, np.int64)
     for e in range(3 * m):
         vh[T[e]] = e
+        degree[T[e]] += 1
+    budget = 64 * m
     flips = 0
     for i in range(us.shape[0]):
         u = us[i]
         v = vs[i]
+        if degree[v] < degree[u]:
+            u, v = v, u
         while True:
             # the triangle (u, a, b) around u whose wedge holds the direction to v
             e0 = vh[u]
@@ -541,8 +549,11 @@ def reconcile(T, H, m, q, us, vs):
                         found = e
                         break
                 e = H[_pv(e)]  # u -> b: the next triangle counterclockwise
-                if e == e0:
+                budget -= 1
+                if e == e0 or budget < 0:
                     break
+            if budget < 0:
+                return 3, flips
             if present or found < 0:
                 break
             x = _nx(found)  # a -> b, crossed by u -> v
@@ -576,6 +587,10 @@ def reconcile(T, H, m, q, us, vs):
             vh[b] = al
             vh[u] = ar
             vh[c] = bl
+            degree[a] -= 1
+            degree[b] -= 1
+            degree[u] += 1
+            degree[c] += 1
             flips += 1
             if c == v:
                 break

@@ -25,10 +25,13 @@ A large mesh that needs only flips but is far from Delaunay (most of its
 triangles very obtuse and many edges failing, or more flips foreseen than
 :data:`FAR_FLIPS_PER_VERTEX` per vertex) is instead rebuilt from its points by
 incremental insertion (:func:`delcheck._repair_kernels.rebuild`), possibly in
-a second thread while it is validated. That result is used only when the
-insertion met no four cocircular points: then the Delaunay triangulation is
-unique, it is exactly what the flips would reach, and its triangles that are
-input triangles go to their input slots. Otherwise the flips go on.
+a second thread while it is validated, and its triangles that are input
+triangles go to their input slots. When the insertion met no four cocircular
+points, the Delaunay triangulation is unique: the result is exactly what the
+flips would reach. Otherwise every input edge that is a Delaunay edge (a chord
+of a cocircular polygon) is brought in by flipping cocircular edges
+(:func:`delcheck._repair_kernels.reconcile`), so that, as with the flips,
+every input edge with an empty circle is kept.
 
 With ``mode="constrained"`` boundary edges and ``lines`` are never flipped,
 and the result is the constrained Delaunay triangulation of the input's own
