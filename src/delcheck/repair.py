@@ -1645,7 +1645,12 @@ class _Speculation:
 
     @staticmethod
     def available() -> bool:
-        """Is there a second core to build on (and ``DELCHECK_THREADS`` is not 0)?"""
+        """Is a second core idle, to build on (and ``DELCHECK_THREADS`` is not 0)?
+
+        Idle: the 1-minute load average leaves at least half a core free
+        beside this process. (Two busy threads on one free core are slower
+        than one.)
+        """
         import os
 
         if os.environ.get("DELCHECK_THREADS", "1") == "0":
@@ -1654,7 +1659,11 @@ class _Speculation:
             cores = len(os.sched_getaffinity(0))
         except (AttributeError, OSError):
             cores = os.cpu_count() or 1
-        return cores >= 2
+        try:
+            load = os.getloadavg()[0]
+        except (AttributeError, OSError):
+            load = 0.0
+        return cores >= 2 and load < cores - 0.5
 
     def result(self):
         self._thread.join()
