@@ -21,8 +21,15 @@ from numba import njit, types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-from ._kernels import (_FILTER_FAIL, UNDECIDED, WORKSPACE_SIZE, _incircle_filter, _orient2d_filter,
-                       incircle_nb_ws, orient2d_nb_ws)
+from ._kernels import (
+    _FILTER_FAIL,
+    UNDECIDED,
+    WORKSPACE_SIZE,
+    _incircle_filter,
+    _orient2d_filter,
+    incircle_nb_ws,
+    orient2d_nb_ws,
+)
 
 # ---------------------------------------------------------------------------
 # A memory prefetch hint (no effect on results)

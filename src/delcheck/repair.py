@@ -1304,9 +1304,8 @@ def repair(
         result.rebuild_reason = "rebuild requested" if len(tris_in) else "no triangles: built from the points"
         out_lines = np.zeros((0, 2), dtype=np.int64)
     else:
-        from .validity import validate
-
         from ._dispatch import fast_kernels
+        from .validity import validate
 
         far_hint = (len(tris_in) >= FAR_MIN_TRIANGLES and mode == "delaunay" and not merge_duplicates
                     and fast_kernels(len(tris_in)) is not None and _looks_far(points, tris_in))
