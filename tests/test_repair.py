@@ -675,6 +675,25 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
     assert np.array_equal(r3.triangles, r.triangles) and np.array_equal(r3.source_triangles, r.source_triangles)
 
 
+def test_far_path_that_fails_hands_back_to_the_flips(monkeypatch):
+    """If the rebuild cannot be used (here: reconcile undecided), the paused flips go on intact."""
+    from delcheck import _repair_kernels as rk
+
+    import delcheck.repair as rep
+
+    monkeypatch.setattr(rk, "reconcile", lambda *args: (rk.BUILD_UNDECIDED, 0))
+    monkeypatch.setattr(rep, "FAR_FAILING_FRACTION", 0.0)
+    pts, grid_tris = meshgen.grid(12, 10, seed=1)
+    bad = flipped(pts, grid_tris, 25, 1)
+    for far in (True, False):  # at a glance (flips not begun), and after a paused probe
+        with large_paths(far_flips_per_vertex=0.0, speculate=False, far_hint=far) as calls:
+            r = repair(pts, bad)
+        assert calls == [False]
+        assert_delaunay(pts, r)
+        assert_stats(pts, bad, r)
+        assert grid_delaunay_edges(pts, bad) <= edge_set(r.triangles)
+
+
 def test_far_path_when_the_check_gives_no_signs():
     """A clockwise triangle sends the check down its step-by-step path: the signs are computed here."""
     pts = meshgen.random_points(2000, 21)

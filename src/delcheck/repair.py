@@ -1498,11 +1498,12 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     flips are tracked for the statistics. On a large mesh far from Delaunay
     (``far_hint`` from :func:`_looks_far` and many failing edges, or the
     flips foreseen exceed :data:`FAR_FLIPS_PER_VERTEX` per vertex) the
-    Delaunay triangulation is built from the points instead; when that build
-    met no cocircular quadruple, the Delaunay triangulation is unique, so it
-    is exactly what the flips would have reached, and it is put into the
-    input's slots (:func:`_place_rebuilt`). Otherwise the flips go on. (Each
-    choice depends on the input alone: the output is deterministic.)
+    Delaunay triangulation is built from the points instead and put into the
+    input's slots (:func:`_place_rebuilt`): when that build met no cocircular
+    quadruple, the Delaunay triangulation is unique, so it is exactly what the
+    flips would have reached; otherwise the input's Delaunay edges are brought
+    into it. (Each choice depends on the input alone: the output is
+    deterministic.)
     ``speculation``: a :class:`_Speculation`, stopped as soon as it is not needed.
     ``original``: when not None, an array equal to ``mesh.triangles`` (the
     same rows, in the same vertex order), kept intact for the statistics, so
@@ -1702,8 +1703,9 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     if len(tri) != m:
         return None
     tris_in = np.ascontiguousarray(tris_in, dtype=np.int64)
-    # The flips are abandoned: their arrays hold the results (fresh ones would cost page faults).
-    input_keys = w.stack[: 3 * m]
+    # Once this succeeds the flips are abandoned, and their arrays hold the results (fresh ones
+    # would cost page faults); until then, a paused flip loop's stack must survive.
+    input_keys = w.stack[: 3 * m] if w.sp == 0 else np.empty(3 * m, dtype=np.int64)
     input_keys = input_keys[: _rk.input_edge_keys(tris_in, flags, nn, input_keys)]
     flips = 0
     if degenerate:
