@@ -391,16 +391,13 @@ def check_read(path: Path) -> MeshData | None:
     return data
 
 
-#: ``delcheck verify`` options the campaign draws from. ``--method paper`` runs with ``--format json``
-#: only: its text report crashes on every mesh whose flagged edges include a boundary edge (open
-#: finding ``paper-text-boundary-edge``, tests/fixtures/fuzz/open/).
+#: ``delcheck verify`` options the campaign draws from (``--method paper`` in text mode too: its
+#: report of a flagged boundary edge once crashed, fixed finding ``paper-text-boundary-edge``).
 VERIFY_OPTIONS = [(), ("--constrained",), ("--merge-duplicates",), ("--tolerance", "0.5"), ("--method", "paper")]
 
 
 def run_verify(path: Path, json_output: bool, options=()) -> tuple[int, str, str]:
     """``delcheck verify [options] FILE`` in-process; checks the exit-code and stderr contract."""
-    if "paper" in options:
-        json_output = True
     args = ["verify", *options] + (["--format", "json"] if json_output else []) + [str(path)]
     start = _clock()
     with hang_guard():
@@ -774,19 +771,22 @@ def test_every_seed_is_a_mesh_and_every_truncation_is_handled(campaign):
 # ---------------------------------------------------------------------------
 # Valid meshes at extreme scales, through every verify option: the contract and the exact verdict
 
-#: Largest |coordinate| drawn here: 2**1022. Beyond about 9e307 (half the largest float) a sum or a
-#: difference of two coordinates overflows: in validity.convex_hull's float pre-filter, in the report's
-#: edge midpoints (``location``, then ``--format json`` crashes on the infinity) and in the paper
-#: method (open findings "overflow-warnings" and "json-infinite-location", tests/fixtures/fuzz/open/).
-MAX_ABS_COORD = 2.0**1022
+#: Largest |coordinate| drawn here: the largest float. Beyond about 9e307 (half of it) a sum or a
+#: difference of two coordinates overflows; the float parts of verify (the hull pre-filter, the
+#: report's midpoints and angles, the paper method) must neither warn nor report an infinity
+#: (fixed findings "overflow-warnings" and "json-infinite-location", tests/fixtures/fuzz/).
+MAX_ABS_COORD = float(np.finfo(np.float64).max)
 EXTREME_SCALES = [5e-324, 3 * 2.0**-1074, 1e-320, 1e-310, 2.0**-1000, 1e-300, 1e-150, 1.0, 1e150, 1e300,
-                  2.0**1000, 1e307, 4e307]
+                  2.0**1000, 1e307, 4e307, 2.0**1023, 1.7e308, MAX_ABS_COORD]
+#: (offset, stretch): the unit-square points become (p + offset) * stretch * scale, so the last one
+#: spans [-scale, scale): differences up to twice the largest float.
+EXTREME_SHIFTS = [(0.0, 1.0), (-0.5, 1.0), (-1.0, 1.0), (-0.5, 2.0)]
 
 
 @fuzz_settings(80)
 @_maybe_seed
 @given(n=st.integers(4, 30), mesh_seed=st.integers(0, 2**16), flips=st.integers(0, 6),
-       scale=st.sampled_from(EXTREME_SCALES), shift=st.sampled_from([0.0, -0.5, -1.0]),
+       scale=st.sampled_from(EXTREME_SCALES), shift=st.sampled_from(EXTREME_SHIFTS),
        fmt=st.sampled_from(["obj", "off", "ply_ascii", "ply_binary", "vtk", "msh"]),
        options=st.sampled_from(VERIFY_OPTIONS), json_output=st.booleans())
 def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale, shift, fmt, options, json_output):
@@ -794,15 +794,18 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
 
     pts, tris = meshgen.random_delaunay(n, mesh_seed)
     tris = meshgen.perturbed(pts, tris, flips, mesh_seed)
+    offset, stretch = shift
     with np.errstate(all="ignore"):
-        points = (pts + shift) * scale
-    assert np.abs(points).max() <= MAX_ABS_COORD
+        points = ((pts + offset) * stretch) * scale
+    assert np.isfinite(points).all() and np.abs(points).max() <= MAX_ABS_COORD
     path = campaign / f"extreme.{ {'ply_ascii': 'ply', 'ply_binary': 'ply'}.get(fmt, fmt)}"
     with warnings_off():
         if fmt in meshgen.FORMATS:
             meshgen.write(path, points, tris, fmt)
         else:
             write_mesh(path, points, tris)
+    if not json_output:  # the text report too
+        _timed(run_verify, path, False, options)
     code, out, err = _timed(run_verify, path, True, options)
     COUNTS["extreme_scales"] = COUNTS.get("extreme_scales", 0) + 1
     doc = json.loads(out)
@@ -940,5 +943,6 @@ def _reproducers() -> list[Path]:
 
 @pytest.mark.parametrize("path", _reproducers(), ids=lambda p: p.name)
 def test_fixture_reproducers(campaign, path):
-    check_input(campaign, path.name, path.read_bytes(), False, "reproducers")
-    check_input(campaign, path.name, path.read_bytes(), True, "reproducers")
+    for options in ((), ("--method", "paper")):
+        check_input(campaign, path.name, path.read_bytes(), False, "reproducers", options=options)
+        check_input(campaign, path.name, path.read_bytes(), True, "reproducers", options=options)

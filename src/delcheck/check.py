@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import time
 
 import numpy as np
@@ -30,6 +31,38 @@ MODES = ("delaunay", "constrained")
 def _constraint_keys(lines: np.ndarray, vertex_map: np.ndarray, n: int) -> np.ndarray:
     a, b = vertex_map[lines[:, 0]], vertex_map[lines[:, 1]]
     return np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+
+
+def edge_midpoints(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Midpoints of the segments ``points[a]``-``points[b]``, finite for every finite input.
+
+    ``(p + q) / 2`` overflows when both coordinates are beyond half the largest
+    float; there ``p / 2 + q / 2`` is used instead (the halvings are exact there).
+
+    >>> big = np.array([[1.5e308, 0.0], [1.7e308, 2.0]])
+    >>> edge_midpoints(big, np.array([0]), np.array([1])).tolist()
+    [[1.6e+308, 1.0]]
+    """
+    p, q = points[a], points[b]
+    with np.errstate(over="ignore"):
+        mid = (p + q) / 2
+    bad = ~np.isfinite(mid)
+    if bad.any():
+        mid[bad] = p[bad] / 2 + q[bad] / 2
+    return mid
+
+
+def _angle_excess(mesh, halfedges: np.ndarray) -> np.ndarray:
+    """:func:`~delcheck.star.angle_excess_deg`, finite at every scale: a coordinate
+    difference beyond the float range makes it NaN, and angles do not change when
+    every point is halved (exact, bar subnormals: a float measure anyway)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        excess = angle_excess_deg(mesh, halfedges)
+    bad = ~np.isfinite(excess)
+    if bad.any():
+        half = dataclasses.replace(mesh, points=mesh.points / 2)
+        excess[bad] = angle_excess_deg(half, halfedges[bad])
+    return excess
 
 
 def record_coverage(report: Report, validation) -> None:
@@ -146,7 +179,7 @@ def verify(
     report.cocircular_edges = int(np.count_nonzero(checked & (test.sign == 0)))
 
     failing = np.flatnonzero(checked & (test.sign > 0))
-    excess = angle_excess_deg(mesh, test.halfedge[failing])
+    excess = _angle_excess(mesh, test.halfedge[failing])
     if tolerance_deg is not None:
         tolerated = excess <= tolerance_deg
         report.tolerated_edges = int(np.count_nonzero(tolerated))
@@ -160,7 +193,7 @@ def verify(
     order = np.lexsort((edges[:, 1], edges[:, 0]))
     failing, excess, edges = failing[order], excess[order], edges[order]
     opposite = test.opposites(failing)
-    midpoint = (mesh.points[edges[:, 0]] + mesh.points[edges[:, 1]]) / 2
+    midpoint = edge_midpoints(mesh.points, edges[:, 0], edges[:, 1])
     report.non_delaunay_edges = [
         {"edge": e, "opposite": o, "angle_excess_deg": float(x), "location": loc}
         for e, o, x, loc in zip(edges.tolist(), opposite.tolist(), excess.tolist(), midpoint.tolist())

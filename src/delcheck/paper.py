@@ -89,6 +89,7 @@ two other corners:
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass
 from fractions import Fraction
@@ -100,7 +101,7 @@ from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import next_halfedge, prev_halfedge
 from .predicates import orient2d_scalar
 from .report import Report
-from .check import record_coverage
+from .check import edge_midpoints, record_coverage
 from .validity import validate
 
 __all__ = ["verify_paper", "verify_paper_file", "paper_star", "paper_stars", "PaperStar", "METHOD_CODE", "RADII"]
@@ -288,10 +289,12 @@ def _star(ctx: _Context, p: int) -> PaperStar:
     pts, ids, safe = ctx.pts, ctx.active, ctx.safe
     # Algorithm 1, steps 4-5: r = max(|y_min - S_p|, |y_max - S_p|) / 2 ("printed")
     # or without the halving ("prose"); S' = the points with |S_p - S_i| <= r.
-    diffs = pts[ids] - pts[p]
+    # Beyond half the largest float a difference overflows to inf: the filters
+    # below then leave it to the exact path, and d2 only orders the candidates.
     with np.errstate(all="ignore"):
+        diffs = pts[ids] - pts[p]
         d2 = diffs[:, 0] ** 2 + diffs[:, 1] ** 2
-    far_dist = max(float(np.hypot(*(pts[ctx.ymin] - pts[p]))), float(np.hypot(*(pts[ctx.ymax] - pts[p]))))
+    far_dist = max(_distance(pts[ctx.ymin], pts[p]), _distance(pts[ctx.ymax], pts[p]))
     if ctx.radius == "all":
         inside = np.ones(len(ids), dtype=bool)
         radius = float("inf")
@@ -300,8 +303,8 @@ def _star(ctx: _Context, p: int) -> PaperStar:
         radius = far_dist / 2 if ctx.radius == "printed" else far_dist
         inside = np.zeros(len(ids), dtype=bool)
         for far in (ctx.ymin, ctx.ymax):
-            fd = pts[far] - pts[p]
             with np.errstate(all="ignore"):
+                fd = pts[far] - pts[p]
                 far_d2 = float(fd[0] ** 2 + fd[1] ** 2)
             far_ok = bool(_in_range(fd[0], fd[1]))
             inside |= _within(d2, diffs, scale, far_d2, far_ok, pts, p, ids, far)
@@ -396,11 +399,30 @@ def _mesh_edges(mesh):
     return e, np.minimum(a, b), np.maximum(a, b), c, d, interior
 
 
+def _difference(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """``p - q``, or ``p / 2 - q / 2`` in the rows where that overflows (a direction
+    for the angles: a factor of 2 does not change it)."""
+    with np.errstate(over="ignore", invalid="ignore"):
+        d = p - q
+    bad = ~np.isfinite(d).all(axis=-1)
+    if bad.any():
+        d[bad] = p[bad] / 2 - q[bad] / 2
+    return d
+
+
+def _distance(p: np.ndarray, q: np.ndarray) -> float:
+    """``|p - q|`` in floating point (display only); inf if it exceeds the largest float."""
+    dx, dy = float(p[0]) - float(q[0]), float(p[1]) - float(q[1])  # Python floats: inf, never a warning
+    if math.isinf(dx) or math.isinf(dy):
+        return 2 * math.hypot(float(p[0]) / 2 - float(q[0]) / 2, float(p[1]) / 2 - float(q[1]) / 2)
+    return math.hypot(dx, dy)
+
+
 def _angle_deg(pts, apex, u, v) -> np.ndarray:
     """The angle at ``apex`` between ``u`` and ``v``, in degrees (floating point;
     each vector is scaled to unit size first, so huge coordinates cannot overflow)."""
+    a, b = _difference(pts[u], pts[apex]), _difference(pts[v], pts[apex])
     with np.errstate(all="ignore"):
-        a, b = pts[u] - pts[apex], pts[v] - pts[apex]
         a = a / np.abs(a).max(axis=1, keepdims=True)
         b = b / np.abs(b).max(axis=1, keepdims=True)
         cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
@@ -496,10 +518,11 @@ def verify_paper(
     if inner.any():
         excess[inner] += _angle_deg(pts, d[idx[inner]], lo[idx[inner]], hi[idx[inner]])
     rows = []
-    for k, x in zip(idx.tolist(), excess.tolist()):
+    locations = edge_midpoints(pts, lo[idx], hi[idx]).tolist()
+    for k, x, loc in zip(idx.tolist(), excess.tolist(), locations):
         opp = sorted((int(c[k]), int(d[k]))) if interior[k] else [int(c[k])]
         rows.append({"edge": [int(lo[k]), int(hi[k])], "opposite": opp, "angle_excess_deg": float(x),
-                     "location": ((pts[lo[k]] + pts[hi[k]]) / 2).tolist()})
+                     "location": loc})
     report.non_delaunay_edges = rows
 
     boundary_flagged = int(np.count_nonzero(flagged & ~interior))

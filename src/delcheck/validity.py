@@ -132,7 +132,13 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     fast = fast_kernels(n // 2)
     candidates = fast.hull_candidates_fast(points, directions) if fast is not None else None
     if candidates is None:
-        extreme = np.unique(np.argmax(points @ directions.T, axis=0))
+        with np.errstate(over="ignore", invalid="ignore"):
+            projected = points @ directions.T
+        if not np.isfinite(projected).all():
+            # Coordinates beyond half the largest float overflow the projection; the
+            # halved points have the same extremes up to rounding (any point will do).
+            projected = (points / 2) @ directions.T
+        extreme = np.unique(np.argmax(projected, axis=0))
         polygon = extreme[_monotone_chain(points[extreme], np.lexsort((points[extreme, 1], points[extreme, 0])))]
         inside = np.full(n, len(polygon) >= 3)
         for a, b in zip(polygon, np.roll(polygon, -1)):
@@ -418,7 +424,8 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
     if len(loops) == 1:
         a, b, c = seg[:, 0], seg[:, 1], seg[successor, 1]
         turn = orient2d(points[a], points[b], points[c])
-        d = points[b] - points[a]  # the sign of a float difference is exact
+        with np.errstate(over="ignore"):  # beyond half the largest float: +-inf, same sign
+            d = points[b] - points[a]  # the sign of a float difference is exact
         forward = (np.sign(d) == np.sign(d[successor])).all(axis=1)
         convex = ((turn > 0) | ((turn == 0) & forward)).all()
         # With only left turns, the direction angle increases monotonically; the

@@ -1,0 +1,106 @@
+"""Coordinates beyond half the largest float: exact verdicts, no warnings, finite report values.
+
+A sum or a difference of two such coordinates overflows in float64. The verdicts never depend
+on one (the predicates are exact), but the float parts did: the convex-hull pre-filter, the
+report's edge midpoints and angles, the paper method. pytest turns delcheck's RuntimeWarnings
+into errors (pyproject.toml), and the CLI turns those into exit 4, so each test below failed
+before the fix (findings "overflow-warnings" and "json-infinite-location", docs/robustness.md).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+import oracle
+from delcheck import verify
+from delcheck.cli import main
+from delcheck.paper import verify_paper
+from delcheck.report import render_json
+from delcheck.validity import convex_hull
+
+FUZZ = Path(__file__).resolve().parent / "fixtures" / "fuzz"
+MAX = float(np.finfo(np.float64).max)
+
+
+def run(*args):
+    result = CliRunner().invoke(main, [str(a) for a in args])
+    return result.exit_code, result.stdout, result.stderr
+
+
+def finite_rows(doc):
+    return all(math.isfinite(row["angle_excess_deg"]) and all(map(math.isfinite, row["location"]))
+               for row in doc["non_delaunay_edges"])
+
+
+@pytest.mark.parametrize("name, code, paper_code", [
+    ("json_infinite_location.obj", 1, 1),   # the kite at x = 1.6e308: its diagonal is not Delaunay
+    ("overflow_hull_prefilter.obj", 0, 1),  # one triangle up to 1.7e308
+    ("paper_overflow.obj", 0, 1),           # the +-1.7e308 diamond (cocircular)
+])
+def test_reproducers_verify_without_warnings(name, code, paper_code):
+    path = FUZZ / name
+    for method, expected in (("exact", code), ("paper", paper_code)):
+        status, out, err = run("verify", "--method", method, path)
+        assert (status, err) == (expected, ""), (method, out, err)
+        status, out, err = run("verify", "--method", method, "--format", "json", path)
+        assert (status, err) == (expected, ""), (method, err)
+        doc = json.loads(out)
+        assert doc["exit_code"] == expected and finite_rows(doc)
+
+
+def test_json_infinite_location_reports_the_true_midpoint():
+    status, out, _ = run("verify", "--format", "json", FUZZ / "json_infinite_location.obj")
+    (row,) = json.loads(out)["non_delaunay_edges"]
+    assert status == 1 and row["edge"] == [0, 2] and row["opposite"] == [1, 3]
+    assert row["location"] == [1.6e308, 4e306]  # the midpoint of (1.6e308, 0) and (1.6e308, 8e306)
+    assert 123 < row["angle_excess_deg"] < 124  # the kite's, at any scale
+
+
+def test_edge_midpoints_are_finite_and_exact_where_they_can_be():
+    from delcheck.check import edge_midpoints
+
+    pts = np.array([[MAX, -MAX], [MAX, MAX], [-MAX, 1.0], [1.0, 3.0], [0.5, 0.25]])
+    mid = edge_midpoints(pts, np.array([0, 0, 3]), np.array([1, 2, 4]))
+    assert mid.tolist() == [[MAX, 0.0], [0.0, -MAX / 2], [0.75, 1.625]]
+
+
+def test_angle_excess_and_tolerance_beyond_the_float_range():
+    # A non-Delaunay kite spanning the whole float range: its coordinate differences overflow.
+    kite = np.array([[-MAX, 0.0], [0.0, -MAX / 4], [MAX, 0.0], [0.0, MAX / 4]])
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    report = verify(kite, tris)
+    (row,) = report.non_delaunay_edges
+    assert row["edge"] == [0, 2] and row["location"] == [0.0, 0.0]
+    expected = 2 * math.degrees(2 * math.atan(4)) - 180  # both opposite angles: 2 atan(4)
+    assert row["angle_excess_deg"] == pytest.approx(expected)
+    assert verify(kite, tris, tolerance_deg=expected - 1).non_delaunay_edges
+    assert verify(kite, tris, tolerance_deg=expected + 1).delaunay
+    render_json(report)  # valid JSON (allow_nan=False raises on an infinity)
+
+
+def test_paper_method_beyond_the_float_range():
+    kite = np.array([[-MAX, 0.0], [0.0, -MAX / 4], [MAX, 0.0], [0.0, MAX / 4]])
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    small = verify_paper(kite / 2**1000, tris)
+    report = verify_paper(kite, tris)
+    # the same edges flagged as at a harmless scale (every decision is exact and scale-invariant)
+    assert [r["edge"] for r in report.non_delaunay_edges] == [r["edge"] for r in small.non_delaunay_edges]
+    for big, ref in zip(report.non_delaunay_edges, small.non_delaunay_edges):
+        assert big["angle_excess_deg"] == pytest.approx(ref["angle_excess_deg"])
+    json.loads(render_json(report))
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_convex_hull_of_huge_points_is_exact(seed):
+    rng = np.random.default_rng(seed)
+    pts = rng.uniform(-1, 1, size=(40, 2)) * MAX
+    hull = convex_hull(pts)
+    assert sorted(hull.tolist()) == sorted(convex_hull(pts / 2**1000).tolist())  # exact scaling
+    turns = zip(hull, np.roll(hull, -1), np.roll(hull, -2))
+    assert all(oracle.orient(pts[a], pts[b], pts[c]) > 0 for a, b, c in turns)
