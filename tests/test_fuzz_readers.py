@@ -106,12 +106,10 @@ REPLAY_RSS_KILL = 1 << 30
 REPLAY_SECONDS = 20.0
 
 #: Open findings (docs/robustness.md, tests/fixtures/fuzz/open/): inputs that hit one are counted in
-#: COUNTS["known:<name>"] instead of failing, until the reader is fixed. meshio's Gmsh readers map node
-#: tags through a dense array of size max(tag) + 1, filled (``np.full`` in _gmsh41.py, ``np.ones`` in
-#: _gmsh22.py), so one node tag of 2**31 - 1 in a 160-byte file makes verify fill 16 GB.
-KNOWN_OPEN = {
-    "gmsh-dense-node-tags": lambda path, message: path.suffix == ".msh" and bool(ALLOCATION_FAILURE.search(message)),
-}
+#: COUNTS["known:<name>"] instead of failing, until it is fixed. None is open now: the last one,
+#: "gmsh-dense-node-tags" (meshio's dense array of max(node tag) + 1 entries), is handled by
+#: delcheck.formats.gmsh, and a blow-up on any input fails the campaign again.
+KNOWN_OPEN: dict = {}
 
 _REPLAYED: dict[bytes, tuple[bool, int, float]] = {}
 _REPLAY_SCRIPT = textwrap.dedent("""

@@ -42,6 +42,7 @@ import meshio
 import numpy as np
 
 from delcheck import formats as _fast
+from delcheck.formats import gmsh as _gmsh
 from delcheck.errors import ReadError, WriteError
 
 try:  # meshio's registry of readers and writers; public in spirit, private in name
@@ -515,9 +516,12 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
             fast = _fast.read(p, fmt)  # OBJ, OFF, PLY: numpy readers equal to meshio's; None = use meshio
             if fast is not None:
                 return fast
-            with _quiet(), _eof_guard():
-                mesh = _read_with(fmt, p)
+            # Gmsh: sparse node tags renumbered first (meshio would allocate max(tag) entries)
+            with _quiet(), _eof_guard(), _gmsh.readable(p) if fmt == "gmsh" else contextlib.nullcontext(p) as src:
+                mesh = _read_with(fmt, src)
             return _to_meshdata(mesh, p, fmt)
+        except _gmsh.GmshRefused:
+            raise  # certainly a Gmsh file: its own message, not "not a valid gmsh or ansys file"
         except ReadError as exc:  # ours, from _to_meshdata
             failures.append((fmt, str(exc)))
         except (Exception, SystemExit, _EndOfFileLoop) as exc:
