@@ -199,7 +199,7 @@ def test_interrupted_repair_leaves_no_partial_output(tmp_path, big_point_set, si
 
 
 def test_gmsh22_input_written_in_the_format_of_out(tmp_path):
-    src = "tests/fixtures/fuzz/open/repair_gmsh22_any_extension.msh"
+    src = "tests/fixtures/fuzz/repair_gmsh22_any_extension.msh"
     for ext in ("obj", "ply", "vtk"):
         out = tmp_path / f"out.{ext}"
         assert run("repair", src, out)[0] == 0

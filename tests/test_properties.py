@@ -426,11 +426,10 @@ def test_terrain_file_repair_keeps_every_coordinate(tmp_path_factory, n, seed, f
 # ---------------------------------------------------------------------------
 # repair_file across formats: the written file reads back, bit for bit, and is Delaunay
 
-# Gmsh (.msh) is left out in both directions: repair of a Gmsh input writes Gmsh whatever OUT's
-# extension, and Gmsh 4.1 output does not read back (open finding "repair-gmsh-output",
-# tests/fixtures/fuzz/open/README.md).
-_IN_FORMATS = ["obj", "off", "ply_ascii", "ply_binary", "vtk"]
-_OUT_EXTENSIONS = [".obj", ".off", ".ply", ".vtk", ".vtu"]
+# Gmsh in both directions (4.1 binary and 2.2 ASCII in, 4.1 or the input's 2.2 out): fixed
+# finding "repair-gmsh-output" (tests/fixtures/fuzz/README.md).
+_IN_FORMATS = ["obj", "off", "ply_ascii", "ply_binary", "vtk", "msh", "msh22"]
+_OUT_EXTENSIONS = [".obj", ".off", ".ply", ".vtk", ".vtu", ".msh"]
 
 
 @settings(max_examples=max(5, settings.default.max_examples // 2))  # files: 20 in CI
@@ -443,6 +442,9 @@ def test_repair_file_round_trip_across_formats(tmp_path_factory, case, fmt, out_
     if fmt == "vtk":
         src = d / "in.vtk"
         write_mesh(src, pts, tris)
+    elif fmt in ("msh", "msh22"):
+        src = d / "in.msh"
+        write_mesh(src, pts, tris, file_format="gmsh" if fmt == "msh" else "gmsh22", binary=fmt == "msh")
     else:
         src = mg.write(d / f"in.{'ply' if fmt.startswith('ply') else fmt}", pts, tris, fmt)
     before = read_mesh(src)

@@ -43,7 +43,7 @@ import numpy as np
 
 from delcheck import formats as _fast
 from delcheck.formats import gmsh as _gmsh
-from delcheck.errors import ReadError, WriteError
+from delcheck.errors import InternalError, ReadError, WriteError
 
 try:  # meshio's registry of readers and writers; public in spirit, private in name
     from meshio._helpers import _writer_map as _MESHIO_WRITERS
@@ -586,6 +586,45 @@ def _fsync_path(path: Path, directory: bool = False) -> None:
         os.close(fd)
 
 
+# Writers whose files read back bit for bit: points (the columns written) and triangles are
+# compared exactly. The others (float32, fixed-width or 12-digit coordinates, no shared
+# vertices: STL, neuroglancer, Nastran, ASCII VTU, WKT, ...) must read back with as many
+# triangles, and the triangles' coordinates within float32 rounding.
+_EXACT_READBACK = frozenset({"obj", "ply", "off", "vtk", "vtk42", "vtk51", "vtu", "gmsh", "gmsh22", "medit"})
+_READ_AS = {"gmsh22": "gmsh", "vtk42": "vtk", "vtk51": "vtk"}  # writer name -> reader name
+
+
+def _same_floats(a: np.ndarray, b: np.ndarray) -> bool:
+    return a.shape == b.shape and np.array_equal(a, b, equal_nan=True) and np.array_equal(np.signbit(a), np.signbit(b))
+
+
+def _check_written(tmp: Path, fmt: str, points: np.ndarray, triangles: np.ndarray, binary: bool) -> None:
+    """Read back the file meshio wrote; :class:`~delcheck.errors.InternalError` unless it holds
+    ``points`` and ``triangles`` (meshio's writers are not all trusted: Gmsh 4.1 once wrote
+    files its own reader rejects)."""
+    reader = _READ_AS.get(fmt, fmt)
+    if _MESHIO_READERS is not None and reader not in _MESHIO_READERS:
+        return  # a format meshio writes but cannot read (SVG)
+    try:
+        back = read_mesh(tmp, file_format=reader)
+    except ReadError as exc:
+        raise InternalError(f"the {fmt} file written does not read back: {exc}") from None
+    d = points.shape[1]
+    got, want = back.points, points
+    if fmt in _EXACT_READBACK and not (fmt == "vtu" and not binary):
+        same = (got.shape[0] == len(want) and got.shape[1] >= d and _same_floats(got[:, :d], want)
+                and not got[:, d:].any() and np.array_equal(back.triangles, triangles))
+    else:
+        same = len(back.triangles) == len(triangles)
+        if same and back.triangles.size and int(back.triangles.max()) < len(got) and back.triangles.min() >= 0:
+            a, b = got[back.triangles][..., :2], want[triangles][..., :2]
+            with np.errstate(all="ignore"):
+                same = bool(np.allclose(a, b, rtol=1e-6, atol=0.0, equal_nan=True))
+    if not same:
+        raise InternalError(f"the {fmt} file written does not read back as the mesh meant "
+                            f"({len(back.points)} points, {len(back.triangles)} triangles read back)")
+
+
 def write_mesh(
     path: str | os.PathLike[str],
     points: np.ndarray,
@@ -676,6 +715,8 @@ def write_mesh(
     if fmt == "dolfin-xml" and cdata:
         raise WriteError("dolfin-xml writes triangle data to separate files: cannot be written atomically")
 
+    if fmt == "gmsh":  # meshio's Gmsh 4.1 writer needs consistent tags to write a readable file
+        pdata, cdata = _gmsh.writable_tags(fmt, pdata, cdata)
     if fmt in _PAD_2D_FORMATS and pts.shape[1] == 2:
         pts = np.column_stack([pts, np.zeros(len(pts))])
     if fmt == "ply":
@@ -703,8 +744,11 @@ def write_mesh(
         try:
             with _quiet():
                 meshio.write(str(tmp), mesh, file_format=fmt, **kwargs)
+            _check_written(tmp, fmt, pts, tris, bool(binary))  # meshio's file must hold what was meant
             _fsync_path(tmp)
             os.replace(tmp, target)
+        except InternalError:
+            raise
         except (Exception, SystemExit) as exc:
             if isinstance(exc, PermissionError):
                 raise WriteError(f"permission denied: {target}") from None

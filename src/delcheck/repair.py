@@ -1846,6 +1846,25 @@ def _carry_cell_data(data: dict, source: np.ndarray) -> dict:
     return carried
 
 
+_GMSH_TAGS = ("gmsh:physical", "gmsh:geometrical")
+
+
+def _gmsh_tags_for_new_triangles(carried: dict, data: dict, source: np.ndarray) -> dict:
+    """Gmsh's physical and geometrical tags of new triangles: the input's most common tag
+    (the triangles fill the same region), not the -1 of :func:`_carry_cell_data`, which is no
+    Gmsh entity and which meshio's Gmsh 4.1 writer would take as the block's entity."""
+    new = source < 0
+    for key in _GMSH_TAGS:
+        values = np.asarray(data.get(key, ()))
+        if key not in carried or values.ndim != 1 or values.dtype.kind not in "iu" or not new.any():
+            continue
+        good = values[values >= 0]
+        if len(good):
+            unique, counts = np.unique(good, return_counts=True)
+            carried[key][new] = unique[np.argmax(counts)]
+    return carried
+
+
 def _gmsh_major_version(path) -> int | None:
     """The major version in a gmsh file's ``$MeshFormat`` header, if it has one."""
     try:
@@ -1862,7 +1881,8 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
 
     Every vertex is written in its original order with its stored coordinates
     (z included) and point data. Output triangles that are input triangles
-    keep their cell data; see :func:`_carry_cell_data` for the others. Line
+    keep their cell data; see :func:`_carry_cell_data` for the others (Gmsh's
+    ``gmsh:physical`` and ``gmsh:geometrical`` tags: the input's most common). Line
     cells are written back (in constrained mode, split where an inserted
     point fell on one) where the output format stores them.
 
@@ -1871,7 +1891,10 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     path : str or os.PathLike
     out : str or os.PathLike, optional
         Where to write; nothing is written when None (a dry run). The file is
-        written atomically, and only after the result passed the exact check.
+        written atomically, and only after the result passed the exact check;
+        a file written by meshio is read back before it replaces ``out`` and
+        must hold the repaired points and triangles (else InternalError, and
+        nothing is written).
     mode, rebuild, merge_duplicates
         As for :func:`repair`.
     input_format, output_format : str, optional
@@ -1904,8 +1927,9 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
                 and _gmsh_major_version(path) == 2):
             output_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
         lines = result.lines if mode == "constrained" else data.lines
-        write_mesh(out, data.points, result.triangles, point_data=data.point_data,
-                   triangle_data=_carry_cell_data(data.triangle_data, result.source_triangles),
+        carried = _carry_cell_data(data.triangle_data, result.source_triangles)
+        carried = _gmsh_tags_for_new_triangles(carried, data.triangle_data, result.source_triangles)
+        write_mesh(out, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
                    file_format=output_format, lines=lines)
     return {
         "file": str(path),

@@ -51,7 +51,7 @@ import numpy as np
 
 from delcheck.errors import ReadError
 
-__all__ = ["readable", "GmshRefused", "dense_enough"]
+__all__ = ["readable", "GmshRefused", "dense_enough", "writable_tags"]
 
 #: Tags up to ``2 n + SLACK`` are read by meshio directly (its dense array: 8 bytes a tag).
 SLACK = 1 << 20
@@ -425,3 +425,79 @@ def _sparse_copy(buf) -> bytes | None:
     except (ValueError, IndexError):
         raise GmshRefused(f"{what}: malformed $Nodes or $Elements section") from None
     return b"".join([buf[:n0], nodes, buf[n1:e0], elements, buf[e1:]])
+
+
+# ---------------------------------------------------------------------------
+# Writing: what meshio's Gmsh 4.1 writer needs to write a file its reader reads back
+
+_DIM_TAGS, _PHYSICAL, _GEOMETRICAL = "gmsh:dim_tags", "gmsh:physical", "gmsh:geometrical"
+
+
+def _most_common(values: np.ndarray) -> int:
+    """The most common non-negative value (the smallest on a tie), else 0."""
+    good = values[values >= 0]
+    if not len(good):
+        return 0
+    unique, counts = np.unique(good, return_counts=True)
+    return int(unique[np.argmax(counts)])
+
+
+def writable_tags(file_format: str, point_data: dict, triangle_data: dict) -> tuple[dict, dict]:
+    """Point and triangle data that meshio's Gmsh 4.1 writer turns into a readable file.
+
+    meshio writes one element block for the triangles, whose entity is the
+    first triangle's ``gmsh:geometrical`` tag, and an ``$Entities`` section
+    from the nodes' ``gmsh:dim_tags`` that takes the block's physical tag
+    from ``gmsh:physical``. It fails without ``gmsh:physical`` (KeyError), and
+    writes a file its reader cannot read when the block's entity is not among
+    the nodes' entities (KeyError on reading). So here
+
+    * ``gmsh:geometrical`` and ``gmsh:physical`` become uniform, the most
+      common non-negative value (one block has one entity anyway);
+    * ``gmsh:dim_tags`` is kept only if both tags are there and some node
+      lies on the triangles' entity (dimension 2); otherwise it is dropped,
+      and the file has no ``$Entities`` (physical tags then are not written).
+
+    Gmsh 2.2 (``"gmsh22"``) stores both tags per element and needs nothing.
+
+    Parameters
+    ----------
+    file_format : str
+        The meshio writer name.
+    point_data, triangle_data : dict of str to ndarray
+
+    Returns
+    -------
+    point_data, triangle_data : dict
+        New dicts (the inputs are not modified).
+
+    Examples
+    --------
+    >>> p, t = writable_tags("gmsh", {"gmsh:dim_tags": np.array([[2, 0], [2, 0], [2, 0]])},
+    ...                      {"gmsh:geometrical": np.array([1, -1])})
+    >>> sorted(p), t["gmsh:geometrical"].tolist()
+    ([], [1, 1])
+    """
+    pdata, tdata = dict(point_data), dict(triangle_data)
+    if file_format != "gmsh":
+        return pdata, tdata
+    tags = {}
+    for key in (_GEOMETRICAL, _PHYSICAL):
+        values = tdata.get(key)
+        if values is None:
+            continue
+        values = np.asarray(values)
+        if values.ndim != 1 or values.dtype.kind not in "iu" or not len(values):
+            del tdata[key]  # nothing meshio could write as a tag
+            continue
+        tags[key] = _most_common(values)
+        tdata[key] = np.full(len(values), tags[key], dtype=values.dtype)
+    dim_tags = pdata.get(_DIM_TAGS)
+    if dim_tags is not None:
+        d = np.asarray(dim_tags)
+        keep = (len(tags) == 2 and d.ndim == 2 and d.shape[1] == 2 and d.dtype.kind in "iu" and len(d)
+                and bool(((d[:, 0] >= 0) & (d[:, 0] <= 3)).all())
+                and bool(((d[:, 0] == 2) & (d[:, 1] == tags[_GEOMETRICAL])).any()))
+        if not keep:
+            del pdata[_DIM_TAGS]
+    return pdata, tdata
