@@ -43,7 +43,7 @@ draws a verify option (``--constrained``, ``--merge-duplicates``,
 ``--tolerance``, ``--method paper``). Valid meshes at extreme scales are also
 checked against the exact oracle through the CLI.
 
-CI runs about 1,700 inputs (about 10 s of CPU). The long campaign::
+CI runs about 1,740 inputs (about 10 s of CPU). The long campaign::
 
     DELCHECK_FUZZ_EXAMPLES=20000 python -m pytest tests/test_fuzz_readers.py -p no:cacheprovider
 
