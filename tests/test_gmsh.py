@@ -184,3 +184,29 @@ def _retag(text: str, version: str, tags) -> str:
             i += 1 + k
     return (head + "$Nodes\n" + "\n".join(lines) + "\n$EndNodes\n" + middle + "$Elements\n" + "\n".join(out)
             + "\n$EndElements\n" + tail)
+
+
+def test_sparse_tags_below_1_are_refused_not_repaired(tmp_path):
+    path = tmp_path / "neg.msh"
+    path.write_text("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n-4 0 0 0\n2 1 0 0\n2147483647 0 1 0\n$EndNodes\n"
+                    "$Elements\n1\n1 2 2 0 1 -4 2 2147483647\n$EndElements\n")
+    code, _, err = run("verify", path)
+    assert code == 2 and err == (f"delcheck: {path}: Gmsh 2.2 ASCII file with sparse node tags (largest 2147483647 "
+                                 "for 3 nodes): tags below 1 too\n")
+
+
+@pytest.mark.parametrize("binary", [False, True])
+def test_a_nodes_header_declaring_more_nodes_than_its_blocks_is_refused(tmp_path, binary):
+    """meshio allocates the declared count with np.empty and reads the unfilled rows (garbage) as
+    tags and points: a 4.1 file declaring 777 nodes with 3 in its block made it ask for terabytes."""
+    path = tmp_path / "count.msh"
+    if binary:
+        data = bytearray(binary41([1, 2, 3], [[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
+        at = data.index(b"$Nodes\n") + 7 + 8
+        data[at:at + 8] = struct.pack("<Q", 777)
+        path.write_bytes(bytes(data))
+    else:
+        path.write_text("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 777 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n"
+                        "0 1 0\n$EndNodes\n$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n$EndElements\n")
+    code, _, err = run("verify", path)
+    assert code == 2 and err == f"delcheck: {path}: Gmsh 4.1 $Nodes section declares 777 nodes, its blocks hold 3\n"

@@ -237,6 +237,8 @@ def _binary_tags(version: str, size_t: int, buf, start: int, end: int) -> tuple[
 
 def _renumber(tags: list[int]) -> tuple[dict[int, int], int]:
     unique = sorted(set(tags))
+    if unique and unique[0] < 1:  # meshio would index from the end: not a file to repair silently
+        raise GmshRefused("tags below 1 too")
     return {t: k + 1 for k, t in enumerate(unique)}, len(unique)
 
 
@@ -244,7 +246,7 @@ def _exact_ints(tokens: list[bytes]) -> list[int]:
     try:
         values = [int(t) for t in tokens]
     except ValueError:
-        raise GmshRefused("sparse node tags that are not all integers") from None
+        raise GmshRefused("tags or references that are not integers") from None
     return values
 
 
@@ -318,7 +320,7 @@ def _rewrite_41(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
         head = tokens[i:i + 4]
         k, n = _cell_nodes(int(head[2])), int(head[3])
         if k is None or len(head) < 4:
-            raise GmshRefused("sparse node tags and an element type meshio does not read")
+            raise GmshRefused("an element type meshio does not read")
         out.append(b" ".join(head) + b"\n")
         i += 4
         for _ in range(n):
