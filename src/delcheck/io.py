@@ -42,8 +42,8 @@ import meshio
 import numpy as np
 
 from delcheck import formats as _fast
-from delcheck.formats import gmsh as _gmsh
 from delcheck.errors import InternalError, ReadError, WriteError
+from delcheck.formats import gmsh as _gmsh
 
 try:  # meshio's registry of readers and writers; public in spirit, private in name
     from meshio._helpers import _writer_map as _MESHIO_WRITERS
@@ -669,6 +669,9 @@ def write_mesh(
         If the directory does not exist or is not writable, the format is
         unknown (or writes several files: tetgen, XDMF), or meshio fails.
         The target is then left untouched and no temporary file remains.
+    InternalError
+        If the file meshio wrote does not read back with the points and
+        triangles meant (checked before the rename: nothing is written).
     ValueError
         If the arrays do not have the shapes above.
 
