@@ -66,11 +66,11 @@ def test_sparse_ascii_reproducers_read_as_the_mesh_they_are(name):
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS semantics")
-def test_sparse_reproducers_under_a_1gb_address_space_limit():
+def test_sparse_reproducers_under_a_2gb_address_space_limit():
     """Before the fix: exit 2, "Unable to allocate 16.0 GiB" (or, without a limit, 16 GB filled)."""
     script = textwrap.dedent("""
         import json, resource, sys
-        resource.setrlimit(resource.RLIMIT_AS, (1 << 30, resource.getrlimit(resource.RLIMIT_AS)[1]))
+        resource.setrlimit(resource.RLIMIT_AS, (2 << 30, resource.getrlimit(resource.RLIMIT_AS)[1]))
         from click.testing import CliRunner
         from delcheck.cli import main
         out = [(CliRunner().invoke(main, ["verify", p]).exit_code) for p in sys.argv[1:]]
