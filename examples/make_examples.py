@@ -114,7 +114,8 @@ def delaunay(xy: np.ndarray) -> np.ndarray:
 # ---------------------------------------------------------------------------
 # Writing and reading back
 
-_STAMP = re.compile(rb"(comment|#) Created by meshio[^\n]*\n")
+# meshio's time stamp, or the comment of delcheck's own binary PLY writer (meshio's layout otherwise)
+_STAMP = re.compile(rb"(comment|#) (?:Created by meshio|written by delcheck)[^\n]*\n")
 
 
 def save(name: str, points: np.ndarray, tris: np.ndarray, **kwargs) -> Path:

@@ -119,6 +119,64 @@ def test_ply_binary_by_default_and_ascii_on_request(tmp_path):
     assert b"format ascii 1.0" in (tmp_path / "a.ply").read_bytes()[:100]
 
 
+def test_fast_extension_table_is_meshios():
+    # io tells OBJ, OFF and PLY from the extension without importing meshio
+    assert {ext: [fmt] for ext, fmt in dio._FAST_EXTENSIONS.items()} == {
+        ext: fmts for ext, fmts in meshio.extension_to_filetypes.items() if ext.endswith(tuple(dio._FAST_EXTENSIONS))}
+    readers, writers = dio._meshio_tables()
+    assert set(dio._FAST_EXTENSIONS.values()) <= set(readers) & set(writers)
+
+
+def _bits(a):
+    return np.ascontiguousarray(a).view(np.uint8)
+
+
+@pytest.mark.parametrize("d", [2, 3])
+def test_binary_ply_output_is_meshios_layout_and_reads_back_bit_for_bit(tmp_path, d):
+    pts = tricky_points(d)
+    tris = fan(30)
+    u = np.linspace(-1, 1, 30)
+    ours, theirs = tmp_path / "ours.ply", tmp_path / "theirs.ply"
+    write_mesh(ours, pts, tris, point_data={"u": u, "k": np.arange(30, dtype=np.int32)})
+    pts3 = pts if d == 3 else np.column_stack([pts, np.zeros(30)])
+    meshio.write(theirs, meshio.Mesh(pts3, [("triangle", tris.astype(np.int32))],
+                                     point_data={"u": u, "k": np.arange(30, dtype=np.int32)}), binary=True)
+    assert b"written by delcheck" in ours.read_bytes()[:200]  # the fast writer, not meshio's
+
+    def unstamped(path):
+        return b"\n".join(line for line in path.read_bytes().split(b"\n") if not line.startswith(b"comment"))
+
+    assert unstamped(ours) == unstamped(theirs)
+    back = meshio.read(ours)
+    assert np.array_equal(_bits(back.points), _bits(pts3))
+    assert np.array_equal(back.cells_dict["triangle"], tris)
+    assert np.array_equal(_bits(back.point_data["u"]), _bits(u)) and back.point_data["k"].dtype == np.int32
+
+
+def test_binary_ply_with_lines_or_cell_data_is_written_by_meshio(tmp_path):
+    path = tmp_path / "m.ply"
+    write_mesh(path, tricky_points(3), fan(30), lines=np.array([[0, 1]]))
+    assert b"written by delcheck" not in path.read_bytes()[:300]
+    assert len(read_mesh(path).lines) == 1
+
+
+def test_ply_and_obj_read_and_ply_write_do_not_import_meshio(tmp_path):
+    code = (
+        "import sys, numpy as np\n"
+        "from delcheck.io import read_mesh, write_mesh\n"
+        "pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])\n"
+        f"d = {str(tmp_path)!r}\n"
+        "write_mesh(d + '/t.ply', pts, np.array([[0, 1, 2]]))\n"
+        "open(d + '/t.obj', 'w').write('v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 3\\n')\n"
+        "assert len(read_mesh(d + '/t.ply').triangles) == 1 and len(read_mesh(d + '/t.obj').triangles) == 1\n"
+        "assert read_mesh(d + '/t.ply', file_format='ply').file_format == 'ply'\n"
+        "print('meshio' in sys.modules)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
+
+
 def test_forced_format_overrides_extension(tmp_path):
     path = tmp_path / "mesh.txt"
     write_mesh(path, tricky_points(2), fan(30), file_format="off")
@@ -428,22 +486,29 @@ def test_write_permission_denied_simulated(tmp_path, monkeypatch):
     assert os.listdir(tmp_path) == []
 
 
+@pytest.mark.parametrize("writer", ["fast", "meshio"])
 @pytest.mark.parametrize("exc", [RuntimeError("disk on fire"), SystemExit(1), KeyboardInterrupt()])
-def test_failed_write_leaves_target_and_no_temp(tmp_path, monkeypatch, exc):
+def test_failed_write_leaves_target_and_no_temp(tmp_path, monkeypatch, exc, writer):
+    # binary PLY goes through the fast writer, ASCII PLY through meshio's
     target = tmp_path / "keep.ply"
     target.write_bytes(b"original content")
     seen = []
 
-    def partial_then_fail(filename, mesh, file_format=None, **kwargs):
-        seen.append(filename)
+    def partial_then_fail(filename, *args, **kwargs):
+        seen.append(str(filename))
         with open(filename, "wb") as f:
             f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 99\n")  # a partial file
         raise exc
 
-    monkeypatch.setattr(meshio, "write", partial_then_fail)
+    if writer == "fast":
+        import delcheck.formats.ply as fast_ply
+
+        monkeypatch.setattr(fast_ply, "write_binary", partial_then_fail)
+    else:
+        monkeypatch.setattr(meshio, "write", partial_then_fail)
     expected = KeyboardInterrupt if isinstance(exc, KeyboardInterrupt) else WriteError
     with pytest.raises(expected):
-        write_mesh(target, tricky_points(2), fan(30))
+        write_mesh(target, tricky_points(2), fan(30), binary=writer == "fast")
     assert seen and seen[0] != str(target) and seen[0].endswith(".ply")  # a temp file, same suffix
     assert Path(seen[0]).parent == tmp_path  # in the same directory
     assert target.read_bytes() == b"original content"

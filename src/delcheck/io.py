@@ -10,6 +10,10 @@ meshio prints or warns reaches the user.
 (a temporary file in the target directory, fsync, :func:`os.replace`), so the
 target is either the complete new file or left as it was.
 
+meshio is imported only when it is needed: OBJ, OFF and PLY files that the
+fast readers of :mod:`delcheck.formats` take, and binary PLY output that its
+writer takes, never import it.
+
 :func:`project_to_plane` gives the 2D coordinates a Delaunay check runs on.
 
 >>> import os, tempfile
@@ -36,22 +40,44 @@ import threading
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, Iterator, Mapping
 
-import meshio
 import numpy as np
 
 from delcheck import formats as _fast
 from delcheck.errors import ReadError, WriteError
 
-try:  # meshio's registry of readers and writers; public in spirit, private in name
-    from meshio._helpers import _writer_map as _MESHIO_WRITERS
-    from meshio._helpers import reader_map as _MESHIO_READERS
-except ImportError:  # pragma: no cover - a meshio without these tables
-    _MESHIO_READERS = None
-    _MESHIO_WRITERS = None
+if TYPE_CHECKING:  # pragma: no cover
+    import meshio
 
 __all__ = ["MeshData", "Projection", "read_mesh", "write_mesh", "project_to_plane"]
+
+
+def _meshio() -> Any:
+    """The meshio module, imported on first use.
+
+    Reading OBJ, OFF and PLY files through the fast readers never needs it
+    (importing meshio costs about 0.1 s, as much as reading a small mesh).
+    """
+    import meshio
+
+    return meshio
+
+
+def _meshio_tables() -> tuple[dict[str, Any] | None, dict[str, Any] | None]:
+    """meshio's (readers, writers) by format name; (None, None) if this meshio lacks them."""
+    _meshio()
+    try:  # meshio's registry of readers and writers; public in spirit, private in name
+        from meshio._helpers import _writer_map, reader_map
+    except ImportError:  # pragma: no cover - a meshio without these tables
+        return None, None
+    return reader_map, _writer_map
+
+
+# The extensions of the fast formats, exactly as meshio registers them (no
+# other meshio extension ends in one of them; a test checks both), so that
+# telling these formats apart does not import meshio.
+_FAST_EXTENSIONS = {".obj": "obj", ".off": "off", ".ply": "ply"}
 
 # Formats whose meshio writer breaks on (n, 2) points (OBJ indexes p[2]) or writes
 # files its own reader cannot read back (binary PLY needs z, neuroglancer, WKT):
@@ -203,7 +229,9 @@ def _one_line(exc: BaseException, fmt: str = "") -> str:
     text = " ".join(str(exc).split())
     if isinstance(exc, SystemExit) or not text:
         what = f"not a valid {fmt} file" if fmt else "failed"
-        plain = isinstance(exc, (SystemExit, meshio.ReadError, meshio.WriteError))
+        meshio = sys.modules.get("meshio")  # no meshio error without meshio
+        meshio_errors = (meshio.ReadError, meshio.WriteError) if meshio is not None else ()
+        plain = isinstance(exc, (SystemExit, *meshio_errors))
         text = what if plain else f"{what} ({type(exc).__name__})"
     elif isinstance(exc, (KeyError, IndexError, ValueError, TypeError, AssertionError, OSError)):
         text = f"{type(exc).__name__}: {text}"
@@ -333,12 +361,15 @@ def _eof_guard() -> Iterator[None]:
 
 def _extension_formats(path: Path) -> tuple[str, list[str]]:
     """The (longest matching) extension of `path` and the meshio formats registered for it."""
-    ext = ""
     matched = path.suffix.lower()
+    if matched in _FAST_EXTENSIONS:
+        return matched, [_FAST_EXTENSIONS[matched]]
+    table = _meshio().extension_to_filetypes
+    ext = ""
     found: list[str] = []
     for suffix in reversed(path.suffixes):
         ext = (suffix + ext).lower()
-        for fmt in meshio.extension_to_filetypes.get(ext, []):
+        for fmt in table.get(ext, []):
             matched = ext
             if fmt not in found:
                 found.append(fmt)
@@ -347,9 +378,10 @@ def _extension_formats(path: Path) -> tuple[str, list[str]]:
 
 
 def _read_with(fmt: str, path: Path) -> meshio.Mesh:
-    if _MESHIO_READERS is not None:
-        return _MESHIO_READERS[fmt](str(path))
-    return meshio.read(str(path), file_format=fmt)  # pragma: no cover
+    readers, _ = _meshio_tables()
+    if readers is not None:
+        return readers[fmt](str(path))
+    return _meshio().read(str(path), file_format=fmt)  # pragma: no cover
 
 
 def _ply_header(path: Path) -> dict[str, int]:
@@ -500,8 +532,8 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
         raise ReadError("empty file")
 
     if file_format is not None:
-        readers = _MESHIO_READERS if _MESHIO_READERS is not None else {}
-        if _MESHIO_READERS is not None and file_format not in readers:
+        readers = None if file_format in _fast.FAST_READ_FORMATS else _meshio_tables()[0]
+        if readers is not None and file_format not in readers:
             raise ReadError(f"unknown format {file_format!r}")
         candidates = [file_format]
     else:
@@ -536,7 +568,10 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
 
 
 def _write_format(path: Path, file_format: str | None) -> str:
-    writers = _MESHIO_WRITERS if _MESHIO_WRITERS is not None else {}
+    fmt = file_format if file_format is not None else _FAST_EXTENSIONS.get(path.suffix.lower())
+    if fmt in _FAST_EXTENSIONS.values():
+        return fmt  # meshio writes these (a test checks): no need to import it to tell
+    writers = _meshio_tables()[1] or {}
     if file_format is not None:
         fmt = file_format
     else:
@@ -580,6 +615,18 @@ def _fsync_path(path: Path, directory: bool = False) -> None:
             raise
     finally:
         os.close(fd)
+
+
+def _write_fast(tmp: Path, fmt: str, pts: np.ndarray, blocks: list[tuple[str, np.ndarray]],
+                pdata: dict[str, np.ndarray], cell_data: dict[str, list[np.ndarray]], binary: bool) -> bool:
+    """Write with :func:`delcheck.formats.write` (binary PLY) if it takes this data; False: use meshio.
+
+    The fast writer produces meshio's layout, which meshio reads back as the
+    same arrays; it takes triangles and one-dimensional point data only.
+    """
+    if len(blocks) != 1 or cell_data:
+        return False
+    return _fast.write(tmp, fmt, pts, blocks[0][1], pdata, binary=binary)
 
 
 def write_mesh(
@@ -685,7 +732,6 @@ def write_mesh(
     if len(segments) and fmt in _LINE_FORMATS:
         blocks.append(("line", segments.astype(tris.dtype)))
     cell_data = {k: [v] + [np.zeros(len(segments), dtype=v.dtype)] * (len(blocks) - 1) for k, v in cdata.items()}
-    mesh = meshio.Mesh(pts, blocks, point_data=pdata, cell_data=cell_data)
     kwargs: dict[str, Any] = {"binary": bool(binary)} if fmt in _BINARY_OPTION_FORMATS else {}
 
     try:
@@ -697,8 +743,11 @@ def write_mesh(
 
     try:
         try:
-            with _quiet():
-                meshio.write(str(tmp), mesh, file_format=fmt, **kwargs)
+            if not _write_fast(tmp, fmt, pts, blocks, pdata, cell_data, bool(binary)):
+                meshio = _meshio()
+                mesh = meshio.Mesh(pts, blocks, point_data=pdata, cell_data=cell_data)
+                with _quiet():
+                    meshio.write(str(tmp), mesh, file_format=fmt, **kwargs)
             _fsync_path(tmp)
             os.replace(tmp, target)
         except (Exception, SystemExit) as exc:

@@ -17,9 +17,9 @@ the file can hold (meshio would try to allocate it), a truncated file.
 
 :func:`write` writes binary little-endian PLY with :meth:`numpy.ndarray.tobytes`
 in the layout meshio's own writer uses (the same bytes but for the comment
-line), so meshio reads it back identically. :func:`delcheck.io.write_mesh` does
-not call it: meshio's binary PLY writer is vectorized too and about as fast
-(0.12 s against 0.10 s for 1M points and 2M triangles).
+line), so meshio reads it back identically. :func:`delcheck.io.write_mesh` uses
+it for binary PLY with triangles and plain point data only, which spares
+importing meshio (about 0.1 s); meshio writes everything else.
 
 >>> import os, tempfile
 >>> import numpy as np
