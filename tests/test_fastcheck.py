@@ -55,3 +55,56 @@ def test_hull_matches_on_both_paths(monkeypatch):
     pts = np.random.default_rng(2).normal(size=(5000, 2))
     reference, compiled = both_paths(monkeypatch, lambda: convex_hull(pts).tolist())
     assert compiled == reference
+
+
+def _fan(k):
+    """A vertex of degree k: a regular k-gon around the origin."""
+    angles = np.arange(k) * (2 * np.pi / k)
+    pts = np.vstack([[0.0, 0.0], np.column_stack([np.cos(angles), np.sin(angles)])])
+    tris = np.array([[0, 1 + i, 1 + (i + 1) % k] for i in range(k)])
+    return pts, tris
+
+
+def split_cases():
+    yield from ((name, pts, tris) for name, pts, tris in cases())
+    pts, tris = meshgen.random_delaunay(2000, seed=11)
+    shuffled = np.random.default_rng(5).permutation(len(tris))
+    yield "shuffled", pts, tris[shuffled]
+    yield "unused vertices", np.vstack([pts, [[5.0, 5.0], [6.0, 6.0]]]), tris
+    yield "busy vertex", *_fan(300)
+    yield "tiny", np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.array([[0, 1, 2]])
+
+
+@pytest.mark.parametrize("name,pts,tris", list(split_cases()), ids=[c[0] for c in split_cases()])
+def test_threaded_steps_give_the_arrays_of_one_thread(name, pts, tris):
+    """Every split of the compiled steps over threads gives the same arrays, bit for bit."""
+    pts = np.ascontiguousarray(pts, dtype=np.float64)
+    tris = np.ascontiguousarray(tris, dtype=np.int64)
+    results = {parts: fast.check_arrays(pts, tris, parts=parts) for parts in (1, 2, 3)}
+    for parts in (2, 3):
+        for one, many in zip(results[1], results[parts]):
+            assert (one is None) == (many is None)
+            if one is not None:
+                assert one.dtype == many.dtype and np.array_equal(one, many)
+    twins = {parts: fast.pair_halfedges_fast(tris, len(pts), parts=parts) for parts in (1, 2, 3)}
+    reference = pair_halfedges(tris, len(pts))
+    if name == "busy vertex":  # degree 300: left to the numpy path
+        assert all(t is None for t in twins.values())
+    elif len(reference.non_manifold) or len(reference.same_side):
+        assert all(t is None for t in twins.values())
+    else:
+        assert all(np.array_equal(t, reference.halfedges) for t in twins.values())
+        signs = [fast.incircle_halfedges_fast(pts, tris, reference.halfedges, parts=p) for p in (1, 2, 3)]
+        assert all(np.array_equal(s, signs[0]) for s in signs)
+        if results[1][1] is not None:
+            assert np.array_equal(results[1][1], reference.halfedges) and np.array_equal(results[1][2], signs[0])
+    orientation = [fast.orient_triangles_fast(pts, tris)] + [r[0] for r in results.values()]
+    assert all(np.array_equal(o, orientation[0]) for o in orientation)
+
+
+def test_default_split_is_one_or_two_threads():
+    assert fast._default_parts() in (1, 2)
+
+
+def test_warm_up_runs():
+    fast.warm_up()  # loads (or compiles) the kernels on a tiny mesh; no error

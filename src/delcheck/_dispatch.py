@@ -8,9 +8,12 @@ reference the kernels are tested against).
 from __future__ import annotations
 
 import os
+import threading
 
 # Meshes with at least this many triangles use the compiled kernels.
 FAST_MIN_TRIANGLES = 200_000
+
+_preloading: threading.Thread | None = None
 
 
 def fast_kernels(n_triangles: int):
@@ -22,3 +25,28 @@ def fast_kernels(n_triangles: int):
     except ImportError:  # numba missing or broken: the numpy paths are complete
         return None
     return _fastcheck
+
+
+def preload() -> None:
+    """Load the compiled kernels in a background thread, once per process.
+
+    For a caller about to read a mesh that may be large: importing numba and
+    loading the cached kernels (about 0.4 s, mostly Python) then overlaps the
+    read, and the first :func:`fast_kernels` call finds them ready (a call
+    made while they load waits for them). Nothing happens under
+    ``DELCHECK_NUMBA=0``; a failure is left for :func:`fast_kernels` to meet.
+    """
+    global _preloading
+    if _preloading is not None or os.environ.get("DELCHECK_NUMBA", "1") == "0":
+        return
+    _preloading = threading.Thread(target=_load_kernels, name="delcheck-preload", daemon=True)
+    _preloading.start()
+
+
+def _load_kernels() -> None:
+    try:
+        from . import _fastcheck
+
+        _fastcheck.warm_up()
+    except Exception:  # noqa: BLE001 - numba missing or broken: the numpy paths are complete
+        pass

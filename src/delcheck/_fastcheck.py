@@ -8,11 +8,20 @@ through the exact kernels of :mod:`delcheck._kernels`; a call they cannot
 decide (coordinates spanning extreme exponent ranges) is marked
 ``UNDECIDED`` here and settled by the caller with the Python-integer path.
 
+Every step of the check (orientation, pairing, in-circle signs) is a call
+of one compiled entry point, :func:`_check_part`, split into parts run on
+as many threads (the kernels release the GIL), each part taking a slice of
+the triangles and their half-edges. The arrays are the same whatever the
+split.
+
 numba is imported only when this module is, so small meshes and ``--help``
 never pay for it.
 """
 
 from __future__ import annotations
+
+import os
+import threading
 
 import numpy as np
 from numba import njit
@@ -27,39 +36,86 @@ __all__ = ["check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "inci
 # (the per-vertex matching below is quadratic in the vertex degree).
 _MAX_BUCKET = 256
 
+# The steps of the check, each one call of :func:`_check_part` (one dispatcher
+# for all of them: numba loads each cached dispatcher separately, 0.04-0.08 s
+# each). Pairing is a counting sort of the half-edges on their smaller
+# endpoint (_COUNT, _OFFSETS, _SCATTER) and a scan of each vertex's bucket (_MATCH).
+_ORIENT = 0
+_COUNT = 1
+_ORIENT_COUNT = 2
+_OFFSETS = 3
+_SCATTER = 4
+_MATCH = 5
+_INCIRCLE = 6
+
+_LOW32 = (1 << 32) - 1
+
 
 @njit(cache=True, nogil=True)
-def _pair(triangles, n_points, halfedges):
-    """Twins by bucketing half-edges on their smaller endpoint.
+def _orient_range(points, triangles, out, t0, t1):
+    """orient2d of triangles t0..t1-1; 1 if one is not strictly counter-clockwise (or undecided), else 0."""
+    w = workspace()
+    status = 0
+    for t in range(t0, t1):
+        a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
+        r = orient2d_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1], w)
+        out[t] = r
+        if r != 1:
+            status = 1
+    return status
 
-    Returns 0 when every edge is used once or twice in opposite directions,
-    1 when some edge is non-manifold or folded (the caller then asks the numpy
-    path for the details), 2 when a vertex is too busy for this method.
-    """
-    flat = triangles.reshape(-1)
-    m3 = flat.shape[0]
-    count = np.zeros(n_points + 1, dtype=np.int64)
-    for e in range(m3):
+
+@njit(cache=True, nogil=True)
+def _count_range(flat, counts, e0, e1):
+    """counts[v] = how many half-edges e0..e1-1 have v as their smaller endpoint."""
+    counts[:] = 0
+    for e in range(e0, e1):
         en = e - 2 if e % 3 == 2 else e + 1
-        count[min(flat[e], flat[en]) + 1] += 1
-    for v in range(n_points):
-        if count[v + 1] > _MAX_BUCKET:
+        counts[min(flat[e], flat[en])] += 1
+
+
+@njit(cache=True, nogil=True)
+def _offsets(counts):
+    """Per-part counts (parts, n) to per-part write positions, in place; 2 if a vertex is too busy.
+
+    Vertex v's bucket holds part 0's half-edges, then part 1's, ... After
+    the scatter, the last part's row holds each bucket's end.
+    """
+    parts, n = counts.shape
+    run = 0
+    for v in range(n):
+        size = 0
+        for k in range(parts):
+            size += counts[k, v]
+        if size > _MAX_BUCKET:
             return 2
-        count[v + 1] += count[v]
-    fill = count[:-1].copy()
-    # One packed word per half-edge, (larger endpoint, direction, id), so the
-    # matching below reads each bucket sequentially.
-    bucket = np.empty(m3, dtype=np.int64)
-    for e in range(m3):
+        for k in range(parts):
+            c = counts[k, v]
+            counts[k, v] = run
+            run += c
+    return 0
+
+
+@njit(cache=True, nogil=True)
+def _scatter_range(flat, cursor, bucket, e0, e1):
+    """Half-edges e0..e1-1 into their buckets, one packed word each: (larger endpoint, direction, id)."""
+    for e in range(e0, e1):
         en = e - 2 if e % 3 == 2 else e + 1
         a, b = flat[e], flat[en]
         lo = min(a, b)
-        bucket[fill[lo]] = (max(a, b) << 33) | (np.int64(a < b) << 32) | e
-        fill[lo] += 1
-    low32 = (np.int64(1) << 32) - 1
-    for v in range(n_points):
-        start, end = count[v], count[v + 1]
-        for p in range(start, end):
+        bucket[cursor[lo]] = (max(a, b) << 33) | (np.int64(a < b) << 32) | e
+        cursor[lo] += 1
+
+
+@njit(cache=True, nogil=True)
+def _match_range(ends, bucket, halfedges, v0, v1):
+    """Twins within the buckets of vertices v0..v1-1 (each read sequentially).
+
+    Returns 0, or 1 when an edge is used three times or twice in one direction.
+    """
+    for v in range(v0, v1):
+        end = ends[v]
+        for p in range(ends[v - 1] if v > 0 else 0, end):
             word = bucket[p]
             if word < 0:
                 continue  # already paired
@@ -69,10 +125,10 @@ def _pair(triangles, n_points, halfedges):
                 other = bucket[q]
                 if other >= 0 and other >> 33 == hi:
                     if mate != -1 or (other >> 32) & 1 == up:
-                        return 1  # used three times, or twice in one direction
+                        return 1
                     mate = q
             if mate != -1:
-                e, f = word & low32, bucket[mate] & low32
+                e, f = word & _LOW32, bucket[mate] & _LOW32
                 halfedges[e] = f
                 halfedges[f] = e
                 bucket[mate] = -1
@@ -80,26 +136,131 @@ def _pair(triangles, n_points, halfedges):
 
 
 @njit(cache=True, nogil=True)
-def _check(points, triangles, orientation, halfedges, signs):
-    """Orientation, pairing and the in-circle test in one compiled entry point.
+def _incircle_range(points, flat, halfedges, out, e0, e1):
+    w = workspace()
+    for e in range(e0, e1):
+        twin = halfedges[e]
+        if twin <= e:
+            out[e] = -1
+            continue
+        en = e - 2 if e % 3 == 2 else e + 1
+        ep = e + 2 if e % 3 == 0 else e - 1
+        tp = twin + 2 if twin % 3 == 0 else twin - 1
+        a, b, c, d = flat[e], flat[en], flat[ep], flat[tp]
+        out[e] = incircle_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
+                                points[c, 0], points[c, 1], points[d, 0], points[d, 1], w)
 
-    (numba loads each cached function separately at start-up, ~0.1 s each.)
-    Returns 0 when all three ran; 1 when some triangle is not strictly
-    counter-clockwise (or undecided) and 2 when pairing failed: the caller
-    then takes the step-by-step path, which explains the findings.
+
+@njit(cache=True, nogil=True)
+def _check_part(step, part, parts, points, triangles, orientation, halfedges, signs, counts, bucket):
+    """Part ``part`` of ``parts`` of one step of the check (see :func:`_check_steps`).
+
+    A part takes the triangles ``[m*part/parts, m*(part+1)/parts)`` and their
+    half-edges; in ``_MATCH``, the vertices whose buckets fill that share of
+    ``bucket``. ``counts`` has one row per part; ``_OFFSETS`` is one call
+    (part 0) that reads every row. Returns 0, or 1 when some triangle is not
+    strictly counter-clockwise or undecided (``_ORIENT``, ``_ORIENT_COUNT``),
+    2 when pairing failed (``_OFFSETS``, ``_MATCH``).
     """
-    _orient_triangles(points, triangles, orientation)
-    for t in range(orientation.shape[0]):
-        if orientation[t] != 1:
+    flat = triangles.reshape(-1)
+    m = triangles.shape[0]
+    t0, t1 = m * part // parts, m * (part + 1) // parts
+    if step == _ORIENT or step == _ORIENT_COUNT:
+        if _orient_range(points, triangles, orientation, t0, t1) != 0:
             return 1
-    if _pair(triangles, points.shape[0], halfedges) != 0:
-        return 2
-    _incircle_halfedges(points, triangles.reshape(-1), halfedges, signs)
+    if step == _COUNT or step == _ORIENT_COUNT:
+        _count_range(flat, counts[part], 3 * t0, 3 * t1)
+    elif step == _OFFSETS:
+        return _offsets(counts)
+    elif step == _SCATTER:
+        _scatter_range(flat, counts[part], bucket, 3 * t0, 3 * t1)
+    elif step == _MATCH:
+        ends = counts[parts - 1]
+        n = ends.shape[0]
+        v0 = 0 if part == 0 else np.searchsorted(ends, 3 * t0, side="right")
+        v1 = n if part == parts - 1 else np.searchsorted(ends, 3 * t1, side="right")
+        if _match_range(ends, bucket, halfedges, v0, v1) != 0:
+            return 2
+    elif step == _INCIRCLE:
+        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1)
     return 0
 
 
-def check_arrays(points: np.ndarray, triangles: np.ndarray):
+def _default_parts() -> int:
+    """2 when this process may run on two cores or more, else 1."""
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # not Linux
+        cores = os.cpu_count() or 1
+    return 2 if cores >= 2 else 1
+
+
+def _in_parts(step: int, parts: int, *args) -> list[int]:
+    """Run one step as ``parts`` calls of :func:`_check_part`, one per thread; their statuses.
+
+    The kernels release the GIL, so the parts run on as many cores. This
+    thread runs part 0 and waits for the others.
+    """
+    statuses = [0] * parts
+    errors: list[BaseException] = []
+
+    def run(k: int) -> None:
+        try:
+            statuses[k] = int(_check_part(step, k, parts, *args))
+        except BaseException as exc:  # noqa: BLE001 - re-raised in the calling thread
+            errors.append(exc)
+
+    workers = [threading.Thread(target=run, args=(k,), name=f"delcheck-check-{k}") for k in range(1, parts)]
+    for worker in workers:
+        worker.start()
+    run(0)
+    for worker in workers:
+        worker.join()
+    if errors:
+        raise errors[0]
+    return statuses
+
+
+def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *, orient: bool, pair: bool,
+                 incircle: bool) -> int:
+    """Orientation, pairing and in-circle signs, each step split over ``parts`` threads.
+
+    Stops after the orientation (returns 1) when some triangle is not strictly
+    counter-clockwise, and after the pairing (returns 2) when it fails;
+    returns 0 when every step asked for ran. The arrays are the same for
+    every ``parts``.
+    """
+    if parts < 1:
+        raise ValueError("parts must be at least 1")
+    counts = np.empty((parts, len(points) if pair else 0), dtype=np.int64)
+    bucket = np.empty(len(halfedges) if pair else 0, dtype=np.int64)
+    args = (points, triangles, orientation, halfedges, signs, counts, bucket)
+    first = _ORIENT_COUNT if orient and pair else (_ORIENT if orient else _COUNT)
+    if (orient or pair) and any(_in_parts(first, parts, *args)):
+        return 1
+    if pair:
+        if _check_part(_OFFSETS, 0, parts, *args) != 0:
+            return 2
+        _in_parts(_SCATTER, parts, *args)
+        if any(_in_parts(_MATCH, parts, *args)):
+            return 2
+        del args, bucket  # its memory is free again for the signs' step and the caller
+    if incircle:
+        _in_parts(_INCIRCLE, parts, points, triangles, orientation, halfedges, signs, counts,
+                  np.empty(0, dtype=np.int64))
+    return 0
+
+
+def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None):
     """Orientation, twins and in-circle signs of a mesh in one compiled pass.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 2)
+    triangles : ndarray of int, shape (m, 3)
+    parts : int, optional
+        Threads to split the work over; by default 2 when the process may
+        use two cores, else 1. The result does not depend on it.
 
     Returns
     -------
@@ -114,18 +275,21 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray):
     orientation = np.empty(len(triangles), dtype=np.int8)
     halfedges = np.full(3 * len(triangles), -1, dtype=np.int64)
     signs = np.empty(3 * len(triangles), dtype=np.int8)
-    if _check(points, triangles, orientation, halfedges, signs) != 0:
+    parts = _default_parts() if parts is None else parts
+    if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True, incircle=True):
         return orientation, None, None
     return orientation, halfedges, signs
 
 
-def pair_halfedges_fast(triangles: np.ndarray, n_points: int) -> np.ndarray | None:
+def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | None = None) -> np.ndarray | None:
     """Twins of every half-edge, or None when the mesh needs the numpy path.
 
     Parameters
     ----------
     triangles : ndarray of int64, shape (m, 3)
     n_points : int
+    parts : int, optional
+        As for :func:`check_arrays`.
 
     Returns
     -------
@@ -134,44 +298,27 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int) -> np.ndarray | No
         edge is non-manifold or folded (call :func:`delcheck.mesh.pair_halfedges`
         for the findings) or a vertex has too many edges for this method.
     """
-    halfedges = np.full(3 * len(triangles), -1, dtype=np.int64)
-    status = _pair(np.ascontiguousarray(triangles, dtype=np.int64), int(n_points), halfedges)
+    triangles = np.ascontiguousarray(triangles, dtype=np.int64)
+    halfedges = np.full(triangles.size, -1, dtype=np.int64)
+    points = np.empty((int(n_points), 2))  # only its length is read
+    unused = np.empty(0, dtype=np.int8)
+    parts = _default_parts() if parts is None else parts
+    status = _check_steps(points, triangles, unused, halfedges, unused, parts, orient=False, pair=True,
+                          incircle=False)
     return halfedges if status == 0 else None
-
-
-@njit(cache=True, nogil=True)
-def _orient_triangles(points, triangles, out):
-    w = workspace()
-    for t in range(triangles.shape[0]):
-        a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
-        out[t] = orient2d_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                                points[c, 0], points[c, 1], w)
 
 
 def orient_triangles_fast(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
     """``orient2d`` of every triangle; may hold ``UNDECIDED`` (int8, shape (m,))."""
     out = np.empty(len(triangles), dtype=np.int8)
-    _orient_triangles(np.ascontiguousarray(points), np.ascontiguousarray(triangles, dtype=np.int64), out)
+    unused = np.empty(0, dtype=np.int64)
+    _check_steps(np.ascontiguousarray(points), np.ascontiguousarray(triangles, dtype=np.int64), out, unused,
+                 np.empty(0, dtype=np.int8), 1, orient=True, pair=False, incircle=False)
     return out
 
 
-@njit(cache=True, nogil=True)
-def _incircle_halfedges(points, flat, halfedges, out):
-    w = workspace()
-    for e in range(flat.shape[0]):
-        twin = halfedges[e]
-        if twin <= e:
-            out[e] = -1
-            continue
-        en = e - 2 if e % 3 == 2 else e + 1
-        ep = e + 2 if e % 3 == 0 else e - 1
-        tp = twin + 2 if twin % 3 == 0 else twin - 1
-        a, b, c, d = flat[e], flat[en], flat[ep], flat[tp]
-        out[e] = incircle_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                                points[c, 0], points[c, 1], points[d, 0], points[d, 1], w)
-
-
-def incircle_halfedges_fast(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray) -> np.ndarray:
+def incircle_halfedges_fast(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, *,
+                            parts: int | None = None) -> np.ndarray:
     """The in-circle sign of every interior half-edge ``e < halfedges[e]``.
 
     Returns
@@ -181,8 +328,10 @@ def incircle_halfedges_fast(points: np.ndarray, triangles: np.ndarray, halfedges
         half-edges and the larger twin); may hold ``UNDECIDED``.
     """
     out = np.empty(len(halfedges), dtype=np.int8)
-    _incircle_halfedges(np.ascontiguousarray(points), np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1),
-                        np.ascontiguousarray(halfedges), out)
+    parts = _default_parts() if parts is None else parts
+    _check_steps(np.ascontiguousarray(points), np.ascontiguousarray(triangles, dtype=np.int64),
+                 np.empty(0, dtype=np.int8), np.ascontiguousarray(halfedges, dtype=np.int64), out, parts,
+                 orient=False, pair=False, incircle=True)
     return out
 
 
@@ -306,3 +455,17 @@ def hull_candidates_fast(points: np.ndarray, directions: np.ndarray) -> np.ndarr
     if undecided.any():
         return None
     return candidates
+
+
+def warm_up() -> None:
+    """Load (or compile) every kernel the check of a large mesh calls, on a tiny mesh.
+
+    :func:`delcheck._dispatch.preload` runs this in a background thread. The
+    arguments have the types the real calls pass, so the real calls find the
+    loaded code.
+    """
+    points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    triangles = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    check_arrays(points, triangles, parts=1)
+    angles = np.arange(16) * (np.pi / 8)
+    hull_candidates_fast(points, np.stack([np.cos(angles), np.sin(angles)], axis=1))

@@ -158,6 +158,7 @@ def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, method
         return verify_file(path, mode=mode, merge_duplicates=merge_duplicates, tolerance_deg=tolerance_deg,
                            file_format=input_format)
 
+    _preload_kernels(files)
     outcome: list[int] = []
     console = None
     for path in files:
@@ -177,6 +178,29 @@ def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, method
             _error_line(path, "not a valid triangulation: " + (errors[0] if errors else "see the report"))
         outcome.append(report.exit_code)
     sys.exit(max(outcome, default=EXIT_OK))
+
+
+# Files at least this large (bytes) may hold a mesh big enough for the
+# compiled kernels (see delcheck._dispatch.FAST_MIN_TRIANGLES).
+_PRELOAD_BYTES = 4_000_000
+
+
+def _preload_kernels(paths) -> None:
+    """Start loading the compiled kernels in the background if a file is large.
+
+    Loading numba and its cached kernels takes about 0.4 s, mostly in Python;
+    the file is read meanwhile, mostly outside the GIL.
+    """
+    sizes = []
+    for path in paths:
+        try:
+            sizes.append(os.path.getsize(path))
+        except OSError:
+            continue
+    if max(sizes, default=0) >= _PRELOAD_BYTES:
+        from ._dispatch import preload
+
+        preload()
 
 
 @main.command()
@@ -333,6 +357,19 @@ def _progress(description: str):
 EXIT_INTERRUPTED = 130
 
 
+def _skip_blas_probe() -> None:
+    """Spare numba's probe for scipy's BLAS (about 0.1 s of every large check).
+
+    numba imports ``scipy.linalg`` when it loads, only to learn whether
+    ``np.dot`` may call BLAS; no kernel of delcheck calls it. Marking the
+    probed module missing makes the probe fail at once (numba then compiles
+    ``np.dot`` without BLAS). The command line never imports scipy.linalg
+    itself; the library leaves it alone.
+    """
+    if "scipy.linalg.cython_blas" not in sys.modules:
+        sys.modules["scipy.linalg.cython_blas"] = None  # type: ignore[assignment]
+
+
 def entry() -> None:
     """The ``delcheck`` console script: :func:`main` with interrupts mapped to exit 130.
 
@@ -346,6 +383,7 @@ def entry() -> None:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, terminate)
+    _skip_blas_probe()
     try:
         try:
             main.main(prog_name="delcheck", standalone_mode=False)
