@@ -175,9 +175,7 @@ def _boundary_successor(halfedges: np.ndarray, boundary: np.ndarray) -> np.ndarr
         moving = twin >= 0
         f[moving] = next_halfedge(twin[moving])
         twin = halfedges[f]
-    position = np.full(len(halfedges), -1, dtype=np.int64)
-    position[boundary] = np.arange(len(boundary))
-    return position[f]
+    return np.searchsorted(boundary, f)  # boundary is increasing and holds every f
 
 
 def _cycle_labels(successor: np.ndarray) -> np.ndarray:
@@ -314,7 +312,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     if m == 0:
         findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
         return result
-    out = np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
+    in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
+    out = np.zeros(0, dtype=np.int64) if in_range else np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
     if len(out):
         findings.append(Finding.make("index_out_of_range", ERROR,
                                      f"{len(out)} triangles use vertex ids outside [0, {n})", triangles=out))
@@ -414,7 +413,8 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
     labels = _cycle_labels(successor)
     loops = np.unique(labels)
 
-    hull = point_ids[convex_hull(points[point_ids])]
+    # point_ids is increasing: all of them means every point, in order (no copy)
+    hull = convex_hull(points) if len(point_ids) == len(points) else point_ids[convex_hull(points[point_ids])]
     if len(loops) == 1:
         a, b, c = seg[:, 0], seg[:, 1], seg[successor, 1]
         turn = orient2d(points[a], points[b], points[c])
