@@ -46,7 +46,7 @@ import os
 import re
 import sys
 from dataclasses import dataclass, field
-from typing import Mapping
+from typing import BinaryIO, Mapping
 
 import numpy as np
 
@@ -79,6 +79,7 @@ _WRITE_TYPES = {
 _CELL_TYPES = {1: "vertex", 2: "line", 3: "triangle", 4: "quad"}
 
 _MAX_HEADER_LINES = 10_000
+_MAX_HEADER_LINE = 1 << 20  # bytes
 # Names numpy.genfromtxt keeps unchanged (its NameValidator strips punctuation
 # and appends "_" to these), so that meshio finds them again.
 _PLAIN_NAME = re.compile(r"[A-Za-z0-9_]+\Z")
@@ -124,12 +125,11 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         For every variant left to meshio (see the module notes).
     """
     with open(path, "rb") as f:
-        data = f.read()
-    header = _parse_header(data)
-    if header.encoding == "ascii":
-        points, point_data, counts, flat = _read_ascii(data, header)
-    else:
-        points, point_data, counts, flat = _read_binary(data, header)
+        header = _parse_header(f)
+        if header.encoding == "ascii":
+            points, point_data, counts, flat = _read_ascii(f.read(), header)
+        else:
+            points, point_data, counts, flat = _read_binary(f, os.fstat(f.fileno()).st_size - header.data_start, header)
     triangles, lines, ignored = _split_faces(counts, flat)
     return MeshData(
         path=str(path),
@@ -148,23 +148,25 @@ def read(path: str | os.PathLike[str]) -> MeshData:
 
 
 class _Lines:
-    """``readline()`` over a bytes buffer, as meshio calls it on its binary file."""
+    """``readline()`` on the binary file, as meshio calls it."""
 
-    def __init__(self, data: bytes) -> None:
-        self.data = data
-        self.pos = 0
+    def __init__(self, f: BinaryIO) -> None:
+        self.f = f
         self.count = 0
 
+    @property
+    def pos(self) -> int:
+        return self.f.tell()
+
     def next_raw(self) -> str:
-        if self.pos >= len(self.data):
-            raise _Unsupported("end of file in the header")
         self.count += 1
         if self.count > _MAX_HEADER_LINES:
             raise _Unsupported("header too long")
-        end = self.data.find(b"\n", self.pos)
-        end = len(self.data) if end < 0 else end + 1
-        line = self.data[self.pos : end]
-        self.pos = end
+        line = self.f.readline(_MAX_HEADER_LINE)
+        if not line:
+            raise _Unsupported("end of file in the header")
+        if len(line) == _MAX_HEADER_LINE and not line.endswith(b"\n"):
+            raise _Unsupported("header line too long")
         try:
             return line.decode().strip()
         except UnicodeDecodeError:
@@ -178,9 +180,9 @@ class _Lines:
                 return line
 
 
-def _parse_header(data: bytes) -> _Header:
-    """A port of meshio's header loop; declines what meshio rejects or misreads."""
-    lines = _Lines(data)
+def _parse_header(f: BinaryIO) -> _Header:
+    """A port of meshio's header loop, reading `f` up to the data; declines what meshio rejects or misreads."""
+    lines = _Lines(f)
     if lines.next_raw() != "ply":
         raise _Unsupported("not a PLY file")
     fmt = lines.next()
@@ -255,7 +257,14 @@ def _face_types(header: _Header, table: dict[str, str], order: str) -> tuple[np.
 # Binary
 
 
-def _read_binary(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
+def _read_binary(f: BinaryIO, available: int,
+                 header: _Header) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """Vertices and faces from `f`, positioned at the data, with `available` bytes left.
+
+    The vertex records are read straight into one structured array, which is
+    the points array itself when the properties are exactly native
+    ``double`` x, y, z (no copy of the coordinates).
+    """
     order = header.encoding
     try:
         vdtype = np.dtype([(name, order + _BINARY_TYPES[fmt]) for fmt, name in header.vertex_props])
@@ -264,27 +273,36 @@ def _read_binary(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np
     names = [name for _, name in header.vertex_props]
     if not {"x", "y", "z"} <= set(names):
         raise _Unsupported("no x, y, z")
-    start = header.data_start
-    available = len(data) - start
     if header.n_verts * vdtype.itemsize > available:
         found = available // vdtype.itemsize
         raise ReadError(f"header declares {header.n_verts} vertices, found {found} (truncated file?)")
-    vertices = np.frombuffer(data, dtype=vdtype, count=header.n_verts, offset=start)
-    points = np.column_stack([vertices["x"], vertices["y"], vertices["z"]]).astype(np.float64)
+    vertices = np.empty(header.n_verts, dtype=vdtype)
+    if f.readinto(vertices.view(np.uint8)) != vertices.nbytes:
+        raise ReadError("the file ended while it was read (truncated?)")
+    if names == ["x", "y", "z"] and all(vdtype[axis] == np.float64 for axis in names):
+        points = vertices.view(np.float64).reshape(-1, 3)
+    else:
+        points = np.empty((header.n_verts, 3), dtype=np.float64)
+        for i, axis in enumerate("xyz"):
+            points[:, i] = vertices[axis]
     point_data = {name: vertices[name] for name in names if name not in ("x", "y", "z")}
 
     types = _face_types(header, _BINARY_TYPES, order)
-    start += header.n_verts * vdtype.itemsize
     if types is None or header.n_faces == 0:
         return points, point_data, np.zeros(0, np.int64), np.zeros(0, np.int64)
-    counts, flat = _binary_lists(data, start, header.n_faces, *types)
+    rest = np.empty(available - vertices.nbytes, dtype=np.uint8)
+    if f.readinto(rest) != len(rest):
+        raise ReadError("the file ended while it was read (truncated?)")
+    counts, flat = _binary_lists(rest, 0, header.n_faces, *types)
     return points, point_data, counts, flat
 
 
-def _binary_lists(data: bytes, start: int, n: int, ct: np.dtype, it: np.dtype) -> tuple[np.ndarray, np.ndarray]:
+def _binary_lists(data: bytes | np.ndarray, start: int, n: int, ct: np.dtype,
+                  it: np.dtype) -> tuple[np.ndarray, np.ndarray]:
     """Sizes (n,) int64 and all indices (sum,) int64 of `n` binary lists at `start`.
 
     Counts are read unsigned, as meshio's ``int.from_bytes`` walk reads them.
+    When every list has the same size, the sizes are one broadcast value.
     """
     available = len(data) - start
     cs, isz = ct.itemsize, it.itemsize
@@ -296,7 +314,7 @@ def _binary_lists(data: bytes, start: int, n: int, ct: np.dtype, it: np.dtype) -
     if first >= 1 and n * (cs + first * isz) <= available:
         rows = np.frombuffer(data, dtype=np.dtype([("n", uct), ("v", it, (first,))]), count=n, offset=start)
         if bool(np.all(rows["n"] == first)):
-            return np.full(n, first, dtype=np.int64), _as_int64(rows["v"].reshape(-1))
+            return np.broadcast_to(np.int64(first), (n,)), _as_int64(rows["v"]).reshape(-1)
     big = uct.byteorder == ">" or (uct.byteorder == "=" and sys.byteorder == "big")
     offsets, counts = _walk(data, start, n, cs, big, isz)
     if np.any(counts == 0):
@@ -391,7 +409,8 @@ def _compiled_walk():  # pragma: no cover - trivial caching
 # ASCII
 
 
-def _read_ascii(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
+def _read_ascii(body: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
+    """Vertices and faces from `body`, the file after its header."""
     try:
         types = [np.dtype(_ASCII_TYPES[fmt]) for fmt, _ in header.vertex_props]
     except KeyError:
@@ -404,7 +423,6 @@ def _read_ascii(data: bytes, header: _Header) -> tuple[np.ndarray, dict[str, np.
     face_types = _face_types(header, _ASCII_TYPES, "=")
     n_faces = header.n_faces if face_types is not None else 0
 
-    body = data[header.data_start :]
     n_lines = header.n_verts + n_faces
     found = body.count(b"\n") + (1 if body[-1:] not in (b"", b"\n") else 0)  # a last line may lack "\n"
     if found < header.n_verts:
