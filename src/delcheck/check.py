@@ -108,7 +108,7 @@ def verify(
         report.findings.append(Finding.make(
             "height_field", INFO, "3D height field (terrain): checked in its xy projection"))
 
-    validation = validate(points, triangles, merge_duplicates=merge_duplicates)
+    validation = validate(points, triangles, merge_duplicates=merge_duplicates, copy=False)  # only read
     report.findings.extend(validation.findings)
     if mode == "constrained" and len(lines):
         bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))

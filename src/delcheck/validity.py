@@ -91,6 +91,15 @@ def _duplicate_groups(points: np.ndarray) -> np.ndarray:
     xs = np.sort(points[:, 0])
     if not (xs[1:] == xs[:-1]).any():
         return np.arange(n)
+    # Grids repeat x but not (x, y): one sort of a 64-bit mix of both proves
+    # that (distinct mixes are distinct points; -0.0 counts as 0.0, as in ==).
+    # Equal mixes, duplicates or a collision, take the exact path below.
+    with np.errstate(over="ignore"):
+        bx = (points[:, 0] + 0.0).view(np.uint64)
+        by = (points[:, 1] + 0.0).view(np.uint64)
+        mix = np.sort(bx * np.uint64(0x9E3779B97F4A7C15) ^ (by * np.uint64(0xC2B2AE3D27D4EB4F) >> np.uint64(7)) ^ by)
+    if not (mix[1:] == mix[:-1]).any():
+        return np.arange(n)
     order = np.lexsort((np.arange(n), points[:, 1], points[:, 0]))
     sp = points[order]
     new_group = np.r_[True, (sp[1:] != sp[:-1]).any(axis=1)]
@@ -282,7 +291,8 @@ def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
 _NO_EDGES = np.zeros((0, 2), dtype=np.int64)
 
 
-def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False) -> Validation:
+def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False,
+             copy: bool = True) -> Validation:
     """Check that ``triangles`` triangulate a planar domain on ``points``.
 
     Parameters
@@ -290,9 +300,15 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     points : ndarray of float64, shape (n, 2)
     triangles : ndarray of int, shape (m, 3)
         Either orientation; clockwise triangles are reoriented (a warning).
+        Never written into.
     merge_duplicates : bool
         Weld vertices with identical coordinates to the lowest-numbered one
         instead of reporting them as an error.
+    copy : bool, default True
+        Give the mesh triangles of its own, which the caller may then change
+        (repair flips them in place). With False the mesh may share
+        ``triangles`` when they are already int64 (a read-only check saves a
+        copy of 24 bytes per triangle).
 
     Returns
     -------
@@ -300,7 +316,7 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         ``mesh`` is None when an error finding makes the input unusable.
     """
     points = np.asarray(points, dtype=np.float64)
-    triangles = np.asarray(triangles).reshape(-1, 3).astype(np.int64)
+    triangles = np.asarray(triangles).reshape(-1, 3).astype(np.int64, copy=copy)
     n, m = len(points), len(triangles)
     findings: list[Finding] = []
     result = Validation(mesh=None, findings=findings, vertex_map=np.arange(n))
