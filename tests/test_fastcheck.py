@@ -108,3 +108,27 @@ def test_default_split_is_one_or_two_threads():
 
 def test_warm_up_runs():
     fast.warm_up()  # loads (or compiles) the kernels on a tiny mesh; no error
+
+
+def test_preload_loads_the_kernels_in_the_background(monkeypatch):
+    import sys
+
+    import delcheck.formats as formats
+
+    monkeypatch.setattr(dispatch, "_preloading", None)
+    monkeypatch.setattr(formats, "_TOKENS", None)
+    dispatch.preload(("obj",))
+    thread = dispatch._preloading
+    assert thread is not None and thread.daemon
+    thread.join(timeout=300)
+    assert not thread.is_alive()
+    assert formats._TOKENS is not None and "delcheck._fastcheck" in sys.modules
+    dispatch.preload(("obj",))  # once per process
+    assert dispatch._preloading is thread
+
+
+def test_no_preload_without_numba_paths(monkeypatch):
+    monkeypatch.setattr(dispatch, "_preloading", None)
+    monkeypatch.setenv("DELCHECK_NUMBA", "0")
+    dispatch.preload(("obj",))
+    assert dispatch._preloading is None

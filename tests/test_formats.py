@@ -146,6 +146,29 @@ def test_obj_corpus_equals_meshio(tmp_path, name):
     check_equal(write(tmp_path, f"{name}.obj", OBJ_CORPUS[name]), "obj")
 
 
+@pytest.mark.parametrize("name", sorted(OBJ_CORPUS))
+def test_obj_corpus_equals_meshio_with_compiled_token_counts(tmp_path, name, monkeypatch):
+    import delcheck.formats as formats
+
+    pytest.importorskip("numba")
+    monkeypatch.setattr(formats, "_COMPILED_TOKENS_FROM", 0)
+    check_equal(write(tmp_path, f"{name}.obj", OBJ_CORPUS[name]), "obj")
+
+
+def test_compiled_token_counts_equal_numpy_ones():
+    import delcheck.formats as formats
+
+    pytest.importorskip("numba")
+    count = formats._compiled_tokens()
+    rng = np.random.default_rng(8)
+    for trial in range(200):
+        a = rng.choice(np.frombuffer(b"ab1 \t\n\r\x00\x7f\xff", np.uint8), rng.integers(0, 60))
+        starts = np.unique(rng.integers(0, max(len(a), 1), rng.integers(0, 8)))
+        out = np.empty(len(starts), dtype=np.int64)
+        count(a, starts.astype(np.int64), out)
+        assert out.tolist() == formats.count_per_segment(formats.token_positions(a), starts).tolist(), (a, starts)
+
+
 def test_obj_details(tmp_path):
     m = check_equal(write(tmp_path, "a.obj", OBJ_CORPUS["quads_polygons_mixed"]), "obj")
     assert m.triangles.tolist() == [[0, 1, 2], [1, 2, 3], [3, 0, 1]]

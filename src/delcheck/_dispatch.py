@@ -27,24 +27,31 @@ def fast_kernels(n_triangles: int):
     return _fastcheck
 
 
-def preload() -> None:
+def preload(readers: tuple[str, ...] = ()) -> None:
     """Load the compiled kernels in a background thread, once per process.
 
     For a caller about to read a mesh that may be large: importing numba and
     loading the cached kernels (about 0.4 s, mostly Python) then overlaps the
     read, and the first :func:`fast_kernels` call finds them ready (a call
-    made while they load waits for them). Nothing happens under
-    ``DELCHECK_NUMBA=0``; a failure is left for :func:`fast_kernels` to meet.
+    made while they load waits for them). ``readers``: file formats about to
+    be read (``"obj"``), whose compiled reader kernels are loaded first.
+    Nothing happens under ``DELCHECK_NUMBA=0``; a failure is left for
+    :func:`fast_kernels` to meet.
     """
     global _preloading
     if _preloading is not None or os.environ.get("DELCHECK_NUMBA", "1") == "0":
         return
-    _preloading = threading.Thread(target=_load_kernels, name="delcheck-preload", daemon=True)
+    _preloading = threading.Thread(target=_load_kernels, args=(tuple(readers),), name="delcheck-preload",
+                                   daemon=True)
     _preloading.start()
 
 
-def _load_kernels() -> None:
+def _load_kernels(readers: tuple[str, ...]) -> None:
     try:
+        if "obj" in readers:
+            from . import formats
+
+            formats.warm_up()
         from . import _fastcheck
 
         _fastcheck.warm_up()

@@ -191,16 +191,17 @@ def _preload_kernels(paths) -> None:
     Loading numba and its cached kernels takes about 0.4 s, mostly in Python;
     the file is read meanwhile, mostly outside the GIL.
     """
-    sizes = []
+    large = []
     for path in paths:
         try:
-            sizes.append(os.path.getsize(path))
+            if os.path.getsize(path) >= _PRELOAD_BYTES:
+                large.append(os.path.splitext(path)[1].lower().lstrip("."))
         except OSError:
             continue
-    if max(sizes, default=0) >= _PRELOAD_BYTES:
+    if large:
         from ._dispatch import preload
 
-        preload()
+        preload(tuple(large))
 
 
 @main.command()

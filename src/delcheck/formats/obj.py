@@ -50,12 +50,12 @@ import numpy as np
 
 from delcheck.formats import (
     _Unsupported,
-    count_per_segment,
     gather_lines,
     parse_floats,
     parse_ints,
     split_lines,
     token_positions,
+    tokens_per_segment,
 )
 from delcheck.io import MeshData
 
@@ -89,7 +89,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         For every variant left to meshio (see the module notes).
     """
     buf, a, starts, ends = _normalized(path)
-    per_line = count_per_segment(token_positions(a), starts)  # keyword included
+    per_line = tokens_per_segment(a, starts)  # keyword included
     last = len(a) - 1
     c0 = a[starts]
     c1 = a[np.minimum(starts + 1, last)]
