@@ -131,15 +131,19 @@ def read(path: str | os.PathLike[str]) -> MeshData:
             point_data[key] = values
 
     sizes, indices = _faces(buf, starts, ends, rows_f, per_line[rows_f] - 1)
-    group_ids = (np.cumsum(is_g, dtype=np.int64)[rows_f] - 1) if len(rows_f) else np.zeros(0, np.int64)
+    if not is_g.any():  # no group line: every face is in group -1
+        group_ids = np.full(len(rows_f), -1, dtype=np.int64)
+    else:
+        group_ids = (np.cumsum(is_g, dtype=np.int64)[rows_f] - 1) if len(rows_f) else np.zeros(0, np.int64)
 
     is_tri = sizes == 3
-    if len(sizes) and bool(is_tri.all()):
+    all_triangles = len(sizes) and bool(is_tri.all())
+    if all_triangles:
         triangles = indices.reshape(-1, 3)
     else:
         offsets = np.cumsum(sizes) - sizes
         triangles = indices[offsets[is_tri][:, None] + np.arange(3)]
-    triangles = triangles - 1
+    np.subtract(triangles, 1, out=triangles)  # a fresh array either way
     ignored: dict[str, int] = {}
     n_quad = int(np.count_nonzero(sizes == 4))
     n_poly = len(sizes) - int(np.count_nonzero(is_tri)) - n_quad
@@ -147,7 +151,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         ignored["quad"] = n_quad
     if n_poly:
         ignored["polygon"] = n_poly
-    triangle_data = {"obj:group_ids": group_ids[is_tri]} if len(triangles) else {}
+    triangle_data = {"obj:group_ids": group_ids if all_triangles else group_ids[is_tri]} if len(triangles) else {}
 
     return MeshData(
         path=str(path),
