@@ -28,6 +28,10 @@ def cases():
     gpts, gtris = meshgen.grid(20, 20, 0.1, seed=1)
     yield "grid i/10", gpts, gtris
     yield "tiny scale", pts * 2.0**-1000, tris
+    yield "plain range, low end", (pts + 1) * 2.0**-197, tris  # the kernels' unguarded filters
+    yield "plain range, high end", (pts + 1) * 2.0**247, tris
+    grid_pts, grid_tris = meshgen.grid(20, 20, 0.1, seed=1)
+    yield "grid at the plain range's low end", (grid_pts + 1) * 2.0**-197, grid_tris
     yield "huge scale", pts * 2.0**900, tris
     holed = tris[np.random.default_rng(0).random(len(tris)) > 0.1]
     yield "holes", pts, holed
@@ -132,3 +136,12 @@ def test_no_preload_without_numba_paths(monkeypatch):
     monkeypatch.setenv("DELCHECK_NUMBA", "0")
     dispatch.preload(("obj",))
     assert dispatch._preloading is None
+
+
+def test_plain_range_bounds():
+    from delcheck._kernels import plain_range
+
+    inside = np.array([[0.0, 2.0**-197], [-(2.0**248), -0.0]])
+    assert plain_range(inside)
+    for bad in (2.0**-198, 2.0**248 * (1 + 2.0**-52), np.inf, np.nan, 5e-324):
+        assert not plain_range(np.array([[1.0, 1.0], [bad, 1.0]]))

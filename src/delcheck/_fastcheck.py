@@ -26,7 +26,15 @@ import threading
 import numpy as np
 from numba import njit
 
-from ._kernels import UNDECIDED, incircle_nb_ws, orient2d_nb_ws, workspace
+from ._kernels import (
+    UNDECIDED,
+    incircle_nb_plain_ws,
+    incircle_nb_ws,
+    orient2d_nb_plain_ws,
+    orient2d_nb_ws,
+    plain_range,
+    workspace,
+)
 
 __all__ = ["check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
            "not_strictly_inside_fast", "UNDECIDED"]
@@ -52,13 +60,20 @@ _LOW32 = (1 << 32) - 1
 
 
 @njit(cache=True, nogil=True)
-def _orient_range(points, triangles, out, t0, t1):
-    """orient2d of triangles t0..t1-1; 1 if one is not strictly counter-clockwise (or undecided), else 0."""
+def _orient_range(points, triangles, out, t0, t1, plain):
+    """orient2d of triangles t0..t1-1; 1 if one is not strictly counter-clockwise (or undecided), else 0.
+
+    ``plain``: every coordinate is within :func:`delcheck._kernels.plain_range`.
+    """
     w = workspace()
     status = 0
     for t in range(t0, t1):
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
-        r = orient2d_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1], w)
+        ax, ay, bx, by, cx, cy = points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1]
+        if plain:
+            r = orient2d_nb_plain_ws(ax, ay, bx, by, cx, cy, w)
+        else:
+            r = orient2d_nb_ws(ax, ay, bx, by, cx, cy, w)
         out[t] = r
         if r != 1:
             status = 1
@@ -136,7 +151,7 @@ def _match_range(ends, bucket, halfedges, v0, v1):
 
 
 @njit(cache=True, nogil=True)
-def _incircle_range(points, flat, halfedges, out, e0, e1):
+def _incircle_range(points, flat, halfedges, out, e0, e1, plain):
     w = workspace()
     for e in range(e0, e1):
         twin = halfedges[e]
@@ -147,8 +162,12 @@ def _incircle_range(points, flat, halfedges, out, e0, e1):
         ep = e + 2 if e % 3 == 0 else e - 1
         tp = twin + 2 if twin % 3 == 0 else twin - 1
         a, b, c, d = flat[e], flat[en], flat[ep], flat[tp]
-        out[e] = incircle_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1],
-                                points[c, 0], points[c, 1], points[d, 0], points[d, 1], w)
+        ax, ay, bx, by = points[a, 0], points[a, 1], points[b, 0], points[b, 1]
+        cx, cy, dx, dy = points[c, 0], points[c, 1], points[d, 0], points[d, 1]
+        if plain:
+            out[e] = incircle_nb_plain_ws(ax, ay, bx, by, cx, cy, dx, dy, w)
+        else:
+            out[e] = incircle_nb_ws(ax, ay, bx, by, cx, cy, dx, dy, w)
 
 
 @njit(cache=True, nogil=True)
@@ -166,7 +185,7 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
     m = triangles.shape[0]
     t0, t1 = m * part // parts, m * (part + 1) // parts
     if step == _ORIENT or step == _ORIENT_COUNT:
-        if _orient_range(points, triangles, orientation, t0, t1) != 0:
+        if _orient_range(points, triangles, orientation, t0, t1, plain_range(points)) != 0:
             return 1
     if step == _COUNT or step == _ORIENT_COUNT:
         _count_range(flat, counts[part], 3 * t0, 3 * t1)
@@ -182,7 +201,7 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
         if _match_range(ends, bucket, halfedges, v0, v1) != 0:
             return 2
     elif step == _INCIRCLE:
-        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1)
+        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1, plain_range(points))
     return 0
 
 
@@ -339,12 +358,16 @@ def incircle_halfedges_fast(points: np.ndarray, triangles: np.ndarray, halfedges
 def _not_strictly_inside(points, polygon, out):
     w = workspace()
     k = polygon.shape[0]
+    plain = plain_range(points)
     for p in range(points.shape[0]):
         x, y = points[p, 0], points[p, 1]
         result = 0  # strictly inside until an edge says otherwise
         for i in range(k):
-            a, b = polygon[i], polygon[(i + 1) % k]
-            s = orient2d_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1], x, y, w)
+            a, b = polygon[i], polygon[i + 1 if i + 1 < k else 0]
+            if plain:
+                s = orient2d_nb_plain_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1], x, y, w)
+            else:
+                s = orient2d_nb_ws(points[a, 0], points[a, 1], points[b, 0], points[b, 1], x, y, w)
             if s == UNDECIDED:
                 result = UNDECIDED
                 break

@@ -116,6 +116,9 @@ __all__ = [
     "incircle_nb",
     "orient2d_nb_ws",
     "incircle_nb_ws",
+    "orient2d_nb_plain_ws",
+    "incircle_nb_plain_ws",
+    "plain_range",
     "workspace",
     "orient2d_batch",
     "incircle_batch",
@@ -577,8 +580,30 @@ def _in_range(d, lo, hi):
     return d == 0.0 or (a >= lo and a <= hi)
 
 
+# When every coordinate of a point set is 0 or has magnitude in [2**-197,
+# 2**248], every coordinate difference is 0 or within [2**-249, 2**249]: at
+# most 2**249, and, when not 0, a multiple of the smaller operand's unit in
+# the last place, at least 2**-249 (rounding keeps it there). That is inside
+# both filters' guards, so the ``*_plain`` kernels skip them: the same
+# verdicts, fewer instructions.
+_PLAIN_LO = 2.0**-197
+_PLAIN_HI = 2.0**248
+
+
 @njit(cache=True, nogil=True)
-def _orient2d_filter(ax, ay, bx, by, cx, cy):
+def plain_range(xy):
+    """Are all coordinates of ``xy`` (float64, (n, 2)) 0 or of magnitude within [2**-197, 2**248]?"""
+    for i in range(xy.shape[0]):
+        for j in range(2):
+            a = abs(xy[i, j])
+            if a != 0.0 and not (_PLAIN_LO <= a <= _PLAIN_HI):  # (false for NaN)
+                return False
+    return True
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _orient2d_plain(ax, ay, bx, by, cx, cy):
+    """The float filter of :func:`_orient2d_filter` without its range guard."""
     acx = ax - cx
     acy = ay - cy
     bcx = bx - cx
@@ -586,13 +611,20 @@ def _orient2d_filter(ax, ay, bx, by, cx, cy):
     detleft = acx * bcy
     detright = acy * bcx
     det = detleft - detright
+    if abs(det) > _CCW_ERRBOUND_A * (abs(detleft) + abs(detright)):
+        return 1 if det > 0.0 else -1
+    if detleft == 0.0 and detright == 0.0:
+        return 0
+    return _FILTER_FAIL
+
+
+@njit(cache=True, nogil=True)
+def _orient2d_filter(ax, ay, bx, by, cx, cy):
     lo = _ORIENT_LO
     hi = _ORIENT_HI
-    if _in_range(acx, lo, hi) and _in_range(acy, lo, hi) and _in_range(bcx, lo, hi) and _in_range(bcy, lo, hi):
-        if abs(det) > _CCW_ERRBOUND_A * (abs(detleft) + abs(detright)):
-            return 1 if det > 0.0 else -1
-        if detleft == 0.0 and detright == 0.0:
-            return 0
+    if (_in_range(ax - cx, lo, hi) and _in_range(ay - cy, lo, hi) and _in_range(bx - cx, lo, hi)
+            and _in_range(by - cy, lo, hi)):
+        return _orient2d_plain(ax, ay, bx, by, cx, cy)
     return _FILTER_FAIL
 
 
@@ -675,6 +707,17 @@ def orient2d_nb_ws(ax, ay, bx, by, cx, cy, work):
     return _orient2d_slow(ax, ay, bx, by, cx, cy, _data_ptr(work))
 
 
+@njit(cache=True, nogil=True, inline="always")
+def orient2d_nb_plain_ws(ax, ay, bx, by, cx, cy, work):
+    """:func:`orient2d_nb_ws` for coordinates within :func:`plain_range` (no range guard, same result)."""
+    r = _orient2d_plain(ax, ay, bx, by, cx, cy)
+    if r != _FILTER_FAIL:
+        return r
+    if work.shape[0] < 52:
+        raise ValueError("orient2d_nb_plain_ws: workspace too short")
+    return _orient2d_slow(ax, ay, bx, by, cx, cy, _data_ptr(work))
+
+
 @njit(cache=True, nogil=True)
 def orient2d_nb(ax, ay, bx, by, cx, cy):
     """Exact orientation of ``(a, b, c)``: +1 ccw, -1 cw, 0 collinear.
@@ -693,8 +736,9 @@ def orient2d_nb(ax, ay, bx, by, cx, cy):
 # incircle
 
 
-@njit(cache=True, nogil=True)
-def _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy):
+@njit(cache=True, nogil=True, inline="always")
+def _incircle_plain(ax, ay, bx, by, cx, cy, dx, dy):
+    """The float filter of :func:`_incircle_filter` without its range guard."""
     adx = ax - dx
     ady = ay - dy
     bdx = bx - dx
@@ -716,19 +760,24 @@ def _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy):
         + (abs(cdxady) + abs(adxcdy)) * blift
         + (abs(adxbdy) + abs(bdxady)) * clift
     )
-    errbound = _ICC_ERRBOUND_A * permanent
+    if abs(det) > _ICC_ERRBOUND_A * permanent:
+        return 1 if det > 0.0 else -1
+    return _FILTER_FAIL
+
+
+@njit(cache=True, nogil=True)
+def _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy):
     lo = _INCIRCLE_LO
     hi = _INCIRCLE_HI
     if (
-        _in_range(adx, lo, hi)
-        and _in_range(ady, lo, hi)
-        and _in_range(bdx, lo, hi)
-        and _in_range(bdy, lo, hi)
-        and _in_range(cdx, lo, hi)
-        and _in_range(cdy, lo, hi)
-        and abs(det) > errbound
+        _in_range(ax - dx, lo, hi)
+        and _in_range(ay - dy, lo, hi)
+        and _in_range(bx - dx, lo, hi)
+        and _in_range(by - dy, lo, hi)
+        and _in_range(cx - dx, lo, hi)
+        and _in_range(cy - dy, lo, hi)
     ):
-        return 1 if det > 0.0 else -1
+        return _incircle_plain(ax, ay, bx, by, cx, cy, dx, dy)
     return _FILTER_FAIL
 
 
@@ -870,6 +919,17 @@ def incircle_nb_ws(ax, ay, bx, by, cx, cy, dx, dy, work):
         return r
     if work.shape[0] < WORKSPACE_SIZE:
         raise ValueError("incircle_nb_ws: workspace shorter than WORKSPACE_SIZE")
+    return _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, _data_ptr(work))
+
+
+@njit(cache=True, nogil=True, inline="always")
+def incircle_nb_plain_ws(ax, ay, bx, by, cx, cy, dx, dy, work):
+    """:func:`incircle_nb_ws` for coordinates within :func:`plain_range` (no range guard, same result)."""
+    r = _incircle_plain(ax, ay, bx, by, cx, cy, dx, dy)
+    if r != _FILTER_FAIL:
+        return r
+    if work.shape[0] < WORKSPACE_SIZE:
+        raise ValueError("incircle_nb_plain_ws: workspace shorter than WORKSPACE_SIZE")
     return _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, _data_ptr(work))
 
 
