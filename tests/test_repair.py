@@ -654,7 +654,7 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
         r = repair(pts, sweep)
     assert calls == [True]
     assert not r.rebuilt and r.flips == 0  # far at a glance: not one flip tried
-    with large_paths(speculate=False):  # out of the plain range (scaled exactly): the same result
+    with large_paths(speculate=False):  # scaled exactly, far from 1: the same result
         tiny = repair(pts * 2.0**-260, sweep)
     assert np.array_equal(tiny.triangles, r.triangles) and np.array_equal(tiny.source_triangles, r.source_triangles)
     assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(pts))
@@ -866,9 +866,8 @@ def test_rebuild_kernel():
                                                            for sx in (1, -1) for sy in (1, -1)])
     tri, _, status, degenerate = build(ring)  # 12 points exactly on one circle
     assert status == rk.BUILD_OK and degenerate and oracle.is_delaunay(ring, tri)
-    # coordinates outside the plain range take the checked filters: the same verdicts
+    # coordinates scaled exactly by extreme powers of two: the same verdicts
     for scale in (2.0**-250, 2.0**250):
-        assert rk.plain_range(p) and not rk.plain_range(p * scale)
         tri_s, _, status, degenerate = build(p * scale)
         assert status == rk.BUILD_OK and np.array_equal(tri_s, build(p)[0])
     # failures the caller handles

@@ -22,9 +22,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ._kernels import (
-    _CCW_ERRBOUND_A,
     _FILTER_FAIL,
-    _ICC_ERRBOUND_A,
     UNDECIDED,
     WORKSPACE_SIZE,
     _incircle_filter,
@@ -61,94 +59,19 @@ def _prefetch(typingctx, arr, idx):
 
 # ---------------------------------------------------------------------------
 # Predicates: the float filter inlined, the exact stage called only when it fails
-#
-# The filters of delcheck._kernels first check that every coordinate difference
-# is 0 or within [2**-250, 2**250] (incircle; [2**-500, 2**500] for orient2d),
-# where their error bounds hold. When every coordinate of the point set is 0 or
-# has magnitude in [2**-197, 2**248] (:func:`plain_range`), every difference is:
-# at most 2**249, and, when not 0, a multiple of the smaller operand's unit in
-# the last place, at least 2**-249 (rounding keeps it there). The kernels then
-# use the same filters without the per-call checks (``plain``): the same
-# verdicts, fewer instructions.
-
-_PLAIN_LO = 2.0**-197
-_PLAIN_HI = 2.0**248
-
-
-@njit(cache=True, nogil=True)
-def plain_range(xy):
-    """Are all coordinates (an (n, 2) array) 0 or of magnitude within [2**-197, 2**248]?"""
-    for i in range(xy.shape[0]):
-        for j in range(2):
-            a = abs(xy[i, j])
-            if a != 0.0 and not (_PLAIN_LO <= a <= _PLAIN_HI):  # (false for NaN)
-                return False
-    return True
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _orient2d_plain(ax, ay, bx, by, cx, cy):
-    """:func:`delcheck._kernels._orient2d_filter` for inputs known to be in range."""
-    acx = ax - cx
-    acy = ay - cy
-    bcx = bx - cx
-    bcy = by - cy
-    detleft = acx * bcy
-    detright = acy * bcx
-    det = detleft - detright
-    if abs(det) > _CCW_ERRBOUND_A * (abs(detleft) + abs(detright)):
-        return 1 if det > 0.0 else -1
-    if detleft == 0.0 and detright == 0.0:
-        return 0
-    return _FILTER_FAIL
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _incircle_plain(ax, ay, bx, by, cx, cy, dx, dy):
-    """:func:`delcheck._kernels._incircle_filter` for inputs known to be in range."""
-    adx = ax - dx
-    ady = ay - dy
-    bdx = bx - dx
-    bdy = by - dy
-    cdx = cx - dx
-    cdy = cy - dy
-    bdxcdy = bdx * cdy
-    cdxbdy = cdx * bdy
-    cdxady = cdx * ady
-    adxcdy = adx * cdy
-    adxbdy = adx * bdy
-    bdxady = bdx * ady
-    alift = adx * adx + ady * ady
-    blift = bdx * bdx + bdy * bdy
-    clift = cdx * cdx + cdy * cdy
-    det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
-    permanent = (
-        (abs(bdxcdy) + abs(cdxbdy)) * alift
-        + (abs(cdxady) + abs(adxcdy)) * blift
-        + (abs(adxbdy) + abs(bdxady)) * clift
-    )
-    if abs(det) > _ICC_ERRBOUND_A * permanent:
-        return 1 if det > 0.0 else -1
-    return _FILTER_FAIL
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _orient(ax, ay, bx, by, cx, cy, work, plain):
-    if plain:
-        r = _orient2d_plain(ax, ay, bx, by, cx, cy)
-    else:
-        r = _orient2d_filter(ax, ay, bx, by, cx, cy)
+def _orient(ax, ay, bx, by, cx, cy, work):
+    r = _orient2d_filter(ax, ay, bx, by, cx, cy)
     if r != _FILTER_FAIL:
         return r
     return orient2d_nb_ws(ax, ay, bx, by, cx, cy, work)
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _incircle(ax, ay, bx, by, cx, cy, dx, dy, work, plain):
-    if plain:
-        r = _incircle_plain(ax, ay, bx, by, cx, cy, dx, dy)
-    else:
-        r = _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy)
+def _incircle(ax, ay, bx, by, cx, cy, dx, dy, work):
+    r = _incircle_filter(ax, ay, bx, by, cx, cy, dx, dy)
     if r != _FILTER_FAIL:
         return r
     return incircle_nb_ws(ax, ay, bx, by, cx, cy, dx, dy, work)
@@ -281,13 +204,13 @@ def _pv(e):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _ghost_conflict(q, x, y, p, work, plain):
+def _ghost_conflict(q, x, y, p, work):
     """Is ``p`` in conflict with the ghost triangle whose finite edge is ``x -> y``?
 
     The hull edge is ``y -> x``; ``p`` conflicts when it lies strictly outside
     it, or on it strictly between its endpoints. Returns 1, 0 or UNDECIDED.
     """
-    o = _orient(q[x, 0], q[x, 1], q[y, 0], q[y, 1], q[p, 0], q[p, 1], work, plain)
+    o = _orient(q[x, 0], q[x, 1], q[y, 0], q[y, 1], q[p, 0], q[p, 1], work)
     if o == UNDECIDED:
         return UNDECIDED
     if o > 0:
@@ -350,7 +273,6 @@ def delaunay_build(q, cancel, index):
     bv = np.empty(cap + 2, index.dtype)
     btw = np.empty(cap + 2, index.dtype)
     work = np.empty(WORKSPACE_SIZE)
-    plain = plain_range(q)
     degenerate = False
     if k < 3:
         return T, H, 0, 2, False
@@ -358,7 +280,7 @@ def delaunay_build(q, cancel, index):
     third = -1
     o = 0
     for r in range(2, k):
-        o = _orient(q[0, 0], q[0, 1], q[1, 0], q[1, 1], q[r, 0], q[r, 1], work, plain)
+        o = _orient(q[0, 0], q[0, 1], q[1, 0], q[1, 1], q[r, 0], q[r, 1], work)
         if o == UNDECIDED:
             return T, H, 0, 1, False
         if o != 0:
@@ -417,7 +339,7 @@ def delaunay_build(q, cancel, index):
                     continue
                 u = T[e]
                 v = T[_nx(e)]
-                o = _orient(q[u, 0], q[u, 1], q[v, 0], q[v, 1], pxr, pyr, work, plain)
+                o = _orient(q[u, 0], q[u, 1], q[v, 0], q[v, 1], pxr, pyr, work)
                 if o == UNDECIDED:
                     return T, H, m, 1, degenerate
                 if o < 0:
@@ -459,14 +381,13 @@ def delaunay_build(q, cancel, index):
                     x1 = T[3 * w + 1]
                     x2 = T[3 * w + 2]
                     if x2 == g:
-                        inside = _ghost_conflict(q, x0, x1, p, work, plain)
+                        inside = _ghost_conflict(q, x0, x1, p, work)
                     elif x0 == g:
-                        inside = _ghost_conflict(q, x1, x2, p, work, plain)
+                        inside = _ghost_conflict(q, x1, x2, p, work)
                     elif x1 == g:
-                        inside = _ghost_conflict(q, x2, x0, p, work, plain)
+                        inside = _ghost_conflict(q, x2, x0, p, work)
                     else:
-                        inside = _incircle(q[x0, 0], q[x0, 1], q[x1, 0], q[x1, 1], q[x2, 0], q[x2, 1], pxr, pyr,
-                                           work, plain)
+                        inside = _incircle(q[x0, 0], q[x0, 1], q[x1, 0], q[x1, 1], q[x2, 0], q[x2, 1], pxr, pyr, work)
                         if inside == 0:
                             degenerate = True
                     if inside == UNDECIDED:
@@ -602,7 +523,6 @@ def reconcile(T, H, m, q, us, vs):
     k = q.shape[0]
     g = k
     work = np.empty(WORKSPACE_SIZE)
-    plain = plain_range(q)
     vh = np.full(k + 1, -1, np.int64)  # a half-edge leaving each vertex
     degree = np.zeros(k + 1, np.int64)
     for e in range(3 * m):
@@ -628,8 +548,8 @@ def reconcile(T, H, m, q, us, vs):
                     present = True
                     break
                 if a != g and b != g:
-                    o1 = _orient(q[u, 0], q[u, 1], q[a, 0], q[a, 1], q[v, 0], q[v, 1], work, plain)
-                    o2 = _orient(q[u, 0], q[u, 1], q[b, 0], q[b, 1], q[v, 0], q[v, 1], work, plain)
+                    o1 = _orient(q[u, 0], q[u, 1], q[a, 0], q[a, 1], q[v, 0], q[v, 1], work)
+                    o2 = _orient(q[u, 0], q[u, 1], q[b, 0], q[b, 1], q[v, 0], q[v, 1], work)
                     if o1 == UNDECIDED or o2 == UNDECIDED:
                         return 1, flips
                     if o1 > 0 and o2 < 0:
@@ -650,7 +570,7 @@ def reconcile(T, H, m, q, us, vs):
                 break
             a = T[x]
             b = T[_nx(x)]
-            s = _incircle(q[u, 0], q[u, 1], q[a, 0], q[a, 1], q[b, 0], q[b, 1], q[c, 0], q[c, 1], work, plain)
+            s = _incircle(q[u, 0], q[u, 1], q[a, 0], q[a, 1], q[b, 0], q[b, 1], q[c, 0], q[c, 1], work)
             if s == UNDECIDED:
                 return 1, flips
             if s != 0:
@@ -708,8 +628,8 @@ def sorted_difference(a, b):
 # The Lawson flip loop, with the bookkeeping for the statistics
 
 # ctl slots of :func:`lawson`
-SP, FLIPS, NREMOVED, SEED, M3, LIMIT, SP0, STATUS, LOWWATER, PROBE, TRACK, PLAIN = range(12)
-CTL_SIZE = 12
+SP, FLIPS, NREMOVED, SEED, M3, LIMIT, SP0, STATUS, LOWWATER, PROBE, TRACK = range(11)
+CTL_SIZE = 11
 SEED_NONE, SEED_ALL, SEED_SIGNS = 0, 1, 2
 DONE, OVER_LIMIT = 0, 1
 
@@ -782,8 +702,7 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
            pend_e, pend_quad):
     """The Lawson flip loop over the flat arrays; returns the number of pending edges.
 
-    ``xy``: the points, shape (n, 2), C-contiguous; ``PLAIN`` set when
-    :func:`plain_range` holds for them.
+    ``xy``: the points, shape (n, 2), C-contiguous.
 
     ``ctl`` (int64, :data:`CTL_SIZE`) carries the state between calls: the
     stack size ``SP``, ``FLIPS`` and ``NREMOVED`` so far (see :func:`_flip`
@@ -811,7 +730,6 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
     """
     work = np.empty(WORKSPACE_SIZE)
     n = xy.shape[0]
-    plain = ctl[PLAIN] != 0
     sp = ctl[SP]
     flips = ctl[FLIPS]
     nrem = ctl[NREMOVED]
@@ -892,7 +810,7 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
         b = T[_nx(e)]
         c = T[_pv(e)]
         d = T[_pv(tw)]
-        s = _incircle(xy[c, 0], xy[c, 1], xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1], work, plain)
+        s = _incircle(xy[c, 0], xy[c, 1], xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1], work)
         if s == UNDECIDED:
             pend_e[npend] = e
             pend_quad[npend, 0] = a

@@ -455,7 +455,6 @@ class _Work:
         self.instack = np.zeros(3 * cap, dtype=np.uint8)
         self.ctl = np.zeros(_rk.CTL_SIZE, dtype=np.int64)
         self.ctl[_rk.LIMIT] = -1
-        self.ctl[_rk.PLAIN] = bool(_rk.plain_range(self.xy))
         self.m = m
         self.exact_fallbacks = 0
         self._xy_lists = None
