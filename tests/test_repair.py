@@ -887,8 +887,8 @@ def _perturb_fast(points, triangles, fraction, seed):
     from numba import njit
 
     from delcheck._kernels import orient2d_nb
+    from delcheck._repair_kernels import _flip
     from delcheck.mesh import pair_halfedges
-    from delcheck.repair import _flip_nb
 
     @njit
     def run(T, H, px, py, fraction, seed):
@@ -901,6 +901,8 @@ def _perturb_fast(points, triangles, fraction, seed):
         fixed = np.zeros(T.shape[0], np.uint8)
         stack = np.empty(T.shape[0], np.int64)
         instack = np.ones(T.shape[0], np.uint8)  # nothing is pushed
+        made = np.zeros(T.shape[0], np.uint8)
+        removed = np.empty(0, np.int64)
         done = 0
         for e in cand:
             if done >= target:
@@ -912,7 +914,7 @@ def _perturb_fast(points, triangles, fraction, seed):
             c, d = T[e + 2 if e % 3 == 0 else e - 1], T[tw + 2 if tw % 3 == 0 else tw - 1]
             if (orient2d_nb(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
                     and orient2d_nb(px[d], py[d], px[b], py[b], px[c], py[c]) > 0):
-                _flip_nb(T, H, fixed, stack, 0, instack, e)
+                _flip(T, H, fixed, made, stack, 0, instack, e, removed, 0, 1, False)
                 used[e // 3] = used[tw // 3] = 1
                 done += 1
         return done

@@ -60,6 +60,7 @@ from numba import njit
 
 from . import _repair_kernels as _rk
 from ._kernels import UNDECIDED, orient2d_nb_ws
+from ._repair_kernels import _hash_slot, _nx, _push
 from .errors import InternalError, InvalidMeshError, UsageError
 from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
@@ -166,71 +167,8 @@ class RepairResult:
 
 
 # ---------------------------------------------------------------------------
-# Compiled kernels: half-edge navigation, flips, the Lawson loop, the walk
-
-
-@njit(cache=True, nogil=True)
-def _nx(e):
-    return e - 2 if e % 3 == 2 else e + 1
-
-
-@njit(cache=True, nogil=True)
-def _pv(e):
-    return e + 2 if e % 3 == 0 else e - 1
-
-
-@njit(cache=True, nogil=True)
-def _push_nb(stack, sp, instack, H, fixed, e):
-    """Push half-edge ``e`` unless it is a boundary/fixed edge or already queued."""
-    t = H[e]
-    if t < 0 or fixed[e] != 0:
-        return sp
-    if instack[e] != 0 or instack[t] != 0:
-        return sp
-    instack[e] = 1
-    stack[sp] = e
-    return sp + 1
-
-
-@njit(cache=True, nogil=True)
-def _flip_nb(T, H, fixed, stack, sp, instack, e):
-    """Flip the interior edge ``e`` and push the four outer edges of its quad.
-
-    (The flip loop itself is :func:`delcheck._repair_kernels.lawson`.)
-    Triangle ``(pr, pl, p0)`` holds ``e = pr -> pl`` and its twin's triangle
-    ``(pl, pr, p1)``; afterwards they are ``(p1, pl, p0)`` and ``(p0, pr, p1)``
-    in the same slots, with the new diagonal ``p0 - p1``.
-    """
-    tw = H[e]
-    al = _nx(e)
-    ar = _pv(e)
-    br = _nx(tw)
-    bl = _pv(tw)
-    p0 = T[ar]
-    p1 = T[bl]
-    T[e] = p1
-    T[tw] = p0
-    hbl = H[bl]
-    har = H[ar]
-    fbl = fixed[bl]
-    far = fixed[ar]
-    H[e] = hbl
-    if hbl >= 0:
-        H[hbl] = e
-    fixed[e] = fbl
-    H[tw] = har
-    if har >= 0:
-        H[har] = tw
-    fixed[tw] = far
-    H[ar] = bl
-    H[bl] = ar
-    fixed[ar] = 0
-    fixed[bl] = 0
-    sp = _push_nb(stack, sp, instack, H, fixed, e)
-    sp = _push_nb(stack, sp, instack, H, fixed, al)
-    sp = _push_nb(stack, sp, instack, H, fixed, tw)
-    sp = _push_nb(stack, sp, instack, H, fixed, br)
-    return sp
+# Compiled kernels: the walk and the sweep (half-edge navigation, the flips and
+# the Lawson loop are in delcheck._repair_kernels)
 
 
 @njit(cache=True, nogil=True)
@@ -506,7 +444,7 @@ class _Work:
 
     # -- the flip loop ----------------------------------------------------
     def push(self, e: int) -> None:
-        self.sp = _push_nb(self.stack, self.sp, self.instack, self.H, self.fixed, e)
+        self.sp = _push(self.stack, self.sp, self.instack, self.H, self.fixed, e)
 
     def push_all(self) -> None:
         """Queue every interior, non-fixed edge once (ascending half-edge id), at the next :meth:`lawson`."""
@@ -1055,12 +993,6 @@ def _member(keys: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
         return np.zeros(len(keys), dtype=bool)
     i = np.minimum(np.searchsorted(sorted_set, keys), len(sorted_set) - 1)
     return sorted_set[i] == keys
-
-
-@njit(cache=True, nogil=True)
-def _hash_slot(key, mask):
-    h = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
-    return np.int64((h >> np.uint64(20)) & np.uint64(mask))
 
 
 @njit(cache=True, nogil=True)
