@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sys
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 
 import numpy as np
 import pytest
@@ -783,27 +783,80 @@ def test_speculative_rebuild_gives_the_same_result():
     assert not any(t.name == "delcheck-rebuild" for t in threading.enumerate())
 
 
-def test_statistics_beside_the_self_check(monkeypatch):
+def test_statistics_beside_the_self_check():
     """On large meshes with a second core, the statistics run while the self-check does."""
     pts, tris = meshgen.random_delaunay(300, 6)
     bad = flipped(pts, tris, 60, 6)
     with large_paths(speculate=True):
         r = repair(pts, bad)
     assert_stats(pts, bad, r)
-    assert r.timings["stats"] > 0
-    real = check_module.verify
+    assert r.timings["stats"] > 0 and r.timings["self_check"] > 0
 
-    def lying_verify(*args, **kwargs):
-        report = real(*args, **kwargs)
-        report.delaunay = False
-        return report
 
-    monkeypatch.setattr(check_module, "verify", lying_verify)
+def corruptions(points, triangles):
+    """Broken versions of a Delaunay triangulation, each one thing wrong."""
+    t = np.array(triangles)
+    yield "a flipped edge", flipped(points, t, 1, 3)
+    cw = t.copy()
+    cw[7, [1, 2]] = cw[7, [2, 1]]
+    yield "a clockwise triangle", cw
+    yield "a triangle twice", np.vstack([t, t[3:4]])
+    yield "a triangle missing", np.delete(t, 5, axis=0)
+    other = t.copy()
+    other[0, 0] = t[1][~np.isin(t[1], t[0])][0]
+    yield "a vertex replaced", other
+    yield "a vertex out of range", np.where(t == t.max(), len(points), t)
+
+
+def corrupting(monkeypatch, bad):
+    """Make repair's result ``bad`` (whatever it computed), to see the self-check catch it."""
+    import dataclasses
+
+    import delcheck.repair as rep
+
+    real = rep._repair_in_place
+
+    def wrong(*args, **kwargs):
+        outcome = real(*args, **kwargs)
+        return dataclasses.replace(outcome, triangles=bad) if isinstance(outcome, rep._Outcome) else outcome
+
+    monkeypatch.setattr(rep, "_repair_in_place", wrong)
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_self_check_catches_a_broken_result(monkeypatch, speculate):
+    """Both checks (the one on the input's hull for large meshes, verify) reject every corruption."""
     import threading
 
-    with large_paths(speculate=True), pytest.raises(InternalError):
-        repair(pts, bad)
+    import delcheck.repair as rep
+
+    pts, tris = meshgen.random_delaunay(300, 7)
+    bad_in = flipped(pts, tris, 40, 7)
+    for large in (False, True):
+        with large_paths(speculate=speculate) if large else nullcontext():
+            good = repair(pts, bad_in)
+            if large:  # the check on the input's hull accepts the true result, with verify's counts
+                report = rep._check_on_hull(pts, good.triangles, rep._boundary_keys(tris, pair(tris, pts), len(pts)))
+                full = check_module.verify(pts, good.triangles)
+                assert report is not None and full.delaunay
+                for key in ("valid", "delaunay", "boundary_is_convex_hull", "interior_edges", "cocircular_edges",
+                            "unused_points", "non_delaunay_edges", "findings"):
+                    assert getattr(report, key) == getattr(full, key), key
+            for what, broken in corruptions(pts, good.triangles):
+                with monkeypatch.context() as mp:
+                    corrupting(mp, broken)
+                    with pytest.raises(InternalError):
+                        repair(pts, bad_in)
+                    if large:
+                        assert rep._check_on_hull(pts, broken, rep._boundary_keys(tris, pair(tris, pts), len(pts))) \
+                            is None, what
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
+
+
+def pair(triangles, points):
+    from delcheck.mesh import pair_halfedges
+
+    return pair_halfedges(np.asarray(triangles, dtype=np.int64), len(points)).halfedges
 
 
 @given(st.integers(0, 2**16), st.integers(0, 60), st.sampled_from([None, 0.0]))

@@ -38,9 +38,13 @@ and the result is the constrained Delaunay triangulation of the input's own
 domain. With no triangles, or ``rebuild=True``, the triangulation is built
 from the points alone (incremental insertion).
 
-Before returning, the result is re-verified with :func:`delcheck.check.verify`;
-if it is not (constrained) Delaunay, :class:`~delcheck.errors.InternalError`
-is raised: a wrong result is never returned.
+Before returning, the result is re-verified exactly and independently of how
+it was made (:func:`_self_check`: :func:`delcheck.check.verify`, or on large
+meshes over the input's own hull the same tests without the parts that
+cannot have changed); if it is not (constrained) Delaunay,
+:class:`~delcheck.errors.InternalError` is raised: a wrong result is never
+returned. :func:`repair_file` writes the output meanwhile, under a temporary
+name, and renames it over the target only once the check has passed.
 
 >>> import numpy as np
 >>> kite = np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]])
@@ -115,10 +119,11 @@ class RepairResult:
         Non-error findings of the input's validation (reoriented triangles,
         merged duplicates, ...).
     check : Report
-        The self-check's :func:`delcheck.check.verify` report on the result.
+        The self-check's report on the result (:func:`_self_check`).
     timings : dict
         Seconds per phase: ``validate``, ``repair`` (filling, flips,
-        insertion, or the rebuild), ``stats``, ``self_check``.
+        insertion, or the rebuild), ``stats``, ``self_check``, and ``write``
+        from :func:`repair_file` (which may overlap the self-check).
     exact_fallbacks : int
         Steps the compiled kernels could not decide (coordinates spanning
         extreme exponent ranges) and that were decided in Python instead:
@@ -1200,6 +1205,18 @@ def repair(
     delcheck.errors.InternalError
         The self-check found the result not (constrained) Delaunay.
     """
+    return _repair(points, triangles, lines, mode=mode, rebuild=rebuild, merge_duplicates=merge_duplicates)
+
+
+def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwhile=None) -> RepairResult:
+    """:func:`repair`; ``meanwhile(result)``, when given, runs once the result is final.
+
+    On a large result with a second core idle, ``meanwhile`` runs while the
+    self-check does (in another thread); otherwise after it has passed. Either
+    way :func:`repair` raises as usual when the check fails, once both are
+    done, so ``meanwhile`` must leave nothing behind that the caller cannot
+    undo (:func:`repair_file` writes a temporary file).
+    """
     started = time.perf_counter()
     if mode not in MODES:
         raise UsageError(f"mode must be one of {MODES}, not {mode!r}")
@@ -1222,7 +1239,8 @@ def repair(
     result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
                           lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
     expected_unused: np.ndarray | None = None
-    stats_job = None
+    hull_keys = None  # the input's boundary half-edges, when they are its convex hull
+    stats = None  # () -> (source_triangles, edges_changed), when not computed yet
     clock = [time.perf_counter()]
 
     def lap(name):
@@ -1253,6 +1271,10 @@ def repair(
             result.findings = list(validation.findings)
             vertex_map = validation.vertex_map
             mesh = validation.mesh
+            if mode == "delaunay" and validation.boundary_is_convex_hull and (
+                    not merge_duplicates or bool((vertex_map == np.arange(n)).all())):
+                # (taken before the flips, which may work in the mesh's own arrays)
+                hull_keys = _boundary_keys(mesh.triangles, mesh.halfedges, n)
             # The validated triangles are the input's unless vertices were merged or triangles reoriented.
             same = (not merge_duplicates or bool((vertex_map == np.arange(n)).all())) and not any(
                 f.code == "reoriented_triangles" for f in validation.findings)
@@ -1286,10 +1308,7 @@ def repair(
             result.unused_points = np.flatnonzero(~used & (vertex_map == np.arange(n)))
         # Input vertices are never dropped: the inserted ones are the unused ones now used.
         result.inserted_points = len(validation.unused_points) - len(result.unused_points)
-        if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
-            stats_job = _Background(outcome.stats)  # meanwhile the self-check runs
-        else:
-            result.source_triangles, result.edges_changed = outcome.stats()
+        stats = outcome.stats
     else:
         keep = ~w.outside[: w.m]
         out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
@@ -1318,15 +1337,35 @@ def repair(
             result.edges_changed = (3 * w.m + int(np.count_nonzero(w.H[: 3 * w.m] < 0))) // 2
 
     lap("stats")
-    try:
-        _self_check(result, merge_duplicates, expected_unused)
-    finally:
-        if stats_job is not None:
-            stats_job.join()
-    if stats_job is not None:
-        result.source_triangles, result.edges_changed = stats_job.result()
-        result.timings["stats"] = result.timings.get("stats", 0.0) + stats_job.seconds
-    lap("self_check")
+
+    def self_check():
+        _self_check(result, merge_duplicates, expected_unused, hull_keys)
+
+    if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
+        # The check in a second thread (its kernels release the GIL); here, meanwhile,
+        # the statistics and ``meanwhile`` (the write).
+        check = _Background(self_check, "delcheck-check")
+        try:
+            if stats is not None:
+                result.source_triangles, result.edges_changed = stats()
+            lap("stats")
+            if meanwhile is not None:
+                meanwhile(result)
+                lap("write")
+        finally:
+            check.join()
+        check.result()  # raises the check's failure
+        lap("self_check")  # (waiting for it)
+        result.timings["self_check"] = check.seconds
+    else:
+        if stats is not None:
+            result.source_triangles, result.edges_changed = stats()
+        lap("stats")
+        self_check()
+        lap("self_check")
+        if meanwhile is not None:
+            meanwhile(result)
+            lap("write")
     result.seconds = time.perf_counter() - started
     return result
 
@@ -1334,7 +1373,7 @@ def repair(
 class _Background:
     """``fn()`` in a second thread (compiled kernels release the GIL); :meth:`result` re-raises."""
 
-    def __init__(self, fn):
+    def __init__(self, fn, name: str):
         import threading
 
         self._out = self._exc = None
@@ -1348,7 +1387,7 @@ class _Background:
                 self._exc = exc
             self.seconds = time.perf_counter() - t
 
-        self._thread = threading.Thread(target=run, name="delcheck-stats", daemon=True)
+        self._thread = threading.Thread(target=run, name=name, daemon=True)
         self._thread.start()
 
     def join(self) -> None:
@@ -1727,16 +1766,86 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
     return skipped
 
 
-def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused) -> None:
-    """Re-verify the result exactly; raise InternalError rather than return a wrong one."""
+def _boundary_keys(triangles: np.ndarray, halfedges: np.ndarray, n: int) -> np.ndarray:
+    """The boundary half-edges ``a -> b`` (those without a twin) as sorted keys ``a * n + b``."""
+    flat = triangles.reshape(-1)
+    b = np.flatnonzero(halfedges < 0)
+    return np.sort(flat[b] * np.int64(n) + flat[np.where(b % 3 == 2, b - 2, b + 1)])
+
+
+def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarray):
+    """The exact self-check of a result on the input's own points and hull; None when unsure.
+
+    Everything that the result could get wrong is recomputed from the arrays
+    to be written, independently of how they were made
+    (:func:`delcheck._fastcheck.check_arrays`): every triangle strictly
+    counter-clockwise, twins paired afresh (each edge used once, or twice in
+    opposite directions), and the exact in-circle test on every interior
+    edge; then every point used, and the boundary half-edges. What cannot
+    have changed is not redone: the points are the input's, bit for bit,
+    already found free of NaN and duplicates, and the input's boundary,
+    ``hull_keys`` (:func:`_boundary_keys`), was proved to be the convex hull:
+    one convex loop winding once through every hull corner. With the same
+    boundary half-edges, the triangles cover the hull exactly once (the
+    number covering a point is the boundary's winding number around it; see
+    :mod:`delcheck.validity`).
+
+    Returns
+    -------
+    Report or None
+        The report :func:`delcheck.check.verify` gives a Delaunay mesh (valid,
+        Delaunay, on the hull, with its edge counts); None for anything else
+        (a clockwise or flat triangle, a pairing the compiled pass declines,
+        an undecided predicate, a failing edge, an unused point, another
+        boundary, a small mesh), for :func:`delcheck.check.verify` to decide.
+    """
+    from ._dispatch import fast_kernels
+    from .report import Report
+
+    n, m = len(points), len(triangles)
+    fast = fast_kernels(m)
+    if fast is None or m == 0:
+        return None
+    tris = np.ascontiguousarray(triangles, dtype=np.int64)
+    if tris.min() < 0 or tris.max() >= n:
+        return None
+    _, halfedges, signs = fast.check_arrays(points, tris)
+    # signs: -1 (not tested, or locally Delaunay), 0 (cocircular), 1 (failing), UNDECIDED (2)
+    if halfedges is None or signs.max(initial=-1) > 0:
+        return None
+    used = np.zeros(n, dtype=bool)
+    used[tris.reshape(-1)] = True
+    if not used.all() or not np.array_equal(_boundary_keys(tris, halfedges, n), hull_keys):
+        return None
+    return Report(points=n, triangles=m, mode="delaunay", delaunay=True, valid=True, boundary_is_convex_hull=True,
+                  interior_edges=(3 * m - len(hull_keys)) // 2, cocircular_edges=int(np.count_nonzero(signs == 0)))
+
+
+def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None) -> None:
+    """Re-verify the result exactly; raise InternalError rather than return a wrong one.
+
+    ``hull_keys``: the input's boundary half-edges when the input covered
+    its convex hull (default mode, no merged vertices): then
+    :func:`_check_on_hull` may accept the result, and otherwise (or when it
+    is unsure) :func:`delcheck.check.verify` decides.
+    """
     from .check import verify
 
+    if hull_keys is not None and result.mode == "delaunay":
+        t = time.perf_counter()
+        report = _check_on_hull(result.points, result.triangles, hull_keys)
+        if report is not None:
+            report.seconds = time.perf_counter() - t
+            result.check = report
+            return
     report = verify(result.points, result.triangles, result.lines if len(result.lines) else None,
                     mode=result.mode, merge_duplicates=merge_duplicates)
     result.check = report
     if not report.valid:
         errs = [f"{f.code}: {f.message}" for f in report.findings if f.severity == ERROR]
         raise InternalError("repair produced an invalid triangulation: " + "; ".join(errs))
+    if any(f.code == "reoriented_triangles" for f in report.findings):  # the result is counter-clockwise
+        raise InternalError("repair produced clockwise triangles")
     if result.mode == "delaunay":
         if not report.delaunay:
             raise InternalError(
