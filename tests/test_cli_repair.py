@@ -127,6 +127,28 @@ def test_invalid_input_exits_3_and_writes_nothing(tmp_path):
     assert code == 0 and json.loads(stdout)["rebuilt"] is True and out.exists()
 
 
+@pytest.mark.parametrize("threads", ["0", "2"])
+def test_failed_self_check_exits_4_and_writes_nothing(tmp_path, monkeypatch, threads):
+    """A wrong result (here: made wrong on purpose) is caught by the self-check, on either path."""
+    import dataclasses
+
+    import delcheck._dispatch as dispatch
+    import delcheck.repair as rep
+
+    pts, tris = meshgen.random_delaunay(200, seed=12)
+    src = meshgen.write(tmp_path / "in.ply", pts, meshgen.perturbed(pts, tris, 30, seed=12), "ply")
+    broken = meshgen.perturbed(pts, tris, 1, seed=5)  # Delaunay but for one edge
+    real = rep._repair_in_place
+    monkeypatch.setattr(rep, "_repair_in_place",
+                        lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
+    monkeypatch.setattr(dispatch, "FAST_MIN_TRIANGLES", 0)  # the large meshes' check
+    monkeypatch.setattr(rep, "FAR_MIN_TRIANGLES", 0)
+    monkeypatch.setenv("DELCHECK_THREADS", threads)
+    code, stdout, stderr = run("repair", src, tmp_path / "out.ply")
+    assert code == 4 and stdout == "" and "not Delaunay" in stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"]
+
+
 def test_unreadable_input_and_unwritable_output_exit_2(tmp_path):
     bad = tmp_path / "bad.ply"
     bad.write_bytes(b"ply\nformat ascii 1.0\nelement vertex 5\n")

@@ -853,6 +853,68 @@ def test_self_check_catches_a_broken_result(monkeypatch, speculate):
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
 
 
+@pytest.mark.parametrize("speculate", [False, True])
+def test_repair_file_writes_during_the_check_and_renames_after(tmp_path, speculate):
+    """The output is written under a temporary name (beside the check, with a second core) and renamed."""
+    import meshio
+
+    import delcheck.repair as rep
+
+    pts, tris = meshgen.random_delaunay(300, 8)
+    bad = flipped(pts, tris, 40, 8)
+    src = meshgen.write(tmp_path / "in.ply", pts, bad, "ply")
+    out = tmp_path / "out.ply"
+    seen = []
+    real = rep._repair
+
+    def spy(*args, **kwargs):
+        r = real(*args, **kwargs)
+        seen.append(r)
+        return r
+
+    with large_paths(speculate=speculate), pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_repair", spy)
+        summary = rep.repair_file(src, out)
+    r = seen[0]
+    assert summary["delaunay"] and "write" in r.timings and isinstance(r.check, type(check_module.verify(pts, tris)))
+    back = meshio.read(out)
+    assert np.array_equal(back.points[:, :2], pts) and np.array_equal(back.cells_dict["triangle"], r.triangles)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply", "out.ply"]  # no temporary left behind
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, speculate):
+    """A broken result: InternalError, the target untouched (absent or as it was), no temporary file."""
+    import threading
+
+    import delcheck.repair as rep
+    from delcheck.errors import WriteError
+
+    pts, tris = meshgen.random_delaunay(300, 9)
+    bad = flipped(pts, tris, 40, 9)
+    src = meshgen.write(tmp_path / "in.ply", pts, bad, "ply")
+    before = src.read_bytes()
+    good = repair(pts, bad).triangles
+    for broken in (flipped(pts, good, 1, 2), np.delete(good, 3, axis=0)):
+        with large_paths(speculate=speculate), monkeypatch.context() as mp:
+            corrupting(mp, broken)
+            with pytest.raises(InternalError):
+                rep.repair_file(src, tmp_path / "out.ply")
+            with pytest.raises(InternalError):
+                rep.repair_file(src, src)  # in place: the input is left as it was
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"] and src.read_bytes() == before
+    # the write fails while the check runs: its error, and nothing left behind either
+    with large_paths(speculate=speculate), monkeypatch.context() as mp:
+        def failing(*args, **kwargs):
+            raise WriteError("disk full")
+
+        mp.setattr("delcheck.io.write_mesh", failing)
+        with pytest.raises(WriteError, match="disk full"):
+            rep.repair_file(src, tmp_path / "out.ply")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"]
+    assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
+
+
 def pair(triangles, points):
     from delcheck.mesh import pair_halfedges
 

@@ -1616,20 +1616,25 @@ class _Speculation:
 
     @staticmethod
     def available() -> bool:
-        """Is a second core idle, to build on (and ``DELCHECK_THREADS`` is not 0)?
+        """Is a second core idle, for a second thread?
 
         Idle: the 1-minute load average leaves at least half a core free
         beside this process. (Two busy threads on one free core are slower
-        than one.)
+        than one.) The environment variable ``DELCHECK_THREADS`` overrides
+        the load average: ``0`` never, ``2`` whenever there are two cores
+        (for measurements on a busy machine).
         """
         import os
 
-        if os.environ.get("DELCHECK_THREADS", "1") == "0":
+        setting = os.environ.get("DELCHECK_THREADS", "")
+        if setting == "0":
             return False
         try:
             cores = len(os.sched_getaffinity(0))
         except (AttributeError, OSError):
             cores = os.cpu_count() or 1
+        if setting == "2":
+            return cores >= 2
         try:
             load = os.getloadavg()[0]
         except (AttributeError, OSError):
@@ -1896,6 +1901,69 @@ def _gmsh_major_version(path) -> int | None:
         return None
 
 
+class _Staged:
+    """An output file written under a temporary name beside its target, renamed over it by :meth:`commit`.
+
+    Attributes
+    ----------
+    path : Path
+        The temporary file (in the target's directory, with its extension).
+    target : Path
+        Where :meth:`commit` puts it (a symlink's target, as
+        :func:`delcheck.io.write_mesh` does).
+    format : str
+        The format the target's name (or the format asked for) means.
+    """
+
+    def __init__(self, target, fmt: str, path):
+        self.target, self.format, self.path = target, fmt, path
+        self._done = False
+
+    @classmethod
+    def create(cls, out, file_format: str | None) -> _Staged | None:
+        """The temporary file for ``out``; None when writing there fails anyway (then write_mesh says why)."""
+        import os
+        from pathlib import Path
+
+        from .errors import WriteError
+        from .io import _create_temp, _extension_formats, _write_format
+
+        target = Path(os.fspath(out))
+        if target.is_symlink():
+            target = Path(os.path.realpath(target))
+        if not target.parent.is_dir() or target.is_dir():
+            return None
+        try:
+            fmt = _write_format(target, file_format)
+            return cls(target, fmt, _create_temp(target.parent, target.name, _extension_formats(target)[0]))
+        except (WriteError, OSError):
+            return None
+
+    def commit(self) -> None:
+        """Rename the written file over the target."""
+        import os
+
+        from .errors import WriteError
+        from .io import _fsync_path
+
+        try:
+            os.replace(self.path, self.target)
+        except OSError as exc:
+            raise WriteError(f"cannot write {self.target}: {exc.strerror or exc}") from None
+        self._done = True
+        _fsync_path(self.target.parent, directory=True)
+
+    def discard(self) -> None:
+        """Remove the temporary file, unless committed."""
+        import contextlib
+        import os
+
+        if not self._done:
+            with contextlib.suppress(OSError):
+                os.unlink(self.path)
+            self._done = True
+
+
 def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
                 input_format: str | None = None, output_format: str | None = None) -> dict:
     """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
@@ -1932,21 +2000,34 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
 
     data = read_mesh(path, file_format=input_format)
     projection = project_to_plane(data.points)
-    result = repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
-                    rebuild=rebuild, merge_duplicates=merge_duplicates)
+
+    def write(target, result, file_format):
+        if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
+                and _gmsh_major_version(path) == 2):
+            file_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
+        lines = result.lines if mode == "constrained" else data.lines
+        write_mesh(target, data.points, result.triangles, point_data=data.point_data,
+                   triangle_data=_carry_cell_data(data.triangle_data, result.source_triangles),
+                   file_format=file_format, lines=lines)
+
+    # Written under a temporary name while the self-check runs, renamed once it passed.
+    staged = _Staged.create(out, output_format) if out is not None else None
+    try:
+        result = _repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
+                         rebuild=rebuild, merge_duplicates=merge_duplicates,
+                         meanwhile=None if staged is None else lambda r: write(staged.path, r, staged.format))
+        if staged is not None:
+            staged.commit()
+        elif out is not None:  # (writing will fail: write_mesh says why)
+            write(out, result, output_format)
+    finally:
+        if staged is not None:
+            staged.discard()
     report = result.check
     # repair() raised InternalError had the result not passed; in constrained mode
     # unused points outside the domain are allowed (they cannot be inserted).
     delaunay = bool(report.valid and not report.non_delaunay_edges and not report.missing_constraints
                     and (mode == "constrained" or report.delaunay))
-    if out is not None:
-        if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
-                and _gmsh_major_version(path) == 2):
-            output_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
-        lines = result.lines if mode == "constrained" else data.lines
-        write_mesh(out, data.points, result.triangles, point_data=data.point_data,
-                   triangle_data=_carry_cell_data(data.triangle_data, result.source_triangles),
-                   file_format=output_format, lines=lines)
     return {
         "file": str(path),
         "points": int(len(data.points)),
