@@ -761,6 +761,18 @@ def test_speculative_rebuild_gives_the_same_result():
     assert calls == [True]
     assert np.array_equal(a.triangles, b.triangles) and np.array_equal(a.source_triangles, b.source_triangles)
     assert a.edges_changed == b.edges_changed
+    # cocircular points (the build is finished in the second thread, then reconciled): the same too
+    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
+                                                           for sx in (1, -1) for sy in (1, -1)])
+    P = np.vstack([ring, meshgen.circle_points(9, radius=13.0, phase=0.3, with_center=False)])
+    t = flipped(P, meshgen.scipy_delaunay(P), 20, 1)
+    out = []
+    for speculate in (True, False):
+        with large_paths(far_flips_per_vertex=0.0, speculate=speculate, far_hint=True) as calls:
+            out.append(repair(P, t))
+        assert calls == [True]
+    assert np.array_equal(out[0].triangles, out[1].triangles) and out[0].flips == out[1].flips > 0
+    assert_delaunay(P, out[0])
     # near Delaunay (even if it looked far): the speculation is cancelled, the flips' result stands
     pts, tris = meshgen.random_delaunay(500, 2)
     bad = flipped(pts, tris, 40, 2)

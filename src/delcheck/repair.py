@@ -1593,7 +1593,8 @@ class _Speculation:
     (the build checks a flag every 4096 points). It is used only when the
     input has no duplicate points (it triangulates them all), and only where
     the same rebuild would be computed anyway: it changes the time taken,
-    never the result.
+    never the result. A finished build is also turned into triangles
+    (:func:`delcheck._repair_kernels.finish`) there.
     """
 
     def __init__(self, points: np.ndarray):
@@ -1604,12 +1605,16 @@ class _Speculation:
         px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
         py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
         self._out = None
+        self._finished = None
 
         def run():
             try:
                 self._out = _rebuild_raw(px, py, np.arange(n, dtype=np.int64), self.cancel)
+                T, H, mm, order, _, status, _ = self._out
+                if status == _rk.BUILD_OK:
+                    self._finished = _rk.finish(T, H, mm, order, np.int64(max(n, 1)))
             except BaseException:  # noqa: BLE001 - a failed speculation is simply not used
-                self._out = None
+                self._out = self._finished = None
 
         self._thread = threading.Thread(target=run, name="delcheck-rebuild", daemon=True)
         self._thread.start()
@@ -1642,8 +1647,9 @@ class _Speculation:
         return cores >= 2 and load < cores - 0.5
 
     def result(self):
+        """``(build, finished)``: as from :func:`_rebuild_raw` (or None), and its ``finish`` (or None)."""
         self._thread.join()
-        return self._out
+        return self._out, self._finished
 
     def stop(self) -> None:
         self.cancel[0] = 1
@@ -1668,14 +1674,14 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     n = len(points)
     nn = np.int64(max(n, 1))
     reps = np.flatnonzero(vertex_map == np.arange(n))
-    built = speculation.result() if speculation is not None and len(reps) == n else None
+    built, finished = speculation.result() if speculation is not None and len(reps) == n else (None, None)
     if built is None or built[5] == _rk.BUILD_CANCELLED:
-        built = _rebuild_raw(w.px, w.py, reps)
+        built, finished = _rebuild_raw(w.px, w.py, reps), None
     T, H, mm, order, q, status, degenerate = built
     m = len(tris_in)
     if status != _rk.BUILD_OK:
         return None
-    tri, rebuilt_keys = _rk.finish(T, H, mm, order, nn)
+    tri, rebuilt_keys = finished if finished is not None else _rk.finish(T, H, mm, order, nn)
     if len(tri) != m:
         return None
     tris_in = np.ascontiguousarray(tris_in, dtype=np.int64)
