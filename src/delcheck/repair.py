@@ -1778,7 +1778,7 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
 
 
 def _boundary_keys(triangles: np.ndarray, halfedges: np.ndarray, n: int) -> np.ndarray:
-    """The boundary half-edges ``a -> b`` (those without a twin) as sorted keys ``a * n + b``."""
+    """The boundary half-edges ``a -> b`` (those without a twin) as sorted keys ``a * n + b`` (int64)."""
     flat = triangles.reshape(-1)
     b = np.flatnonzero(halfedges < 0)
     return np.sort(flat[b] * np.int64(n) + flat[np.where(b % 3 == 2, b - 2, b + 1)])
@@ -1800,6 +1800,15 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
     boundary half-edges, the triangles cover the hull exactly once (the
     number covering a point is the boundary's winding number around it; see
     :mod:`delcheck.validity`).
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 2)
+        The input's points (the array it was validated with).
+    triangles : ndarray of int, shape (m, 3)
+        The result, as it will be written.
+    hull_keys : ndarray of int64
+        :func:`_boundary_keys` of the validated input.
 
     Returns
     -------
