@@ -884,9 +884,18 @@ def test_repair_file_writes_during_the_check_and_renames_after(tmp_path, specula
         seen.append(r)
         return r
 
+    listed = []
+    real_in_place = rep._repair_in_place
+
+    def listing(*args, **kwargs):
+        listed.append(sorted(p.name for p in tmp_path.iterdir()))
+        return real_in_place(*args, **kwargs)
+
     with large_paths(speculate=speculate), pytest.MonkeyPatch.context() as mp:
         mp.setattr(rep, "_repair", spy)
+        mp.setattr(rep, "_repair_in_place", listing)
         summary = rep.repair_file(src, out)
+    assert listed == [["in.ply"]]  # nothing is created before there is a result to write
     r = seen[0]
     assert summary["delaunay"] and "write" in r.timings and isinstance(r.check, type(check_module.verify(pts, tris)))
     back = meshio.read(out)

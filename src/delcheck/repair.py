@@ -1917,42 +1917,54 @@ def _gmsh_major_version(path) -> int | None:
 
 
 class _Staged:
-    """An output file written under a temporary name beside its target, renamed over it by :meth:`commit`.
+    """The output written under a temporary name beside its target (:meth:`write`), renamed over it by :meth:`commit`.
 
     Attributes
     ----------
-    path : Path
-        The temporary file (in the target's directory, with its extension).
     target : Path
-        Where :meth:`commit` puts it (a symlink's target, as
+        Where :meth:`commit` puts the file (a symlink's target, as
         :func:`delcheck.io.write_mesh` does).
     format : str
         The format the target's name (or the format asked for) means.
+    path : Path or None
+        The temporary file (in the target's directory, with its extension),
+        once :meth:`write` has created it.
     """
 
-    def __init__(self, target, fmt: str, path):
-        self.target, self.format, self.path = target, fmt, path
+    def __init__(self, target, fmt: str):
+        self.target, self.format = target, fmt
+        self.path = None
         self._done = False
 
     @classmethod
     def create(cls, out, file_format: str | None) -> _Staged | None:
-        """The temporary file for ``out``; None when writing there fails anyway (then write_mesh says why)."""
+        """For ``out``; None when writing there fails anyway (then write_mesh says why). Creates no file."""
         import os
         from pathlib import Path
 
         from .errors import WriteError
-        from .io import _create_temp, _extension_formats, _write_format
+        from .io import _write_format
 
         target = Path(os.fspath(out))
         if target.is_symlink():
             target = Path(os.path.realpath(target))
-        if not target.parent.is_dir() or target.is_dir():
+        if not target.parent.is_dir() or target.is_dir() or not os.access(target.parent, os.W_OK | os.X_OK):
             return None
         try:
-            fmt = _write_format(target, file_format)
-            return cls(target, fmt, _create_temp(target.parent, target.name, _extension_formats(target)[0]))
-        except (WriteError, OSError):
+            return cls(target, _write_format(target, file_format))
+        except WriteError:
             return None
+
+    def write(self, write_to) -> None:
+        """Create the temporary file and fill it: ``write_to(path, format)``."""
+        from .errors import WriteError
+        from .io import _create_temp, _extension_formats
+
+        try:
+            self.path = _create_temp(self.target.parent, self.target.name, _extension_formats(self.target)[0])
+        except OSError as exc:
+            raise WriteError(f"cannot create a file in {self.target.parent}: {exc.strerror or exc}") from None
+        write_to(self.path, self.format)
 
     def commit(self) -> None:
         """Rename the written file over the target."""
@@ -1969,14 +1981,14 @@ class _Staged:
         _fsync_path(self.target.parent, directory=True)
 
     def discard(self) -> None:
-        """Remove the temporary file, unless committed."""
+        """Remove the temporary file, if any, unless committed."""
         import contextlib
         import os
 
-        if not self._done:
+        if self.path is not None and not self._done:
             with contextlib.suppress(OSError):
                 os.unlink(self.path)
-            self._done = True
+        self._done = True
 
 
 def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
@@ -2030,7 +2042,7 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     try:
         result = _repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
                          rebuild=rebuild, merge_duplicates=merge_duplicates,
-                         meanwhile=None if staged is None else lambda r: write(staged.path, r, staged.format))
+                         meanwhile=None if staged is None else lambda r: staged.write(lambda p, f: write(p, r, f)))
         if staged is not None:
             staged.commit()
         elif out is not None:  # (writing will fail: write_mesh says why)
