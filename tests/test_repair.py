@@ -936,6 +936,39 @@ def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, 
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
 
 
+def test_second_thread_only_when_a_core_was_idle(monkeypatch):
+    """A second thread only when other processes left half a core or more free beside this one."""
+    import os
+
+    import delcheck.repair as rep
+
+    # (busy seconds of the machine, of this process) at times 1.0, 1.05, 2.0, 3.0
+    samples = iter([(1.5, 1.0), (1.6, 1.05), (3.4, 1.9), (4.5, 2.8)])
+    clock = iter([1.0, 1.05, 2.0, 3.0, 4.0, 5.0])
+    monkeypatch.setattr(rep, "_cpu_times", lambda: next(samples))
+    monkeypatch.setattr(rep.time, "monotonic", lambda: next(clock))
+    monkeypatch.setattr(rep, "_CPU_SAMPLE", [0.0, (0.5, 0.0), None])
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.delenv("DELCHECK_THREADS", raising=False)
+    assert rep._Speculation.available()  # 1.0 busy seconds in 1 s, all this process's
+    assert rep._Speculation.available()  # 0.05 s later: the same answer
+    assert not rep._Speculation.available()  # others busy 0.95 s in 0.95 s
+    assert rep._Speculation.available()  # others 0.2 s in 1 s
+    monkeypatch.setenv("DELCHECK_THREADS", "0")
+    assert not rep._Speculation.available()
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    monkeypatch.setenv("DELCHECK_THREADS", "2")
+    assert not rep._Speculation.available()  # one core
+    # no /proc/stat: the load average decides
+    monkeypatch.delenv("DELCHECK_THREADS")
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(rep, "_cpu_times", lambda: None)
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.7, 1.0, 1.0))
+    assert not rep._Speculation.available()
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.9, 1.0, 1.0))
+    assert rep._Speculation.available()
+
+
 def pair(triangles, points):
     from delcheck.mesh import pair_halfedges
 

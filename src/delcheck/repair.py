@@ -1583,6 +1583,41 @@ def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]
     return src, int(changed)
 
 
+def _cpu_times() -> tuple[float, float] | None:
+    """Busy CPU seconds of the machine and of this process so far (``/proc/stat``), or None."""
+    import os
+
+    try:
+        with open("/proc/stat", "rb") as f:
+            fields = f.readline().split()
+        ticks = [int(x) for x in fields[1:9]]  # user nice system idle iowait irq softirq steal
+        hz = os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not fields or fields[0] != b"cpu" or len(ticks) < 5 or hz <= 0:
+        return None
+    return (sum(ticks) - ticks[3] - ticks[4]) / hz, time.process_time()
+
+
+_CPU_SAMPLE = [time.monotonic(), _cpu_times(), None]  # when, cpu times, the answer since
+
+
+def _others_cores() -> float | None:
+    """How many cores other processes kept busy, on average, since the last call (or the import).
+
+    None when unknown; a call less than 0.1 s after the previous one repeats its answer.
+    """
+    now, sample = time.monotonic(), _cpu_times()
+    then, before, answer = _CPU_SAMPLE
+    if sample is None or before is None:
+        return None
+    if now - then < 0.1:
+        return answer
+    answer = max(0.0, (sample[0] - before[0]) - (sample[1] - before[1])) / (now - then)
+    _CPU_SAMPLE[:] = [now, sample, answer]
+    return answer
+
+
 class _Speculation:
     """The Delaunay triangulation of all the points, built in a second thread meanwhile.
 
@@ -1623,11 +1658,12 @@ class _Speculation:
     def available() -> bool:
         """Is a second core idle, for a second thread?
 
-        Idle: the 1-minute load average leaves at least half a core free
-        beside this process. (Two busy threads on one free core are slower
-        than one.) The environment variable ``DELCHECK_THREADS`` overrides
-        the load average: ``0`` never, ``2`` whenever there are two cores
-        (for measurements on a busy machine).
+        Idle: other processes left at least half a core free beside one for
+        this process, since the last look (:func:`_others_cores`); when that
+        cannot be measured, the 1-minute load average does. (Two busy
+        threads on one free core are slower than one.) The environment variable
+        ``DELCHECK_THREADS`` overrides both: ``0`` never, ``2`` whenever
+        there are two cores (for measurements on a busy machine).
         """
         import os
 
@@ -1638,13 +1674,18 @@ class _Speculation:
             cores = len(os.sched_getaffinity(0))
         except (AttributeError, OSError):
             cores = os.cpu_count() or 1
+        if cores < 2:
+            return False
         if setting == "2":
-            return cores >= 2
+            return True
+        others = _others_cores()
+        if others is not None:
+            return cores - others - 1 >= 0.5
         try:
             load = os.getloadavg()[0]
         except (AttributeError, OSError):
             load = 0.0
-        return cores >= 2 and load < cores - 0.5
+        return load < cores - 0.5
 
     def result(self):
         """``(build, finished)``: as from :func:`_rebuild_raw` (or None), and its ``finish`` (or None)."""
