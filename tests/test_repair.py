@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import sys
 import time
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 
 import numpy as np
 import pytest
@@ -654,7 +654,7 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
         r = repair(pts, sweep)
     assert calls == [True]
     assert not r.rebuilt and r.flips == 0  # far at a glance: not one flip tried
-    with large_paths(speculate=False):  # out of the plain range (scaled exactly): the same result
+    with large_paths(speculate=False):  # scaled exactly, far from 1: the same result
         tiny = repair(pts * 2.0**-260, sweep)
     assert np.array_equal(tiny.triangles, r.triangles) and np.array_equal(tiny.source_triangles, r.source_triangles)
     assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(pts))
@@ -761,6 +761,18 @@ def test_speculative_rebuild_gives_the_same_result():
     assert calls == [True]
     assert np.array_equal(a.triangles, b.triangles) and np.array_equal(a.source_triangles, b.source_triangles)
     assert a.edges_changed == b.edges_changed
+    # cocircular points (the build is finished in the second thread, then reconciled): the same too
+    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
+                                                           for sx in (1, -1) for sy in (1, -1)])
+    P = np.vstack([ring, meshgen.circle_points(9, radius=13.0, phase=0.3, with_center=False)])
+    t = flipped(P, meshgen.scipy_delaunay(P), 20, 1)
+    out = []
+    for speculate in (True, False):
+        with large_paths(far_flips_per_vertex=0.0, speculate=speculate, far_hint=True) as calls:
+            out.append(repair(P, t))
+        assert calls == [True]
+    assert np.array_equal(out[0].triangles, out[1].triangles) and out[0].flips == out[1].flips > 0
+    assert_delaunay(P, out[0])
     # near Delaunay (even if it looked far): the speculation is cancelled, the flips' result stands
     pts, tris = meshgen.random_delaunay(500, 2)
     bad = flipped(pts, tris, 40, 2)
@@ -783,27 +795,184 @@ def test_speculative_rebuild_gives_the_same_result():
     assert not any(t.name == "delcheck-rebuild" for t in threading.enumerate())
 
 
-def test_statistics_beside_the_self_check(monkeypatch):
+def test_statistics_beside_the_self_check():
     """On large meshes with a second core, the statistics run while the self-check does."""
     pts, tris = meshgen.random_delaunay(300, 6)
     bad = flipped(pts, tris, 60, 6)
     with large_paths(speculate=True):
         r = repair(pts, bad)
     assert_stats(pts, bad, r)
-    assert r.timings["stats"] > 0
-    real = check_module.verify
+    assert r.timings["stats"] > 0 and r.timings["self_check"] > 0
 
-    def lying_verify(*args, **kwargs):
-        report = real(*args, **kwargs)
-        report.delaunay = False
-        return report
 
-    monkeypatch.setattr(check_module, "verify", lying_verify)
+def corruptions(points, triangles):
+    """Broken versions of a Delaunay triangulation, each one thing wrong."""
+    t = np.array(triangles)
+    yield "a flipped edge", flipped(points, t, 1, 3)
+    cw = t.copy()
+    cw[7, [1, 2]] = cw[7, [2, 1]]
+    yield "a clockwise triangle", cw
+    yield "a triangle twice", np.vstack([t, t[3:4]])
+    yield "a triangle missing", np.delete(t, 5, axis=0)
+    other = t.copy()
+    other[0, 0] = t[1][~np.isin(t[1], t[0])][0]
+    yield "a vertex replaced", other
+    yield "a vertex out of range", np.where(t == t.max(), len(points), t)
+
+
+def corrupting(monkeypatch, bad):
+    """Make repair's result ``bad`` (whatever it computed), to see the self-check catch it."""
+    import dataclasses
+
+    import delcheck.repair as rep
+
+    real = rep._repair_in_place
+
+    def wrong(*args, **kwargs):
+        outcome = real(*args, **kwargs)
+        return dataclasses.replace(outcome, triangles=bad) if isinstance(outcome, rep._Outcome) else outcome
+
+    monkeypatch.setattr(rep, "_repair_in_place", wrong)
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_self_check_catches_a_broken_result(monkeypatch, speculate):
+    """Both checks (the one on the input's hull for large meshes, verify) reject every corruption."""
     import threading
 
-    with large_paths(speculate=True), pytest.raises(InternalError):
-        repair(pts, bad)
+    import delcheck.repair as rep
+
+    pts, tris = meshgen.random_delaunay(300, 7)
+    bad_in = flipped(pts, tris, 40, 7)
+    for large in (False, True):
+        with large_paths(speculate=speculate) if large else nullcontext():
+            good = repair(pts, bad_in)
+            if large:  # the check on the input's hull accepts the true result, with verify's counts
+                report = rep._check_on_hull(pts, good.triangles, rep._boundary_keys(tris, pair(tris, pts), len(pts)))
+                full = check_module.verify(pts, good.triangles)
+                assert report is not None and full.delaunay
+                for key in ("valid", "delaunay", "boundary_is_convex_hull", "interior_edges", "cocircular_edges",
+                            "unused_points", "non_delaunay_edges", "findings"):
+                    assert getattr(report, key) == getattr(full, key), key
+            for what, broken in corruptions(pts, good.triangles):
+                with monkeypatch.context() as mp:
+                    corrupting(mp, broken)
+                    with pytest.raises(InternalError):
+                        repair(pts, bad_in)
+                    if large:
+                        assert rep._check_on_hull(pts, broken, rep._boundary_keys(tris, pair(tris, pts), len(pts))) \
+                            is None, what
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_repair_file_writes_during_the_check_and_renames_after(tmp_path, speculate):
+    """The output is written under a temporary name (beside the check, with a second core) and renamed."""
+    import meshio
+
+    import delcheck.repair as rep
+
+    pts, tris = meshgen.random_delaunay(300, 8)
+    bad = flipped(pts, tris, 40, 8)
+    src = meshgen.write(tmp_path / "in.ply", pts, bad, "ply")
+    out = tmp_path / "out.ply"
+    seen = []
+    real = rep._repair
+
+    def spy(*args, **kwargs):
+        r = real(*args, **kwargs)
+        seen.append(r)
+        return r
+
+    listed = []
+    real_in_place = rep._repair_in_place
+
+    def listing(*args, **kwargs):
+        listed.append(sorted(p.name for p in tmp_path.iterdir()))
+        return real_in_place(*args, **kwargs)
+
+    with large_paths(speculate=speculate), pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_repair", spy)
+        mp.setattr(rep, "_repair_in_place", listing)
+        summary = rep.repair_file(src, out)
+    assert listed == [["in.ply"]]  # nothing is created before there is a result to write
+    r = seen[0]
+    assert summary["delaunay"] and "write" in r.timings and isinstance(r.check, type(check_module.verify(pts, tris)))
+    back = meshio.read(out)
+    assert np.array_equal(back.points[:, :2], pts) and np.array_equal(back.cells_dict["triangle"], r.triangles)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply", "out.ply"]  # no temporary left behind
+
+
+@pytest.mark.parametrize("speculate", [False, True])
+def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, speculate):
+    """A broken result: InternalError, the target untouched (absent or as it was), no temporary file."""
+    import threading
+
+    import delcheck.repair as rep
+    from delcheck.errors import WriteError
+
+    pts, tris = meshgen.random_delaunay(300, 9)
+    bad = flipped(pts, tris, 40, 9)
+    src = meshgen.write(tmp_path / "in.ply", pts, bad, "ply")
+    before = src.read_bytes()
+    good = repair(pts, bad).triangles
+    for broken in (flipped(pts, good, 1, 2), np.delete(good, 3, axis=0)):
+        with large_paths(speculate=speculate), monkeypatch.context() as mp:
+            corrupting(mp, broken)
+            with pytest.raises(InternalError):
+                rep.repair_file(src, tmp_path / "out.ply")
+            with pytest.raises(InternalError):
+                rep.repair_file(src, src)  # in place: the input is left as it was
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"] and src.read_bytes() == before
+    # the write fails while the check runs: its error, and nothing left behind either
+    with large_paths(speculate=speculate), monkeypatch.context() as mp:
+        def failing(*args, **kwargs):
+            raise WriteError("disk full")
+
+        mp.setattr("delcheck.io.write_mesh", failing)
+        with pytest.raises(WriteError, match="disk full"):
+            rep.repair_file(src, tmp_path / "out.ply")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"]
+    assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
+
+
+def test_second_thread_only_when_a_core_was_idle(monkeypatch):
+    """A second thread only when other processes left half a core or more free beside this one."""
+    import os
+
+    import delcheck.repair as rep
+
+    # (busy seconds of the machine, of this process) at times 1.0, 1.05, 2.0, 3.0
+    samples = iter([(1.5, 1.0), (1.6, 1.05), (3.4, 1.9), (4.5, 2.8)])
+    clock = iter([1.0, 1.05, 2.0, 3.0, 4.0, 5.0])
+    monkeypatch.setattr(rep, "_cpu_times", lambda: next(samples))
+    monkeypatch.setattr(rep.time, "monotonic", lambda: next(clock))
+    monkeypatch.setattr(rep, "_CPU_SAMPLE", [0.0, (0.5, 0.0), None])
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.delenv("DELCHECK_THREADS", raising=False)
+    assert rep._Speculation.available()  # 1.0 busy seconds in 1 s, all this process's
+    assert rep._Speculation.available()  # 0.05 s later: the same answer
+    assert not rep._Speculation.available()  # others busy 0.95 s in 0.95 s
+    assert rep._Speculation.available()  # others 0.2 s in 1 s
+    monkeypatch.setenv("DELCHECK_THREADS", "0")
+    assert not rep._Speculation.available()
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
+    monkeypatch.setenv("DELCHECK_THREADS", "2")
+    assert not rep._Speculation.available()  # one core
+    # no /proc/stat: the load average decides
+    monkeypatch.delenv("DELCHECK_THREADS")
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
+    monkeypatch.setattr(rep, "_cpu_times", lambda: None)
+    monkeypatch.setattr(os, "getloadavg", lambda: (1.7, 1.0, 1.0))
+    assert not rep._Speculation.available()
+    monkeypatch.setattr(os, "getloadavg", lambda: (0.9, 1.0, 1.0))
+    assert rep._Speculation.available()
+
+
+def pair(triangles, points):
+    from delcheck.mesh import pair_halfedges
+
+    return pair_halfedges(np.asarray(triangles, dtype=np.int64), len(points)).halfedges
 
 
 @given(st.integers(0, 2**16), st.integers(0, 60), st.sampled_from([None, 0.0]))
@@ -866,9 +1035,8 @@ def test_rebuild_kernel():
                                                            for sx in (1, -1) for sy in (1, -1)])
     tri, _, status, degenerate = build(ring)  # 12 points exactly on one circle
     assert status == rk.BUILD_OK and degenerate and oracle.is_delaunay(ring, tri)
-    # coordinates outside the plain range take the checked filters: the same verdicts
+    # coordinates scaled exactly by extreme powers of two: the same verdicts
     for scale in (2.0**-250, 2.0**250):
-        assert rk.plain_range(p) and not rk.plain_range(p * scale)
         tri_s, _, status, degenerate = build(p * scale)
         assert status == rk.BUILD_OK and np.array_equal(tri_s, build(p)[0])
     # failures the caller handles
@@ -888,8 +1056,8 @@ def _perturb_fast(points, triangles, fraction, seed):
     from numba import njit
 
     from delcheck._kernels import orient2d_nb
+    from delcheck._repair_kernels import _flip
     from delcheck.mesh import pair_halfedges
-    from delcheck.repair import _flip_nb
 
     @njit
     def run(T, H, px, py, fraction, seed):
@@ -902,6 +1070,8 @@ def _perturb_fast(points, triangles, fraction, seed):
         fixed = np.zeros(T.shape[0], np.uint8)
         stack = np.empty(T.shape[0], np.int64)
         instack = np.ones(T.shape[0], np.uint8)  # nothing is pushed
+        made = np.zeros(T.shape[0], np.uint8)
+        removed = np.empty(0, np.int64)
         done = 0
         for e in cand:
             if done >= target:
@@ -913,7 +1083,7 @@ def _perturb_fast(points, triangles, fraction, seed):
             c, d = T[e + 2 if e % 3 == 0 else e - 1], T[tw + 2 if tw % 3 == 0 else tw - 1]
             if (orient2d_nb(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
                     and orient2d_nb(px[d], py[d], px[b], py[b], px[c], py[c]) > 0):
-                _flip_nb(T, H, fixed, stack, 0, instack, e)
+                _flip(T, H, fixed, made, stack, 0, instack, e, removed, 0, 1, False)
                 used[e // 3] = used[tw // 3] = 1
                 done += 1
         return done

@@ -38,9 +38,13 @@ and the result is the constrained Delaunay triangulation of the input's own
 domain. With no triangles, or ``rebuild=True``, the triangulation is built
 from the points alone (incremental insertion).
 
-Before returning, the result is re-verified with :func:`delcheck.check.verify`;
-if it is not (constrained) Delaunay, :class:`~delcheck.errors.InternalError`
-is raised: a wrong result is never returned.
+Before returning, the result is re-verified exactly and independently of how
+it was made (:func:`_self_check`: :func:`delcheck.check.verify`, or on large
+meshes over the input's own hull the same tests without the parts that
+cannot have changed); if it is not (constrained) Delaunay,
+:class:`~delcheck.errors.InternalError` is raised: a wrong result is never
+returned. :func:`repair_file` writes the output meanwhile, under a temporary
+name, and renames it over the target only once the check has passed.
 
 >>> import numpy as np
 >>> kite = np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]])
@@ -60,6 +64,7 @@ from numba import njit
 
 from . import _repair_kernels as _rk
 from ._kernels import UNDECIDED, orient2d_nb_ws
+from ._repair_kernels import _hash_slot, _nx, _push
 from .errors import InternalError, InvalidMeshError, UsageError
 from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
@@ -114,10 +119,11 @@ class RepairResult:
         Non-error findings of the input's validation (reoriented triangles,
         merged duplicates, ...).
     check : Report
-        The self-check's :func:`delcheck.check.verify` report on the result.
+        The self-check's report on the result (:func:`_self_check`).
     timings : dict
         Seconds per phase: ``validate``, ``repair`` (filling, flips,
-        insertion, or the rebuild), ``stats``, ``self_check``.
+        insertion, or the rebuild), ``stats``, ``self_check``, and ``write``
+        from :func:`repair_file` (which may overlap the self-check).
     exact_fallbacks : int
         Steps the compiled kernels could not decide (coordinates spanning
         extreme exponent ranges) and that were decided in Python instead:
@@ -166,71 +172,8 @@ class RepairResult:
 
 
 # ---------------------------------------------------------------------------
-# Compiled kernels: half-edge navigation, flips, the Lawson loop, the walk
-
-
-@njit(cache=True, nogil=True)
-def _nx(e):
-    return e - 2 if e % 3 == 2 else e + 1
-
-
-@njit(cache=True, nogil=True)
-def _pv(e):
-    return e + 2 if e % 3 == 0 else e - 1
-
-
-@njit(cache=True, nogil=True)
-def _push_nb(stack, sp, instack, H, fixed, e):
-    """Push half-edge ``e`` unless it is a boundary/fixed edge or already queued."""
-    t = H[e]
-    if t < 0 or fixed[e] != 0:
-        return sp
-    if instack[e] != 0 or instack[t] != 0:
-        return sp
-    instack[e] = 1
-    stack[sp] = e
-    return sp + 1
-
-
-@njit(cache=True, nogil=True)
-def _flip_nb(T, H, fixed, stack, sp, instack, e):
-    """Flip the interior edge ``e`` and push the four outer edges of its quad.
-
-    (The flip loop itself is :func:`delcheck._repair_kernels.lawson`.)
-    Triangle ``(pr, pl, p0)`` holds ``e = pr -> pl`` and its twin's triangle
-    ``(pl, pr, p1)``; afterwards they are ``(p1, pl, p0)`` and ``(p0, pr, p1)``
-    in the same slots, with the new diagonal ``p0 - p1``.
-    """
-    tw = H[e]
-    al = _nx(e)
-    ar = _pv(e)
-    br = _nx(tw)
-    bl = _pv(tw)
-    p0 = T[ar]
-    p1 = T[bl]
-    T[e] = p1
-    T[tw] = p0
-    hbl = H[bl]
-    har = H[ar]
-    fbl = fixed[bl]
-    far = fixed[ar]
-    H[e] = hbl
-    if hbl >= 0:
-        H[hbl] = e
-    fixed[e] = fbl
-    H[tw] = har
-    if har >= 0:
-        H[har] = tw
-    fixed[tw] = far
-    H[ar] = bl
-    H[bl] = ar
-    fixed[ar] = 0
-    fixed[bl] = 0
-    sp = _push_nb(stack, sp, instack, H, fixed, e)
-    sp = _push_nb(stack, sp, instack, H, fixed, al)
-    sp = _push_nb(stack, sp, instack, H, fixed, tw)
-    sp = _push_nb(stack, sp, instack, H, fixed, br)
-    return sp
+# Compiled kernels: the walk and the sweep (half-edge navigation, the flips and
+# the Lawson loop are in delcheck._repair_kernels)
 
 
 @njit(cache=True, nogil=True)
@@ -455,7 +398,6 @@ class _Work:
         self.instack = np.zeros(3 * cap, dtype=np.uint8)
         self.ctl = np.zeros(_rk.CTL_SIZE, dtype=np.int64)
         self.ctl[_rk.LIMIT] = -1
-        self.ctl[_rk.PLAIN] = bool(_rk.plain_range(self.xy))
         self.m = m
         self.exact_fallbacks = 0
         self._xy_lists = None
@@ -507,7 +449,7 @@ class _Work:
 
     # -- the flip loop ----------------------------------------------------
     def push(self, e: int) -> None:
-        self.sp = _push_nb(self.stack, self.sp, self.instack, self.H, self.fixed, e)
+        self.sp = _push(self.stack, self.sp, self.instack, self.H, self.fixed, e)
 
     def push_all(self) -> None:
         """Queue every interior, non-fixed edge once (ascending half-edge id), at the next :meth:`lawson`."""
@@ -1059,12 +1001,6 @@ def _member(keys: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
 
 
 @njit(cache=True, nogil=True)
-def _hash_slot(key, mask):
-    h = np.uint64(key) * np.uint64(0x9E3779B97F4A7C15)
-    return np.int64((h >> np.uint64(20)) & np.uint64(mask))
-
-
-@njit(cache=True, nogil=True)
 def _stats_kernel(T, H, keep, tris_in, n):
     """``source_triangles`` and ``edges_changed`` in one pass (input triangles kept their slots).
 
@@ -1269,6 +1205,18 @@ def repair(
     delcheck.errors.InternalError
         The self-check found the result not (constrained) Delaunay.
     """
+    return _repair(points, triangles, lines, mode=mode, rebuild=rebuild, merge_duplicates=merge_duplicates)
+
+
+def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwhile=None) -> RepairResult:
+    """:func:`repair`; ``meanwhile(result)``, when given, runs once the result is final.
+
+    On a large result with a second core idle, ``meanwhile`` runs while the
+    self-check does (in another thread); otherwise after it has passed. Either
+    way :func:`repair` raises as usual when the check fails, once both are
+    done, so ``meanwhile`` must leave nothing behind that the caller cannot
+    undo (:func:`repair_file` writes a temporary file).
+    """
     started = time.perf_counter()
     if mode not in MODES:
         raise UsageError(f"mode must be one of {MODES}, not {mode!r}")
@@ -1291,7 +1239,8 @@ def repair(
     result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
                           lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
     expected_unused: np.ndarray | None = None
-    stats_job = None
+    hull_keys = None  # the input's boundary half-edges, when they are its convex hull
+    stats = None  # () -> (source_triangles, edges_changed), when not computed yet
     clock = [time.perf_counter()]
 
     def lap(name):
@@ -1322,6 +1271,10 @@ def repair(
             result.findings = list(validation.findings)
             vertex_map = validation.vertex_map
             mesh = validation.mesh
+            if mode == "delaunay" and validation.boundary_is_convex_hull and (
+                    not merge_duplicates or bool((vertex_map == np.arange(n)).all())):
+                # (taken before the flips, which may work in the mesh's own arrays)
+                hull_keys = _boundary_keys(mesh.triangles, mesh.halfedges, n)
             # The validated triangles are the input's unless vertices were merged or triangles reoriented.
             same = (not merge_duplicates or bool((vertex_map == np.arange(n)).all())) and not any(
                 f.code == "reoriented_triangles" for f in validation.findings)
@@ -1355,10 +1308,7 @@ def repair(
             result.unused_points = np.flatnonzero(~used & (vertex_map == np.arange(n)))
         # Input vertices are never dropped: the inserted ones are the unused ones now used.
         result.inserted_points = len(validation.unused_points) - len(result.unused_points)
-        if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
-            stats_job = _Background(outcome.stats)  # meanwhile the self-check runs
-        else:
-            result.source_triangles, result.edges_changed = outcome.stats()
+        stats = outcome.stats
     else:
         keep = ~w.outside[: w.m]
         out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
@@ -1387,15 +1337,35 @@ def repair(
             result.edges_changed = (3 * w.m + int(np.count_nonzero(w.H[: 3 * w.m] < 0))) // 2
 
     lap("stats")
-    try:
-        _self_check(result, merge_duplicates, expected_unused)
-    finally:
-        if stats_job is not None:
-            stats_job.join()
-    if stats_job is not None:
-        result.source_triangles, result.edges_changed = stats_job.result()
-        result.timings["stats"] = result.timings.get("stats", 0.0) + stats_job.seconds
-    lap("self_check")
+
+    def self_check():
+        _self_check(result, merge_duplicates, expected_unused, hull_keys)
+
+    if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
+        # The check in a second thread (its kernels release the GIL); here, meanwhile,
+        # the statistics and ``meanwhile`` (the write).
+        check = _Background(self_check, "delcheck-check")
+        try:
+            if stats is not None:
+                result.source_triangles, result.edges_changed = stats()
+            lap("stats")
+            if meanwhile is not None:
+                meanwhile(result)
+                lap("write")
+        finally:
+            check.join()
+        check.result()  # raises the check's failure
+        lap("self_check")  # (waiting for it)
+        result.timings["self_check"] = check.seconds
+    else:
+        if stats is not None:
+            result.source_triangles, result.edges_changed = stats()
+        lap("stats")
+        self_check()
+        lap("self_check")
+        if meanwhile is not None:
+            meanwhile(result)
+            lap("write")
     result.seconds = time.perf_counter() - started
     return result
 
@@ -1403,7 +1373,7 @@ def repair(
 class _Background:
     """``fn()`` in a second thread (compiled kernels release the GIL); :meth:`result` re-raises."""
 
-    def __init__(self, fn):
+    def __init__(self, fn, name: str):
         import threading
 
         self._out = self._exc = None
@@ -1417,7 +1387,7 @@ class _Background:
                 self._exc = exc
             self.seconds = time.perf_counter() - t
 
-        self._thread = threading.Thread(target=run, name="delcheck-stats", daemon=True)
+        self._thread = threading.Thread(target=run, name=name, daemon=True)
         self._thread.start()
 
     def join(self) -> None:
@@ -1613,6 +1583,41 @@ def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]
     return src, int(changed)
 
 
+def _cpu_times() -> tuple[float, float] | None:
+    """Busy CPU seconds of the machine and of this process so far (``/proc/stat``), or None."""
+    import os
+
+    try:
+        with open("/proc/stat", "rb") as f:
+            fields = f.readline().split()
+        ticks = [int(x) for x in fields[1:9]]  # user nice system idle iowait irq softirq steal
+        hz = os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, AttributeError):
+        return None
+    if not fields or fields[0] != b"cpu" or len(ticks) < 5 or hz <= 0:
+        return None
+    return (sum(ticks) - ticks[3] - ticks[4]) / hz, time.process_time()
+
+
+_CPU_SAMPLE = [time.monotonic(), _cpu_times(), None]  # when, cpu times, the answer since
+
+
+def _others_cores() -> float | None:
+    """How many cores other processes kept busy, on average, since the last call (or the import).
+
+    None when unknown; a call less than 0.1 s after the previous one repeats its answer.
+    """
+    now, sample = time.monotonic(), _cpu_times()
+    then, before, answer = _CPU_SAMPLE
+    if sample is None or before is None:
+        return None
+    if now - then < 0.1:
+        return answer
+    answer = max(0.0, (sample[0] - before[0]) - (sample[1] - before[1])) / (now - then)
+    _CPU_SAMPLE[:] = [now, sample, answer]
+    return answer
+
+
 class _Speculation:
     """The Delaunay triangulation of all the points, built in a second thread meanwhile.
 
@@ -1623,7 +1628,8 @@ class _Speculation:
     (the build checks a flag every 4096 points). It is used only when the
     input has no duplicate points (it triangulates them all), and only where
     the same rebuild would be computed anyway: it changes the time taken,
-    never the result.
+    never the result. A finished build is also turned into triangles
+    (:func:`delcheck._repair_kernels.finish`) there.
     """
 
     def __init__(self, points: np.ndarray):
@@ -1634,41 +1640,57 @@ class _Speculation:
         px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
         py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
         self._out = None
+        self._finished = None
 
         def run():
             try:
                 self._out = _rebuild_raw(px, py, np.arange(n, dtype=np.int64), self.cancel)
+                T, H, mm, order, _, status, _ = self._out
+                if status == _rk.BUILD_OK:
+                    self._finished = _rk.finish(T, H, mm, order, np.int64(max(n, 1)))
             except BaseException:  # noqa: BLE001 - a failed speculation is simply not used
-                self._out = None
+                self._out = self._finished = None
 
         self._thread = threading.Thread(target=run, name="delcheck-rebuild", daemon=True)
         self._thread.start()
 
     @staticmethod
     def available() -> bool:
-        """Is a second core idle, to build on (and ``DELCHECK_THREADS`` is not 0)?
+        """Is a second core idle, for a second thread?
 
-        Idle: the 1-minute load average leaves at least half a core free
-        beside this process. (Two busy threads on one free core are slower
-        than one.)
+        Idle: other processes left at least half a core free beside one for
+        this process, since the last look (:func:`_others_cores`); when that
+        cannot be measured, the 1-minute load average does. (Two busy
+        threads on one free core are slower than one.) The environment variable
+        ``DELCHECK_THREADS`` overrides both: ``0`` never, ``2`` whenever
+        there are two cores (for measurements on a busy machine).
         """
         import os
 
-        if os.environ.get("DELCHECK_THREADS", "1") == "0":
+        setting = os.environ.get("DELCHECK_THREADS", "")
+        if setting == "0":
             return False
         try:
             cores = len(os.sched_getaffinity(0))
         except (AttributeError, OSError):
             cores = os.cpu_count() or 1
+        if cores < 2:
+            return False
+        if setting == "2":
+            return True
+        others = _others_cores()
+        if others is not None:
+            return cores - others - 1 >= 0.5
         try:
             load = os.getloadavg()[0]
         except (AttributeError, OSError):
             load = 0.0
-        return cores >= 2 and load < cores - 0.5
+        return load < cores - 0.5
 
     def result(self):
+        """``(build, finished)``: as from :func:`_rebuild_raw` (or None), and its ``finish`` (or None)."""
         self._thread.join()
-        return self._out
+        return self._out, self._finished
 
     def stop(self) -> None:
         self.cancel[0] = 1
@@ -1693,14 +1715,14 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     n = len(points)
     nn = np.int64(max(n, 1))
     reps = np.flatnonzero(vertex_map == np.arange(n))
-    built = speculation.result() if speculation is not None and len(reps) == n else None
+    built, finished = speculation.result() if speculation is not None and len(reps) == n else (None, None)
     if built is None or built[5] == _rk.BUILD_CANCELLED:
-        built = _rebuild_raw(w.px, w.py, reps)
+        built, finished = _rebuild_raw(w.px, w.py, reps), None
     T, H, mm, order, q, status, degenerate = built
     m = len(tris_in)
     if status != _rk.BUILD_OK:
         return None
-    tri, rebuilt_keys = _rk.finish(T, H, mm, order, nn)
+    tri, rebuilt_keys = finished if finished is not None else _rk.finish(T, H, mm, order, nn)
     if len(tri) != m:
         return None
     tris_in = np.ascontiguousarray(tris_in, dtype=np.int64)
@@ -1796,16 +1818,95 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
     return skipped
 
 
-def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused) -> None:
-    """Re-verify the result exactly; raise InternalError rather than return a wrong one."""
+def _boundary_keys(triangles: np.ndarray, halfedges: np.ndarray, n: int) -> np.ndarray:
+    """The boundary half-edges ``a -> b`` (those without a twin) as sorted keys ``a * n + b`` (int64)."""
+    flat = triangles.reshape(-1)
+    b = np.flatnonzero(halfedges < 0)
+    return np.sort(flat[b] * np.int64(n) + flat[np.where(b % 3 == 2, b - 2, b + 1)])
+
+
+def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarray):
+    """The exact self-check of a result on the input's own points and hull; None when unsure.
+
+    Everything that the result could get wrong is recomputed from the arrays
+    to be written, independently of how they were made
+    (:func:`delcheck._fastcheck.check_arrays`): every triangle strictly
+    counter-clockwise, twins paired afresh (each edge used once, or twice in
+    opposite directions), and the exact in-circle test on every interior
+    edge; then every point used, and the boundary half-edges. What cannot
+    have changed is not redone: the points are the input's, bit for bit,
+    already found free of NaN and duplicates, and the input's boundary,
+    ``hull_keys`` (:func:`_boundary_keys`), was proved to be the convex hull:
+    one convex loop winding once through every hull corner. With the same
+    boundary half-edges, the triangles cover the hull exactly once (the
+    number covering a point is the boundary's winding number around it; see
+    :mod:`delcheck.validity`).
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 2)
+        The input's points (the array it was validated with).
+    triangles : ndarray of int, shape (m, 3)
+        The result, as it will be written.
+    hull_keys : ndarray of int64
+        :func:`_boundary_keys` of the validated input.
+
+    Returns
+    -------
+    Report or None
+        The report :func:`delcheck.check.verify` gives a Delaunay mesh (valid,
+        Delaunay, on the hull, with its edge counts); None for anything else
+        (a clockwise or flat triangle, a pairing the compiled pass declines,
+        an undecided predicate, a failing edge, an unused point, another
+        boundary, a small mesh), for :func:`delcheck.check.verify` to decide.
+    """
+    from ._dispatch import fast_kernels
+    from .report import Report
+
+    n, m = len(points), len(triangles)
+    fast = fast_kernels(m)
+    if fast is None or m == 0:
+        return None
+    tris = np.ascontiguousarray(triangles, dtype=np.int64)
+    if tris.min() < 0 or tris.max() >= n:
+        return None
+    _, halfedges, signs = fast.check_arrays(points, tris)
+    # signs: -1 (not tested, or locally Delaunay), 0 (cocircular), 1 (failing), UNDECIDED (2)
+    if halfedges is None or signs.max(initial=-1) > 0:
+        return None
+    used = np.zeros(n, dtype=bool)
+    used[tris.reshape(-1)] = True
+    if not used.all() or not np.array_equal(_boundary_keys(tris, halfedges, n), hull_keys):
+        return None
+    return Report(points=n, triangles=m, mode="delaunay", delaunay=True, valid=True, boundary_is_convex_hull=True,
+                  interior_edges=(3 * m - len(hull_keys)) // 2, cocircular_edges=int(np.count_nonzero(signs == 0)))
+
+
+def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None) -> None:
+    """Re-verify the result exactly; raise InternalError rather than return a wrong one.
+
+    ``hull_keys``: the input's boundary half-edges when the input covered
+    its convex hull (default mode, no merged vertices): then
+    :func:`_check_on_hull` may accept the result, and otherwise (or when it
+    is unsure) :func:`delcheck.check.verify` decides.
+    """
     from .check import verify
 
+    if hull_keys is not None and result.mode == "delaunay":
+        t = time.perf_counter()
+        report = _check_on_hull(result.points, result.triangles, hull_keys)
+        if report is not None:
+            report.seconds = time.perf_counter() - t
+            result.check = report
+            return
     report = verify(result.points, result.triangles, result.lines if len(result.lines) else None,
                     mode=result.mode, merge_duplicates=merge_duplicates)
     result.check = report
     if not report.valid:
         errs = [f"{f.code}: {f.message}" for f in report.findings if f.severity == ERROR]
         raise InternalError("repair produced an invalid triangulation: " + "; ".join(errs))
+    if any(f.code == "reoriented_triangles" for f in report.findings):  # the result is counter-clockwise
+        raise InternalError("repair produced clockwise triangles")
     if result.mode == "delaunay":
         if not report.delaunay:
             raise InternalError(
@@ -1875,6 +1976,81 @@ def _gmsh_major_version(path) -> int | None:
         return None
 
 
+class _Staged:
+    """The output written under a temporary name beside its target (:meth:`write`), renamed over it by :meth:`commit`.
+
+    Attributes
+    ----------
+    target : Path
+        Where :meth:`commit` puts the file (a symlink's target, as
+        :func:`delcheck.io.write_mesh` does).
+    format : str
+        The format the target's name (or the format asked for) means.
+    path : Path or None
+        The temporary file (in the target's directory, with its extension),
+        once :meth:`write` has created it.
+    """
+
+    def __init__(self, target, fmt: str):
+        self.target, self.format = target, fmt
+        self.path = None
+        self._done = False
+
+    @classmethod
+    def create(cls, out, file_format: str | None) -> _Staged | None:
+        """For ``out``; None when writing there fails anyway (then write_mesh says why). Creates no file."""
+        import os
+        from pathlib import Path
+
+        from .errors import WriteError
+        from .io import _write_format
+
+        target = Path(os.fspath(out))
+        if target.is_symlink():
+            target = Path(os.path.realpath(target))
+        if not target.parent.is_dir() or target.is_dir() or not os.access(target.parent, os.W_OK | os.X_OK):
+            return None
+        try:
+            return cls(target, _write_format(target, file_format))
+        except WriteError:
+            return None
+
+    def write(self, write_to) -> None:
+        """Create the temporary file and fill it: ``write_to(path, format)``."""
+        from .errors import WriteError
+        from .io import _create_temp, _extension_formats
+
+        try:
+            self.path = _create_temp(self.target.parent, self.target.name, _extension_formats(self.target)[0])
+        except OSError as exc:
+            raise WriteError(f"cannot create a file in {self.target.parent}: {exc.strerror or exc}") from None
+        write_to(self.path, self.format)
+
+    def commit(self) -> None:
+        """Rename the written file over the target."""
+        import os
+
+        from .errors import WriteError
+        from .io import _fsync_path
+
+        try:
+            os.replace(self.path, self.target)
+        except OSError as exc:
+            raise WriteError(f"cannot write {self.target}: {exc.strerror or exc}") from None
+        self._done = True
+        _fsync_path(self.target.parent, directory=True)
+
+    def discard(self) -> None:
+        """Remove the temporary file, if any, unless committed."""
+        import contextlib
+        import os
+
+        if self.path is not None and not self._done:
+            with contextlib.suppress(OSError):
+                os.unlink(self.path)
+        self._done = True
+
+
 def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
                 input_format: str | None = None, output_format: str | None = None) -> dict:
     """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
@@ -1915,22 +2091,35 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
 
     data = read_mesh(path, file_format=input_format)
     projection = project_to_plane(data.points)
-    result = repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
-                    rebuild=rebuild, merge_duplicates=merge_duplicates)
+
+    def write(target, result, file_format):
+        if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
+                and _gmsh_major_version(path) == 2):
+            file_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
+        lines = result.lines if mode == "constrained" else data.lines
+        carried = _carry_cell_data(data.triangle_data, result.source_triangles)
+        carried = _gmsh_tags_for_new_triangles(carried, data.triangle_data, result.source_triangles)
+        write_mesh(target, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
+                   file_format=file_format, lines=lines)
+
+    # Written under a temporary name while the self-check runs, renamed once it passed.
+    staged = _Staged.create(out, output_format) if out is not None else None
+    try:
+        result = _repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
+                         rebuild=rebuild, merge_duplicates=merge_duplicates,
+                         meanwhile=None if staged is None else lambda r: staged.write(lambda p, f: write(p, r, f)))
+        if staged is not None:
+            staged.commit()
+        elif out is not None:  # (writing will fail: write_mesh says why)
+            write(out, result, output_format)
+    finally:
+        if staged is not None:
+            staged.discard()
     report = result.check
     # repair() raised InternalError had the result not passed; in constrained mode
     # unused points outside the domain are allowed (they cannot be inserted).
     delaunay = bool(report.valid and not report.non_delaunay_edges and not report.missing_constraints
                     and (mode == "constrained" or report.delaunay))
-    if out is not None:
-        if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
-                and _gmsh_major_version(path) == 2):
-            output_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
-        lines = result.lines if mode == "constrained" else data.lines
-        carried = _carry_cell_data(data.triangle_data, result.source_triangles)
-        carried = _gmsh_tags_for_new_triangles(carried, data.triangle_data, result.source_triangles)
-        write_mesh(out, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
-                   file_format=output_format, lines=lines)
     return {
         "file": str(path),
         "points": int(len(data.points)),
