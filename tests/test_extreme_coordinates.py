@@ -104,3 +104,70 @@ def test_convex_hull_of_huge_points_is_exact(seed):
     assert sorted(hull.tolist()) == sorted(convex_hull(pts / 2**1000).tolist())  # exact scaling
     turns = zip(hull, np.roll(hull, -1), np.roll(hull, -2))
     assert all(oracle.orient(pts[a], pts[b], pts[c]) > 0 for a, b, c in turns)
+
+
+# ---------------------------------------------------------------------------
+# delcheck star and delcheck plot (open finding 1 of docs/robustness.md until they were fixed: the
+# star's angles and the plot's extent differenced coordinates, RuntimeWarning, exit 4 or NaN in JSON)
+
+#: A square spanning the whole float range (cocircular: its diagonal is Delaunay, excess 0), and a
+#: quadrilateral whose diagonal 0-2 is not Delaunay; every angle opposite a diagonal is measured
+#: between coordinate differences beyond the largest float.
+SQUARE = np.array([[-MAX, -MAX], [MAX, -MAX], [MAX, MAX], [-MAX, MAX]]), np.array([[0, 1, 2], [0, 2, 3]])
+SPINDLE = (np.array([[-MAX, -MAX], [0.9 * MAX, -0.9 * MAX], [MAX, MAX], [-0.9 * MAX, 0.9 * MAX]]),
+           np.array([[0, 1, 2], [0, 2, 3]]))
+
+
+def write_obj(path, points, triangles):
+    lines = [f"v {float(x)!r} {float(y)!r} 0" for x, y in points]
+    lines += ["f " + " ".join(str(int(i) + 1) for i in t) for t in triangles]
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def strict_json(text):
+    """json.loads that refuses NaN and Infinity (Python's json.dumps writes them by default)."""
+    def refuse(constant):
+        raise ValueError(f"not JSON: {constant}")
+    return json.loads(text, parse_constant=refuse)
+
+
+@pytest.mark.parametrize("name, mesh, code", [("square", SQUARE, 0), ("spindle", SPINDLE, 1)])
+@pytest.mark.parametrize("vertex", range(4))
+def test_star_beyond_the_float_range(tmp_path, name, mesh, code, vertex):
+    from delcheck.mesh import Mesh
+    from delcheck.star import inspect_star
+
+    points, tris = mesh
+    path = write_obj(tmp_path / f"{name}.obj", points, tris)
+    status, out, err = run("star", "--format", "json", path, vertex)
+    doc = strict_json(out)
+    # The verdicts of the same mesh at a harmless scale (the exact predicates are scale-invariant).
+    small = inspect_star(Mesh.from_triangles(points / 2**1000, tris), vertex)
+    interior = vertex in (0, 2)  # the diagonal 0-2 is in the stars of 0 and 2 only
+    assert (status, err) == ((code if interior else 0), ""), out
+    assert doc["exit_code"] == status and doc["link"] == small["link"]
+    for big, ref in zip(doc["edges"], small["edges"], strict=True):
+        assert {k: v for k, v in big.items() if k != "angle_excess_deg"} == \
+            {k: v for k, v in ref.items() if k != "angle_excess_deg"}
+        if ref["angle_excess_deg"] is None:
+            assert big["angle_excess_deg"] is None
+        else:
+            assert math.isfinite(big["angle_excess_deg"])
+            assert big["angle_excess_deg"] == pytest.approx(ref["angle_excess_deg"], abs=1e-9)
+    if interior:
+        (diagonal,) = [e for e in doc["edges"] if not e["boundary"]]
+        assert diagonal["cocircular"] == (name == "square") and diagonal["delaunay"] == (name == "square")
+    status, out, err = run("star", path, vertex)  # the text table too
+    assert (status, err) == ((code if interior else 0), "") and "nan" not in out.lower()
+
+
+def test_star_angle_excess_at_the_largest_float():
+    from delcheck.mesh import Mesh
+    from delcheck.star import inspect_star
+
+    (row,) = [e for e in inspect_star(Mesh.from_triangles(*SPINDLE), 0)["edges"] if not e["boundary"]]
+    # both angles opposite the diagonal are those between (-1.9, -0.1) and (0.1, 1.9)
+    angle = math.degrees(math.atan2(1.9 * 1.9 - 0.1 * 0.1, -0.19 - 0.19))
+    assert row["edge"] == [0, 2] and not row["delaunay"]
+    assert row["angle_excess_deg"] == pytest.approx(2 * angle - 180)

@@ -130,7 +130,10 @@ def angle_excess_deg(mesh: Mesh, halfedges: np.ndarray) -> np.ndarray:
 
     Positive for non-Delaunay edges. Computed in floating point: it measures
     how bad an edge is and serves ``--tolerance``; the verdict itself comes
-    from the exact :func:`edge_test`.
+    from the exact :func:`edge_test`. A coordinate difference beyond the
+    float range (coordinates beyond half the largest float) makes it NaN, with
+    numpy's overflow warning; :func:`inspect_star` and
+    :func:`delcheck.check.verify` measure those angles on halved points.
 
     Parameters
     ----------
@@ -240,8 +243,10 @@ def inspect_star(mesh: Mesh, vertex: int) -> dict:
         halfedges.append(int(prev_halfedge(s.outgoing[-1])))
     halfedges = np.array(halfedges, dtype=np.int64)
     interior = mesh.halfedges[halfedges] >= 0
+    from .check import _angle_excess  # finite at every scale; check imports this module
+
     tested = edge_test(mesh, halfedges[interior]) if interior.any() else None
-    excess = angle_excess_deg(mesh, halfedges[interior]) if interior.any() else np.zeros(0)
+    excess = _angle_excess(mesh, halfedges[interior]) if interior.any() else np.zeros(0)
     edges, k = [], 0
     for h, w, inner in zip(halfedges.tolist(), s.link, interior.tolist()):
         entry = {"edge": [int(vertex), int(w)], "boundary": not inner}
