@@ -171,3 +171,34 @@ def test_star_angle_excess_at_the_largest_float():
     angle = math.degrees(math.atan2(1.9 * 1.9 - 0.1 * 0.1, -0.19 - 0.19))
     assert row["edge"] == [0, 2] and not row["delaunay"]
     assert row["angle_excess_deg"] == pytest.approx(2 * angle - 180)
+
+
+@pytest.mark.parametrize("options", [(), ("--zoom",), ("--star", "0", "--zoom"), ("--repaired",),
+                                     ("--method", "paper", "--zoom")])
+@pytest.mark.parametrize("name, mesh", [("square", SQUARE), ("spindle", SPINDLE),
+                                        ("diamond", None)])  # the reproducer paper_overflow.obj
+def test_plot_beyond_the_float_range(tmp_path, options, name, mesh):
+    pytest.importorskip("matplotlib")
+    import warnings
+
+    path = FUZZ / "paper_overflow.obj" if mesh is None else write_obj(tmp_path / f"{name}.obj", *mesh)
+    out = tmp_path / "picture.png"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)  # matplotlib's own overflow warnings too
+        status, _, err = run("plot", *options, path, out)
+    assert status == 0 and err.startswith("wrote "), err
+    assert out.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+
+
+def test_plot_figure_limits_are_finite_at_every_scale():
+    pytest.importorskip("matplotlib")
+    from delcheck.plot import figure
+
+    points, tris = SPINDLE
+    for exponent in (0, -1000, -2050, -2090):  # the largest float down to subnormals (2**-1066)
+        fig = figure(np.ldexp(points, exponent), tris, bad_edges=[[0, 2]], star_vertex=0, zoom=True)
+        x0, x1 = fig.axes[0].get_xlim()
+        y0, y1 = fig.axes[0].get_ylim()
+        assert all(map(math.isfinite, (x0, x1, y0, y1))) and x1 - x0 > 0 and y1 - y0 > 0
+        # the same picture at every scale: the limits are those of the points scaled by a power of two
+        assert (x1 - x0) / (y1 - y0) == pytest.approx(1.0)

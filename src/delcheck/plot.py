@@ -78,6 +78,31 @@ def _line_width(n_edges: int) -> float:
     return float(np.clip(0.8 * np.sqrt(300.0 / max(n_edges, 1)), 0.1, 0.8))
 
 
+#: Coordinates are drawn scaled by a power of two when the largest |coordinate| is at least
+#: 2**_SCALE_EXPONENT or below 2**-_SCALE_EXPONENT.
+_SCALE_EXPONENT = 500
+
+
+def _drawing_scale(xy: np.ndarray) -> int:
+    """The power of two ``k`` to draw ``xy * 2**k`` at, 0 for ordinary coordinates.
+
+    Beyond half the largest float the extent of the points, and the axis
+    limits matplotlib differences, overflow; at subnormal scales the margins
+    vanish. Scaling by a power of two is exact (bar subnormals, invisible in
+    a picture) and changes nothing drawn, the axes having no ticks.
+
+    >>> _drawing_scale(np.array([[1.7e308, -1.7e308], [0.0, 1.0]])), _drawing_scale(np.array([[3.0, 0.5]]))
+    (-1024, 0)
+    >>> _drawing_scale(np.array([[5e-324, 0.0]])), _drawing_scale(np.zeros((1, 2)))
+    (1073, 0)
+    """
+    finite = xy[np.isfinite(xy)]
+    largest = float(np.abs(finite).max()) if finite.size else 0.0
+    if largest == 0.0 or 2.0**-_SCALE_EXPONENT <= largest < 2.0**_SCALE_EXPONENT:
+        return 0
+    return -int(np.frexp(largest)[1])  # largest = f * 2**exponent, 0.5 <= f < 1: drawn at f
+
+
 def _bbox(xy: np.ndarray) -> tuple[float, float, float, float]:
     return float(xy[:, 0].min()), float(xy[:, 0].max()), float(xy[:, 1].min()), float(xy[:, 1].max())
 
@@ -143,7 +168,10 @@ def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_tria
     Returns
     -------
     matplotlib.figure.Figure
-        One axes, or two (input, repaired) with ``repaired_triangles``.
+        One axes, or two (input, repaired) with ``repaired_triangles``. Its
+        data coordinates are the points', scaled by a power of two when the
+        largest |coordinate| is at least 2**500 or below 2**-500 (matplotlib
+        overflows on an extent beyond the largest float).
     """
     Figure, LineCollection, PolyCollection, Line2D, Patch = _matplotlib()
     xy = np.asarray(points, dtype=np.float64)
@@ -151,6 +179,9 @@ def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_tria
         raise UsageError("points must have shape (n, 2) or (n, 3)")
     xy = np.ascontiguousarray(xy[:, :2])
     n = len(xy)
+    scale = _drawing_scale(xy)
+    if scale:
+        xy = np.ldexp(xy, scale)
     tris = _as_triangles(triangles, n, "triangles")
     bad = _as_pairs(bad_edges, n)
     if star_vertex is not None:
