@@ -57,6 +57,7 @@ replayed by :func:`test_fixture_reproducers`; those of open findings are in
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import json
 import os
 import re
@@ -767,18 +768,87 @@ def test_every_seed_is_a_mesh_and_every_truncation_is_handled(campaign):
 
 
 # ---------------------------------------------------------------------------
-# Valid meshes at extreme scales, through every verify option: the contract and the exact verdict
+# Valid meshes at extreme scales, through every verify option, ``delcheck star`` and (about one in
+# four, when matplotlib is installed) ``delcheck plot``: the contract and the exact verdict
 
 #: Largest |coordinate| drawn here: the largest float. Beyond about 9e307 (half of it) a sum or a
 #: difference of two coordinates overflows; the float parts of verify (the hull pre-filter, the
-#: report's midpoints and angles, the paper method) must neither warn nor report an infinity
-#: (fixed findings "overflow-warnings" and "json-infinite-location", tests/fixtures/fuzz/).
+#: report's midpoints and angles, the paper method), of star (its angles) and of plot (the extent,
+#: the zoom, matplotlib's axis limits) must neither warn nor report an infinity (fixed findings
+#: "overflow-warnings" and "json-infinite-location", tests/fixtures/fuzz/, and the star and plot
+#: overflow of docs/robustness.md).
 MAX_ABS_COORD = float(np.finfo(np.float64).max)
 EXTREME_SCALES = [5e-324, 3 * 2.0**-1074, 1e-320, 1e-310, 2.0**-1000, 1e-300, 1e-150, 1.0, 1e150, 1e300,
                   2.0**1000, 1e307, 4e307, 2.0**1023, 1.7e308, MAX_ABS_COORD]
 #: (offset, stretch): the unit-square points become (p + offset) * stretch * scale, so the last one
 #: spans [-scale, scale): differences up to twice the largest float.
 EXTREME_SHIFTS = [(0.0, 1.0), (-0.5, 1.0), (-1.0, 1.0), (-0.5, 2.0)]
+#: ``delcheck plot`` options; an example draws one of these or (about three times in four) no plot, a
+#: plot costing 0.1-0.3 s of CPU. None without matplotlib (the optional extra ``delcheck[plot]``).
+PLOT_OPTIONS = [(), ("--zoom", "--star", "{vertex}"), ("--repaired",), ("--method", "paper", "--zoom")]
+HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
+
+
+def _strict_json(text: str):
+    """json.loads refusing NaN and Infinity (the CLI's json.dumps would write them)."""
+    def refuse(constant):
+        raise AssertionError(f"{constant} in JSON output: {text[:200]!r}")
+    return json.loads(text, parse_constant=refuse)
+
+
+def run_star(path: Path, vertex: int, json_output: bool, options=()) -> tuple[int, dict | None]:
+    """``delcheck star [--merge-duplicates] FILE VERTEX`` in-process, with the contract of verify:
+    0/1 and nothing on stderr, 3 with one line (invalid), 2 only for a vertex id out of range
+    (click's usage message); JSON is one strict object with finite angle excesses."""
+    args = ["star", *(o for o in options if o == "--merge-duplicates")] + \
+        (["--format", "json"] if json_output else []) + [str(path), str(vertex)]
+    start = _clock()
+    with hang_guard():
+        result = CliRunner().invoke(main, args)
+    out, err, code = result.stdout, result.stderr, result.exit_code
+    assert result.exception is None or isinstance(result.exception, SystemExit), repr(result.exception)
+    assert "Traceback" not in err and "Traceback" not in out
+    assert code in (0, 1, 2, 3), f"exit {code}: {err!r}"
+    doc = None
+    if code == 2:
+        assert "VERTEX" in err, repr(err)
+    elif code == 3:
+        assert err.count("\n") == 1 and err.startswith(f"delcheck: {path}: "), repr(err)
+    else:
+        assert err == "", repr(err)
+        if json_output:
+            doc = _strict_json(out)
+            assert doc["exit_code"] == code and doc["vertex"] == vertex
+            assert all(e["angle_excess_deg"] is None or np.isfinite(e["angle_excess_deg"]) for e in doc["edges"])
+            assert code == (0 if all(e["delaunay"] for e in doc["edges"]) else 1)
+        else:
+            assert "nan" not in out.lower() and "inf" not in out.lower(), out
+    _slow(start, "star")
+    return code, doc
+
+
+def run_plot(path: Path, out: Path, options=()) -> tuple[int, str]:
+    """``delcheck plot [options] FILE OUT.png`` in-process: exit 0 with ``wrote OUT: ...`` and a PNG,
+    or 3 with one line (``--repaired`` of a mesh the repair refuses); no RuntimeWarning anywhere
+    (matplotlib's included)."""
+    import warnings
+
+    out.unlink(missing_ok=True)
+    start = _clock()
+    with hang_guard(), warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        result = CliRunner().invoke(main, ["plot", *options, str(path), str(out)])
+    err, code = result.stderr, result.exit_code
+    assert result.exception is None or isinstance(result.exception, SystemExit), repr(result.exception)
+    assert "Traceback" not in err
+    if code == 0:
+        assert err.startswith(f"wrote {out}: ") and err.count("\n") == 1, repr(err)
+        assert out.read_bytes().startswith(b"\x89PNG\r\n\x1a\n")
+    else:
+        assert code == 3 and "--repaired" in options, f"exit {code}: {err!r}"
+        assert err.count("\n") == 1 and err.startswith(f"delcheck: {path}: ") and not out.exists(), repr(err)
+    _slow(start, "plot")
+    return code, err
 
 
 @fuzz_settings(80)
@@ -786,12 +856,15 @@ EXTREME_SHIFTS = [(0.0, 1.0), (-0.5, 1.0), (-1.0, 1.0), (-0.5, 2.0)]
 @given(n=st.integers(4, 30), mesh_seed=st.integers(0, 2**16), flips=st.integers(0, 6),
        scale=st.sampled_from(EXTREME_SCALES), shift=st.sampled_from(EXTREME_SHIFTS),
        fmt=st.sampled_from(["obj", "off", "ply_ascii", "ply_binary", "vtk", "msh"]),
-       options=st.sampled_from(VERIFY_OPTIONS), json_output=st.booleans())
-def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale, shift, fmt, options, json_output):
+       options=st.sampled_from(VERIFY_OPTIONS), json_output=st.booleans(), vertex=st.integers(0, 29),
+       plot=st.sampled_from([None] * (3 * len(PLOT_OPTIONS)) + PLOT_OPTIONS))
+def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale, shift, fmt, options, json_output,
+                                            vertex, plot):
     import oracle
 
     pts, tris = meshgen.random_delaunay(n, mesh_seed)
     tris = meshgen.perturbed(pts, tris, flips, mesh_seed)
+    vertex %= n
     offset, stretch = shift
     with np.errstate(all="ignore"):
         points = ((pts + offset) * stretch) * scale
@@ -807,13 +880,32 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
     code, out, err = _timed(run_verify, path, True, options)
     COUNTS["extreme_scales"] = COUNTS.get("extreme_scales", 0) + 1
     doc = json.loads(out)
+    if not json_output:
+        _timed(run_star, path, vertex, False, options)
+    star_code, star = _timed(run_star, path, vertex, True, options)
+    COUNTS[f"extreme_scales:star:exit{star_code}"] = COUNTS.get(f"extreme_scales:star:exit{star_code}", 0) + 1
+    plotted = None
+    if plot is not None and HAVE_MATPLOTLIB:
+        plot_options = tuple(o.format(vertex=vertex) for o in plot)
+        plotted = _timed(run_plot, path, campaign / "extreme.png", plot_options)
+        COUNTS[f"extreme_scales:plot:exit{plotted[0]}"] = COUNTS.get(f"extreme_scales:plot:exit{plotted[0]}", 0) + 1
     xy = read_mesh(path).points[:, :2]  # what the file holds (text formats may round)
     distinct = len({tuple(p) for p in xy.tolist()}) == len(xy)
-    if not distinct or oracle.mesh_problems(xy, meshgen_ccw_or_none(xy, tris)) or "--tolerance" in options \
-            or "paper" in options:
-        assert code in (0, 1, 3)
+    if not distinct or oracle.mesh_problems(xy, meshgen_ccw_or_none(xy, tris)):
+        assert code in (0, 1, 3) and star_code in (0, 1, 3)
         return
     exact = oracle.non_delaunay_edges(xy, tris)
+    # star: exactly the non-Delaunay edges at its vertex, whatever the scale
+    assert star_code == (1 if any(vertex in e for e, _ in exact) else 0)
+    assert sorted((tuple(sorted(e["edge"])), tuple(e["opposite"])) for e in star["edges"] if not e["delaunay"]) \
+        == [(e, o) for e, o in exact if vertex in e]
+    if plotted is not None:
+        assert plotted[0] == 0
+        if "--method" not in plot:  # the exact method's red edges
+            assert f": {len(exact)} non-Delaunay edges in red" in plotted[1]
+    if "--tolerance" in options or "paper" in options:
+        assert code in (0, 1, 3)
+        return
     assert [(tuple(e["edge"]), tuple(e["opposite"])) for e in doc["non_delaunay_edges"]] == exact
     if "--constrained" in options:
         delaunay = not exact
