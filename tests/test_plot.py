@@ -215,3 +215,23 @@ def test_plot_file_invalid_mesh_is_drawn(tmp_path):
     path = meshgen.write(tmp_path, pts, tris, "obj")
     out, report = plot_file(path, tmp_path / "bad.png")
     assert not report.valid and report.exit_code == 3 and out.stat().st_size > 1000
+
+
+@pytest.mark.parametrize("where", [0.0, 1.0, 1e20, -3e200, 5e-324, -1.7e308])
+def test_zoom_on_points_that_all_coincide(where):
+    # An invalid mesh whose points are one point (at 5e-324 a centred mesh rounds to this): the zoom
+    # found a zero margin, and the unit margin of the full view vanished next to 1e20; matplotlib
+    # warned about singular limits. Now the full view is kept, with a margin relative to the point.
+    pytest.importorskip("matplotlib")
+    import warnings
+
+    from delcheck.plot import figure
+
+    pts = np.full((4, 2), where)
+    tris = np.array([[0, 1, 2], [0, 2, 3]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for kw in ({"star_vertex": 0}, {"bad_edges": [[0, 2]]}):
+            ax = figure(pts, tris, zoom=True, **kw).axes[0]
+            (x0, x1), (y0, y1) = ax.get_xlim(), ax.get_ylim()
+            assert x0 < x1 and y0 < y1

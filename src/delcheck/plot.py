@@ -111,8 +111,8 @@ def _padded(box, margin_of, extent) -> tuple[float, float, float, float]:
     x0, x1, y0, y1 = box
     size = max(x1 - x0, y1 - y0)
     m = max(margin_of * size, 0.03 * extent)
-    if m == 0:
-        m = 1.0
+    if m == 0:  # one point: a unit view around it, wider far from the origin (|x| < 2**500 here)
+        m = max(1.0, 0.03 * max(abs(x0), abs(x1), abs(y0), abs(y1)))
     return x0 - m, x1 + m, y0 - m, y1 + m
 
 
@@ -212,7 +212,8 @@ def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_tria
         if focus is not None:
             x0, x1, y0, y1 = _bbox(focus)
             m = max(0.1 * max(x1 - x0, y1 - y0), scale, 1e-9 * extent)
-            limits = (max(x0 - m, full[0]), min(x1 + m, full[1]), max(y0 - m, full[2]), min(y1 + m, full[3]))
+            if m > 0:  # m == 0: every point coincides (an invalid mesh), nothing to zoom to
+                limits = (max(x0 - m, full[0]), min(x1 + m, full[1]), max(y0 - m, full[2]), min(y1 + m, full[3]))
 
     n_edges = max(len(_edges(t)) for _, t, _, _ in panels)
     lw = _line_width(n_edges)
