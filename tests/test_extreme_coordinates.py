@@ -96,6 +96,19 @@ def test_paper_method_beyond_the_float_range():
     json.loads(render_json(report))
 
 
+def test_paper_angular_order_spanning_the_whole_float_range():
+    # Found by the extreme-scale fuzz test: neighbours' coordinate differences overflow in the
+    # angular sort around a vertex; the same flags as at a harmless scale, and no warning.
+    import meshgen
+
+    pts, tris = meshgen.random_delaunay(9, 98)
+    huge = (pts - 0.5) * 2 * MAX
+    report = verify_paper(huge, tris)
+    small = verify_paper((pts - 0.5) * 2, tris)
+    assert [r["edge"] for r in report.non_delaunay_edges] == [r["edge"] for r in small.non_delaunay_edges]
+    json.loads(render_json(report))
+
+
 @pytest.mark.parametrize("seed", range(20))
 def test_convex_hull_of_huge_points_is_exact(seed):
     rng = np.random.default_rng(seed)

@@ -787,24 +787,6 @@ EXTREME_SHIFTS = [(0.0, 1.0), (-0.5, 1.0), (-1.0, 1.0), (-0.5, 2.0)]
 #: plot costing 0.1-0.3 s of CPU. None without matplotlib (the optional extra ``delcheck[plot]``).
 PLOT_OPTIONS = [(), ("--zoom", "--star", "{vertex}"), ("--repaired",), ("--method", "paper", "--zoom")]
 HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
-#: Open finding "paper-angular-order-overflow" (docs/robustness.md): the paper method's angular order
-#: around a vertex (``paper._angular_order``) subtracts numpy scalars, which warns (exit 4) on about
-#: 1 in 1,000 meshes spanning [-max, max). Counted in COUNTS["known:..."] instead of failing, for
-#: ``--method paper`` and this message only, until it is fixed.
-KNOWN_PAPER_OVERFLOW = "internal error: RuntimeWarning: overflow encountered in scalar subtract"
-
-
-def _timed_or_known(options, check, *args):
-    """``_timed(check, *args)``, or None when it fails with the open paper-method overflow."""
-    try:
-        return _timed(check, *args)
-    except AssertionError as exc:
-        if "paper" not in options or KNOWN_PAPER_OVERFLOW not in str(exc):
-            raise
-        COUNTS["known:paper-angular-order-overflow"] = COUNTS.get("known:paper-angular-order-overflow", 0) + 1
-        return None
-
-
 def _strict_json(text: str):
     """json.loads refusing NaN and Infinity (the CLI's json.dumps would write them)."""
     def refuse(constant):
@@ -892,10 +874,9 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
             meshgen.write(path, points, tris, fmt)
         else:
             write_mesh(path, points, tris)
-    verified = None  # (code, out, err) of verify --format json; None on the open paper-method overflow
-    text_ok = json_output or _timed_or_known(options, run_verify, path, False, options) is not None  # text too
-    if text_ok:
-        verified = _timed_or_known(options, run_verify, path, True, options)
+    if not json_output:
+        _timed(run_verify, path, False, options)  # the text report too
+    verified = _timed(run_verify, path, True, options)  # (code, out, err) of verify --format json
     COUNTS["extreme_scales"] = COUNTS.get("extreme_scales", 0) + 1
     beyond_half = bool(np.abs(points).max() > MAX_ABS_COORD / 2)  # differences of coordinates may overflow
     COUNTS["extreme_scales:beyond_half_max"] = COUNTS.get("extreme_scales:beyond_half_max", 0) + beyond_half
@@ -906,7 +887,7 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
     plotted = None
     if plot is not None and HAVE_MATPLOTLIB:
         plot_options = tuple(o.format(vertex=vertex) for o in plot)
-        plotted = _timed_or_known(plot_options, run_plot, path, campaign / "extreme.png", plot_options)
+        plotted = _timed(run_plot, path, campaign / "extreme.png", plot_options)
         if plotted is not None:
             COUNTS[f"extreme_scales:plot:exit{plotted[0]}"] = COUNTS.get(f"extreme_scales:plot:exit{plotted[0]}", 0) + 1
             COUNTS["extreme_scales:plot:beyond_half_max"] = COUNTS.get("extreme_scales:plot:beyond_half_max", 0) \
@@ -914,7 +895,7 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
     xy = read_mesh(path).points[:, :2]  # what the file holds (text formats may round)
     distinct = len({tuple(p) for p in xy.tolist()}) == len(xy)
     if not distinct or oracle.mesh_problems(xy, meshgen_ccw_or_none(xy, tris)):
-        assert star_code in (0, 1, 3) and (verified is None or verified[0] in (0, 1, 3))
+        assert star_code in (0, 1, 3) and verified[0] in (0, 1, 3)
         return
     exact = oracle.non_delaunay_edges(xy, tris)
     # star: exactly the non-Delaunay edges at its vertex, whatever the scale
@@ -925,8 +906,6 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
         assert plotted[0] == 0
         if "--method" not in plot:  # the exact method's red edges
             assert f": {len(exact)} non-Delaunay edges in red" in plotted[1]
-    if verified is None:  # the open paper-method overflow
-        return
     code, out, _ = verified
     doc = json.loads(out)
     if "--tolerance" in options or "paper" in options:

@@ -220,9 +220,9 @@ def _angular_order(pts: np.ndarray, p: int, ids: np.ndarray) -> np.ndarray:
     """``ids`` sorted counter-clockwise around ``p`` from the direction +x (exact)."""
     px, py = float(pts[p, 0]), float(pts[p, 1])
 
-    def half(k):  # 0: angle in [0, pi), 1: [pi, 2 pi); the sign of a float difference is exact
-        dx, dy = pts[k, 0] - px, pts[k, 1] - py
-        return 0 if (dy > 0 or (dy == 0 and dx > 0)) else 1
+    def half(k):  # 0: angle in [0, pi), 1: [pi, 2 pi); compared, not subtracted (no overflow)
+        x, y = float(pts[k, 0]), float(pts[k, 1])
+        return 0 if (y > py or (y == py and x > px)) else 1
 
     def compare(a, b):
         ha, hb = half(a), half(b)
