@@ -319,6 +319,8 @@ def repair(input_file, output_file, constrained, rebuild, merge_duplicates, in_p
     if output_file is not None and not in_place and _same_file(input_file, output_file):
         raise click.UsageError(f"OUT is IN ({output_file}): refusing to overwrite the input without --in-place")
 
+    _preload_kernels([input_file])
+
     def job():
         from .repair import repair_file
 
