@@ -1127,3 +1127,88 @@ def _benchmark(n: int) -> None:
 if __name__ == "__main__":
     for arg in sys.argv[1:] or ["1e5"]:
         _benchmark(int(float(arg)))
+
+
+def test_far_input_is_validated_without_its_in_circle_signs(monkeypatch):
+    """Far at a glance: the validation skips the signs, a sample's decide, the rebuild needs none."""
+    import delcheck.repair as rep
+    import delcheck.validity as validity
+
+    asked = []
+    real_validate = validity.validate
+
+    def spy(*args, **kwargs):
+        asked.append(kwargs.get("signs", True))
+        return real_validate(*args, **kwargs)
+
+    monkeypatch.setattr(validity, "validate", spy)
+    pts = meshgen.random_points(3000, 12)
+    sweep = meshgen.sweep_triangulation(pts)
+    assert rep._sample_failing(pts, meshgen.ccw(pts, sweep), real_validate(pts, sweep).mesh.halfedges) \
+        >= rep.FAR_FAILING_FRACTION
+    with large_paths(speculate=False) as calls:
+        r = repair(pts, sweep)
+    assert asked == [False] and calls == [True] and r.flips == 0
+    assert tri_set(r.triangles) == tri_set(meshgen.scipy_delaunay(pts))
+    assert_delaunay(pts, r)
+    assert_stats(pts, sweep, r)
+    # the same slots, vertex orders and statistics as with the signs computed (the flips probe first)
+    with large_paths(speculate=False, far_hint=False):
+        s = repair(pts, sweep)
+    assert asked[-1] is True
+    assert np.array_equal(s.triangles, r.triangles) and np.array_equal(s.source_triangles, r.source_triangles)
+    assert s.edges_changed == r.edges_changed
+    # near Delaunay though it looked far: the sample sends it to the flips, with the exact signs
+    pts, tris = meshgen.random_delaunay(500, 2)
+    bad = flipped(pts, tris, 40, 2)
+    assert rep._sample_failing(pts, bad, real_validate(pts, bad).mesh.halfedges) < rep.FAR_FAILING_FRACTION
+    with large_paths(speculate=False, far_hint=True) as calls:
+        c = repair(pts, bad)
+    assert calls == [] and tri_set(c.triangles) == tri_set(tris) and c.flips > 0
+    assert_stats(pts, bad, c)
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_far_input_without_signs_on_cocircular_points(monkeypatch, seed):
+    """The sampled far path that meets cocircular points computes the signs then: input choices kept."""
+    import delcheck.repair as rep
+
+    monkeypatch.setattr(rep, "FAR_FAILING_FRACTION", 0.0)  # the sample always says far
+    pts, grid_tris = meshgen.grid(12, 10, seed=seed)
+    for t in (flipped(pts, meshgen.sweep_triangulation(pts), 30, seed), flipped(pts, grid_tris, 25, seed)):
+        with large_paths(speculate=False, far_hint=True) as calls:
+            r = repair(pts, t)
+        assert calls == [True]
+        assert_delaunay(pts, r)
+        assert_stats(pts, t, r)
+        assert grid_delaunay_edges(pts, t) <= edge_set(r.triangles)
+        with large_paths(far_flips_per_vertex=0.0, speculate=False, far_hint=False):
+            s = repair(pts, t)  # the signs from the validation: the same placement
+        assert np.array_equal(s.triangles, r.triangles) and np.array_equal(s.source_triangles, r.source_triangles)
+    # when the rebuild cannot be used, the flips go on from the exact signs
+    from delcheck import _repair_kernels as rk
+
+    monkeypatch.setattr(rk, "reconcile", lambda *args: (rk.BUILD_UNDECIDED, 0))
+    bad = flipped(pts, grid_tris, 25, seed)
+    with large_paths(speculate=False, far_hint=True) as calls:
+        r = repair(pts, bad)
+    assert calls == [False] and r.flips > 0
+    assert_delaunay(pts, r)
+    assert_stats(pts, bad, r)
+    assert grid_delaunay_edges(pts, bad) <= edge_set(r.triangles)
+
+
+def test_check_without_the_in_circle_step():
+    """``validate(signs=False)`` (and ``check_arrays(incircle=False)``): the rest exactly as with them."""
+    from delcheck import _fastcheck
+    from delcheck.validity import validate
+
+    pts, tris = meshgen.random_delaunay(400, 9)
+    bad = flipped(pts, tris, 50, 9)
+    o1, h1, s1 = _fastcheck.check_arrays(pts, bad, parts=2)
+    o2, h2, s2 = _fastcheck.check_arrays(pts, bad, parts=2, incircle=False)
+    assert s2 is None and s1 is not None and np.array_equal(o1, o2) and np.array_equal(h1, h2)
+    with large_paths():
+        a, b = validate(pts, bad), validate(pts, bad, signs=False)
+    assert a.halfedge_signs is not None and b.halfedge_signs is None
+    assert np.array_equal(a.mesh.halfedges, b.mesh.halfedges) and a.boundary_is_convex_hull == b.boundary_is_convex_hull

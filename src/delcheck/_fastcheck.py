@@ -270,7 +270,7 @@ def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *
     return 0
 
 
-def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None):
+def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None, incircle: bool = True):
     """Orientation, twins and in-circle signs of a mesh in one compiled pass.
 
     Parameters
@@ -280,6 +280,8 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
     parts : int, optional
         Threads to split the work over; by default 2 when the process may
         use two cores, else 1. The result does not depend on it.
+    incircle : bool, default True
+        With False, the in-circle step is skipped and ``signs`` is None.
 
     Returns
     -------
@@ -287,17 +289,19 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
     halfedges : ndarray of int64, shape (3m,) or None
         None unless every triangle is counter-clockwise and pairing succeeded.
     signs : ndarray of int8, shape (3m,) or None
-        As :func:`incircle_halfedges_fast`, when ``halfedges`` is not None.
+        As :func:`incircle_halfedges_fast`, when ``halfedges`` is not None
+        (and ``incircle``).
     """
     points = np.ascontiguousarray(points)
     triangles = np.ascontiguousarray(triangles, dtype=np.int64)
     orientation = np.empty(len(triangles), dtype=np.int8)
     halfedges = np.full(3 * len(triangles), -1, dtype=np.int64)
-    signs = np.empty(3 * len(triangles), dtype=np.int8)
+    signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
     parts = _default_parts() if parts is None else parts
-    if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True, incircle=True):
+    if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True,
+                    incircle=incircle):
         return orientation, None, None
-    return orientation, halfedges, signs
+    return orientation, halfedges, signs if incircle else None
 
 
 def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | None = None) -> np.ndarray | None:

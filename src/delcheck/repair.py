@@ -1261,7 +1261,8 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
                     and fast_kernels(len(tris_in)) is not None and _looks_far(points, tris_in))
         speculation = _Speculation(points) if far_hint and _Speculation.available() else None
         try:
-            validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
+            # A far input's in-circle signs are computed later, if at all (see _repair_in_place).
+            validation = validate(points, tris_in, merge_duplicates=merge_duplicates, signs=not far_hint)
             lap("validate")
             errors = [f for f in validation.findings if f.severity == ERROR]
             if errors or validation.mesh is None:
@@ -1446,6 +1447,27 @@ FAR_FAILING_FRACTION = 0.10
 FAR_SAMPLE = 4096
 
 
+def _sample_failing(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray) -> float:
+    """The fraction of the interior edges of a sample of the triangles that fail the exact in-circle test.
+
+    The sample is :func:`_looks_far`'s (deterministic); each interior edge of a
+    sampled triangle counts once per sampled triangle it bounds.
+    """
+    m = len(triangles)
+    t = np.linspace(0, m - 1, min(FAR_SAMPLE, m)).astype(np.int64)
+    e = (3 * t[:, None] + np.arange(3)).reshape(-1)
+    tw = halfedges[e]
+    e, tw = e[tw >= 0], tw[tw >= 0]
+    if not len(e):
+        return 0.0
+    flat = triangles.reshape(-1)
+    a, b = flat[e], flat[np.where(e % 3 == 2, e - 2, e + 1)]
+    c = flat[np.where(e % 3 == 0, e + 2, e - 1)]  # the third vertex of e's triangle
+    d = flat[np.where(tw % 3 == 0, tw + 2, tw - 1)]  # the third vertex of the twin's
+    failing = incircle(points[a], points[b], points[c], points[d]) > 0
+    return float(np.count_nonzero(failing)) / len(e)
+
+
 def _looks_far(points: np.ndarray, triangles: np.ndarray) -> bool:
     """Does a sample of the triangles have many angles above 150 degrees? (A deterministic hint.)"""
     m = len(triangles)
@@ -1485,14 +1507,25 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     m = len(tris)
     unused = validation.unused_points
     signs = validation.halfedge_signs
+    sampled = False  # the signs are a placeholder: the far path was chosen on a sample's signs
     if signs is None and m >= FAR_MIN_TRIANGLES:
-        # The check took its step-by-step path (a clockwise triangle, or a vertex
-        # of very high degree): the in-circle signs, for the queue and the far path.
         from ._dispatch import fast_kernels
 
         fast = fast_kernels(m)
         if fast is not None:
-            signs = fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
+            def exact_signs():
+                return fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
+
+            if (far_hint and not constrained and not len(unused) and validation.boundary_is_convex_hull
+                    and _sample_failing(points, tris, mesh.halfedges) >= FAR_FAILING_FRACTION):
+                # Skipped by the validation (far_hint): the rebuild needs no signs unless it met
+                # cocircular points; the flips, if it fails, get them then.
+                signs = np.full(3 * m, -1, dtype=np.int8)
+                sampled = True
+            else:
+                # Skipped (far_hint), or the check took its step-by-step path (a clockwise
+                # triangle, or a vertex of very high degree): for the queue and the far path.
+                signs = exact_signs()
     plain = not constrained and not len(unused) and validation.boundary_is_convex_hull and signs is not None
     if plain:  # flips only, in the mesh's arrays
         if original is None:
@@ -1545,7 +1578,14 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     no_lines = np.zeros((0, 2), dtype=np.int64)
     if only_flips:
         w.start_tracking()
-        if plain and flags is not None:
+        if sampled:
+            placed = _place_rebuilt(points, tris, flags, vertex_map, w, speculation,
+                                    exact_flags=lambda: _rk.edge_flags(mesh.halfedges, exact_signs()))
+            if placed is not None:
+                return placed
+            signs = exact_signs()  # the flips after all, from the failing edges
+            w.push_failing(signs)
+        elif plain and flags is not None:
             failing = np.count_nonzero(signs == 1)
             if (far_hint and failing >= FAR_FAILING_FRACTION * 1.5 * m) or \
                     not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
@@ -1704,13 +1744,20 @@ def _rebuild_raw(px, py, ids, cancel=None):
     return _rk.rebuild(px, py, ids, np.zeros(1, dtype=np.int64) if cancel is None else cancel, index)
 
 
-def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None) -> _Outcome | None:
+def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None,
+                   exact_flags=None) -> _Outcome | None:
     """The far path of :func:`_repair_in_place`; None when the flips must go on instead.
 
     When the build met cocircular points, the Delaunay triangulation is not
     unique: then every input edge that is a Delaunay edge but not in the build
     is brought in by flipping cocircular edges (:func:`_rk.reconcile`), so
     that, as with the flips, every input edge with an empty circle is kept.
+
+    ``flags``: :func:`_rk.edge_flags`. Its failing bits only narrow the
+    search (an input edge or triangle that fails is in no Delaunay
+    triangulation), except for the cocircular case, which needs them all:
+    when ``flags`` was made without the signs, ``exact_flags()`` gives them
+    then.
     """
     n = len(points)
     nn = np.int64(max(n, 1))
@@ -1726,6 +1773,8 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     if len(tri) != m:
         return None
     tris_in = np.ascontiguousarray(tris_in, dtype=np.int64)
+    if degenerate and exact_flags is not None:
+        flags = exact_flags()
     # Once this succeeds the flips are abandoned, and their arrays hold the results (fresh ones
     # would cost page faults); until then, a paused flip loop's stack must survive.
     input_keys = w.stack[: 3 * m] if w.sp == 0 else np.empty(3 * m, dtype=np.int64)

@@ -298,7 +298,7 @@ _NO_EDGES = np.zeros((0, 2), dtype=np.int64)
 
 
 def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False,
-             copy: bool = True) -> Validation:
+             copy: bool = True, signs: bool = True) -> Validation:
     """Check that ``triangles`` triangulate a planar domain on ``points``.
 
     Parameters
@@ -315,6 +315,9 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         (repair flips them in place). With False the mesh may share
         ``triangles`` when they are already int64 (a read-only check saves a
         copy of 24 bytes per triangle).
+    signs : bool, default True
+        With False, the compiled pass skips the in-circle signs
+        (``halfedge_signs`` stays None), for a caller that may not need them.
 
     Returns
     -------
@@ -370,7 +373,7 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.
-        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles)
+        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles, incircle=signs)
         undecided = np.flatnonzero(orientation == fast.UNDECIDED)
         if len(undecided):
             t = triangles[undecided]
