@@ -1212,3 +1212,30 @@ def test_check_without_the_in_circle_step():
         a, b = validate(pts, bad), validate(pts, bad, signs=False)
     assert a.halfedge_signs is not None and b.halfedge_signs is None
     assert np.array_equal(a.mesh.halfedges, b.mesh.halfedges) and a.boundary_is_convex_hull == b.boundary_is_convex_hull
+
+
+@pytest.mark.parametrize("second", [False, True])
+def test_check_threads_follow_the_free_core(monkeypatch, second):
+    """Validation splits its pass over two threads only on a free core; the self-check uses one."""
+    from delcheck import _fastcheck
+
+    import delcheck.repair as rep
+
+    parts = []
+    real = _fastcheck.check_arrays
+
+    def spy(*args, **kwargs):
+        parts.append(kwargs.get("parts"))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(_fastcheck, "check_arrays", spy)
+    pts, tris = meshgen.random_delaunay(400, 3)
+    bad = flipped(pts, tris, 40, 3)
+    with large_paths(speculate=second, far_hint=False):
+        r = repair(pts, bad)
+    assert tri_set(r.triangles) == tri_set(tris)
+    assert parts == [2 if second else 1, 1]  # the validation's, then the self-check's
+    parts.clear()
+    with large_paths(speculate=second, far_hint=True):  # far: the speculation has the second core
+        repair(pts, meshgen.sweep_triangulation(pts))
+    assert parts == [1, 1]

@@ -1259,10 +1259,14 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
 
         far_hint = (len(tris_in) >= FAR_MIN_TRIANGLES and mode == "delaunay" and not merge_duplicates
                     and fast_kernels(len(tris_in)) is not None and _looks_far(points, tris_in))
-        speculation = _Speculation(points) if far_hint and _Speculation.available() else None
+        second = _Speculation.available()
+        speculation = _Speculation(points) if far_hint and second else None
         try:
             # A far input's in-circle signs are computed later, if at all (see _repair_in_place).
-            validation = validate(points, tris_in, merge_duplicates=merge_duplicates, signs=not far_hint)
+            # The check's two threads only on a free core (not the speculation's): split over
+            # one busy core, a step waits for its slower half.
+            validation = validate(points, tris_in, merge_duplicates=merge_duplicates, signs=not far_hint,
+                                  parts=2 if second and speculation is None else 1)
             lap("validate")
             errors = [f for f in validation.findings if f.severity == ERROR]
             if errors or validation.mesh is None:
@@ -1919,7 +1923,8 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
     tris = np.ascontiguousarray(triangles, dtype=np.int64)
     if tris.min() < 0 or tris.max() >= n:
         return None
-    _, halfedges, signs = fast.check_arrays(points, tris)
+    # One thread: beside the write, or on a machine with no free core (see _repair).
+    _, halfedges, signs = fast.check_arrays(points, tris, parts=1)
     # signs: -1 (not tested, or locally Delaunay), 0 (cocircular), 1 (failing), UNDECIDED (2)
     if halfedges is None or signs.max(initial=-1) > 0:
         return None

@@ -298,7 +298,7 @@ _NO_EDGES = np.zeros((0, 2), dtype=np.int64)
 
 
 def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False,
-             copy: bool = True, signs: bool = True) -> Validation:
+             copy: bool = True, signs: bool = True, parts: int | None = None) -> Validation:
     """Check that ``triangles`` triangulate a planar domain on ``points``.
 
     Parameters
@@ -318,6 +318,9 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     signs : bool, default True
         With False, the compiled pass skips the in-circle signs
         (``halfedge_signs`` stays None), for a caller that may not need them.
+    parts : int, optional
+        Threads for the compiled pass (:func:`delcheck._fastcheck.check_arrays`;
+        by default, its choice). The result does not depend on it.
 
     Returns
     -------
@@ -373,7 +376,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.
-        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles, incircle=signs)
+        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles, incircle=signs,
+                                                                          parts=parts)
         undecided = np.flatnonzero(orientation == fast.UNDECIDED)
         if len(undecided):
             t = triangles[undecided]
@@ -394,7 +398,7 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
                                      triangles=clockwise))
 
     if halfedges is None and fast is not None:
-        halfedges = fast.pair_halfedges_fast(triangles, n)
+        halfedges = fast.pair_halfedges_fast(triangles, n, parts=parts)
     # The numpy path also explains a failure (non-manifold or folded edges).
     pairing = HalfedgePairing(halfedges, _NO_EDGES, _NO_EDGES) if halfedges is not None else pair_halfedges(triangles, n)
     if len(pairing.non_manifold):
