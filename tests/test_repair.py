@@ -1216,7 +1216,7 @@ def test_check_without_the_in_circle_step():
 
 @pytest.mark.parametrize("second", [False, True])
 def test_check_threads_follow_the_free_core(monkeypatch, second):
-    """Validation splits its pass over two threads only on a free core; the self-check uses one."""
+    """The check's compiled pass splits over two threads only on a free core (not the speculation's)."""
     from delcheck import _fastcheck
 
     import delcheck.repair as rep
@@ -1234,8 +1234,8 @@ def test_check_threads_follow_the_free_core(monkeypatch, second):
     with large_paths(speculate=second, far_hint=False):
         r = repair(pts, bad)
     assert tri_set(r.triangles) == tri_set(tris)
-    assert parts == [2 if second else 1, 1]  # the validation's, then the self-check's
+    assert parts == [2 if second else 1] * 2  # the validation's, then the self-check's
     parts.clear()
     with large_paths(speculate=second, far_hint=True):  # far: the speculation has the second core
         repair(pts, meshgen.sweep_triangulation(pts))
-    assert parts == [1, 1]
+    assert parts == [1, 2 if second else 1]

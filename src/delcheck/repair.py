@@ -1343,10 +1343,13 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
 
     lap("stats")
 
-    def self_check():
-        _self_check(result, merge_duplicates, expected_unused, hull_keys)
+    beside = len(out) >= FAR_MIN_TRIANGLES and _Speculation.available()
 
-    if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
+    def self_check():
+        # Its compiled pass in two threads when a core is free (the write beside it is short).
+        _self_check(result, merge_duplicates, expected_unused, hull_keys, parts=2 if beside else 1)
+
+    if beside:
         # The check in a second thread (its kernels release the GIL); here, meanwhile,
         # the statistics and ``meanwhile`` (the write).
         check = _Background(self_check, "delcheck-check")
@@ -1878,7 +1881,7 @@ def _boundary_keys(triangles: np.ndarray, halfedges: np.ndarray, n: int) -> np.n
     return np.sort(flat[b] * np.int64(n) + flat[np.where(b % 3 == 2, b - 2, b + 1)])
 
 
-def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarray):
+def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarray, parts: int = 1):
     """The exact self-check of a result on the input's own points and hull; None when unsure.
 
     Everything that the result could get wrong is recomputed from the arrays
@@ -1903,6 +1906,9 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
         The result, as it will be written.
     hull_keys : ndarray of int64
         :func:`_boundary_keys` of the validated input.
+    parts : int, default 1
+        Threads for :func:`delcheck._fastcheck.check_arrays` (the result does
+        not depend on it).
 
     Returns
     -------
@@ -1923,8 +1929,7 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
     tris = np.ascontiguousarray(triangles, dtype=np.int64)
     if tris.min() < 0 or tris.max() >= n:
         return None
-    # One thread: beside the write, or on a machine with no free core (see _repair).
-    _, halfedges, signs = fast.check_arrays(points, tris, parts=1)
+    _, halfedges, signs = fast.check_arrays(points, tris, parts=parts)
     # signs: -1 (not tested, or locally Delaunay), 0 (cocircular), 1 (failing), UNDECIDED (2)
     if halfedges is None or signs.max(initial=-1) > 0:
         return None
@@ -1936,19 +1941,21 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
                   interior_edges=(3 * m - len(hull_keys)) // 2, cocircular_edges=int(np.count_nonzero(signs == 0)))
 
 
-def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None) -> None:
+def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None,
+                parts: int = 1) -> None:
     """Re-verify the result exactly; raise InternalError rather than return a wrong one.
 
     ``hull_keys``: the input's boundary half-edges when the input covered
     its convex hull (default mode, no merged vertices): then
     :func:`_check_on_hull` may accept the result, and otherwise (or when it
-    is unsure) :func:`delcheck.check.verify` decides.
+    is unsure) :func:`delcheck.check.verify` decides. ``parts``: threads for
+    :func:`_check_on_hull`.
     """
     from .check import verify
 
     if hull_keys is not None and result.mode == "delaunay":
         t = time.perf_counter()
-        report = _check_on_hull(result.points, result.triangles, hull_keys)
+        report = _check_on_hull(result.points, result.triangles, hull_keys, parts)
         if report is not None:
             report.seconds = time.perf_counter() - t
             result.check = report
