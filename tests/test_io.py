@@ -683,3 +683,35 @@ def test_examples_regenerate_identically(tmp_path):
     subprocess.run([sys.executable, str(script)], check=True, capture_output=True, timeout=120)
     for name in EXAMPLE_TABLE:
         assert (tmp_path / name).read_bytes() == (EXAMPLES / name).read_bytes(), name
+
+
+def test_staged_write_replaces_the_target_only_on_commit(tmp_path):
+    from delcheck.errors import WriteError
+    from delcheck.io import StagedWrite, read_mesh, write_mesh
+
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    tris = np.array([[0, 1, 2]])
+    target = tmp_path / "out.ply"
+    target.write_bytes(b"old")
+    staged = write_mesh(target, pts, tris, commit=False)
+    assert isinstance(staged, StagedWrite) and staged.path.parent == tmp_path and staged.path.exists()
+    assert target.read_bytes() == b"old"  # untouched until the commit
+    staged.commit()
+    assert not staged.path.exists() and np.array_equal(read_mesh(target).points[:, :2], pts)
+    staged.discard()  # a no-op after the commit
+    assert target.exists()
+    with pytest.raises(WriteError):
+        staged.commit()
+    # discarded (or left in a with block uncommitted): the temporary file goes, the target stays
+    with write_mesh(target, pts[[1, 0, 2]], tris, commit=False) as other:
+        assert other.path.exists()
+    assert not other.path.exists() and np.array_equal(read_mesh(target).points[:, :2], pts)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ply"]
+    # the usual call commits at once and returns nothing
+    assert write_mesh(target, pts, tris) is None
+    # a rename that fails removes the file
+    doomed = write_mesh(tmp_path / "sub.ply", pts, tris, commit=False)
+    doomed.target = tmp_path / "missing" / "sub.ply"
+    with pytest.raises(WriteError, match="cannot write"):
+        doomed.commit()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ply"]

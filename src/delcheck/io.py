@@ -51,7 +51,7 @@ from delcheck.formats import gmsh as _gmsh
 if TYPE_CHECKING:  # pragma: no cover
     import meshio
 
-__all__ = ["MeshData", "Projection", "read_mesh", "write_mesh", "project_to_plane"]
+__all__ = ["MeshData", "Projection", "read_mesh", "write_mesh", "StagedWrite", "project_to_plane"]
 
 
 def _meshio() -> Any:
@@ -683,7 +683,8 @@ def write_mesh(
     file_format: str | None = None,
     binary: bool = True,
     lines: np.ndarray | None = None,
-) -> None:
+    commit: bool = True,
+) -> StagedWrite | None:
     """Write a triangle mesh atomically, in any format meshio writes.
 
     Parameters
@@ -710,6 +711,16 @@ def write_mesh(
     lines : array_like of int, shape (k, 2), optional
         Line cells (constraint segments), written where the format stores them
         beside triangles (PLY, VTK, VTU); the other formats drop them.
+    commit : bool, default True
+        With False, the file is written and flushed under its temporary name
+        only, and a :class:`StagedWrite` is returned: its
+        :meth:`~StagedWrite.commit` renames it over the target (for a caller
+        that decides later whether the file may replace the target).
+
+    Returns
+    -------
+    StagedWrite or None
+        The staged file with ``commit=False``; None otherwise.
 
     Raises
     ------
@@ -799,6 +810,8 @@ def write_mesh(
                     meshio.write(str(tmp), mesh, file_format=fmt, **kwargs)
                 _check_written(tmp, fmt, pts, tris, bool(binary))  # meshio's file must hold what was meant
             _fsync_path(tmp)
+            if not commit:
+                return StagedWrite(tmp, target)
             os.replace(tmp, target)
         except InternalError:
             raise
@@ -811,3 +824,55 @@ def write_mesh(
             os.unlink(tmp)
         raise
     _fsync_path(directory, directory=True)
+    return None
+
+
+class StagedWrite:
+    """A mesh file written under a temporary name beside its target (``write_mesh(..., commit=False)``).
+
+    Nothing replaces the target until :meth:`commit`; :meth:`discard` (or
+    leaving a ``with`` block without committing) removes the file.
+
+    Attributes
+    ----------
+    path : Path
+        The temporary file, in the target's directory.
+    target : Path
+        Where :meth:`commit` puts it (a symlink's target).
+    """
+
+    def __init__(self, path: Path, target: Path):
+        self.path, self.target = path, target
+        self._done = False
+
+    def commit(self) -> None:
+        """Rename the file over the target (atomically) and flush the directory.
+
+        Raises
+        ------
+        WriteError
+            If the rename fails (the file is then removed), or after
+            :meth:`commit` or :meth:`discard`.
+        """
+        if self._done:
+            raise WriteError(f"the staged write of {self.target} was already committed or discarded")
+        try:
+            os.replace(self.path, self.target)
+        except OSError as exc:
+            self.discard()
+            raise WriteError(f"cannot write {self.target}: {exc.strerror or _one_line(exc)}") from None
+        self._done = True
+        _fsync_path(self.target.parent, directory=True)
+
+    def discard(self) -> None:
+        """Remove the file unless it was committed; a no-op after either."""
+        if not self._done:
+            self._done = True
+            with contextlib.suppress(OSError):
+                os.unlink(self.path)
+
+    def __enter__(self) -> StagedWrite:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.discard()

@@ -2037,81 +2037,6 @@ def _gmsh_major_version(path) -> int | None:
         return None
 
 
-class _Staged:
-    """The output written under a temporary name beside its target (:meth:`write`), renamed over it by :meth:`commit`.
-
-    Attributes
-    ----------
-    target : Path
-        Where :meth:`commit` puts the file (a symlink's target, as
-        :func:`delcheck.io.write_mesh` does).
-    format : str
-        The format the target's name (or the format asked for) means.
-    path : Path or None
-        The temporary file (in the target's directory, with its extension),
-        once :meth:`write` has created it.
-    """
-
-    def __init__(self, target, fmt: str):
-        self.target, self.format = target, fmt
-        self.path = None
-        self._done = False
-
-    @classmethod
-    def create(cls, out, file_format: str | None) -> _Staged | None:
-        """For ``out``; None when writing there fails anyway (then write_mesh says why). Creates no file."""
-        import os
-        from pathlib import Path
-
-        from .errors import WriteError
-        from .io import _write_format
-
-        target = Path(os.fspath(out))
-        if target.is_symlink():
-            target = Path(os.path.realpath(target))
-        if not target.parent.is_dir() or target.is_dir() or not os.access(target.parent, os.W_OK | os.X_OK):
-            return None
-        try:
-            return cls(target, _write_format(target, file_format))
-        except WriteError:
-            return None
-
-    def write(self, write_to) -> None:
-        """Create the temporary file and fill it: ``write_to(path, format)``."""
-        from .errors import WriteError
-        from .io import _create_temp, _extension_formats
-
-        try:
-            self.path = _create_temp(self.target.parent, self.target.name, _extension_formats(self.target)[0])
-        except OSError as exc:
-            raise WriteError(f"cannot create a file in {self.target.parent}: {exc.strerror or exc}") from None
-        write_to(self.path, self.format)
-
-    def commit(self) -> None:
-        """Rename the written file over the target."""
-        import os
-
-        from .errors import WriteError
-        from .io import _fsync_path
-
-        try:
-            os.replace(self.path, self.target)
-        except OSError as exc:
-            raise WriteError(f"cannot write {self.target}: {exc.strerror or exc}") from None
-        self._done = True
-        _fsync_path(self.target.parent, directory=True)
-
-    def discard(self) -> None:
-        """Remove the temporary file, if any, unless committed."""
-        import contextlib
-        import os
-
-        if self.path is not None and not self._done:
-            with contextlib.suppress(OSError):
-                os.unlink(self.path)
-        self._done = True
-
-
 def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
                 input_format: str | None = None, output_format: str | None = None) -> dict:
     """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
@@ -2148,34 +2073,44 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     ------
     ReadError, WriteError, InvalidMeshError, InternalError
     """
+    from .errors import WriteError
     from .io import project_to_plane, read_mesh, write_mesh
 
     data = read_mesh(path, file_format=input_format)
     projection = project_to_plane(data.points)
 
-    def write(target, result, file_format):
+    def write(result, commit=True):
+        file_format = output_format
         if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
                 and _gmsh_major_version(path) == 2):
             file_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
         lines = result.lines if mode == "constrained" else data.lines
         carried = _carry_cell_data(data.triangle_data, result.source_triangles)
         carried = _gmsh_tags_for_new_triangles(carried, data.triangle_data, result.source_triangles)
-        write_mesh(target, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
-                   file_format=file_format, lines=lines)
+        return write_mesh(out, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
+                          file_format=file_format, lines=lines, commit=commit)
 
-    # Written under a temporary name while the self-check runs, renamed once it passed.
-    staged = _Staged.create(out, output_format) if out is not None else None
+    # Written under a temporary name while the self-check runs (io's staged write), renamed
+    # over ``out`` once it passed. A write that fails is reported only then, as if written after.
+    staged, failed = [], []
+
+    def write_staged(result):
+        try:
+            staged.append(write(result, commit=False))
+        except WriteError as exc:
+            failed.append(exc)
+
     try:
         result = _repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
                          rebuild=rebuild, merge_duplicates=merge_duplicates,
-                         meanwhile=None if staged is None else lambda r: staged.write(lambda p, f: write(p, r, f)))
-        if staged is not None:
-            staged.commit()
-        elif out is not None:  # (writing will fail: write_mesh says why)
-            write(out, result, output_format)
+                         meanwhile=None if out is None else write_staged)
+        if failed:
+            raise failed[0]
+        if staged:
+            staged[0].commit()
     finally:
-        if staged is not None:
-            staged.discard()
+        for handle in staged:
+            handle.discard()
     report = result.check
     # repair() raised InternalError had the result not passed; in constrained mode
     # unused points outside the domain are allowed (they cannot be inserted).
