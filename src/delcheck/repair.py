@@ -1259,9 +1259,14 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
 
         far_hint = (len(tris_in) >= FAR_MIN_TRIANGLES and mode == "delaunay" and not merge_duplicates
                     and fast_kernels(len(tris_in)) is not None and _looks_far(points, tris_in))
-        speculation = _Speculation(points) if far_hint and _Speculation.available() else None
+        second = _Speculation.available()
+        speculation = _Speculation(points) if far_hint and second else None
         try:
-            validation = validate(points, tris_in, merge_duplicates=merge_duplicates)
+            # A far input's in-circle signs are computed later, if at all (see _repair_in_place).
+            # The check's two threads only on a free core (not the speculation's): split over
+            # one busy core, a step waits for its slower half.
+            validation = validate(points, tris_in, merge_duplicates=merge_duplicates, signs=not far_hint,
+                                  parts=2 if second and speculation is None else 1)
             lap("validate")
             errors = [f for f in validation.findings if f.severity == ERROR]
             if errors or validation.mesh is None:
@@ -1338,10 +1343,13 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
 
     lap("stats")
 
-    def self_check():
-        _self_check(result, merge_duplicates, expected_unused, hull_keys)
+    beside = len(out) >= FAR_MIN_TRIANGLES and _Speculation.available()
 
-    if len(out) >= FAR_MIN_TRIANGLES and _Speculation.available():
+    def self_check():
+        # Its compiled pass in two threads when a core is free (the write beside it is short).
+        _self_check(result, merge_duplicates, expected_unused, hull_keys, parts=2 if beside else 1)
+
+    if beside:
         # The check in a second thread (its kernels release the GIL); here, meanwhile,
         # the statistics and ``meanwhile`` (the write).
         check = _Background(self_check, "delcheck-check")
@@ -1446,6 +1454,27 @@ FAR_FAILING_FRACTION = 0.10
 FAR_SAMPLE = 4096
 
 
+def _sample_failing(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray) -> float:
+    """The fraction of the interior edges of a sample of the triangles that fail the exact in-circle test.
+
+    The sample is :func:`_looks_far`'s (deterministic); each interior edge of a
+    sampled triangle counts once per sampled triangle it bounds.
+    """
+    m = len(triangles)
+    t = np.linspace(0, m - 1, min(FAR_SAMPLE, m)).astype(np.int64)
+    e = (3 * t[:, None] + np.arange(3)).reshape(-1)
+    tw = halfedges[e]
+    e, tw = e[tw >= 0], tw[tw >= 0]
+    if not len(e):
+        return 0.0
+    flat = triangles.reshape(-1)
+    a, b = flat[e], flat[np.where(e % 3 == 2, e - 2, e + 1)]
+    c = flat[np.where(e % 3 == 0, e + 2, e - 1)]  # the third vertex of e's triangle
+    d = flat[np.where(tw % 3 == 0, tw + 2, tw - 1)]  # the third vertex of the twin's
+    failing = incircle(points[a], points[b], points[c], points[d]) > 0
+    return float(np.count_nonzero(failing)) / len(e)
+
+
 def _looks_far(points: np.ndarray, triangles: np.ndarray) -> bool:
     """Does a sample of the triangles have many angles above 150 degrees? (A deterministic hint.)"""
     m = len(triangles)
@@ -1485,14 +1514,25 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     m = len(tris)
     unused = validation.unused_points
     signs = validation.halfedge_signs
+    sampled = False  # the signs are a placeholder: the far path was chosen on a sample's signs
     if signs is None and m >= FAR_MIN_TRIANGLES:
-        # The check took its step-by-step path (a clockwise triangle, or a vertex
-        # of very high degree): the in-circle signs, for the queue and the far path.
         from ._dispatch import fast_kernels
 
         fast = fast_kernels(m)
         if fast is not None:
-            signs = fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
+            def exact_signs():
+                return fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
+
+            if (far_hint and not constrained and not len(unused) and validation.boundary_is_convex_hull
+                    and _sample_failing(points, tris, mesh.halfedges) >= FAR_FAILING_FRACTION):
+                # Skipped by the validation (far_hint): the rebuild needs no signs unless it met
+                # cocircular points; the flips, if it fails, get them then.
+                signs = np.full(3 * m, -1, dtype=np.int8)
+                sampled = True
+            else:
+                # Skipped (far_hint), or the check took its step-by-step path (a clockwise
+                # triangle, or a vertex of very high degree): for the queue and the far path.
+                signs = exact_signs()
     plain = not constrained and not len(unused) and validation.boundary_is_convex_hull and signs is not None
     if plain:  # flips only, in the mesh's arrays
         if original is None:
@@ -1545,7 +1585,14 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     no_lines = np.zeros((0, 2), dtype=np.int64)
     if only_flips:
         w.start_tracking()
-        if plain and flags is not None:
+        if sampled:
+            placed = _place_rebuilt(points, tris, flags, vertex_map, w, speculation,
+                                    exact_flags=lambda: _rk.edge_flags(mesh.halfedges, exact_signs()))
+            if placed is not None:
+                return placed
+            signs = exact_signs()  # the flips after all, from the failing edges
+            w.push_failing(signs)
+        elif plain and flags is not None:
             failing = np.count_nonzero(signs == 1)
             if (far_hint and failing >= FAR_FAILING_FRACTION * 1.5 * m) or \
                     not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
@@ -1704,13 +1751,20 @@ def _rebuild_raw(px, py, ids, cancel=None):
     return _rk.rebuild(px, py, ids, np.zeros(1, dtype=np.int64) if cancel is None else cancel, index)
 
 
-def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None) -> _Outcome | None:
+def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None,
+                   exact_flags=None) -> _Outcome | None:
     """The far path of :func:`_repair_in_place`; None when the flips must go on instead.
 
     When the build met cocircular points, the Delaunay triangulation is not
     unique: then every input edge that is a Delaunay edge but not in the build
     is brought in by flipping cocircular edges (:func:`_rk.reconcile`), so
     that, as with the flips, every input edge with an empty circle is kept.
+
+    ``flags``: :func:`_rk.edge_flags`. Its failing bits only narrow the
+    search (an input edge or triangle that fails is in no Delaunay
+    triangulation), except for the cocircular case, which needs them all:
+    when ``flags`` was made without the signs, ``exact_flags()`` gives them
+    then.
     """
     n = len(points)
     nn = np.int64(max(n, 1))
@@ -1726,6 +1780,8 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
     if len(tri) != m:
         return None
     tris_in = np.ascontiguousarray(tris_in, dtype=np.int64)
+    if degenerate and exact_flags is not None:
+        flags = exact_flags()
     # Once this succeeds the flips are abandoned, and their arrays hold the results (fresh ones
     # would cost page faults); until then, a paused flip loop's stack must survive.
     input_keys = w.stack[: 3 * m] if w.sp == 0 else np.empty(3 * m, dtype=np.int64)
@@ -1825,7 +1881,7 @@ def _boundary_keys(triangles: np.ndarray, halfedges: np.ndarray, n: int) -> np.n
     return np.sort(flat[b] * np.int64(n) + flat[np.where(b % 3 == 2, b - 2, b + 1)])
 
 
-def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarray):
+def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarray, parts: int = 1):
     """The exact self-check of a result on the input's own points and hull; None when unsure.
 
     Everything that the result could get wrong is recomputed from the arrays
@@ -1850,6 +1906,9 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
         The result, as it will be written.
     hull_keys : ndarray of int64
         :func:`_boundary_keys` of the validated input.
+    parts : int, default 1
+        Threads for :func:`delcheck._fastcheck.check_arrays` (the result does
+        not depend on it).
 
     Returns
     -------
@@ -1870,7 +1929,7 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
     tris = np.ascontiguousarray(triangles, dtype=np.int64)
     if tris.min() < 0 or tris.max() >= n:
         return None
-    _, halfedges, signs = fast.check_arrays(points, tris)
+    _, halfedges, signs = fast.check_arrays(points, tris, parts=parts)
     # signs: -1 (not tested, or locally Delaunay), 0 (cocircular), 1 (failing), UNDECIDED (2)
     if halfedges is None or signs.max(initial=-1) > 0:
         return None
@@ -1882,19 +1941,21 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
                   interior_edges=(3 * m - len(hull_keys)) // 2, cocircular_edges=int(np.count_nonzero(signs == 0)))
 
 
-def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None) -> None:
+def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None,
+                parts: int = 1) -> None:
     """Re-verify the result exactly; raise InternalError rather than return a wrong one.
 
     ``hull_keys``: the input's boundary half-edges when the input covered
     its convex hull (default mode, no merged vertices): then
     :func:`_check_on_hull` may accept the result, and otherwise (or when it
-    is unsure) :func:`delcheck.check.verify` decides.
+    is unsure) :func:`delcheck.check.verify` decides. ``parts``: threads for
+    :func:`_check_on_hull`.
     """
     from .check import verify
 
     if hull_keys is not None and result.mode == "delaunay":
         t = time.perf_counter()
-        report = _check_on_hull(result.points, result.triangles, hull_keys)
+        report = _check_on_hull(result.points, result.triangles, hull_keys, parts)
         if report is not None:
             report.seconds = time.perf_counter() - t
             result.check = report
@@ -1976,81 +2037,6 @@ def _gmsh_major_version(path) -> int | None:
         return None
 
 
-class _Staged:
-    """The output written under a temporary name beside its target (:meth:`write`), renamed over it by :meth:`commit`.
-
-    Attributes
-    ----------
-    target : Path
-        Where :meth:`commit` puts the file (a symlink's target, as
-        :func:`delcheck.io.write_mesh` does).
-    format : str
-        The format the target's name (or the format asked for) means.
-    path : Path or None
-        The temporary file (in the target's directory, with its extension),
-        once :meth:`write` has created it.
-    """
-
-    def __init__(self, target, fmt: str):
-        self.target, self.format = target, fmt
-        self.path = None
-        self._done = False
-
-    @classmethod
-    def create(cls, out, file_format: str | None) -> _Staged | None:
-        """For ``out``; None when writing there fails anyway (then write_mesh says why). Creates no file."""
-        import os
-        from pathlib import Path
-
-        from .errors import WriteError
-        from .io import _write_format
-
-        target = Path(os.fspath(out))
-        if target.is_symlink():
-            target = Path(os.path.realpath(target))
-        if not target.parent.is_dir() or target.is_dir() or not os.access(target.parent, os.W_OK | os.X_OK):
-            return None
-        try:
-            return cls(target, _write_format(target, file_format))
-        except WriteError:
-            return None
-
-    def write(self, write_to) -> None:
-        """Create the temporary file and fill it: ``write_to(path, format)``."""
-        from .errors import WriteError
-        from .io import _create_temp, _extension_formats
-
-        try:
-            self.path = _create_temp(self.target.parent, self.target.name, _extension_formats(self.target)[0])
-        except OSError as exc:
-            raise WriteError(f"cannot create a file in {self.target.parent}: {exc.strerror or exc}") from None
-        write_to(self.path, self.format)
-
-    def commit(self) -> None:
-        """Rename the written file over the target."""
-        import os
-
-        from .errors import WriteError
-        from .io import _fsync_path
-
-        try:
-            os.replace(self.path, self.target)
-        except OSError as exc:
-            raise WriteError(f"cannot write {self.target}: {exc.strerror or exc}") from None
-        self._done = True
-        _fsync_path(self.target.parent, directory=True)
-
-    def discard(self) -> None:
-        """Remove the temporary file, if any, unless committed."""
-        import contextlib
-        import os
-
-        if self.path is not None and not self._done:
-            with contextlib.suppress(OSError):
-                os.unlink(self.path)
-        self._done = True
-
-
 def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
                 input_format: str | None = None, output_format: str | None = None) -> dict:
     """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
@@ -2087,34 +2073,44 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     ------
     ReadError, WriteError, InvalidMeshError, InternalError
     """
+    from .errors import WriteError
     from .io import project_to_plane, read_mesh, write_mesh
 
     data = read_mesh(path, file_format=input_format)
     projection = project_to_plane(data.points)
 
-    def write(target, result, file_format):
+    def write(result, commit=True):
+        file_format = output_format
         if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
                 and _gmsh_major_version(path) == 2):
             file_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
         lines = result.lines if mode == "constrained" else data.lines
         carried = _carry_cell_data(data.triangle_data, result.source_triangles)
         carried = _gmsh_tags_for_new_triangles(carried, data.triangle_data, result.source_triangles)
-        write_mesh(target, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
-                   file_format=file_format, lines=lines)
+        return write_mesh(out, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
+                          file_format=file_format, lines=lines, commit=commit)
 
-    # Written under a temporary name while the self-check runs, renamed once it passed.
-    staged = _Staged.create(out, output_format) if out is not None else None
+    # Written under a temporary name while the self-check runs (io's staged write), renamed
+    # over ``out`` once it passed. A write that fails is reported only then, as if written after.
+    staged, failed = [], []
+
+    def write_staged(result):
+        try:
+            staged.append(write(result, commit=False))
+        except WriteError as exc:
+            failed.append(exc)
+
     try:
         result = _repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
                          rebuild=rebuild, merge_duplicates=merge_duplicates,
-                         meanwhile=None if staged is None else lambda r: staged.write(lambda p, f: write(p, r, f)))
-        if staged is not None:
-            staged.commit()
-        elif out is not None:  # (writing will fail: write_mesh says why)
-            write(out, result, output_format)
+                         meanwhile=None if out is None else write_staged)
+        if failed:
+            raise failed[0]
+        if staged:
+            staged[0].commit()
     finally:
-        if staged is not None:
-            staged.discard()
+        for handle in staged:
+            handle.discard()
     report = result.check
     # repair() raised InternalError had the result not passed; in constrained mode
     # unused points outside the domain are allowed (they cannot be inserted).
