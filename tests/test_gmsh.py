@@ -74,7 +74,11 @@ def test_sparse_reproducers_under_a_2gb_address_space_limit():
         from click.testing import CliRunner
         from delcheck.cli import main
         out = [(CliRunner().invoke(main, ["verify", p]).exit_code) for p in sys.argv[1:]]
-        print(json.dumps([out, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss]))
+        # VmHWM, not ru_maxrss: Linux carries the parent's peak into ru_maxrss across
+        # (v)fork + exec, so a large pytest process would count against this one.
+        with open("/proc/self/status") as f:
+            peak_kb = next(int(line.split()[1]) for line in f if line.startswith("VmHWM:"))
+        print(json.dumps([out, peak_kb]))
     """)
     paths = [str(FUZZ / name) for name in SPARSE_ASCII + [SPARSE_BINARY]]
     proc = subprocess.run([sys.executable, "-c", script, *paths], capture_output=True, text=True, timeout=120,
