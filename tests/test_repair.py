@@ -1234,8 +1234,163 @@ def test_check_threads_follow_the_free_core(monkeypatch, second):
     with large_paths(speculate=second, far_hint=False):
         r = repair(pts, bad)
     assert tri_set(r.triangles) == tri_set(tris)
-    assert parts == [2 if second else 1] * 2  # the validation's, then the self-check's
+    # the validation's; the self-check of flips alone is _check_flips, over what changed
+    assert parts == [2 if second else 1]
     parts.clear()
     with large_paths(speculate=second, far_hint=True):  # far: the speculation has the second core
         repair(pts, meshgen.sweep_triangulation(pts))
     assert parts == [1, 2 if second else 1]
+
+
+# --------------------------------------------------------------------------
+# the self-check of a result made by flips alone (_check_flips)
+
+
+def _flip_consistently(T, H, e):
+    """Flip interior edge ``e`` of flat triangles ``T`` with twins ``H``, keeping both consistent (in place)."""
+    def nx(x):
+        return x - 2 if x % 3 == 2 else x + 1
+
+    def pv(x):
+        return x + 2 if x % 3 == 0 else x - 1
+
+    tw = int(H[e])
+    ar, bl = pv(e), pv(tw)
+    T[e], T[tw] = T[bl], T[ar]
+    hbl, har = int(H[bl]), int(H[ar])
+    H[e] = hbl
+    if hbl >= 0:
+        H[hbl] = e
+    H[tw] = har
+    if har >= 0:
+        H[har] = tw
+    H[ar], H[bl] = bl, ar
+
+
+def _flips_check_inputs(seed):
+    """Points, a repaired result and what repair handed to _check_flips for it."""
+    import delcheck.repair as rep
+
+    pts, tris = meshgen.random_delaunay(300, seed)
+    bad = flipped(pts, tris, 40, seed)
+    seen = []
+    real = rep._check_flips
+
+    def spy(*args):
+        report = real(*args)
+        seen.append((args, report))
+        return report
+
+    with large_paths(speculate=False), pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_check_flips", spy)
+        r = repair(pts, bad)
+    assert len(seen) == 1, "the flips-only path must use the incremental check"
+    (points, triangles, halfedges, reference, hull_keys), report = seen[0]
+    assert np.array_equal(reference[0], bad)  # the validated input, before the flips
+    return pts, bad, r, report, (np.array(triangles), np.array(halfedges), reference, hull_keys)
+
+
+@pytest.mark.parametrize("seed", [21, 22])
+def test_check_flips_accepts_the_true_result_with_verify_counts(seed):
+    pts, bad, r, report, _ = _flips_check_inputs(seed)
+    full = check_module.verify(pts, r.triangles)
+    assert report is not None and r.check is report and full.delaunay and r.flips > 0
+    for key in ("valid", "delaunay", "boundary_is_convex_hull", "interior_edges", "cocircular_edges",
+                "unused_points", "non_delaunay_edges", "findings"):
+        assert getattr(report, key) == getattr(full, key), key
+
+
+def test_check_flips_counts_cocircular_edges_like_verify():
+    """On a grid every diagonal is cocircular: reused signs and recomputed ones are both counted."""
+    import delcheck.repair as rep
+
+    pts, _ = meshgen.grid(12, 12, seed=3)
+    tris = meshgen.scipy_delaunay(pts)
+    bad = flipped(pts, tris, 30, 3)
+    seen = []
+    real = rep._check_flips
+    with large_paths(speculate=False), pytest.MonkeyPatch.context() as mp:
+        mp.setattr(rep, "_check_flips", lambda *a: seen.append(real(*a)) or seen[-1])
+        r = repair(pts, bad)
+    full = check_module.verify(pts, r.triangles)
+    assert seen and seen[0] is not None and full.cocircular_edges > 0
+    assert seen[0].cocircular_edges == full.cocircular_edges and seen[0].interior_edges == full.interior_edges
+
+
+def test_check_flips_rejects_every_consistent_corruption():
+    """Corruptions that keep the twins consistent, so only the geometry can tell."""
+    import delcheck.repair as rep
+
+    pts, bad, r, report, (T, H, reference, hull_keys) = _flips_check_inputs(23)
+    ref_tris, ref_signs = reference
+    assert report is not None
+    changed = np.flatnonzero((T != ref_tris).any(axis=1))
+    unchanged = np.flatnonzero((T == ref_tris).all(axis=1))
+    flat, n = T.reshape(-1), len(pts)
+
+    def interior_edge_in(slots, other_slots):
+        for e in range(len(flat)):
+            f = H[e]
+            if f > e and e // 3 in slots and f // 3 in other_slots:
+                a, b, c, d = flat[e], flat[e + 1 - 3 * (e % 3 == 2)], flat[e - 1 + 3 * (e % 3 == 0)], \
+                    flat[f - 1 + 3 * (f % 3 == 0)]
+                # a convex quad, so the flip gives two counter-clockwise triangles
+                if oracle.orient(pts[c], pts[d], pts[b]) > 0 and oracle.orient(pts[d], pts[c], pts[a]) > 0:
+                    return e
+        raise AssertionError("no such edge")
+
+    def check(T2, H2):
+        return rep._check_flips(pts, T2.reshape(-1, 3), H2, reference, hull_keys)
+
+    assert check(T.copy(), H.copy()) is not None
+    for what, slots, others in (("inside the changed region", set(changed), set(changed)),
+                                ("between two unchanged triangles", set(unchanged), set(unchanged))):
+        T2, H2 = flat.copy(), H.copy()
+        _flip_consistently(T2, H2, interior_edge_in(slots, others))
+        assert check(T2, H2) is None, what  # the flipped edge is not Delaunay (general position)
+    # the input itself, with its own twins: every row unchanged, its failing edges must not pass on reused signs
+    assert (ref_signs == 1).any()
+    assert rep._check_flips(pts, ref_tris, pair(ref_tris, pts), reference, hull_keys) is None
+    # twins that are not twins
+    H2 = H.copy()
+    e = int(np.flatnonzero(H2 >= 0)[5])
+    H2[e], H2[H2[e]] = -1, -1
+    assert check(T.copy(), H2) is None  # the boundary is no longer the hull
+    H2 = H.copy()
+    a, b = np.flatnonzero(H2 >= 0)[[3, 40]]
+    H2[a], H2[b] = H2[b], H2[a]
+    assert check(T.copy(), H2) is None
+    # a vertex replaced, a clockwise triangle, an id out of range, other shapes
+    T2 = T.copy()
+    T2[changed[0], [1, 2]] = T2[changed[0], [2, 1]]
+    assert check(T2, H.copy()) is None
+    T2 = T.copy()
+    T2[changed[1], 0] = n
+    assert check(T2, H.copy()) is None
+    assert rep._check_flips(pts, T[:-1], H[:-3], reference, hull_keys) is None
+    assert rep._check_flips(pts, T, H[:-1], reference, hull_keys) is None
+    # an unused point: the reference does not use it either, so nothing can cover for it
+    P = np.vstack([pts, [[0.123, 0.456]]])
+    assert rep._check_flips(P, T, H, reference, hull_keys) is None
+
+
+def test_check_flips_leaves_undecided_predicates_to_verify():
+    """The kernel's UNDECIDED (coordinates far apart in exponent) is neither a pass nor a failure."""
+    import delcheck._kernels as K
+    import delcheck._repair_kernels as rk
+    import delcheck.repair as rep
+
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -1e-300]])
+    assert K.incircle_nb(*pts[[0, 1, 2, 3]].reshape(-1)) == K.UNDECIDED
+    T = np.array([[0, 1, 2], [1, 0, 3]], dtype=np.int64)  # sharing edge 0-1
+    H = np.array([3, -1, -1, 0, -1, -1], dtype=np.int64)
+    ref = (np.array([[1, 2, 0], [0, 3, 1]], dtype=np.int64), np.full(6, -1, np.int8))  # every row changed
+    status, boundary, _ = rk.check_flipped(pts, T.reshape(-1), H, ref[0].reshape(-1), ref[1],
+                                           np.zeros(4, np.uint8), np.empty(2, np.uint8))
+    assert (status, boundary) == (rk.CHECK_UNSURE, 4)
+    keys = rep._boundary_keys(T, H, 4)
+    assert rep._check_flips(pts, T, H, ref, keys) is None
+    # the same edge between two unchanged rows with a reused sign: no predicate runs
+    status, _, _ = rk.check_flipped(pts, T.reshape(-1), H, T.reshape(-1), ref[1], np.zeros(4, np.uint8),
+                                    np.empty(2, np.uint8))
+    assert status == rk.CHECK_OK and rep._check_flips(pts, T, H, (T, ref[1]), keys) is not None

@@ -1127,3 +1127,108 @@ def count_common(a, b):
             i += 1
             j += 1
     return c
+
+
+# ---------------------------------------------------------------------------
+# The self-check of a result that flips alone made (see repair._check_flips)
+
+CHECK_OK = 0
+CHECK_WRONG = 1  # something is certainly wrong with the result
+CHECK_UNSURE = 2  # a predicate the kernel could not decide
+_AHEAD = 32  # how many triangles or half-edges ahead to prefetch
+
+
+@njit(cache=True, nogil=True)
+def check_flipped(xy, T, H, T_ref, signs_ref, used, changed):
+    """Exact check of triangles ``T`` with claimed twins ``H`` against a validated reference.
+
+    ``T_ref`` (flat, ``3 m``): a valid triangulation of the same points, every
+    triangle strictly counter-clockwise, and ``signs_ref`` its exact in-circle
+    signs by smaller half-edge (as :func:`delcheck._fastcheck.check_arrays`
+    gives them). ``T`` (flat, ``3 m``) is the result to check and ``H`` its
+    twins as the flips left them, which are not trusted: every twin is
+    verified (``H[H[e]] == e``, endpoints reversed). A slot whose row is
+    exactly the reference's is unchanged: strictly counter-clockwise
+    already; any other is tested. An edge between two unchanged slots is the
+    reference's edge with the same opposite vertices (the reference has one
+    triangle on each side of an edge), so its reference sign stands unless it
+    was failing or undecided; every other interior edge is tested.
+
+    ``used`` (uint8, ``n``, zeroed) and ``changed`` (uint8, ``m``) are scratch.
+    Returns ``(status, boundary half-edges, cocircular edges)``, ``status``
+    one of :data:`CHECK_OK`, :data:`CHECK_WRONG` (a vertex id out of range,
+    a triangle not strictly counter-clockwise, a twin that is not one, a
+    failing edge, an unused point) or :data:`CHECK_UNSURE`.
+    """
+    work = np.empty(WORKSPACE_SIZE)
+    n = xy.shape[0]
+    m3 = T.shape[0]
+    if H.shape[0] != m3 or T_ref.shape[0] != m3 or signs_ref.shape[0] != m3 or m3 % 3 != 0:
+        return CHECK_WRONG, 0, 0
+    status = CHECK_OK
+    m = m3 // 3
+    for t in range(m):
+        if t + _AHEAD < m:  # bound by memory latency (vertex ids in no spatial order), as lawson
+            u = 3 * (t + _AHEAD)
+            if 0 <= T[u] < n and 0 <= T[u + 1] < n and 0 <= T[u + 2] < n:
+                _prefetch(xy, T[u])
+                _prefetch(xy, T[u + 1])
+                _prefetch(xy, T[u + 2])
+        a, b, c = T[3 * t], T[3 * t + 1], T[3 * t + 2]
+        if a < 0 or a >= n or b < 0 or b >= n or c < 0 or c >= n:
+            return CHECK_WRONG, 0, 0
+        used[a] = 1
+        used[b] = 1
+        used[c] = 1
+        if a == T_ref[3 * t] and b == T_ref[3 * t + 1] and c == T_ref[3 * t + 2]:
+            changed[t] = 0
+            continue
+        changed[t] = 1
+        r = _orient(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1], work)
+        if r == UNDECIDED:
+            status = CHECK_UNSURE
+        elif r != 1:
+            return CHECK_WRONG, 0, 0
+    for v in range(n):
+        if used[v] == 0:
+            return CHECK_WRONG, 0, 0
+    boundary = 0
+    cocircular = 0
+    for e in range(m3):
+        if e + _AHEAD < m3:
+            g = H[e + _AHEAD]
+            if 0 <= g < m3:
+                _prefetch(H, g)
+                _prefetch(T, g)
+        if e + _AHEAD // 2 < m3:
+            u = e + _AHEAD // 2
+            g = H[u]
+            if u < g < m3:  # (ids already checked in range)
+                _prefetch(xy, T[u])
+                _prefetch(xy, T[_pv(g)])
+        f = H[e]
+        if f < 0:
+            if f != -1:
+                return CHECK_WRONG, 0, 0
+            boundary += 1
+            continue
+        if f >= m3 or H[f] != e or T[e] != T[_nx(f)] or T[_nx(e)] != T[f]:
+            return CHECK_WRONG, 0, 0
+        if f < e:
+            continue
+        if changed[e // 3] == 0 and changed[f // 3] == 0:
+            s = signs_ref[e]
+            if s == 0:
+                cocircular += 1
+                continue
+            if s == -1:
+                continue
+        a, b, c, d = T[e], T[_nx(e)], T[_pv(e)], T[_pv(f)]
+        s = _incircle(xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[c, 0], xy[c, 1], xy[d, 0], xy[d, 1], work)
+        if s == UNDECIDED:
+            status = CHECK_UNSURE
+        elif s == 0:
+            cocircular += 1
+        elif s > 0:
+            return CHECK_WRONG, 0, 0
+    return status, boundary, cocircular

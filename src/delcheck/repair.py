@@ -1239,6 +1239,7 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
     result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
                           lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
     expected_unused: np.ndarray | None = None
+    flipped = None  # see _Outcome.flipped
     hull_keys = None  # the input's boundary half-edges, when they are its convex hull
     stats = None  # () -> (source_triangles, edges_changed), when not computed yet
     clock = [time.perf_counter()]
@@ -1314,6 +1315,7 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
         # Input vertices are never dropped: the inserted ones are the unused ones now used.
         result.inserted_points = len(validation.unused_points) - len(result.unused_points)
         stats = outcome.stats
+        flipped = outcome.flipped
     else:
         keep = ~w.outside[: w.m]
         out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
@@ -1347,7 +1349,7 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
 
     def self_check():
         # Its compiled pass in two threads when a core is free (the write beside it is short).
-        _self_check(result, merge_duplicates, expected_unused, hull_keys, parts=2 if beside else 1)
+        _self_check(result, merge_duplicates, expected_unused, hull_keys, parts=2 if beside else 1, flipped=flipped)
 
     if beside:
         # The check in a second thread (its kernels release the GIL); here, meanwhile,
@@ -1438,6 +1440,9 @@ class _Outcome:
     exact_fallbacks: int
     all_used: bool  # the result uses exactly the input's vertices (nothing was inserted)
     stats: object  # () -> (source_triangles, edges_changed)
+    # When flips alone made ``triangles`` from the validated input: (their twins, (the input's
+    # triangles, its exact in-circle signs)), for :func:`_check_flips`.
+    flipped: tuple | None = None
 
 
 # The far-from-Delaunay path (see _repair_in_place): meshes at least this large
@@ -1606,7 +1611,7 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
         out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines)
         return _Outcome(
             T.reshape(-1, 3), out_lines, np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks, True,
-            lambda: _flip_stats(w, tris, n))
+            lambda: _flip_stats(w, tris, n), flipped=(w.H[: 3 * w.m], (tris, signs)) if plain else None)
 
     if speculation is not None:
         speculation.stop()
@@ -1941,21 +1946,84 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
                   interior_edges=(3 * m - len(hull_keys)) // 2, cocircular_edges=int(np.count_nonzero(signs == 0)))
 
 
+def _check_flips(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, reference,
+                 hull_keys: np.ndarray):
+    """The exact self-check of a result flips alone made from a validated input; None when unsure.
+
+    The same facts as :func:`_check_on_hull`, recomputed where the result
+    differs from the input (:func:`delcheck._repair_kernels.check_flipped`):
+    every triangle in a slot whose row changed is tested for strict
+    counter-clockwise orientation, and every edge with a changed triangle on
+    either side gets the exact in-circle test. An edge between two slots
+    whose rows are the input's, exactly, is the input's edge between the
+    same two triangles (a valid triangulation has one triangle on each side
+    of an edge), so the input's exact sign for it stands when it was not
+    failing. The twins the flips left are not trusted: each one is verified
+    (an involution with reversed endpoints), which with strictly
+    counter-clockwise triangles is all the covering argument of
+    :func:`_check_on_hull` needs; then every point used, and the boundary
+    half-edges equal to the input's proven hull.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, 2)
+        The input's points (the array it was validated with).
+    triangles : ndarray of int64, shape (m, 3)
+        The result, as it will be written.
+    halfedges : ndarray of int64, shape (3m,)
+        The result's twins as the flips left them (verified here).
+    reference : tuple of (ndarray of int64, shape (m, 3), ndarray of int8, shape (3m,))
+        The validated input triangles (all strictly counter-clockwise) and
+        their exact in-circle signs by smaller half-edge.
+    hull_keys : ndarray of int64
+        :func:`_boundary_keys` of the validated input.
+
+    Returns
+    -------
+    Report or None
+        As :func:`_check_on_hull`; None for anything else (something wrong,
+        an undecided predicate, arrays of another shape), for
+        :func:`delcheck.check.verify` to decide.
+    """
+    from .report import Report
+
+    ref_tris, ref_signs = reference
+    n, m = len(points), len(triangles)
+    if m == 0 or ref_tris.shape != (m, 3) or halfedges.shape != (3 * m,) or ref_signs.shape != (3 * m,):
+        return None
+    flat = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1)
+    status, boundary, cocircular = _rk.check_flipped(
+        np.ascontiguousarray(points), flat, np.ascontiguousarray(halfedges, dtype=np.int64),
+        np.ascontiguousarray(ref_tris, dtype=np.int64).reshape(-1), np.ascontiguousarray(ref_signs, dtype=np.int8),
+        np.zeros(n, dtype=np.uint8), np.empty(m, dtype=np.uint8))
+    if status != _rk.CHECK_OK or boundary != len(hull_keys):
+        return None
+    if not np.array_equal(_boundary_keys(flat, halfedges, n), hull_keys):
+        return None
+    return Report(points=n, triangles=m, mode="delaunay", delaunay=True, valid=True, boundary_is_convex_hull=True,
+                  interior_edges=(3 * m - boundary) // 2, cocircular_edges=int(cocircular))
+
+
 def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None,
-                parts: int = 1) -> None:
+                parts: int = 1, flipped=None) -> None:
     """Re-verify the result exactly; raise InternalError rather than return a wrong one.
 
     ``hull_keys``: the input's boundary half-edges when the input covered
     its convex hull (default mode, no merged vertices): then
-    :func:`_check_on_hull` may accept the result, and otherwise (or when it
-    is unsure) :func:`delcheck.check.verify` decides. ``parts``: threads for
+    :func:`_check_flips` (given ``flipped``, its ``(halfedges, reference)``,
+    when flips alone made the result) or else :func:`_check_on_hull` may
+    accept the result, and otherwise (or when it is unsure)
+    :func:`delcheck.check.verify` decides. ``parts``: threads for
     :func:`_check_on_hull`.
     """
     from .check import verify
 
     if hull_keys is not None and result.mode == "delaunay":
         t = time.perf_counter()
-        report = _check_on_hull(result.points, result.triangles, hull_keys, parts)
+        if flipped is not None:
+            report = _check_flips(result.points, result.triangles, flipped[0], flipped[1], hull_keys)
+        else:
+            report = _check_on_hull(result.points, result.triangles, hull_keys, parts)
         if report is not None:
             report.seconds = time.perf_counter() - t
             result.check = report
