@@ -677,3 +677,20 @@ def test_write_mesh_round_trip(tmp_path_factory, data):
         write_mesh(d / f"m.{suffix}", pts, tris)
         m = check_equal(d / f"m.{suffix}", suffix)
         assert np.array_equal(bits(m.points), bits(padded)) and np.array_equal(m.triangles, tris)
+
+
+@pytest.mark.parametrize("with_data", [False, True])
+def test_fast_ply_writer_in_blocks_matches_meshio_bytes(tmp_path, monkeypatch, with_data):
+    """The binary writer goes through a small buffer in blocks: every block boundary lands right."""
+    from delcheck.formats import ply
+
+    monkeypatch.setattr(ply, "_WRITE_ROWS", 7)  # 50 points, 80 faces: blocks of 7 and a short last one
+    rng = np.random.default_rng(4)
+    pts = rng.standard_normal((50, 3))
+    tris = rng.integers(0, 50, (80, 3))
+    pdata = {"h": rng.standard_normal(50), "k": np.arange(50, dtype=np.int32)} if with_data else None
+    fast, slow = write_both(tmp_path, pts, tris, pdata)
+    assert _stamp_free(fast.read_bytes()) == _stamp_free(slow.read_bytes())
+    # points that are not C-contiguous take the buffered path too
+    fast2, _ = write_both(tmp_path, np.asfortranarray(pts), tris, pdata, name="f")
+    assert _stamp_free(fast2.read_bytes()) == _stamp_free(slow.read_bytes())

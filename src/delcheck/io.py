@@ -755,7 +755,7 @@ def write_mesh(
         raise ValueError(f"triangles must have shape (m, 3), not {tris.shape}")
     if tris.dtype.kind not in "iu":
         raise ValueError(f"triangles must be integers, not {tris.dtype}")
-    tris = tris.astype(np.int64)
+    tris = tris.astype(np.int64, copy=False)
     pdata = {str(k): np.asarray(v) for k, v in (point_data or {}).items()}
     for key, value in pdata.items():
         if value.ndim == 0 or len(value) != len(pts):

@@ -542,6 +542,10 @@ def _split_faces(counts: np.ndarray, flat: np.ndarray) -> tuple[np.ndarray, np.n
 # Writing
 
 
+# Rows per block of the binary writer.
+_WRITE_ROWS = 1 << 16
+
+
 def write_binary(
     path: str | os.PathLike[str],
     points: np.ndarray,
@@ -596,16 +600,25 @@ def write_binary(
     lines.append("end_header")
 
     vertex_dtype = np.dtype([(axis, "<f8") for axis in "xyz"] + [(key, arr.dtype.newbyteorder("<")) for key, arr in props])
-    vertices = np.empty(len(pts), dtype=vertex_dtype)
-    for i, axis in enumerate("xyz"):
-        vertices[axis] = pts[:, i]
-    for key, arr in props:
-        vertices[key] = arr
-    faces = np.empty(len(tris), dtype=np.dtype([("n", "u1"), ("v", "<i4", (3,))]))
-    faces["n"] = 3
-    faces["v"] = tris
+    face_dtype = np.dtype([("n", "u1"), ("v", "<i4", (3,))])
     with open(path, "wb") as f:
         f.write(("\n".join(lines) + "\n").encode("ascii"))
-        f.write(vertices.tobytes())
-        if len(tris):
-            f.write(faces.tobytes())
+        if not props and pts.dtype == vertex_dtype["x"] and pts.flags.c_contiguous:
+            f.write(memoryview(pts).cast("B"))  # already the file's layout
+        else:
+            buffer = np.empty(min(len(pts), _WRITE_ROWS), dtype=vertex_dtype)
+            for start in range(0, len(pts), _WRITE_ROWS):
+                rows = buffer[: min(_WRITE_ROWS, len(pts) - start)]
+                for i, axis in enumerate("xyz"):
+                    rows[axis] = pts[start: start + len(rows), i]
+                for key, arr in props:
+                    rows[key] = arr[start: start + len(rows)]
+                f.write(memoryview(rows).cast("B"))
+        # In blocks through one small buffer: no file-sized temporaries (their page faults cost more
+        # than the copy).
+        buffer = np.empty(min(len(tris), _WRITE_ROWS), dtype=face_dtype)
+        buffer["n"] = 3
+        for start in range(0, len(tris), _WRITE_ROWS):
+            rows = buffer[: min(_WRITE_ROWS, len(tris) - start)]
+            rows["v"] = tris[start: start + len(rows)]
+            f.write(memoryview(rows).cast("B"))
