@@ -1113,11 +1113,11 @@ def _benchmark(n: int) -> None:
     show(f"10% interior edges flipped ({k})", r, time.perf_counter() - t)
     sweep = meshgen.sweep_triangulation(pts) if n <= 20_000 else None
     if sweep is None:
-        from delcheck.repair import _Work, _sweep_kernel
+        from delcheck.repair import _Work, _rk
 
         order = np.lexsort((pts[:, 1], pts[:, 0]))
         w = _Work(pts, np.zeros((0, 3), np.int64), np.zeros(0, np.int64), 2 * n)
-        m = _sweep_kernel(order, w.px, w.py, w.T, w.H)
+        m = _rk.sweep(order, w.px, w.py, w.T, w.H)
         sweep = w.T[: 3 * m].reshape(-1, 3).copy()
     t = time.perf_counter()
     r = repair(pts, sweep)

@@ -60,14 +60,27 @@ from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
-from numba import njit
 
-from . import _repair_kernels as _rk
-from ._kernels import UNDECIDED, orient2d_nb_ws
-from ._repair_kernels import _hash_slot, _nx, _push
 from .errors import InternalError, InvalidMeshError, UsageError
 from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
+
+
+class _Kernels:
+    """:mod:`delcheck._repair_kernels`, imported at first use.
+
+    It imports numba, which :func:`delcheck._dispatch.preload` may still be
+    loading in the background: meanwhile this module reads the file and runs
+    the validation's numpy passes.
+    """
+
+    def __getattr__(self, name):
+        from . import _repair_kernels
+
+        return getattr(_repair_kernels, name)  # (not cached: tests patch the module)
+
+
+_rk = _Kernels()
 
 __all__ = ["repair", "repair_file", "RepairResult", "MODES"]
 
@@ -172,195 +185,6 @@ class RepairResult:
 
 
 # ---------------------------------------------------------------------------
-# Compiled kernels: the walk and the sweep (half-edge navigation, the flips and
-# the Lawson loop are in delcheck._repair_kernels)
-
-
-@njit(cache=True, nogil=True)
-def _walk_kernel(T, H, px, py, t, qx, qy, seed, max_steps):
-    """Locate ``q`` by a stochastic visibility walk from triangle ``t``.
-
-    Returns ``(status, halfedge, seed)``: status 0 inside triangle
-    ``halfedge // 3``; 1 on the interior of half-edge ``halfedge``; 2 right of
-    the boundary half-edge ``halfedge`` (outside); 3 a predicate was undecided;
-    4 the step limit was hit; 5 on a vertex.
-    """
-    work = np.empty(64)
-    came = -1
-    for _ in range(max_steps):
-        base = 3 * t
-        seed = (seed * 1103515245 + 12345) & 0x7FFFFFFF
-        r = (seed >> 16) % 3
-        moved = False
-        zeros = 0
-        zero_e = -1
-        for k in range(3):
-            e = base + (r + k) % 3
-            if e == came:
-                continue
-            a = T[e]
-            b = T[_nx(e)]
-            o = orient2d_nb_ws(px[a], py[a], px[b], py[b], qx, qy, work)
-            if o == UNDECIDED:
-                return 3, e, seed
-            if o < 0:
-                tw = H[e]
-                if tw < 0:
-                    return 2, e, seed
-                came = tw
-                t = tw // 3
-                moved = True
-                break
-            if o == 0:
-                zeros += 1
-                zero_e = e
-        if not moved:
-            if zeros == 0:
-                return 0, base, seed
-            if zeros == 1:
-                return 1, zero_e, seed
-            return 5, zero_e, seed
-    return 4, -1, seed
-
-
-@njit(cache=True, nogil=True)
-def _sweep_kernel(order, px, py, T, H):
-    """x-sorted sweep triangulation of the points ``order`` (lexicographically sorted).
-
-    Each point is joined to every hull edge it sees strictly. Returns the
-    number of triangles, -1 when an orientation was undecided (use the
-    Python sweep), or -2 when all points are collinear.
-    """
-    work = np.empty(64)
-    n = order.shape[0]
-    nv = px.shape[0]
-    hnext = np.full(nv, -1, np.int64)
-    hprev = np.full(nv, -1, np.int64)
-    hedge = np.full(nv, -1, np.int64)  # boundary half-edge v -> hnext[v]
-    a0 = order[0]
-    a1 = order[1]
-    k = 2
-    o = 0
-    while k < n:
-        o = orient2d_nb_ws(px[a0], py[a0], px[a1], py[a1], px[order[k]], py[order[k]], work)
-        if o == UNDECIDED:
-            return -1
-        if o != 0:
-            break
-        k += 1
-    if k == n:
-        return -2
-    apex = order[k]
-    m = 0
-    # Fan from the apex over the collinear chain order[0..k-1].
-    for i in range(k - 1):
-        u = order[i]
-        v = order[i + 1]
-        if o > 0:
-            T[3 * m] = u
-            T[3 * m + 1] = v
-        else:
-            T[3 * m] = v
-            T[3 * m + 1] = u
-        T[3 * m + 2] = apex
-        m += 1
-    # Twins between consecutive fan triangles and the hull links.
-    for i in range(k - 1):
-        base = 3 * i
-        # half-edges: base: chain edge, base+1: second -> apex, base+2: apex -> first
-        if i + 1 < k - 1:
-            nb = 3 * (i + 1)
-            if o > 0:
-                # (u, v, apex): v -> apex at base+1; next triangle (v, w, apex): apex -> v at nb+2
-                H[base + 1] = nb + 2
-                H[nb + 2] = base + 1
-            else:
-                # (v, u, apex): apex -> v at base+2; next (w, v, apex): v -> apex at nb+1
-                H[base + 2] = nb + 1
-                H[nb + 1] = base + 2
-    if o > 0:
-        # CCW hull: order[0] -> ... -> order[k-1] -> apex -> order[0]
-        for i in range(k - 1):
-            u = order[i]
-            hnext[u] = order[i + 1]
-            hedge[u] = 3 * i
-        last = order[k - 1]
-        hnext[last] = apex
-        hedge[last] = 3 * (k - 2) + 1
-        hnext[apex] = order[0]
-        hedge[apex] = 2
-    else:
-        # CCW hull: order[k-1] -> ... -> order[0] -> apex -> order[k-1]
-        for i in range(k - 1):
-            v = order[i + 1]
-            hnext[v] = order[i]
-            hedge[v] = 3 * i
-        first = order[0]
-        hnext[first] = apex
-        hedge[first] = 3 * 0 + 1
-        hnext[apex] = order[k - 1]
-        hedge[apex] = 3 * (k - 2) + 2
-    for i in range(k + 1):
-        v = order[i]
-        hprev[hnext[v]] = v
-    q = apex
-    for idx in range(k + 1, n):
-        p = order[idx]
-        # Forward from q while the hull edge v -> hnext[v] sees p strictly.
-        f = q
-        while True:
-            w = hnext[f]
-            s = orient2d_nb_ws(px[f], py[f], px[w], py[w], px[p], py[p], work)
-            if s == UNDECIDED:
-                return -1
-            if s >= 0:
-                break
-            f = w
-        bk = q
-        while True:
-            w = hprev[bk]
-            s = orient2d_nb_ws(px[w], py[w], px[bk], py[bk], px[p], py[p], work)
-            if s == UNDECIDED:
-                return -1
-            if s >= 0:
-                break
-            bk = w
-        # Visible chain bk -> ... -> f; one triangle (v, u, p) per edge u -> v.
-        u = bk
-        prev_spoke = -1  # half-edge p -> u of the previous triangle
-        first_in = -1
-        while u != f:
-            v = hnext[u]
-            e = hedge[u]
-            base = 3 * m
-            T[base] = v
-            T[base + 1] = u
-            T[base + 2] = p
-            H[base] = e
-            H[e] = base
-            if prev_spoke >= 0:
-                # this triangle's u -> p (base + 1) twins the previous p -> u
-                H[base + 1] = prev_spoke
-                H[prev_spoke] = base + 1
-            else:
-                first_in = base + 1
-            prev_spoke = base + 2  # p -> v
-            m += 1
-            if u != bk:
-                hnext[u] = -1
-                hprev[u] = -1
-            u = v
-        hnext[bk] = p
-        hprev[p] = bk
-        hedge[bk] = first_in
-        hnext[p] = f
-        hprev[f] = p
-        hedge[p] = prev_spoke
-        q = p
-    return m
-
-
-# ---------------------------------------------------------------------------
 # The working triangulation
 
 
@@ -449,7 +273,7 @@ class _Work:
 
     # -- the flip loop ----------------------------------------------------
     def push(self, e: int) -> None:
-        self.sp = _push(self.stack, self.sp, self.instack, self.H, self.fixed, e)
+        self.sp = _rk._push(self.stack, self.sp, self.instack, self.H, self.fixed, e)
 
     def push_all(self) -> None:
         """Queue every interior, non-fixed edge once (ascending half-edge id), at the next :meth:`lawson`."""
@@ -815,7 +639,7 @@ def _fill_hull(w: _Work, mark_outside: bool) -> tuple[bool, int]:
 
 
 def _walk_py(w: _Work, t: int, v: int, seed: int, max_steps: int):
-    """:func:`_walk_kernel` with Python-exact orientation (for undecided kernels)."""
+    """:func:`delcheck._repair_kernels.walk` with Python-exact orientation (for undecided kernels)."""
     came = -1
     px, py = w.xy_lists
     qx, qy = px[v], py[v]
@@ -967,7 +791,7 @@ def _build(points: np.ndarray, ids: np.ndarray) -> _Work:
     w.exact_fallbacks += 1  # an exact kernel was undecided
     order = ids[np.lexsort((points[ids, 1], points[ids, 0]))]
     w.H[:] = -1  # the sweep links twins only; every other half-edge is boundary
-    m = int(_sweep_kernel(order, w.px, w.py, w.T, w.H))
+    m = int(_rk.sweep(order, w.px, w.py, w.T, w.H))
     if m == -2:
         raise InvalidMeshError("all points are collinear: there is no 2D triangulation")
     if m == -1:
@@ -998,107 +822,6 @@ def _member(keys: np.ndarray, sorted_set: np.ndarray) -> np.ndarray:
         return np.zeros(len(keys), dtype=bool)
     i = np.minimum(np.searchsorted(sorted_set, keys), len(sorted_set) - 1)
     return sorted_set[i] == keys
-
-
-@njit(cache=True, nogil=True)
-def _stats_kernel(T, H, keep, tris_in, n):
-    """``source_triangles`` and ``edges_changed`` in one pass (input triangles kept their slots).
-
-    A slot that still holds its input triangle's vertex set is its own source;
-    the other output triangles are looked up among the changed input triangles
-    (a hash table of sorted vertex triples). An edge of a changed triangle is
-    an input edge when its other triangle is unchanged or when a changed input
-    triangle had it (a hash set of edge keys).
-    """
-    m_in = tris_in.shape[0]
-    m = keep.shape[0]
-    same = np.zeros(m, np.bool_)
-    n_changed = 0
-    for s in range(m_in):
-        a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
-        x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
-        same[s] = ((a == x or a == y or a == z) and (b == x or b == y or b == z)
-                   and (c == x or c == y or c == z))
-        if not same[s]:
-            n_changed += 1
-    size = 16
-    while size < 2 * n_changed + 16:
-        size *= 2
-    mask = size - 1
-    tval = np.full(size, -1, np.int64)  # input slot ids, keyed by their sorted vertex triple
-    esize = 16
-    while esize < 4 * n_changed + 16:  # a triangulation has about 1.5 edges per triangle
-        esize *= 2
-    emask = esize - 1
-    ekey = np.full(esize, -1, np.int64)
-    for s in range(m_in):
-        if same[s]:
-            continue
-        x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
-        lo = min(x, min(y, z))
-        hi = max(x, max(y, z))
-        i = _hash_slot((lo * n + (x + y + z - lo - hi)) * 31 + hi, mask)
-        while tval[i] >= 0:
-            i = (i + 1) & mask
-        tval[i] = s
-        for k in range(3):
-            u = tris_in[s, k]
-            v = tris_in[s, (k + 1) % 3]
-            key = min(u, v) * n + max(u, v)
-            j = _hash_slot(key, emask)
-            while ekey[j] >= 0 and ekey[j] != key:
-                j = (j + 1) & emask
-            ekey[j] = key
-    n_out = 0
-    for s in range(m):
-        if keep[s]:
-            n_out += 1
-    src = np.full(n_out, -1, np.int64)
-    changed_edges = 0
-    r = 0
-    for s in range(m):
-        if not keep[s]:
-            continue
-        if s < m_in and same[s]:
-            src[r] = s
-            r += 1
-            continue
-        a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
-        lo = min(a, min(b, c))
-        hi = max(a, max(b, c))
-        mid = a + b + c - lo - hi
-        i = _hash_slot((lo * n + mid) * 31 + hi, mask)
-        while tval[i] >= 0:
-            t = tval[i]
-            x, y, z = tris_in[t, 0], tris_in[t, 1], tris_in[t, 2]
-            xl = min(x, min(y, z))
-            xh = max(x, max(y, z))
-            if xl == lo and xh == hi and x + y + z - xl - xh == mid:
-                if src[r] < 0 or t < src[r]:
-                    src[r] = t
-            i = (i + 1) & mask
-        r += 1
-        for x in range(3 * s, 3 * s + 3):
-            y = H[x]
-            if y >= 0:
-                ty = y // 3
-                if ty < m_in and same[ty]:
-                    continue  # shared with an unchanged input triangle
-                if keep[ty] and y < x:
-                    continue  # counted from its twin
-            u = T[x]
-            v = T[x - 2 if x % 3 == 2 else x + 1]
-            key = min(u, v) * n + max(u, v)
-            j = _hash_slot(key, emask)
-            found = False
-            while ekey[j] >= 0:
-                if ekey[j] == key:
-                    found = True
-                    break
-                j = (j + 1) & emask
-            if not found:
-                changed_edges += 1
-    return src, changed_edges
 
 
 def _sort3(tris: np.ndarray) -> np.ndarray:
@@ -1150,7 +873,7 @@ def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
 
 def _stats_in_place(w: _Work, keep: np.ndarray, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
     """``source_triangles`` and ``edges_changed`` when input triangles kept their slots."""
-    src, changed = _stats_kernel(w.T, w.H, np.ascontiguousarray(keep), np.ascontiguousarray(tris_in, np.int64),
+    src, changed = _rk.stats_in_place(w.T, w.H, np.ascontiguousarray(keep), np.ascontiguousarray(tris_in, np.int64),
                                  np.int64(max(n, 1)))
     return src, int(changed)
 
@@ -1824,7 +1547,7 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
         t = int(inside[0])
     for v in order.tolist():
         max_steps = 4 * w.m + 100
-        status, e, w.seed = _walk_kernel(w.T, w.H, w.px, w.py, t, w.px[v], w.py[v], w.seed, max_steps)
+        status, e, w.seed = _rk.walk(w.T, w.H, w.px, w.py, t, w.px[v], w.py[v], w.seed, max_steps)
         if status == 3:
             w.exact_fallbacks += 1
             status, e, w.seed = _walk_py(w, t, v, w.seed, max_steps)
