@@ -415,6 +415,20 @@ def report(workloads, args, help_imports, gen_seconds) -> str:
 
 # ------------------------------------------------------------------ main
 
+def _compile_bytecode() -> None:
+    """Write delcheck's bytecode, as ``pip install`` does, so no run compiles its sources.
+
+    An editable install under ``PYTHONDONTWRITEBYTECODE`` would otherwise
+    compile every module in every timed process.
+    """
+    import importlib.util
+
+    spec = importlib.util.find_spec("delcheck")  # locates the package without importing it
+    if spec is not None and spec.submodule_search_locations:
+        for where in spec.submodule_search_locations:
+            subprocess.run([sys.executable, "-m", "compileall", "-q", where], check=True)
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--points", type=float, default=1e6, help="random points N (default 1e6)")
@@ -439,6 +453,7 @@ def main(argv=None) -> int:
     if args.points10m and "verify-10m" not in cases:
         cases.append("verify-10m")
 
+    _compile_bytecode()
     # generation runs in its own process: the harness stays small (no numpy), because a child's
     # peak RSS as rusage reports it starts from the RSS of the process it was spawned from
     args.load_start = _loadavg()
