@@ -1394,3 +1394,98 @@ def test_check_flips_leaves_undecided_predicates_to_verify():
     status, _, _ = rk.check_flipped(pts, T.reshape(-1), H, T.reshape(-1), ref[1], np.zeros(4, np.uint8),
                                     np.empty(2, np.uint8))
     assert status == rk.CHECK_OK and rep._check_flips(pts, T, H, (T, ref[1]), keys) is not None
+
+
+# --------------------------------------------------------------------------
+# the first pass in regions (_Work.split_first_pass, _rk.lawson_region)
+
+
+def _validated(pts, tris):
+    from delcheck import _fastcheck
+    from delcheck.validity import validate
+
+    v = validate(pts, tris)
+    assert v.mesh is not None and v.boundary_is_convex_hull
+    signs = _fastcheck.incircle_halfedges_fast(pts, v.mesh.triangles, v.mesh.halfedges)
+    return v.mesh.triangles.copy(), v.mesh.halfedges.copy(), signs
+
+
+def _flips(pts, tris, H, signs, regions=None, limit=-1):
+    from delcheck.repair import _Work
+
+    w = _Work(pts, tris.copy(), H.copy(), len(tris), adopt=True)
+    w.push_failing(signs)
+    w.start_tracking()
+    if regions is not None:
+        w.split_first_pass(threaded=regions)
+    done = w.lawson(limit=limit)
+    w.lawson()
+    return w, done
+
+
+@pytest.mark.parametrize("case", ["random", "shuffled", "grid"])
+def test_first_pass_in_regions_gives_the_serial_result(case):
+    """Threaded or not, the regions give a Delaunay result; in general position, the serial loop's."""
+    if case == "grid":
+        pts, tris = meshgen.grid(20, 15, seed=4)
+    else:
+        pts, tris = meshgen.random_delaunay(1200, 9)
+    bad = flipped(pts, tris, 200, 9)
+    if case == "shuffled":  # triangles in no spatial order: most flips cross the parts
+        bad = bad[np.random.default_rng(1).permutation(len(bad))]
+    T0, H0, signs = _validated(pts, bad)
+    serial, _ = _flips(pts, T0, H0, signs)
+    seq, _ = _flips(pts, T0, H0, signs, regions=False)
+    thr, _ = _flips(pts, T0, H0, signs, regions=True)
+    out = [w.T[: 3 * w.m].reshape(-1, 3) for w in (serial, seq, thr)]
+    assert np.array_equal(out[1], out[2]) and np.array_equal(seq.H, thr.H)  # the threads change nothing
+    assert seq.flips == thr.flips
+    for T in out:
+        assert not oracle.non_delaunay_edges(pts, T), case
+    if case != "grid":  # the same triangles as the serial loop (not necessarily in the same slots)
+        assert tri_set(out[0]) == tri_set(out[1]) == tri_set(tris)
+    # the statistics from what the parts recorded (removed input edges, made flags)
+    with large_paths(speculate=True):
+        r = repair(pts, bad)
+    assert_stats(pts, bad, r)
+
+
+def test_regions_are_independent():
+    """Each part reads and writes only its own slots: running them in either order gives the same arrays."""
+    from delcheck import _repair_kernels as rk
+    from delcheck.repair import _Work
+
+    pts, tris = meshgen.random_delaunay(2000, 5)
+    bad = flipped(pts, tris, 300, 5)
+    T0, H0, signs = _validated(pts, bad)
+    m = len(T0)
+    results = []
+    for order in ([0, 1], [1, 0]):
+        w = _Work(pts, T0.copy(), H0.copy(), m, adopt=True)
+        deferred = np.full(3 * m, -1, dtype=np.int64)
+        outs = []
+        for k in order:
+            lo, hi = m * k // 2, m * (k + 1) // 2
+            out = np.zeros(4, dtype=np.int64)
+            rk.lawson_region(w.T, w.H, w.fixed, w.made, w.xy, w.stack, w.instack, signs, np.empty(3 * m, np.int64),
+                             deferred, lo, hi, 0, -1, out)
+            outs.append((k, out.copy()))
+        results.append((w.T.copy(), w.H.copy(), w.instack.copy(), deferred.copy(), sorted((k, o.tolist()) for k, o in outs)))
+    a, b = results
+    assert all(np.array_equal(x, y) for x, y in zip(a[:4], b[:4])) and a[4] == b[4]
+    flips = sum(o[1][0] for o in a[4])
+    deferred_count = sum(o[1][1] - 3 * (m * o[0] // 2) for o in a[4])
+    assert flips > 0 and deferred_count > 0  # both happened: flips inside the parts, and edges across them
+    # every deferred edge is marked 2, nothing is left marked 1
+    d = a[3][a[3] >= 0]
+    assert (a[2][d] == 2).all() and not (a[2] == 1).any()
+
+
+def test_regions_respect_the_flip_limit():
+    """A part over its share of the limit stops and hands back its stack; the flips can go on after."""
+    pts = meshgen.random_points(3000, 8)
+    sweep = meshgen.sweep_triangulation(pts)
+    T0, H0, signs = _validated(pts, sweep)
+    w, done = _flips(pts, T0, H0, signs, regions=False, limit=100)
+    assert not done and w.flips > 0  # stopped (then finished by the second lawson() call)
+    assert tri_set(w.T[: 3 * w.m].reshape(-1, 3)) == tri_set(meshgen.scipy_delaunay(pts))

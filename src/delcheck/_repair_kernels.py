@@ -830,6 +830,144 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
     return npend
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _inside(h, e0, e1):
+    """Half-edge ``h`` is on the boundary (-1) or among half-edges ``e0..e1-1``."""
+    return h < 0 or (e0 <= h < e1)
+
+
+@njit(cache=True, nogil=True)
+def lawson_region(T, H, fixed, made, xy, stack, instack, signs, removed, deferred, lo, hi, track, limit, out):
+    """The Lawson loop confined to triangles ``lo..hi-1``: a part of :func:`lawson`'s first pass.
+
+    Parts with disjoint ranges may run at the same time, each in a thread:
+    a part reads and writes only the entries of its own half-edges
+    ``e0 = 3 lo .. e1 = 3 hi`` (a twin's id is read, never what it points
+    to outside). So it flips an edge only when both its triangles and the
+    triangles across its quad's four outer edges are its own, and hands
+    every other edge it meets to the caller in ``deferred[e0:]`` (with
+    ``instack`` 2: not queued again here); so does an undecided in-circle
+    test. Its result is then the same whatever else runs, and the same with
+    the parts one after the other.
+
+    Seeds like ``SEED_SIGNS``: the edges whose ``signs`` are 1 or
+    ``UNDECIDED``, by smaller half-edge. Its stack is ``stack[e0:e1]`` (each
+    edge at most once there). Input edges it removes (with ``track``, see
+    :func:`_flip`) go to ``removed``, of this part alone. With ``limit`` >=
+    0, it stops as :func:`lawson` does (``PROBE`` on its own seeds), and
+    defers what its stack still holds.
+
+    ``out`` (int64, 4) receives the flips, the end of ``deferred``, the
+    number of ``removed`` entries and the status (``DONE`` or ``OVER_LIMIT``).
+    """
+    work = np.empty(WORKSPACE_SIZE)
+    n = xy.shape[0]
+    e0, e1 = 3 * lo, 3 * hi
+    sp = e0
+    nd = e0
+    for e in range(e0, e1):
+        if instack[e] != 0:  # (reading leaves a fresh zeroed array untouched)
+            instack[e] = 0
+        t = H[e]
+        if t > e and fixed[e] == 0 and (signs[e] == 1 or signs[e] == UNDECIDED):
+            if t >= e1:  # (its fixed flag is another part's)
+                instack[e] = 2
+                deferred[nd] = e
+                nd += 1
+            elif fixed[t] == 0:
+                instack[e] = 1
+                stack[sp] = e
+                sp += 1
+    sp0 = sp - e0
+    lowwater = sp
+    probe = max(1000, sp0 // 100)
+    flips = 0
+    nrem = 0
+    status = DONE
+    while sp > e0:
+        if sp - e0 > 16:  # prefetch, as in lawson
+            f = stack[sp - 17]
+            _prefetch(T, f)
+            _prefetch(H, f)
+        if sp - e0 > 8:
+            f = stack[sp - 9]
+            _prefetch(xy, T[f])
+            _prefetch(xy, T[_nx(f)])
+            _prefetch(xy, T[_pv(f)])
+            g = H[f]
+            if e0 <= g < e1:
+                _prefetch(T, _pv(g))
+        if limit >= 0:
+            if flips > limit:
+                status = OVER_LIMIT
+                break
+            if sp < lowwater:
+                lowwater = sp
+                if probe > 0 and sp0 - (lowwater - e0) >= probe:
+                    probe = 0
+                    if flips * sp0 > limit * (sp0 - (lowwater - e0)):
+                        status = OVER_LIMIT
+                        break
+        sp -= 1
+        e = stack[sp]
+        instack[e] = 0
+        tw = H[e]
+        if tw < 0 or fixed[e] != 0:
+            continue
+        if not (e0 <= tw < e1):
+            instack[e] = 2
+            deferred[nd] = e
+            nd += 1
+            continue
+        a = T[e]
+        b = T[_nx(e)]
+        c = T[_pv(e)]
+        d = T[_pv(tw)]
+        s = _incircle(xy[c, 0], xy[c, 1], xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1], work)
+        if s != UNDECIDED and s <= 0:
+            continue
+        if (s == UNDECIDED or not _inside(H[_nx(e)], e0, e1) or not _inside(H[_pv(e)], e0, e1)
+                or not _inside(H[_nx(tw)], e0, e1) or not _inside(H[_pv(tw)], e0, e1)):
+            instack[e] = 2
+            deferred[nd] = e
+            nd += 1
+            continue
+        sp, nrem = _flip(T, H, fixed, made, stack, sp, instack, e, removed, nrem, n, track)
+        flips += 1
+    while sp > e0:  # stopped early: the rest goes to the caller
+        sp -= 1
+        e = stack[sp]
+        instack[e] = 2
+        deferred[nd] = e
+        nd += 1
+    out[0] = flips
+    out[1] = nd
+    out[2] = nrem
+    out[3] = status
+
+
+@njit(cache=True, nogil=True)
+def seed_deferred(stack, instack, ctl, deferred, bounds):
+    """Queue the edges the parts of :func:`lawson_region` deferred, part by part, for :func:`lawson`.
+
+    ``bounds`` (int64, (parts, 2)): each part's ``deferred[start:end]``.
+    Sets ``SP`` as seeding does, with no probe (only ``LIMIT`` applies from
+    here); every ``instack`` 2 becomes 1.
+    """
+    sp = 0
+    for k in range(bounds.shape[0]):
+        for i in range(bounds[k, 0], bounds[k, 1]):
+            e = deferred[i]
+            instack[e] = 1
+            stack[sp] = e
+            sp += 1
+    ctl[SP] = sp
+    ctl[SEED] = SEED_NONE
+    ctl[SP0] = sp
+    ctl[LOWWATER] = sp
+    ctl[PROBE] = 0  # the parts probed their own seeds; the flips so far are theirs
+
+
 # ---------------------------------------------------------------------------
 # Statistics
 

@@ -233,6 +233,7 @@ class _Work:
         self.tracking = False
         self.edges = None  # the number of edges, when known without H
         self._resolved = (np.zeros(0, dtype=np.int64), np.zeros((0, 4), dtype=np.int64), np.zeros(0, dtype=np.int8))
+        self._regions: bool | None = None  # see split_first_pass
 
     @property
     def sp(self) -> int:
@@ -300,6 +301,67 @@ class _Work:
         self.ctl[_rk.TRACK] = 1
         self.tracking = True
 
+    # Parts of the first pass of split_first_pass: a constant, so that the result never
+    # depends on the threads there are.
+    REGIONS = 2
+
+    def split_first_pass(self, threaded: bool) -> None:
+        """Start the next :meth:`lawson`, seeded by :meth:`push_failing`, with :data:`REGIONS` parts.
+
+        Each part is :func:`delcheck._repair_kernels.lawson_region` on a range
+        of triangle slots (in a thread of its own when ``threaded``): on
+        meshes stored in spatial order, as meshers write them, nearly every
+        flip is inside one part. What the parts leave is then queued for the
+        usual loop. The result is the same with ``threaded`` or without.
+        """
+        self._regions = bool(threaded)
+
+    def _first_pass_in_regions(self, limit: int) -> bool:
+        """:meth:`split_first_pass`'s parts; False when one went over its share of ``limit``."""
+        import threading
+
+        threaded, self._regions = self._regions, None
+        m, parts, ctl = self.m, self.REGIONS, self.ctl
+        cuts = [m * k // parts for k in range(parts + 1)]
+        deferred = np.empty(3 * m, dtype=np.int64)
+        outs = [np.zeros(4, dtype=np.int64) for _ in range(parts)]
+        removed = [np.empty(3 * (cuts[k + 1] - cuts[k]) + 16 if self.tracking else 0, dtype=np.int64)
+                   for k in range(parts)]
+        errors: list[BaseException] = []
+
+        def run(k: int) -> None:
+            try:
+                share = -1 if limit < 0 else limit * (cuts[k + 1] - cuts[k]) // max(m, 1)
+                _rk.lawson_region(self.T, self.H, self.fixed, self.made, self.xy, self.stack, self.instack,
+                                  self.signs, removed[k], deferred, cuts[k], cuts[k + 1], int(self.tracking),
+                                  share, outs[k])
+            except BaseException as exc:  # noqa: BLE001 - re-raised in the calling thread
+                errors.append(exc)
+
+        workers = [threading.Thread(target=run, args=(k,), name=f"delcheck-flips-{k}")
+                   for k in range(1, parts)] if threaded else []
+        for worker in workers:
+            worker.start()
+        for k in range(1 if threaded else parts):
+            run(k)
+        for worker in workers:
+            worker.join()
+        if errors:
+            raise errors[0]
+        ctl[_rk.FLIPS] += sum(int(out[0]) for out in outs)
+        nrem = int(ctl[_rk.NREMOVED])
+        for k in range(parts):
+            got = int(outs[k][2])
+            self.removed[nrem: nrem + got] = removed[k][:got]
+            nrem += got
+        ctl[_rk.NREMOVED] = nrem
+        _rk.seed_deferred(self.stack, self.instack, ctl, deferred,
+                          np.array([[3 * cuts[k], outs[k][1]] for k in range(parts)], dtype=np.int64))
+        if any(int(out[3]) == _rk.OVER_LIMIT for out in outs):
+            ctl[_rk.STATUS] = _rk.OVER_LIMIT
+            return False
+        return True
+
     def lawson(self, limit: int = -1) -> bool:
         """Run the compiled flip loop until the stack is empty, deciding sentinels exactly.
 
@@ -309,6 +371,9 @@ class _Work:
         """
         ctl = self.ctl
         ctl[_rk.LIMIT] = limit
+        if self._regions is not None and ctl[_rk.SEED] == _rk.SEED_SIGNS:
+            if not self._first_pass_in_regions(limit):
+                return False
         res_e, res_quad, res_sign = self._resolved
         while True:
             ctl[_rk.M3] = 3 * self.m
@@ -1321,6 +1386,7 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
             signs = exact_signs()  # the flips after all, from the failing edges
             w.push_failing(signs)
         elif plain and flags is not None:
+            w.split_first_pass(threaded=speculation is None and _Speculation.available())
             failing = np.count_nonzero(signs == 1)
             if (far_hint and failing >= FAR_FAILING_FRACTION * 1.5 * m) or \
                     not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
