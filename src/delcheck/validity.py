@@ -424,7 +424,7 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     representative = result.vertex_map == np.arange(n)
     result.unused_points = np.flatnonzero(~used & representative)
 
-    overlap, is_hull = _check_boundary(mesh, np.flatnonzero(representative))
+    overlap, is_hull = _check_boundary(mesh, np.flatnonzero(representative), all_used=not len(result.unused_points))
     if overlap is not None:
         findings.append(overlap)
         return result
@@ -433,8 +433,29 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     return result
 
 
-def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, bool]:
-    """The global overlap test and the convex-hull test, from the boundary loops."""
+def _check_boundary(mesh: Mesh, point_ids: np.ndarray, all_used: bool = False) -> tuple[Finding | None, bool]:
+    """The global overlap test and the convex-hull test, from the boundary loops.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Counter-clockwise triangles whose interior edges are paired in
+        opposite directions.
+    point_ids : ndarray of int64
+        Increasing ids of the points whose convex hull the boundary is
+        compared with.
+    all_used : bool, default False
+        Every point of ``point_ids`` is a vertex of some triangle. Then a
+        boundary that is one convex loop winding once is the hull, and the
+        hull is not computed.
+
+    Returns
+    -------
+    overlap : Finding or None
+        The ``overlapping_triangles`` error, if any.
+    is_hull : bool
+        The covered region is the convex hull of the points of ``point_ids``.
+    """
     points, halfedges, tris = mesh.points, mesh.halfedges, mesh.triangles.reshape(-1)
     boundary = np.flatnonzero(halfedges < 0)
     seg = np.stack([tris[boundary], tris[next_halfedge(boundary)]], axis=1)
@@ -442,8 +463,6 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
     labels = _cycle_labels(successor)
     loops = np.unique(labels)
 
-    # point_ids is increasing: all of them means every point, in order (no copy)
-    hull = convex_hull(points) if len(point_ids) == len(points) else point_ids[convex_hull(points[point_ids])]
     if len(loops) == 1:
         a, b, c = seg[:, 0], seg[:, 1], seg[successor, 1]
         turn = orient2d(points[a], points[b], points[c])
@@ -455,7 +474,11 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
         # loop winds once when the direction enters the upper half-plane once.
         upper = (d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 0] > 0))
         turns_up = int(np.count_nonzero(upper[successor] & ~upper))
-        if convex and turns_up == 1 and np.isin(hull, seg[:, 0]).all():
+        # Such a loop bounds a convex polygon that the triangles cover exactly
+        # once (the winding identity above), so each triangle's vertices lie in
+        # it. When every point is one of them, the points' hull is the polygon,
+        # whose corners are loop vertices: the hull test can only pass.
+        if convex and turns_up == 1 and (all_used or np.isin(_hull_of(points, point_ids), seg[:, 0]).all()):
             return None, True
 
     touching = _segments_touching(points, seg)
@@ -483,6 +506,12 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
                 f"{w} times: the triangles overlap",
                 vertices=np.unique(seg[members]), triangles=np.unique(boundary[members] // 3)), False
     return None, False
+
+
+def _hull_of(points: np.ndarray, point_ids: np.ndarray) -> np.ndarray:
+    """:func:`convex_hull` of the points ``point_ids`` (increasing), as ids of ``points``."""
+    # All of them means every point, in order (no copy).
+    return convex_hull(points) if len(point_ids) == len(points) else point_ids[convex_hull(points[point_ids])]
 
 
 def is_valid(points: np.ndarray, triangles: np.ndarray) -> bool:
