@@ -19,12 +19,12 @@ SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 SQUARE_TRIS = np.array([[0, 1, 2], [0, 2, 3]])
 
 
-def summary(v):
+def summary(v, signs=True):
     return (v.valid, v.boundary_is_convex_hull, [f.to_dict() for f in v.findings],
             v.unused_points.tolist(), None if v.vertex_map is None else v.vertex_map.tolist(),
             None if v.mesh is None else v.mesh.triangles.tolist(),
             None if v.mesh is None else v.mesh.halfedges.tolist(),
-            None if v.halfedge_signs is None else v.halfedge_signs.tolist())
+            None if v.halfedge_signs is None or not signs else v.halfedge_signs.tolist())
 
 
 def without_shortcut(monkeypatch, fn):
@@ -89,3 +89,79 @@ def test_no_hull_when_every_point_is_used(monkeypatch):
     monkeypatch.setattr(validity, "convex_hull", lambda *a: pytest.fail("hull computed"))
     v = validate(pts, tris)
     assert v.valid and v.boundary_is_convex_hull
+
+
+def bad_inputs():
+    pts, tris = meshgen.random_delaunay(300, seed=7)
+    yield "valid", pts, tris, {}
+    yield "valid, no copy", pts, tris, {"copy": False}
+    p = pts.copy()
+    p[[5, 9], [1, 0]] = [np.nan, np.inf]
+    yield "nonfinite", p, tris, {}
+    t = tris.copy()
+    t[[3, 8], [2, 0]] = [300, -1]
+    yield "out of range", pts, t, {}
+    yield "nonfinite and out of range", p, t, {}
+    t = tris.copy()
+    t[[4, 11]] = [[1, 2, 1], [7, 7, 7]]
+    yield "repeated", pts, t, {}
+    yield "repeated and merging", pts, t, {"merge_duplicates": True}
+    # Duplicates merged into a repeated vertex: only the remapped triangles repeat it.
+    d = np.vstack([pts, pts[tris[0, :1]]])
+    t = tris.copy()
+    t[0, 1] = 300
+    yield "repeated after merging", d, t, {"merge_duplicates": True}
+    yield "duplicates not merged", d, t, {}
+    d = np.vstack([pts, pts[tris[:, 0][:5]]])
+    t = tris.copy()
+    t[:5, 0] = 300 + np.arange(5)
+    yield "merged duplicates", d, t, {"merge_duplicates": True}
+    q = int(tris[0, 0])
+    yield "merged, a vertex used only through its duplicate", np.vstack([pts, pts[[q]]]), np.where(tris == q, 300, tris), \
+        {"merge_duplicates": True}
+    yield "unused points", np.vstack([pts, [[0.5, 0.5], [3.0, 3.0]]]), tris, {}
+    yield "unused merged", np.vstack([pts, [[3.0, 3.0], [3.0, 3.0]]]), tris, {"merge_duplicates": True}
+    r = tris.copy()
+    r[::3] = r[::3, ::-1]
+    yield "reoriented", pts, r, {}
+    yield "reoriented, no copy", pts, r, {"copy": False}
+    yield "reoriented, merged", d, np.where(np.arange(len(t))[:, None] % 3 == 0, t[:, ::-1], t), {"merge_duplicates": True}
+    yield "int32", pts, r.astype(np.int32), {}
+    yield "int32, no copy", pts, r.astype(np.int32), {"copy": False}
+    yield "not contiguous", pts, np.asfortranarray(r), {}
+    yield "big-endian", pts, r.astype(">i8"), {}
+    yield "flat", pts, r.reshape(-1), {}
+    yield "points with a third column", np.column_stack([pts, np.zeros(300)]), tris, {}
+    yield "fold", pts, np.vstack([tris, tris[:1]]), {}
+
+
+@pytest.mark.parametrize("name,pts,tris,kw", list(bad_inputs()), ids=[c[0] for c in bad_inputs()])
+def test_scan_gives_the_numpy_findings(monkeypatch, name, pts, tris, kw):
+    def run():
+        before = tris.copy()
+        try:
+            v = validate(pts, tris, **kw)
+        except Exception as exc:  # noqa: BLE001 - both paths must fail alike
+            return repr(exc)
+        assert np.array_equal(tris, before) and tris.dtype == before.dtype  # never written into
+        shares = v.mesh is not None and np.shares_memory(v.mesh.triangles, tris)
+        return summary(v, signs=False), shares, None if v.mesh is None else v.mesh.triangles.dtype
+
+    monkeypatch.setattr(dispatch, "FAST_MIN_TRIANGLES", 10**12)
+    reference = run()
+    monkeypatch.setattr(dispatch, "FAST_MIN_TRIANGLES", 0)
+    assert run() == reference  # (the in-circle signs come from the compiled path only)
+    # The mesh shares int64 triangles given with copy=False, unless it changed them.
+    assert isinstance(reference, str) or reference[1] == (name == "valid, no copy")
+
+
+def test_scan_arrays_flags():
+    fast = pytest.importorskip("delcheck._fastcheck")
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [np.nan, 1.0]])
+    tris = np.array([[0, 1, 2], [0, 0, 1], [0, 1, 4]])
+    out, flags, used = fast.scan_arrays(pts, tris)
+    assert flags == fast.NONFINITE | fast.REPEATED | fast.OUT_OF_RANGE
+    assert np.array_equal(out, tris) and not np.shares_memory(out, tris) and out.dtype == np.int64
+    assert used.tolist() == [True, True, True, False]
+    out, flags, used = fast.scan_arrays(pts[:3], tris[:1], copy=False)
+    assert flags == 0 and np.shares_memory(out, tris)

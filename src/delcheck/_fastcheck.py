@@ -20,6 +20,7 @@ never pay for it.
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 
@@ -36,8 +37,13 @@ from ._kernels import (
     workspace,
 )
 
-__all__ = ["check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
-           "not_strictly_inside_fast", "UNDECIDED"]
+__all__ = ["scan_arrays", "check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
+           "not_strictly_inside_fast", "UNDECIDED", "NONFINITE", "OUT_OF_RANGE", "REPEATED"]
+
+# Flags of :func:`scan_arrays`: what the numpy passes of the validation must explain.
+NONFINITE = 1
+OUT_OF_RANGE = 2
+REPEATED = 4
 
 
 # A vertex with more incident edges than this sends pairing to the numpy path
@@ -203,6 +209,72 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
     elif step == _INCIRCLE:
         _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1, plain_range(points))
     return 0
+
+
+@njit(cache=True, nogil=True)
+def _scan(points, source, triangles, used, copy):
+    """The pass of :func:`scan_arrays`; returns its flags."""
+    status = 0
+    for i in range(points.shape[0]):
+        for j in range(points.shape[1]):
+            if not math.isfinite(points[i, j]):
+                status = NONFINITE
+                break
+        if status != 0:
+            break
+    n = points.shape[0]
+    for t in range(source.shape[0]):
+        a, b, c = source[t, 0], source[t, 1], source[t, 2]
+        if copy:
+            triangles[t, 0], triangles[t, 1], triangles[t, 2] = a, b, c
+        if a < 0 or a >= n or b < 0 or b >= n or c < 0 or c >= n:
+            status |= OUT_OF_RANGE
+            continue
+        if a == b or b == c or a == c:
+            status |= REPEATED
+        used[a] = True
+        used[b] = True
+        used[c] = True
+    return status
+
+
+def scan_arrays(points: np.ndarray, triangles: np.ndarray, *, copy: bool = True):
+    """The int64 triangles and the cheap checks of every coordinate and index, in one pass.
+
+    The checks of :func:`delcheck.validity.validate` before the orientation,
+    each a numpy pass over the arrays there, share this one pass (with the
+    copy) and only flag; the caller's numpy passes then explain a flag.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, k)
+    triangles : ndarray of int, shape (m, 3)
+        Never written into.
+    copy : bool, default True
+        As for :func:`delcheck.validity.validate`: with False, int64
+        ``triangles`` are returned themselves.
+
+    Returns
+    -------
+    triangles : ndarray of int64, shape (m, 3)
+        ``triangles.astype(np.int64, copy=copy)``.
+    flags : int
+        ``NONFINITE`` when some coordinate is NaN or infinite, ``OUT_OF_RANGE``
+        when some index is outside ``[0, n)``, ``REPEATED`` when a triangle
+        with indices in range repeats one; 0 when none.
+    used : ndarray of bool, shape (n,)
+        The vertices of the triangles whose indices are all in range.
+    """
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    copying = copy and triangles.dtype == np.int64 and triangles.flags.c_contiguous
+    if copying:
+        source, out = triangles, np.empty(triangles.shape, dtype=np.int64)  # the pass copies
+    else:
+        out = triangles.astype(np.int64, copy=copy)
+        source = np.ascontiguousarray(out)
+    used = np.zeros(len(points), dtype=np.bool_)
+    flags = int(_scan(points, source, out if copying else source, used, copying))
+    return out, flags, used
 
 
 def _default_parts() -> int:
@@ -493,6 +565,7 @@ def warm_up() -> None:
     """
     points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
     triangles = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    scan_arrays(points, triangles)
     check_arrays(points, triangles, parts=1)
     angles = np.arange(16) * (np.pi / 8)
     hull_candidates_fast(points, np.stack([np.cos(angles), np.sin(angles)], axis=1))

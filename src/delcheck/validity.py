@@ -328,19 +328,32 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         ``mesh`` is None when an error finding makes the input unusable.
     """
     points = np.asarray(points, dtype=np.float64)
-    triangles = np.asarray(triangles).reshape(-1, 3).astype(np.int64, copy=copy)
+    triangles = np.asarray(triangles).reshape(-1, 3)
     n, m = len(points), len(triangles)
     findings: list[Finding] = []
     result = Validation(mesh=None, findings=findings, vertex_map=np.arange(n))
 
-    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    fast = fast_kernels(m)
+    if fast is not None and points.ndim == 2:
+        # One compiled pass copies the triangles and flags what the numpy passes
+        # below test (they run only to explain a flag), and marks used vertices.
+        triangles, scan, used = fast.scan_arrays(points, triangles, copy=copy)
+    else:
+        triangles, scan, used = triangles.astype(np.int64, copy=copy), None, None
+    remapped = False  # the triangles are no longer the scanned ones
+
+    bad = (np.flatnonzero(~np.isfinite(points).all(axis=1)) if scan is None or scan & fast.NONFINITE
+           else np.zeros(0, dtype=np.int64))
     if len(bad):
         findings.append(Finding.make("nonfinite_coordinates", ERROR,
                                      f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad))
     if m == 0:
         findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
         return result
-    in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
+    if scan is None:
+        in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
+    else:
+        in_range = not scan & fast.OUT_OF_RANGE
     out = np.zeros(0, dtype=np.int64) if in_range else np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
     if len(out):
         findings.append(Finding.make("index_out_of_range", ERROR,
@@ -355,10 +368,13 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
             findings.append(Finding.make("merged_duplicates", WARNING,
                                          f"{len(merged)} vertices with repeated coordinates were merged",
                                          vertices=merged))
-            triangles = vertex_map[triangles]
+            triangles, remapped = vertex_map[triangles], True
         result.vertex_map = vertex_map
-    repeated = np.flatnonzero((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
-                              | (triangles[:, 0] == triangles[:, 2]))
+    if scan is None or remapped or scan & fast.REPEATED:
+        repeated = np.flatnonzero((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
+                                  | (triangles[:, 0] == triangles[:, 2]))
+    else:
+        repeated = np.zeros(0, dtype=np.int64)
     if len(repeated):
         findings.append(Finding.make("repeated_index", ERROR,
                                      f"{len(repeated)} triangles repeat a vertex", triangles=repeated))
@@ -372,7 +388,6 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
                                          "(--merge-duplicates welds them)", vertices=dup))
             return result
 
-    fast = fast_kernels(m)
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.
@@ -391,7 +406,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         return result
     clockwise = np.flatnonzero(orientation < 0)
     if len(clockwise):
-        triangles = triangles.copy()
+        if not (copy or remapped):  # else they are this call's own copy already
+            triangles = triangles.copy()
         triangles[clockwise, 1], triangles[clockwise, 2] = triangles[clockwise, 2], triangles[clockwise, 1].copy()
         findings.append(Finding.make("reoriented_triangles", WARNING,
                                      f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
@@ -419,8 +435,10 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         return result
 
     mesh = Mesh(points, triangles, pairing.halfedges)
-    used = np.zeros(n, dtype=bool)
-    used[triangles.reshape(-1)] = True
+    if scan is None or remapped:
+        used = np.zeros(n, dtype=bool)
+        used[triangles.reshape(-1)] = True
+    # (else the scan marked them: reorienting keeps each triangle's vertices)
     representative = result.vertex_map == np.arange(n)
     result.unused_points = np.flatnonzero(~used & representative)
 
