@@ -25,7 +25,10 @@ import os
 import threading
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ._kernels import (
     UNDECIDED,
@@ -64,6 +67,36 @@ _INCIRCLE = 6
 
 _LOW32 = (1 << 32) - 1
 
+# How many triangles or half-edges ahead the loops ask for the random reads
+# they will make (vertex ids in random order make every step wait on memory).
+_AHEAD = 32
+
+
+@intrinsic
+def _prefetch(typingctx, arr, idx):
+    """Ask the CPU to fetch ``arr[idx]`` (row ``idx`` of a 2-d array) into cache; no effect on results.
+
+    The LLVM ``llvm.prefetch`` hint, as in :mod:`delcheck._repair_kernels`;
+    ``idx`` must be in range.
+    """
+    if not isinstance(arr, types.Array):
+        return None
+    sig = types.void(arr, types.intp)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0")
+        # read, high temporal locality, data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
 
 @njit(cache=True, nogil=True)
 def _orient_range(points, triangles, out, t0, t1, plain):
@@ -74,6 +107,11 @@ def _orient_range(points, triangles, out, t0, t1, plain):
     w = workspace()
     status = 0
     for t in range(t0, t1):
+        u = t + _AHEAD
+        if u < t1:
+            _prefetch(points, triangles[u, 0])
+            _prefetch(points, triangles[u, 1])
+            _prefetch(points, triangles[u, 2])
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
         ax, ay, bx, by, cx, cy = points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1]
         if plain:
@@ -91,6 +129,9 @@ def _count_range(flat, counts, e0, e1):
     """counts[v] = how many half-edges e0..e1-1 have v as their smaller endpoint."""
     counts[:] = 0
     for e in range(e0, e1):
+        f = e + 2 * _AHEAD
+        if f < e1:
+            _prefetch(counts, min(flat[f], flat[f - 2 if f % 3 == 2 else f + 1]))
         en = e - 2 if e % 3 == 2 else e + 1
         counts[min(flat[e], flat[en])] += 1
 
@@ -121,6 +162,14 @@ def _offsets(counts):
 def _scatter_range(flat, cursor, bucket, e0, e1):
     """Half-edges e0..e1-1 into their buckets, one packed word each: (larger endpoint, direction, id)."""
     for e in range(e0, e1):
+        # The cursor two steps ahead, then the bucket slot it points at (exact
+        # unless the vertex recurs in between: then a slot or so off).
+        f = e + 2 * _AHEAD
+        if f < e1:
+            _prefetch(cursor, min(flat[f], flat[f - 2 if f % 3 == 2 else f + 1]))
+        f = e + _AHEAD
+        if f < e1:
+            _prefetch(bucket, cursor[min(flat[f], flat[f - 2 if f % 3 == 2 else f + 1])])
         en = e - 2 if e % 3 == 2 else e + 1
         a, b = flat[e], flat[en]
         lo = min(a, b)
@@ -132,7 +181,9 @@ def _scatter_range(flat, cursor, bucket, e0, e1):
 def _match_range(ends, bucket, halfedges, v0, v1):
     """Twins within the buckets of vertices v0..v1-1 (each read sequentially).
 
-    Returns 0, or 1 when an edge is used three times or twice in one direction.
+    Writes ``halfedges`` of every half-edge in these buckets (-1 when it has
+    no twin). Returns 0, or 1 when an edge is used three times or twice in
+    one direction (then some entries are left unwritten).
     """
     for v in range(v0, v1):
         end = ends[v]
@@ -153,6 +204,8 @@ def _match_range(ends, bucket, halfedges, v0, v1):
                 halfedges[e] = f
                 halfedges[f] = e
                 bucket[mate] = -1
+            else:
+                halfedges[word & _LOW32] = -1  # every half-edge is written once (no fill before)
     return 0
 
 
@@ -160,6 +213,18 @@ def _match_range(ends, bucket, halfedges, v0, v1):
 def _incircle_range(points, flat, halfedges, out, e0, e1, plain):
     w = workspace()
     for e in range(e0, e1):
+        # The twin's far vertex two steps ahead, its point and this triangle's one step ahead.
+        f = e + 4 * _AHEAD
+        if f < e1:
+            twin = halfedges[f]
+            if twin > f:
+                _prefetch(flat, twin + 2 if twin % 3 == 0 else twin - 1)
+        f = e + 2 * _AHEAD
+        if f < e1:
+            twin = halfedges[f]
+            if twin > f:
+                _prefetch(points, flat[twin + 2 if twin % 3 == 0 else twin - 1])
+            _prefetch(points, flat[f])
         twin = halfedges[e]
         if twin <= e:
             out[e] = -1
@@ -367,7 +432,7 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
     points = np.ascontiguousarray(points)
     triangles = np.ascontiguousarray(triangles, dtype=np.int64)
     orientation = np.empty(len(triangles), dtype=np.int8)
-    halfedges = np.full(3 * len(triangles), -1, dtype=np.int64)
+    halfedges = np.empty(3 * len(triangles), dtype=np.int64)  # all written when pairing succeeds
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
     parts = _default_parts() if parts is None else parts
     if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True,
@@ -394,7 +459,7 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | No
         for the findings) or a vertex has too many edges for this method.
     """
     triangles = np.ascontiguousarray(triangles, dtype=np.int64)
-    halfedges = np.full(triangles.size, -1, dtype=np.int64)
+    halfedges = np.empty(triangles.size, dtype=np.int64)  # all written when pairing succeeds
     points = np.empty((int(n_points), 2))  # only its length is read
     unused = np.empty(0, dtype=np.int8)
     parts = _default_parts() if parts is None else parts
