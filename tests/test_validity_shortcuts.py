@@ -52,8 +52,8 @@ def cases():
     pts, tris = meshgen.random_delaunay(200, seed=3)
     yield "random", pts, tris, {}, True
     yield "all used, concave", *l_shape(), {}, False
-    yield "all used, collinear points on hull edges", np.array(
-        [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]]), np.array([[0, 1, 4], [1, 3, 4], [1, 2, 3]]), {}, True
+    collinear = np.array([[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+    yield "all used, collinear points on hull edges", collinear, np.array([[0, 1, 4], [1, 3, 4], [1, 2, 3]]), {}, True
     yield "unused point outside a convex boundary", np.vstack([SQUARE, [[2.0, 0.5]]]), SQUARE_TRIS, {}, False
     yield "unused point inside", np.vstack([SQUARE, [[0.5, 0.25]]]), SQUARE_TRIS, {}, True
     yield "unused point on a boundary edge", np.vstack([SQUARE, [[1.0, 0.5]]]), SQUARE_TRIS, {}, True
@@ -117,15 +117,16 @@ def bad_inputs():
     t[:5, 0] = 300 + np.arange(5)
     yield "merged duplicates", d, t, {"merge_duplicates": True}
     q = int(tris[0, 0])
-    yield "merged, a vertex used only through its duplicate", np.vstack([pts, pts[[q]]]), np.where(tris == q, 300, tris), \
-        {"merge_duplicates": True}
+    yield "merged, a vertex used only through its duplicate", np.vstack([pts, pts[[q]]]), \
+        np.where(tris == q, 300, tris), {"merge_duplicates": True}
     yield "unused points", np.vstack([pts, [[0.5, 0.5], [3.0, 3.0]]]), tris, {}
     yield "unused merged", np.vstack([pts, [[3.0, 3.0], [3.0, 3.0]]]), tris, {"merge_duplicates": True}
     r = tris.copy()
     r[::3] = r[::3, ::-1]
     yield "reoriented", pts, r, {}
     yield "reoriented, no copy", pts, r, {"copy": False}
-    yield "reoriented, merged", d, np.where(np.arange(len(t))[:, None] % 3 == 0, t[:, ::-1], t), {"merge_duplicates": True}
+    every_third = np.arange(len(t))[:, None] % 3 == 0
+    yield "reoriented, merged", d, np.where(every_third, t[:, ::-1], t), {"merge_duplicates": True}
     yield "int32", pts, r.astype(np.int32), {}
     yield "int32, no copy", pts, r.astype(np.int32), {"copy": False}
     yield "not contiguous", pts, np.asfortranarray(r), {}

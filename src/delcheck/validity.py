@@ -439,10 +439,15 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         used = np.zeros(n, dtype=bool)
         used[triangles.reshape(-1)] = True
     # (else the scan marked them: reorienting keeps each triangle's vertices)
-    representative = result.vertex_map == np.arange(n)
-    result.unused_points = np.flatnonzero(~used & representative)
+    if remapped:
+        representative = result.vertex_map == np.arange(n)
+        result.unused_points = np.flatnonzero(~used & representative)
+        point_ids = np.flatnonzero(representative)
+    else:  # vertex_map is the identity: every vertex stands for itself
+        result.unused_points = np.flatnonzero(~used)
+        point_ids = None
 
-    overlap, is_hull = _check_boundary(mesh, np.flatnonzero(representative), all_used=not len(result.unused_points))
+    overlap, is_hull = _check_boundary(mesh, point_ids, all_used=not len(result.unused_points))
     if overlap is not None:
         findings.append(overlap)
         return result
@@ -451,7 +456,7 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     return result
 
 
-def _check_boundary(mesh: Mesh, point_ids: np.ndarray, all_used: bool = False) -> tuple[Finding | None, bool]:
+def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = False) -> tuple[Finding | None, bool]:
     """The global overlap test and the convex-hull test, from the boundary loops.
 
     Parameters
@@ -459,9 +464,9 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray, all_used: bool = False) -
     mesh : Mesh
         Counter-clockwise triangles whose interior edges are paired in
         opposite directions.
-    point_ids : ndarray of int64
+    point_ids : ndarray of int64 or None
         Increasing ids of the points whose convex hull the boundary is
-        compared with.
+        compared with; None for all of them.
     all_used : bool, default False
         Every point of ``point_ids`` is a vertex of some triangle. Then a
         boundary that is one convex loop winding once is the hull, and the
@@ -526,10 +531,12 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray, all_used: bool = False) -
     return None, False
 
 
-def _hull_of(points: np.ndarray, point_ids: np.ndarray) -> np.ndarray:
-    """:func:`convex_hull` of the points ``point_ids`` (increasing), as ids of ``points``."""
+def _hull_of(points: np.ndarray, point_ids: np.ndarray | None) -> np.ndarray:
+    """:func:`convex_hull` of the points ``point_ids`` (increasing; None: all), as ids of ``points``."""
     # All of them means every point, in order (no copy).
-    return convex_hull(points) if len(point_ids) == len(points) else point_ids[convex_hull(points[point_ids])]
+    if point_ids is None or len(point_ids) == len(points):
+        return convex_hull(points)
+    return point_ids[convex_hull(points[point_ids])]
 
 
 def is_valid(points: np.ndarray, triangles: np.ndarray) -> bool:
