@@ -8,11 +8,18 @@ through the exact kernels of :mod:`delcheck._kernels`; a call they cannot
 decide (coordinates spanning extreme exponent ranges) is marked
 ``UNDECIDED`` here and settled by the caller with the Python-integer path.
 
+Before them, :func:`scan_arrays` copies the triangles and flags, in one
+pass, what the validation's cheap numpy tests would find (non-finite
+coordinates, indices out of range, repeated indices), so those tests run
+only to explain a flag.
+
 Every step of the check (orientation, pairing, in-circle signs) is a call
 of one compiled entry point, :func:`_check_part`, split into parts run on
 as many threads (the kernels release the GIL), each part taking a slice of
 the triangles and their half-edges. The arrays are the same whatever the
-split.
+split. Vertex ids in random order make these loops wait on memory; they ask
+for the reads they will make a few dozen iterations ahead (a prefetch hint,
+no effect on results).
 
 numba is imported only when this module is, so small meshes and ``--help``
 never pay for it.
@@ -191,12 +198,12 @@ def _match_range(ends, bucket, halfedges, v0, v1):
             word = bucket[p]
             if word < 0:
                 continue  # already paired
-            hi, up = word >> 33, (word >> 32) & 1
+            hi = word >> 33
             mate = -1
             for q in range(p + 1, end):
                 other = bucket[q]
-                if other >= 0 and other >> 33 == hi:
-                    if mate != -1 or (other >> 32) & 1 == up:
+                if other >> 33 == hi:  # (a paired word, -1, gives -1: one branch, not two)
+                    if mate != -1 or ((other ^ word) >> 32) & 1 == 0:  # a third use, or the same direction
                         return 1
                     mate = q
             if mate != -1:
