@@ -165,4 +165,19 @@ def test_scan_arrays_flags():
     assert np.array_equal(out, tris) and not np.shares_memory(out, tris) and out.dtype == np.int64
     assert used.tolist() == [True, True, True, False]
     out, flags, used = fast.scan_arrays(pts[:3], tris[:1], copy=False)
-    assert flags == 0 and np.shares_memory(out, tris)
+    assert flags == fast.PLAIN and np.shares_memory(out, tris)
+
+
+@pytest.mark.parametrize("value", [0.0, -0.0, 1.0, 2.0**-197, -(2.0**248), 2.0**-198, 2.0**248 * (1 + 2.0**-52), 5e-324,
+                                   np.inf, np.nan])
+@pytest.mark.parametrize("column", [0, 1])
+def test_scan_arrays_plain_flag_is_plain_range(value, column):
+    # check_arrays takes the scan's flag for plain_range: unguarded filters on it.
+    fast = pytest.importorskip("delcheck._fastcheck")
+    from delcheck._kernels import plain_range
+
+    pts = np.array([[1.0, 1.0], [0.5, 3.0], [2.0, 2.0]])
+    pts[1, column] = value
+    _, flags, _ = fast.scan_arrays(pts, np.array([[0, 1, 2]]))
+    assert bool(flags & fast.PLAIN) == bool(plain_range(pts))
+    assert bool(flags & fast.NONFINITE) == (not np.isfinite(value))

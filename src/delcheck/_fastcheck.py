@@ -38,6 +38,8 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ._kernels import (
+    _PLAIN_HI,
+    _PLAIN_LO,
     UNDECIDED,
     incircle_nb_plain_ws,
     incircle_nb_ws,
@@ -48,12 +50,15 @@ from ._kernels import (
 )
 
 __all__ = ["scan_arrays", "check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
-           "not_strictly_inside_fast", "UNDECIDED", "NONFINITE", "OUT_OF_RANGE", "REPEATED"]
+           "not_strictly_inside_fast", "UNDECIDED", "NONFINITE", "OUT_OF_RANGE", "REPEATED",
+           "PLAIN"]
 
-# Flags of :func:`scan_arrays`: what the numpy passes of the validation must explain.
+# Flags of :func:`scan_arrays`: what the numpy passes of the validation must
+# explain, and PLAIN for :func:`check_arrays`.
 NONFINITE = 1
 OUT_OF_RANGE = 2
 REPEATED = 4
+PLAIN = 8
 
 
 # A vertex with more incident edges than this sends pairing to the numpy path
@@ -249,7 +254,7 @@ def _incircle_range(points, flat, halfedges, out, e0, e1, plain):
 
 
 @njit(cache=True, nogil=True)
-def _check_part(step, part, parts, points, triangles, orientation, halfedges, signs, counts, bucket):
+def _check_part(step, part, parts, points, triangles, orientation, halfedges, signs, counts, bucket, plain):
     """Part ``part`` of ``parts`` of one step of the check (see :func:`_check_steps`).
 
     A part takes the triangles ``[m*part/parts, m*(part+1)/parts)`` and their
@@ -257,13 +262,14 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
     ``bucket``. ``counts`` has one row per part; ``_OFFSETS`` is one call
     (part 0) that reads every row. Returns 0, or 1 when some triangle is not
     strictly counter-clockwise or undecided (``_ORIENT``, ``_ORIENT_COUNT``),
-    2 when pairing failed (``_OFFSETS``, ``_MATCH``).
+    2 when pairing failed (``_OFFSETS``, ``_MATCH``). ``plain``: every
+    coordinate is within :func:`delcheck._kernels.plain_range`.
     """
     flat = triangles.reshape(-1)
     m = triangles.shape[0]
     t0, t1 = m * part // parts, m * (part + 1) // parts
     if step == _ORIENT or step == _ORIENT_COUNT:
-        if _orient_range(points, triangles, orientation, t0, t1, plain_range(points)) != 0:
+        if _orient_range(points, triangles, orientation, t0, t1, plain) != 0:
             return 1
     if step == _COUNT or step == _ORIENT_COUNT:
         _count_range(flat, counts[part], 3 * t0, 3 * t1)
@@ -279,7 +285,7 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
         if _match_range(ends, bucket, halfedges, v0, v1) != 0:
             return 2
     elif step == _INCIRCLE:
-        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1, plain_range(points))
+        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1, plain)
     return 0
 
 
@@ -287,13 +293,21 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
 def _scan(points, source, triangles, used, copy):
     """The pass of :func:`scan_arrays`; returns its flags."""
     status = 0
+    plain = True
     for i in range(points.shape[0]):
         for j in range(points.shape[1]):
-            if not math.isfinite(points[i, j]):
+            x = points[i, j]
+            if not math.isfinite(x):
                 status = NONFINITE
+                plain = False
                 break
+            a = abs(x)
+            if j < 2 and a != 0.0 and not (_PLAIN_LO <= a <= _PLAIN_HI):  # as plain_range
+                plain = False
         if status != 0:
             break
+    if plain:
+        status |= PLAIN
     n = points.shape[0]
     for t in range(source.shape[0]):
         a, b, c = source[t, 0], source[t, 1], source[t, 2]
@@ -333,7 +347,9 @@ def scan_arrays(points: np.ndarray, triangles: np.ndarray, *, copy: bool = True)
     flags : int
         ``NONFINITE`` when some coordinate is NaN or infinite, ``OUT_OF_RANGE``
         when some index is outside ``[0, n)``, ``REPEATED`` when a triangle
-        with indices in range repeats one; 0 when none.
+        with indices in range repeats one. Without ``NONFINITE``, ``PLAIN``
+        exactly when :func:`delcheck._kernels.plain_range` holds (the
+        ``plain`` of :func:`check_arrays`).
     used : ndarray of bool, shape (n,)
         The vertices of the triangles whose indices are all in range.
     """
@@ -385,19 +401,22 @@ def _in_parts(step: int, parts: int, *args) -> list[int]:
 
 
 def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *, orient: bool, pair: bool,
-                 incircle: bool) -> int:
+                 incircle: bool, plain: bool | None = None) -> int:
     """Orientation, pairing and in-circle signs, each step split over ``parts`` threads.
 
     Stops after the orientation (returns 1) when some triangle is not strictly
     counter-clockwise, and after the pairing (returns 2) when it fails;
     returns 0 when every step asked for ran. The arrays are the same for
-    every ``parts``.
+    every ``parts``. ``plain``: :func:`delcheck._kernels.plain_range` of
+    ``points``, when the caller knows it (else computed here, once).
     """
     if parts < 1:
         raise ValueError("parts must be at least 1")
+    if plain is None:
+        plain = bool(plain_range(points)) if orient or incircle else False  # (pairing reads no point)
     counts = np.empty((parts, len(points) if pair else 0), dtype=np.int64)
     bucket = np.empty(len(halfedges) if pair else 0, dtype=np.int64)
-    args = (points, triangles, orientation, halfedges, signs, counts, bucket)
+    args = (points, triangles, orientation, halfedges, signs, counts, bucket, bool(plain))
     first = _ORIENT_COUNT if orient and pair else (_ORIENT if orient else _COUNT)
     if (orient or pair) and any(_in_parts(first, parts, *args)):
         return 1
@@ -410,11 +429,12 @@ def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *
         del args, bucket  # its memory is free again for the signs' step and the caller
     if incircle:
         _in_parts(_INCIRCLE, parts, points, triangles, orientation, halfedges, signs, counts,
-                  np.empty(0, dtype=np.int64))
+                  np.empty(0, dtype=np.int64), bool(plain))
     return 0
 
 
-def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None, incircle: bool = True):
+def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None, incircle: bool = True,
+                 plain: bool | None = None):
     """Orientation, twins and in-circle signs of a mesh in one compiled pass.
 
     Parameters
@@ -426,6 +446,9 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
         use two cores, else 1. The result does not depend on it.
     incircle : bool, default True
         With False, the in-circle step is skipped and ``signs`` is None.
+    plain : bool, optional
+        :func:`delcheck._kernels.plain_range` of ``points``, when known
+        (:func:`scan_arrays` gives it); by default computed here.
 
     Returns
     -------
@@ -443,7 +466,7 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
     parts = _default_parts() if parts is None else parts
     if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True,
-                    incircle=incircle):
+                    incircle=incircle, plain=plain):
         return orientation, None, None
     return orientation, halfedges, signs if incircle else None
 

@@ -391,8 +391,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.
-        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles, incircle=signs,
-                                                                          parts=parts)
+        orientation, halfedges, result.halfedge_signs = fast.check_arrays(
+            points, triangles, incircle=signs, parts=parts, plain=None if scan is None else bool(scan & fast.PLAIN))
         undecided = np.flatnonzero(orientation == fast.UNDECIDED)
         if len(undecided):
             t = triangles[undecided]
