@@ -71,6 +71,11 @@ def cases():
     yield "holes", pts, tris[np.random.default_rng(0).random(len(tris)) > 0.1], {}, None
     ring, rtris = meshgen.ring_delaunay(40, seed=1, with_center=False)
     yield "ring", ring, rtris, {}, None
+    yield "grid (collinear hull points)", *meshgen.grid(12, 9, 0.1, seed=2), {}, True
+    yield "flipped", pts, meshgen.perturbed(pts, tris, 30, seed=3), {}, True
+    jpts, jtris = meshgen.jittered_grid(10, 10, 0.2, seed=4)
+    yield "jittered grid, one triangle removed", jpts, jtris[1:], {}, None
+    yield "jittered grid, a corner point unused", np.vstack([jpts, jpts.min(axis=0) - 1]), jtris, {}, False
 
 
 @pytest.mark.parametrize("fast", [False, True], ids=["numpy", "compiled"])
