@@ -8,11 +8,18 @@ through the exact kernels of :mod:`delcheck._kernels`; a call they cannot
 decide (coordinates spanning extreme exponent ranges) is marked
 ``UNDECIDED`` here and settled by the caller with the Python-integer path.
 
+Before them, :func:`scan_arrays` copies the triangles and flags, in one
+pass, what the validation's cheap numpy tests would find (non-finite
+coordinates, indices out of range, repeated indices), so those tests run
+only to explain a flag.
+
 Every step of the check (orientation, pairing, in-circle signs) is a call
 of one compiled entry point, :func:`_check_part`, split into parts run on
 as many threads (the kernels release the GIL), each part taking a slice of
 the triangles and their half-edges. The arrays are the same whatever the
-split.
+split. Vertex ids in random order make these loops wait on memory; they ask
+for the reads they will make a few dozen iterations ahead (a prefetch hint,
+no effect on results).
 
 numba is imported only when this module is, so small meshes and ``--help``
 never pay for it.
@@ -20,13 +27,19 @@ never pay for it.
 
 from __future__ import annotations
 
+import math
 import os
 import threading
 
 import numpy as np
-from numba import njit
+from llvmlite import ir
+from numba import njit, types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 from ._kernels import (
+    _PLAIN_HI,
+    _PLAIN_LO,
     UNDECIDED,
     incircle_nb_plain_ws,
     incircle_nb_ws,
@@ -36,8 +49,16 @@ from ._kernels import (
     workspace,
 )
 
-__all__ = ["check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
-           "not_strictly_inside_fast", "UNDECIDED"]
+__all__ = ["scan_arrays", "check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
+           "not_strictly_inside_fast", "UNDECIDED", "NONFINITE", "OUT_OF_RANGE", "REPEATED",
+           "PLAIN"]
+
+# Flags of :func:`scan_arrays`: what the numpy passes of the validation must
+# explain, and PLAIN for :func:`check_arrays`.
+NONFINITE = 1
+OUT_OF_RANGE = 2
+REPEATED = 4
+PLAIN = 8
 
 
 # A vertex with more incident edges than this sends pairing to the numpy path
@@ -58,6 +79,36 @@ _INCIRCLE = 6
 
 _LOW32 = (1 << 32) - 1
 
+# How many triangles or half-edges ahead the loops ask for the random reads
+# they will make (vertex ids in random order make every step wait on memory).
+_AHEAD = 32
+
+
+@intrinsic
+def _prefetch(typingctx, arr, idx):
+    """Ask the CPU to fetch ``arr[idx]`` (row ``idx`` of a 2-d array) into cache; no effect on results.
+
+    The LLVM ``llvm.prefetch`` hint, as in :mod:`delcheck._repair_kernels`;
+    ``idx`` must be in range.
+    """
+    if not isinstance(arr, types.Array):
+        return None
+    sig = types.void(arr, types.intp)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0")
+        # read, high temporal locality, data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
 
 @njit(cache=True, nogil=True)
 def _orient_range(points, triangles, out, t0, t1, plain):
@@ -68,6 +119,11 @@ def _orient_range(points, triangles, out, t0, t1, plain):
     w = workspace()
     status = 0
     for t in range(t0, t1):
+        u = t + _AHEAD
+        if u < t1:
+            _prefetch(points, triangles[u, 0])
+            _prefetch(points, triangles[u, 1])
+            _prefetch(points, triangles[u, 2])
         a, b, c = triangles[t, 0], triangles[t, 1], triangles[t, 2]
         ax, ay, bx, by, cx, cy = points[a, 0], points[a, 1], points[b, 0], points[b, 1], points[c, 0], points[c, 1]
         if plain:
@@ -85,6 +141,9 @@ def _count_range(flat, counts, e0, e1):
     """counts[v] = how many half-edges e0..e1-1 have v as their smaller endpoint."""
     counts[:] = 0
     for e in range(e0, e1):
+        f = e + 2 * _AHEAD
+        if f < e1:
+            _prefetch(counts, min(flat[f], flat[f - 2 if f % 3 == 2 else f + 1]))
         en = e - 2 if e % 3 == 2 else e + 1
         counts[min(flat[e], flat[en])] += 1
 
@@ -115,6 +174,14 @@ def _offsets(counts):
 def _scatter_range(flat, cursor, bucket, e0, e1):
     """Half-edges e0..e1-1 into their buckets, one packed word each: (larger endpoint, direction, id)."""
     for e in range(e0, e1):
+        # The cursor two steps ahead, then the bucket slot it points at (exact
+        # unless the vertex recurs in between: then a slot or so off).
+        f = e + 2 * _AHEAD
+        if f < e1:
+            _prefetch(cursor, min(flat[f], flat[f - 2 if f % 3 == 2 else f + 1]))
+        f = e + _AHEAD
+        if f < e1:
+            _prefetch(bucket, cursor[min(flat[f], flat[f - 2 if f % 3 == 2 else f + 1])])
         en = e - 2 if e % 3 == 2 else e + 1
         a, b = flat[e], flat[en]
         lo = min(a, b)
@@ -126,7 +193,9 @@ def _scatter_range(flat, cursor, bucket, e0, e1):
 def _match_range(ends, bucket, halfedges, v0, v1):
     """Twins within the buckets of vertices v0..v1-1 (each read sequentially).
 
-    Returns 0, or 1 when an edge is used three times or twice in one direction.
+    Writes ``halfedges`` of every half-edge in these buckets (-1 when it has
+    no twin). Returns 0, or 1 when an edge is used three times or twice in
+    one direction (then some entries are left unwritten).
     """
     for v in range(v0, v1):
         end = ends[v]
@@ -134,12 +203,12 @@ def _match_range(ends, bucket, halfedges, v0, v1):
             word = bucket[p]
             if word < 0:
                 continue  # already paired
-            hi, up = word >> 33, (word >> 32) & 1
+            hi = word >> 33
             mate = -1
             for q in range(p + 1, end):
                 other = bucket[q]
-                if other >= 0 and other >> 33 == hi:
-                    if mate != -1 or (other >> 32) & 1 == up:
+                if other >> 33 == hi:  # (a paired word, -1, gives -1: one branch, not two)
+                    if mate != -1 or ((other ^ word) >> 32) & 1 == 0:  # a third use, or the same direction
                         return 1
                     mate = q
             if mate != -1:
@@ -147,6 +216,8 @@ def _match_range(ends, bucket, halfedges, v0, v1):
                 halfedges[e] = f
                 halfedges[f] = e
                 bucket[mate] = -1
+            else:
+                halfedges[word & _LOW32] = -1  # every half-edge is written once (no fill before)
     return 0
 
 
@@ -154,6 +225,18 @@ def _match_range(ends, bucket, halfedges, v0, v1):
 def _incircle_range(points, flat, halfedges, out, e0, e1, plain):
     w = workspace()
     for e in range(e0, e1):
+        # The twin's far vertex two steps ahead, its point and this triangle's one step ahead.
+        f = e + 4 * _AHEAD
+        if f < e1:
+            twin = halfedges[f]
+            if twin > f:
+                _prefetch(flat, twin + 2 if twin % 3 == 0 else twin - 1)
+        f = e + 2 * _AHEAD
+        if f < e1:
+            twin = halfedges[f]
+            if twin > f:
+                _prefetch(points, flat[twin + 2 if twin % 3 == 0 else twin - 1])
+            _prefetch(points, flat[f])
         twin = halfedges[e]
         if twin <= e:
             out[e] = -1
@@ -171,7 +254,7 @@ def _incircle_range(points, flat, halfedges, out, e0, e1, plain):
 
 
 @njit(cache=True, nogil=True)
-def _check_part(step, part, parts, points, triangles, orientation, halfedges, signs, counts, bucket):
+def _check_part(step, part, parts, points, triangles, orientation, halfedges, signs, counts, bucket, plain):
     """Part ``part`` of ``parts`` of one step of the check (see :func:`_check_steps`).
 
     A part takes the triangles ``[m*part/parts, m*(part+1)/parts)`` and their
@@ -179,13 +262,14 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
     ``bucket``. ``counts`` has one row per part; ``_OFFSETS`` is one call
     (part 0) that reads every row. Returns 0, or 1 when some triangle is not
     strictly counter-clockwise or undecided (``_ORIENT``, ``_ORIENT_COUNT``),
-    2 when pairing failed (``_OFFSETS``, ``_MATCH``).
+    2 when pairing failed (``_OFFSETS``, ``_MATCH``). ``plain``: every
+    coordinate is within :func:`delcheck._kernels.plain_range`.
     """
     flat = triangles.reshape(-1)
     m = triangles.shape[0]
     t0, t1 = m * part // parts, m * (part + 1) // parts
     if step == _ORIENT or step == _ORIENT_COUNT:
-        if _orient_range(points, triangles, orientation, t0, t1, plain_range(points)) != 0:
+        if _orient_range(points, triangles, orientation, t0, t1, plain) != 0:
             return 1
     if step == _COUNT or step == _ORIENT_COUNT:
         _count_range(flat, counts[part], 3 * t0, 3 * t1)
@@ -201,8 +285,84 @@ def _check_part(step, part, parts, points, triangles, orientation, halfedges, si
         if _match_range(ends, bucket, halfedges, v0, v1) != 0:
             return 2
     elif step == _INCIRCLE:
-        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1, plain_range(points))
+        _incircle_range(points, flat, halfedges, signs, 3 * t0, 3 * t1, plain)
     return 0
+
+
+@njit(cache=True, nogil=True)
+def _scan(points, source, triangles, used, copy):
+    """The pass of :func:`scan_arrays`; returns its flags."""
+    status = 0
+    plain = True
+    for i in range(points.shape[0]):
+        for j in range(points.shape[1]):
+            x = points[i, j]
+            if not math.isfinite(x):
+                status = NONFINITE
+                plain = False
+                break
+            a = abs(x)
+            if j < 2 and a != 0.0 and not (_PLAIN_LO <= a <= _PLAIN_HI):  # as plain_range
+                plain = False
+        if status != 0:
+            break
+    if plain:
+        status |= PLAIN
+    n = points.shape[0]
+    for t in range(source.shape[0]):
+        a, b, c = source[t, 0], source[t, 1], source[t, 2]
+        if copy:
+            triangles[t, 0], triangles[t, 1], triangles[t, 2] = a, b, c
+        if a < 0 or a >= n or b < 0 or b >= n or c < 0 or c >= n:
+            status |= OUT_OF_RANGE
+            continue
+        if a == b or b == c or a == c:
+            status |= REPEATED
+        used[a] = True
+        used[b] = True
+        used[c] = True
+    return status
+
+
+def scan_arrays(points: np.ndarray, triangles: np.ndarray, *, copy: bool = True):
+    """The int64 triangles and the cheap checks of every coordinate and index, in one pass.
+
+    The checks of :func:`delcheck.validity.validate` before the orientation,
+    each a numpy pass over the arrays there, share this one pass (with the
+    copy) and only flag; the caller's numpy passes then explain a flag.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (n, k)
+    triangles : ndarray of int, shape (m, 3)
+        Never written into.
+    copy : bool, default True
+        As for :func:`delcheck.validity.validate`: with False, int64
+        ``triangles`` are returned themselves.
+
+    Returns
+    -------
+    triangles : ndarray of int64, shape (m, 3)
+        ``triangles.astype(np.int64, copy=copy)``.
+    flags : int
+        ``NONFINITE`` when some coordinate is NaN or infinite, ``OUT_OF_RANGE``
+        when some index is outside ``[0, n)``, ``REPEATED`` when a triangle
+        with indices in range repeats one. Without ``NONFINITE``, ``PLAIN``
+        exactly when :func:`delcheck._kernels.plain_range` holds (the
+        ``plain`` of :func:`check_arrays`).
+    used : ndarray of bool, shape (n,)
+        The vertices of the triangles whose indices are all in range.
+    """
+    points = np.ascontiguousarray(points, dtype=np.float64)
+    copying = copy and triangles.dtype == np.int64 and triangles.flags.c_contiguous
+    if copying:
+        source, out = triangles, np.empty(triangles.shape, dtype=np.int64)  # the pass copies
+    else:
+        out = triangles.astype(np.int64, copy=copy)
+        source = np.ascontiguousarray(out)
+    used = np.zeros(len(points), dtype=np.bool_)
+    flags = int(_scan(points, source, out if copying else source, used, copying))
+    return out, flags, used
 
 
 def _default_parts() -> int:
@@ -241,19 +401,22 @@ def _in_parts(step: int, parts: int, *args) -> list[int]:
 
 
 def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *, orient: bool, pair: bool,
-                 incircle: bool) -> int:
+                 incircle: bool, plain: bool | None = None) -> int:
     """Orientation, pairing and in-circle signs, each step split over ``parts`` threads.
 
     Stops after the orientation (returns 1) when some triangle is not strictly
     counter-clockwise, and after the pairing (returns 2) when it fails;
     returns 0 when every step asked for ran. The arrays are the same for
-    every ``parts``.
+    every ``parts``. ``plain``: :func:`delcheck._kernels.plain_range` of
+    ``points``, when the caller knows it (else computed here, once).
     """
     if parts < 1:
         raise ValueError("parts must be at least 1")
+    if plain is None:
+        plain = bool(plain_range(points)) if orient or incircle else False  # (pairing reads no point)
     counts = np.empty((parts, len(points) if pair else 0), dtype=np.int64)
     bucket = np.empty(len(halfedges) if pair else 0, dtype=np.int64)
-    args = (points, triangles, orientation, halfedges, signs, counts, bucket)
+    args = (points, triangles, orientation, halfedges, signs, counts, bucket, bool(plain))
     first = _ORIENT_COUNT if orient and pair else (_ORIENT if orient else _COUNT)
     if (orient or pair) and any(_in_parts(first, parts, *args)):
         return 1
@@ -266,11 +429,12 @@ def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *
         del args, bucket  # its memory is free again for the signs' step and the caller
     if incircle:
         _in_parts(_INCIRCLE, parts, points, triangles, orientation, halfedges, signs, counts,
-                  np.empty(0, dtype=np.int64))
+                  np.empty(0, dtype=np.int64), bool(plain))
     return 0
 
 
-def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None, incircle: bool = True):
+def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None, incircle: bool = True,
+                 plain: bool | None = None):
     """Orientation, twins and in-circle signs of a mesh in one compiled pass.
 
     Parameters
@@ -282,6 +446,9 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
         use two cores, else 1. The result does not depend on it.
     incircle : bool, default True
         With False, the in-circle step is skipped and ``signs`` is None.
+    plain : bool, optional
+        :func:`delcheck._kernels.plain_range` of ``points``, when known
+        (:func:`scan_arrays` gives it); by default computed here.
 
     Returns
     -------
@@ -295,11 +462,11 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
     points = np.ascontiguousarray(points)
     triangles = np.ascontiguousarray(triangles, dtype=np.int64)
     orientation = np.empty(len(triangles), dtype=np.int8)
-    halfedges = np.full(3 * len(triangles), -1, dtype=np.int64)
+    halfedges = np.empty(3 * len(triangles), dtype=np.int64)  # all written when pairing succeeds
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
     parts = _default_parts() if parts is None else parts
     if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True,
-                    incircle=incircle):
+                    incircle=incircle, plain=plain):
         return orientation, None, None
     return orientation, halfedges, signs if incircle else None
 
@@ -322,7 +489,7 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | No
         for the findings) or a vertex has too many edges for this method.
     """
     triangles = np.ascontiguousarray(triangles, dtype=np.int64)
-    halfedges = np.full(triangles.size, -1, dtype=np.int64)
+    halfedges = np.empty(triangles.size, dtype=np.int64)  # all written when pairing succeeds
     points = np.empty((int(n_points), 2))  # only its length is read
     unused = np.empty(0, dtype=np.int8)
     parts = _default_parts() if parts is None else parts
@@ -493,6 +660,7 @@ def warm_up() -> None:
     """
     points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
     triangles = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    scan_arrays(points, triangles)
     check_arrays(points, triangles, parts=1)
     angles = np.arange(16) * (np.pi / 8)
     hull_candidates_fast(points, np.stack([np.cos(angles), np.sin(angles)], axis=1))

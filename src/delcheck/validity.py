@@ -328,19 +328,32 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         ``mesh`` is None when an error finding makes the input unusable.
     """
     points = np.asarray(points, dtype=np.float64)
-    triangles = np.asarray(triangles).reshape(-1, 3).astype(np.int64, copy=copy)
+    triangles = np.asarray(triangles).reshape(-1, 3)
     n, m = len(points), len(triangles)
     findings: list[Finding] = []
     result = Validation(mesh=None, findings=findings, vertex_map=np.arange(n))
 
-    bad = np.flatnonzero(~np.isfinite(points).all(axis=1))
+    fast = fast_kernels(m)
+    if fast is not None and points.ndim == 2:
+        # One compiled pass copies the triangles and flags what the numpy passes
+        # below test (they run only to explain a flag), and marks used vertices.
+        triangles, scan, used = fast.scan_arrays(points, triangles, copy=copy)
+    else:
+        triangles, scan, used = triangles.astype(np.int64, copy=copy), None, None
+    remapped = False  # the triangles are no longer the scanned ones
+
+    bad = (np.flatnonzero(~np.isfinite(points).all(axis=1)) if scan is None or scan & fast.NONFINITE
+           else np.zeros(0, dtype=np.int64))
     if len(bad):
         findings.append(Finding.make("nonfinite_coordinates", ERROR,
                                      f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad))
     if m == 0:
         findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
         return result
-    in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
+    if scan is None:
+        in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
+    else:
+        in_range = not scan & fast.OUT_OF_RANGE
     out = np.zeros(0, dtype=np.int64) if in_range else np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
     if len(out):
         findings.append(Finding.make("index_out_of_range", ERROR,
@@ -355,10 +368,13 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
             findings.append(Finding.make("merged_duplicates", WARNING,
                                          f"{len(merged)} vertices with repeated coordinates were merged",
                                          vertices=merged))
-            triangles = vertex_map[triangles]
+            triangles, remapped = vertex_map[triangles], True
         result.vertex_map = vertex_map
-    repeated = np.flatnonzero((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
-                              | (triangles[:, 0] == triangles[:, 2]))
+    if scan is None or remapped or scan & fast.REPEATED:
+        repeated = np.flatnonzero((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
+                                  | (triangles[:, 0] == triangles[:, 2]))
+    else:
+        repeated = np.zeros(0, dtype=np.int64)
     if len(repeated):
         findings.append(Finding.make("repeated_index", ERROR,
                                      f"{len(repeated)} triangles repeat a vertex", triangles=repeated))
@@ -372,12 +388,11 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
                                          "(--merge-duplicates welds them)", vertices=dup))
             return result
 
-    fast = fast_kernels(m)
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.
-        orientation, halfedges, result.halfedge_signs = fast.check_arrays(points, triangles, incircle=signs,
-                                                                          parts=parts)
+        orientation, halfedges, result.halfedge_signs = fast.check_arrays(
+            points, triangles, incircle=signs, parts=parts, plain=None if scan is None else bool(scan & fast.PLAIN))
         undecided = np.flatnonzero(orientation == fast.UNDECIDED)
         if len(undecided):
             t = triangles[undecided]
@@ -391,7 +406,8 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         return result
     clockwise = np.flatnonzero(orientation < 0)
     if len(clockwise):
-        triangles = triangles.copy()
+        if not (copy or remapped):  # else they are this call's own copy already
+            triangles = triangles.copy()
         triangles[clockwise, 1], triangles[clockwise, 2] = triangles[clockwise, 2], triangles[clockwise, 1].copy()
         findings.append(Finding.make("reoriented_triangles", WARNING,
                                      f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
@@ -419,12 +435,19 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         return result
 
     mesh = Mesh(points, triangles, pairing.halfedges)
-    used = np.zeros(n, dtype=bool)
-    used[triangles.reshape(-1)] = True
-    representative = result.vertex_map == np.arange(n)
-    result.unused_points = np.flatnonzero(~used & representative)
+    if scan is None or remapped:
+        used = np.zeros(n, dtype=bool)
+        used[triangles.reshape(-1)] = True
+    # (else the scan marked them: reorienting keeps each triangle's vertices)
+    if remapped:
+        representative = result.vertex_map == np.arange(n)
+        result.unused_points = np.flatnonzero(~used & representative)
+        point_ids = np.flatnonzero(representative)
+    else:  # vertex_map is the identity: every vertex stands for itself
+        result.unused_points = np.flatnonzero(~used)
+        point_ids = None
 
-    overlap, is_hull = _check_boundary(mesh, np.flatnonzero(representative))
+    overlap, is_hull = _check_boundary(mesh, point_ids, all_used=not len(result.unused_points))
     if overlap is not None:
         findings.append(overlap)
         return result
@@ -433,8 +456,29 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
     return result
 
 
-def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, bool]:
-    """The global overlap test and the convex-hull test, from the boundary loops."""
+def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = False) -> tuple[Finding | None, bool]:
+    """The global overlap test and the convex-hull test, from the boundary loops.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        Counter-clockwise triangles whose interior edges are paired in
+        opposite directions.
+    point_ids : ndarray of int64 or None
+        Increasing ids of the points whose convex hull the boundary is
+        compared with; None for all of them.
+    all_used : bool, default False
+        Every point of ``point_ids`` is a vertex of some triangle. Then a
+        boundary that is one convex loop winding once is the hull, and the
+        hull is not computed.
+
+    Returns
+    -------
+    overlap : Finding or None
+        The ``overlapping_triangles`` error, if any.
+    is_hull : bool
+        The covered region is the convex hull of the points of ``point_ids``.
+    """
     points, halfedges, tris = mesh.points, mesh.halfedges, mesh.triangles.reshape(-1)
     boundary = np.flatnonzero(halfedges < 0)
     seg = np.stack([tris[boundary], tris[next_halfedge(boundary)]], axis=1)
@@ -442,8 +486,6 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
     labels = _cycle_labels(successor)
     loops = np.unique(labels)
 
-    # point_ids is increasing: all of them means every point, in order (no copy)
-    hull = convex_hull(points) if len(point_ids) == len(points) else point_ids[convex_hull(points[point_ids])]
     if len(loops) == 1:
         a, b, c = seg[:, 0], seg[:, 1], seg[successor, 1]
         turn = orient2d(points[a], points[b], points[c])
@@ -455,7 +497,11 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
         # loop winds once when the direction enters the upper half-plane once.
         upper = (d[:, 1] > 0) | ((d[:, 1] == 0) & (d[:, 0] > 0))
         turns_up = int(np.count_nonzero(upper[successor] & ~upper))
-        if convex and turns_up == 1 and np.isin(hull, seg[:, 0]).all():
+        # Such a loop bounds a convex polygon that the triangles cover exactly
+        # once (the winding identity above), so each triangle's vertices lie in
+        # it. When every point is one of them, the points' hull is the polygon,
+        # whose corners are loop vertices: the hull test can only pass.
+        if convex and turns_up == 1 and (all_used or np.isin(_hull_of(points, point_ids), seg[:, 0]).all()):
             return None, True
 
     touching = _segments_touching(points, seg)
@@ -483,6 +529,14 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray) -> tuple[Finding | None, 
                 f"{w} times: the triangles overlap",
                 vertices=np.unique(seg[members]), triangles=np.unique(boundary[members] // 3)), False
     return None, False
+
+
+def _hull_of(points: np.ndarray, point_ids: np.ndarray | None) -> np.ndarray:
+    """:func:`convex_hull` of the points ``point_ids`` (increasing; None: all), as ids of ``points``."""
+    # All of them means every point, in order (no copy).
+    if point_ids is None or len(point_ids) == len(points):
+        return convex_hull(points)
+    return point_ids[convex_hull(points[point_ids])]
 
 
 def is_valid(points: np.ndarray, triangles: np.ndarray) -> bool:
