@@ -15,6 +15,7 @@ from __future__ import annotations
 import sys
 import time
 from contextlib import contextmanager, nullcontext
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -1489,3 +1490,43 @@ def test_regions_respect_the_flip_limit():
     w, done = _flips(pts, T0, H0, signs, regions=False, limit=100)
     assert not done and w.flips > 0  # stopped (then finished by the second lawson() call)
     assert tri_set(w.T[: 3 * w.m].reshape(-1, 3)) == tri_set(meshgen.scipy_delaunay(pts))
+
+
+def test_warm_up_loads_what_a_large_flips_only_repair_calls():
+    """The preload's repair kernels have the real calls' types: the repair itself adds no specialization.
+
+    In a fresh interpreter, so that no earlier test has loaded the real calls' code already.
+    """
+    import subprocess
+    import textwrap
+
+    script = textwrap.dedent("""
+        import sys
+        sys.path.insert(0, sys.argv[1])
+        from numba.core.dispatcher import Dispatcher
+        import meshgen
+        import delcheck._dispatch as dispatch
+        import delcheck.repair as rep
+        from delcheck import _repair_kernels as rk
+
+        rep.warm_up()
+        kernels = {name: k for name, k in vars(rk).items() if isinstance(k, Dispatcher)}
+        loaded = {name: set(k.signatures) for name, k in kernels.items()}
+        used = ["edge_flags", "lawson_region", "seed_deferred", "lawson", "flip_stats", "check_flipped"]
+        assert all(loaded[name] for name in used), [n for n in used if not loaded[n]]
+        dispatch.FAST_MIN_TRIANGLES = 0
+        rep.FAR_MIN_TRIANGLES = 0
+        rep._Speculation.available = staticmethod(lambda: True)
+        seen = []
+        real = rep._check_flips
+        rep._check_flips = lambda *a: seen.append(real(*a)) or seen[-1]
+        pts, tris = meshgen.random_delaunay(400, 12)
+        r = rep.repair(pts, meshgen.perturbed(pts, tris, 50, 12))
+        assert seen and seen[0] is not None and r.flips > 0
+        added = [n for n in used if set(kernels[n].signatures) != loaded[n]]
+        assert not added, added
+        print("ok")
+    """)
+    here = str(Path(__file__).parent)
+    done = subprocess.run([sys.executable, "-c", script, here], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]

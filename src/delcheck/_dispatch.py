@@ -27,26 +27,28 @@ def fast_kernels(n_triangles: int):
     return _fastcheck
 
 
-def preload(readers: tuple[str, ...] = ()) -> None:
+def preload(readers: tuple[str, ...] = (), repair: bool = False) -> None:
     """Load the compiled kernels in a background thread, once per process.
 
     For a caller about to read a mesh that may be large: importing numba and
     loading the cached kernels (about 0.4 s, mostly Python) then overlaps the
     read, and the first :func:`fast_kernels` call finds them ready (a call
     made while they load waits for them). ``readers``: file formats about to
-    be read (``"obj"``), whose compiled reader kernels are loaded first.
+    be read (``"obj"``), whose compiled reader kernels are loaded first;
+    ``repair``: then those of a large repair's flips and self-check
+    (:func:`delcheck.repair.warm_up`), while the check's kernels run.
     Nothing happens under ``DELCHECK_NUMBA=0``; a failure is left for
     :func:`fast_kernels` to meet.
     """
     global _preloading
     if _preloading is not None or os.environ.get("DELCHECK_NUMBA", "1") == "0":
         return
-    _preloading = threading.Thread(target=_load_kernels, args=(tuple(readers),), name="delcheck-preload",
+    _preloading = threading.Thread(target=_load_kernels, args=(tuple(readers), repair), name="delcheck-preload",
                                    daemon=True)
     _preloading.start()
 
 
-def _load_kernels(readers: tuple[str, ...]) -> None:
+def _load_kernels(readers: tuple[str, ...], repair: bool) -> None:
     try:
         if "obj" in readers:
             from . import formats
@@ -55,5 +57,9 @@ def _load_kernels(readers: tuple[str, ...]) -> None:
         from . import _fastcheck
 
         _fastcheck.warm_up()
+        if repair:
+            from . import repair as _repair
+
+            _repair.warm_up()
     except Exception:  # noqa: BLE001 - numba missing or broken: the numpy paths are complete
         pass

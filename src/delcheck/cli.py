@@ -185,11 +185,12 @@ def verify(files, constrained, merge_duplicates, tolerance_deg, max_rows, method
 _PRELOAD_BYTES = 4_000_000
 
 
-def _preload_kernels(paths) -> None:
+def _preload_kernels(paths, repair: bool = False) -> None:
     """Start loading the compiled kernels in the background if a file is large.
 
     Loading numba and its cached kernels takes about 0.4 s, mostly in Python;
-    the file is read meanwhile, mostly outside the GIL.
+    the file is read meanwhile, mostly outside the GIL. ``repair``: the flip
+    loop's kernels too, loaded while the input is checked.
     """
     large = []
     for path in paths:
@@ -201,7 +202,7 @@ def _preload_kernels(paths) -> None:
     if large:
         from ._dispatch import preload
 
-        preload(tuple(large))
+        preload(tuple(large), repair=repair)
 
 
 @main.command()
@@ -319,7 +320,7 @@ def repair(input_file, output_file, constrained, rebuild, merge_duplicates, in_p
     if output_file is not None and not in_place and _same_file(input_file, output_file):
         raise click.UsageError(f"OUT is IN ({output_file}): refusing to overwrite the input without --in-place")
 
-    _preload_kernels([input_file])
+    _preload_kernels([input_file], repair=True)
 
     def job():
         from .repair import repair_file

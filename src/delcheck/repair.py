@@ -1843,6 +1843,29 @@ def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, h
         raise InternalError("repair result is not constrained Delaunay: " + ", ".join(problems))
 
 
+def warm_up() -> None:
+    """Load (or compile) the kernels of a large flips-only repair, on a tiny mesh.
+
+    :func:`delcheck._dispatch.preload` runs this in a background thread while
+    the input is checked. It takes the same steps as :func:`_repair_in_place`
+    and :func:`_self_check` on that path, so the arguments have the types of
+    the real calls and those find the loaded code.
+    """
+    points = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    tris = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    halfedges = np.array([-1, 5, -1, -1, -1, 1], dtype=np.int64)
+    signs = np.array([-1, 1, -1, -1, -1, -1], dtype=np.int8)  # edge 1-2 fails: one flip
+    w = _Work(points, tris.copy(), halfedges.copy(), len(tris), adopt=True)
+    _rk.edge_flags(halfedges, signs)
+    w.push_failing(signs)
+    w.start_tracking()
+    w.split_first_pass(threaded=False)
+    w.lawson(limit=10)
+    w.lawson()
+    _flip_stats(w, tris, len(points))
+    _check_flips(points, w.T[:6].reshape(-1, 3), w.H[:6], (tris, signs), _boundary_keys(tris, halfedges, 4))
+
+
 def _carry_cell_data(data: dict, source: np.ndarray) -> dict:
     """Cell data for the output triangles: kept where a triangle is unchanged.
 
