@@ -233,12 +233,12 @@ def test_large_input_starts_the_kernel_preload(tmp_path, monkeypatch):
     from delcheck import _dispatch, cli
 
     calls = []
-    monkeypatch.setattr(_dispatch, "preload", lambda readers=(): calls.append(readers))
+    monkeypatch.setattr(_dispatch, "preload", lambda readers=(), repair=False: calls.append((readers, repair)))
     pts, tris = meshgen.random_delaunay(200, seed=5)
     src = meshgen.write(tmp_path / "in.ply", pts, tris, "ply")
     monkeypatch.setattr(cli, "_PRELOAD_BYTES", 1)
     code, _, _ = run("repair", "--dry-run", src)
-    assert code == 0 and calls == [("ply",)]
+    assert code == 0 and calls == [(("ply",), True)]  # with the flip loop's kernels
     calls.clear()
     monkeypatch.setattr(cli, "_PRELOAD_BYTES", src.stat().st_size + 1)
     code, _, _ = run("repair", "--dry-run", src)
