@@ -145,3 +145,15 @@ def test_plain_range_bounds():
     assert plain_range(inside)
     for bad in (2.0**-198, 2.0**248 * (1 + 2.0**-52), np.inf, np.nan, 5e-324):
         assert not plain_range(np.array([[1.0, 1.0], [bad, 1.0]]))
+
+
+def test_pairing_declines_beyond_its_packed_words(monkeypatch):
+    """Vertex and half-edge ids beyond what a bucket word packs go to the numpy path (None), not overflow."""
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, 1.0]])
+    tris = np.array([[0, 1, 2], [1, 3, 2]], dtype=np.int64)
+    assert fast.pair_halfedges_fast(tris, 4) is not None
+    monkeypatch.setattr(fast, "_MAX_PACKED_VERTEX", 3)
+    assert fast.pair_halfedges_fast(tris, 4) is None and fast.check_arrays(pts, tris)[1] is None
+    monkeypatch.undo()
+    monkeypatch.setattr(fast, "_MAX_PACKED_HALFEDGE", 5)
+    assert fast.pair_halfedges_fast(tris, 4) is None

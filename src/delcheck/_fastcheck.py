@@ -64,6 +64,9 @@ PLAIN = 8
 # A vertex with more incident edges than this sends pairing to the numpy path
 # (the per-vertex matching below is quadratic in the vertex degree).
 _MAX_BUCKET = 256
+# A bucket word packs (larger vertex id << 33) | (direction << 32) | half-edge id in an int64.
+_MAX_PACKED_VERTEX = (1 << 30) - 1
+_MAX_PACKED_HALFEDGE = (1 << 32) - 1
 
 # The steps of the check, each one call of :func:`_check_part` (one dispatcher
 # for all of them: numba loads each cached dispatcher separately, 0.04-0.08 s
@@ -421,6 +424,8 @@ def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *
     if (orient or pair) and any(_in_parts(first, parts, *args)):
         return 1
     if pair:
+        if len(points) > _MAX_PACKED_VERTEX or len(halfedges) > _MAX_PACKED_HALFEDGE:
+            return 2  # beyond the packed bucket words: the numpy path pairs them
         if _check_part(_OFFSETS, 0, parts, *args) != 0:
             return 2
         _in_parts(_SCATTER, parts, *args)
