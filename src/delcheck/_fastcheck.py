@@ -32,12 +32,10 @@ import os
 import threading
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit
 
 from ._kernels import (
+    _prefetch,
     _PLAIN_HI,
     _PLAIN_LO,
     UNDECIDED,
@@ -85,33 +83,6 @@ _LOW32 = (1 << 32) - 1
 # How many triangles or half-edges ahead the loops ask for the random reads
 # they will make (vertex ids in random order make every step wait on memory).
 _AHEAD = 32
-
-
-@intrinsic
-def _prefetch(typingctx, arr, idx):
-    """Ask the CPU to fetch ``arr[idx]`` (row ``idx`` of a 2-d array) into cache; no effect on results.
-
-    The LLVM ``llvm.prefetch`` hint, as in :mod:`delcheck._repair_kernels`;
-    ``idx`` must be in range.
-    """
-    if not isinstance(arr, types.Array):
-        return None
-    sig = types.void(arr, types.intp)
-
-    def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
-        i8p = ir.IntType(8).as_pointer()
-        i32 = ir.IntType(32)
-        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
-                                            "llvm.prefetch.p0")
-        # read, high temporal locality, data cache
-        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
-        return context.get_dummy_value()
-
-    return sig, codegen
-
 
 @njit(cache=True, nogil=True)
 def _orient_range(points, triangles, out, t0, t1, plain):

@@ -127,6 +127,34 @@ __all__ = [
 UNDECIDED = 2
 """Kernel result meaning "not decided here: use the Python-integer path"."""
 
+
+@intrinsic
+def _prefetch(typingctx, arr, idx):
+    """Ask the CPU to fetch ``arr[idx]`` (row ``idx`` of a 2-d array) into cache: no effect on results.
+
+    The LLVM ``llvm.prefetch`` hint, for the compiled loops of
+    :mod:`delcheck._fastcheck` and :mod:`delcheck._repair_kernels`, whose random
+    reads wait on memory; ``idx`` must be in range.
+    """
+    if not isinstance(arr, types.Array):
+        return None
+    sig = types.void(arr, types.intp)
+
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+                                            "llvm.prefetch.p0")
+        # read, high temporal locality, data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
 # Literal copies of delcheck.predicates' constants (numba freezes globals into
 # the on-disk cache, which is keyed on this file; tests assert they agree).
 _EPS = 1.1102230246251565e-16  # 2**-53

@@ -16,12 +16,10 @@ slower path that settles such calls in Python.
 from __future__ import annotations
 
 import numpy as np
-from llvmlite import ir
-from numba import njit, types
-from numba.core import cgutils
-from numba.extending import intrinsic
+from numba import njit
 
 from ._kernels import (
+    _prefetch,
     _FILTER_FAIL,
     UNDECIDED,
     WORKSPACE_SIZE,
@@ -30,31 +28,6 @@ from ._kernels import (
     incircle_nb_ws,
     orient2d_nb_ws,
 )
-
-# ---------------------------------------------------------------------------
-# A memory prefetch hint (no effect on results)
-
-
-@intrinsic
-def _prefetch(typingctx, arr, idx):
-    """Ask the CPU to fetch ``arr[idx]`` into cache (LLVM ``llvm.prefetch``); ``idx`` must be in range."""
-    if not isinstance(arr, types.Array):
-        return None
-    sig = types.void(arr, types.intp)
-
-    def codegen(context, builder, signature, args):
-        aryty = signature.args[0]
-        ary = context.make_array(aryty)(context, builder, args[0])
-        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
-        i8p = ir.IntType(8).as_pointer()
-        i32 = ir.IntType(32)
-        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
-                                            "llvm.prefetch.p0")
-        # read, high temporal locality, data cache
-        builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
-        return context.get_dummy_value()
-
-    return sig, codegen
 
 
 # ---------------------------------------------------------------------------
