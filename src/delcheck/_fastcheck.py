@@ -63,8 +63,9 @@ PLAIN = 8
 # (the per-vertex matching below is quadratic in the vertex degree).
 _MAX_BUCKET = 256
 # A bucket word packs (larger vertex id << 33) | (direction << 32) | half-edge id in an int64.
+_LOW32 = (1 << 32) - 1
 _MAX_PACKED_VERTEX = (1 << 30) - 1
-_MAX_PACKED_HALFEDGE = (1 << 32) - 1
+_MAX_PACKED_HALFEDGE = _LOW32
 
 # The steps of the check, each one call of :func:`_check_part` (one dispatcher
 # for all of them: numba loads each cached dispatcher separately, 0.04-0.08 s
@@ -77,8 +78,6 @@ _OFFSETS = 3
 _SCATTER = 4
 _MATCH = 5
 _INCIRCLE = 6
-
-_LOW32 = (1 << 32) - 1
 
 # How many triangles or half-edges ahead the loops ask for the random reads
 # they will make (vertex ids in random order make every step wait on memory).
