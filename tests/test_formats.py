@@ -1,4 +1,4 @@
-"""The fast OBJ, OFF and PLY readers and the binary PLY writer agree with meshio.
+"""The fast OBJ, OFF and PLY readers and writers agree with meshio.
 
 Every corpus file is read twice, by the fast reader (called directly, so that a
 decline fails the test) and by :func:`delcheck.io.read_mesh` with the fast path
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib
+import io
 import re
 import time
 from pathlib import Path
@@ -542,12 +543,216 @@ def test_fast_ply_writer_declines_what_it_does_not_write_like_meshio(tmp_path, p
     assert not (tmp_path / "t.ply").exists()
 
 
-def test_fast_writer_only_for_binary_ply(tmp_path):
+def test_fast_writers_only_for_their_formats_and_types(tmp_path):
     pts, tris = np.eye(3), np.array([[0, 1, 2]], dtype=np.int32)
-    assert not formats.write(tmp_path / "t.ply", "ply", pts, tris, binary=False)
     assert not formats.write(tmp_path / "t.vtk", "vtk", pts, tris)
-    assert not formats.write(tmp_path / "t.ply", "ply", pts, tris.astype(np.int64))  # write_mesh passes int32
+    for binary in (True, False):  # write_mesh passes int32 for PLY
+        assert not formats.write(tmp_path / "t.ply", "ply", pts, tris.astype(np.int64), binary=binary)
     assert not list(tmp_path.iterdir())
+
+
+# ---------------------------------------------------------------------------
+# Text writers (OBJ, OFF, ASCII PLY): meshio's bytes but for the comment line
+
+TEXT_WRITERS = [("obj", True), ("off", True), ("ply", False)]
+TEXT_IDS = ["obj", "off", "ply-ascii"]
+
+
+def _unstamped(data: bytes, fmt: str) -> bytes:
+    """The file without the writer's comment line (meshio's holds its version and the time)."""
+    if fmt == "ply":
+        return _stamp_free(data)
+    lines = data.split(b"\n")
+    at = 0 if fmt == "obj" else 1  # OBJ: the first line; OFF: the line after "OFF"
+    assert lines[at].startswith(b"# ")
+    return b"\n".join(lines[:at] + lines[at + 1:])
+
+
+def write_text_both(directory: Path, fmt: str, binary: bool, pts, tris, pdata=None, name="m"):
+    """formats.write and meshio's writer on the same data, as write_mesh passes it: (fast, meshio)."""
+    pts = np.asarray(pts, dtype=np.float64)
+    if pts.shape[1] == 2:  # as write_mesh pads for OBJ, OFF and PLY
+        pts = np.column_stack([pts, np.zeros(len(pts))])
+    tris = np.asarray(tris).astype(np.int32 if fmt == "ply" else np.int64).reshape(-1, 3)
+    fast, slow = directory / f"{name}-fast.{fmt}", directory / f"{name}-meshio.{fmt}"
+    assert formats.write(fast, fmt, pts, tris, pdata or {}, binary=binary)
+    kwargs = {"binary": binary} if fmt == "ply" else {}
+    with mock.patch("warnings.warn"):
+        meshio.write(slow, meshio.Mesh(pts, [("triangle", tris)], point_data=dict(pdata or {})), file_format=fmt, **kwargs)
+    assert b"written by delcheck" in fast.read_bytes()[:200] and b"meshio" in slow.read_bytes()[:200]
+    assert _unstamped(fast.read_bytes(), fmt) == _unstamped(slow.read_bytes(), fmt)
+    return fast, slow
+
+
+EXTREMES = [0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 2.225073858507201e-308, 1.7976931348623157e308,
+            -1.7976931348623157e308, 1e16, 9999999999999998.0, 1e15, 1e-5, 1e-4, 0.0001, 9.999999999999999e-5,
+            2.0**53, 2.0**53 + 2, 9007199254740993.0, 2.0**63, 2.0**64, 1e22, 1e23, 0.1, 1 / 3, 123456789.123456789]
+
+
+def extreme_points(n: int = 60, seed: int = 0) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    pts = rng.standard_normal((n, 3)) * 10.0 ** rng.integers(-20, 20, (n, 3))
+    flat = pts.ravel()
+    flat[: len(EXTREMES)] = EXTREMES
+    flat[len(EXTREMES): 2 * len(EXTREMES)] = np.negative(EXTREMES)
+    return pts
+
+
+def test_float_text_is_meshios_format_of_numpy_floats():
+    """meshio writes f"{x}" / "{}".format(x) of numpy floats; the writers use %r of tolist() values."""
+    rng = np.random.default_rng(5)
+    bit_patterns = rng.integers(0, 2**64, 20_000, dtype=np.uint64).view(np.float64)
+    powers = 10.0 ** np.arange(-323, 309, dtype=np.float64)
+    corpus = np.concatenate([
+        EXTREMES, np.negative(EXTREMES), bit_patterns[np.isfinite(bit_patterns)], powers, np.nextafter(powers, 0),
+        np.nextafter(powers, np.inf), np.ldexp(1.0, np.arange(-1074, 1024)),  # every power of two, subnormals included
+        rng.integers(1, 2**52, 2000).astype(np.float64) * 5e-324,  # subnormals
+        np.arange(-2000, 2000) / 8.0, 2.0**53 + np.arange(-8, 9), rng.standard_normal(2000)])
+    corpus = corpus[: len(corpus) // 3 * 3].reshape(-1, 3)
+    out = io.BytesIO()
+    formats.write_rows(out, "v %r %r %r\n", [corpus])  # the writers' formatting, in blocks
+    fast = out.getvalue().decode()
+    assert fast == "".join([f"v {p[0]} {p[1]} {p[2]}\n" for p in corpus])  # meshio's OBJ writer
+    fmt = " ".join(["{}"] * 3)
+    assert fast == "".join(["v " + fmt.format(*row) + "\n" for row in corpus])  # meshio's OFF and PLY writers
+    assert fast == "".join(["v " + " ".join(str(x) for x in row) + "\n" for row in corpus])  # numpy's str()
+    # float32 point data as float64 repr, integers of every size as %d: meshio's "{}".format of numpy scalars
+    f32 = rng.integers(0, 2**32, 20_000, dtype=np.uint64).astype(np.uint32).view(np.float32)
+    f32 = f32[np.isfinite(f32)]
+    ints = [np.array([np.iinfo(t).min, -1 if np.iinfo(t).min else 1, 0, np.iinfo(t).max], dtype=t)
+            for t in (np.int8, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64)]
+    out = io.BytesIO()
+    formats.write_rows(out, "%r" + " %d" * len(ints) + "\n", [f32[:4].astype(np.float64), *ints])
+    rows = np.rec.fromarrays([f32[:4], *ints])  # as meshio's ASCII PLY writer builds them
+    assert out.getvalue().decode() == "".join([" ".join(["{}"] * len(rows[0])).format(*row) + "\n" for row in rows])
+    out = io.BytesIO()
+    formats.write_rows(out, "%r\n", [f32.astype(np.float64)])
+    assert out.getvalue().decode() == "".join([f"{x}\n" for x in f32])
+
+
+@pytest.mark.parametrize("fmt,binary", TEXT_WRITERS, ids=TEXT_IDS)
+def test_fast_text_writer_matches_meshio_bytes_and_reads_back(tmp_path, fmt, binary):
+    rng = np.random.default_rng(7)
+    pts = extreme_points()
+    tris = rng.integers(0, len(pts), (90, 3))
+    pdata = {"h": rng.standard_normal(60), "k": np.arange(60, dtype=np.int32) - 30, "s": np.arange(60, dtype=np.uint16), "f": rng.random(60).astype(np.float32),
+             "u": np.arange(60, dtype=np.uint64) + np.uint64(2**53 - 60), "b": np.full(60, -128, dtype=np.int8),
+             "vec": rng.standard_normal((60, 3))}
+    fast, _ = write_text_both(tmp_path, fmt, binary, pts, tris, pdata)
+    back = read_meshio(fast)
+    assert np.array_equal(bits(back.points), bits(pts)) and np.array_equal(back.triangles, tris)
+    assert_same_mesh(read_fast(fast, fmt), back)
+    if fmt == "ply":
+        assert sorted(back.point_data) == ["b", "f", "h", "k", "s", "u"]  # multi-component data dropped, as meshio drops it
+        for key in ("h", "k", "u", "b", "s"):
+            assert np.array_equal(back.point_data[key], pdata[key])
+        assert np.array_equal(back.point_data["f"].astype(np.float32), pdata["f"])
+    # integers beyond 2**53 are written exactly (readers go through float64 and do not get them back)
+    write_text_both(tmp_path, fmt, binary, pts, tris, {"u": np.full(60, np.iinfo(np.uint64).max, dtype=np.uint64),
+                                                       "i": np.full(60, np.iinfo(np.int64).min)}, name="big")
+
+
+@pytest.mark.parametrize("fmt,binary", TEXT_WRITERS, ids=TEXT_IDS)
+@pytest.mark.parametrize("m", [0, 1])
+def test_fast_text_writer_2d_points_and_few_or_no_triangles(tmp_path, fmt, binary, m):
+    pts = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, 1e-300]]
+    fast, _ = write_text_both(tmp_path, fmt, binary, pts, [[0, 1, 2]][:m], {"h": np.arange(4.0)})
+    assert_same_mesh(read_fast(fast, fmt), read_meshio(fast))
+    assert read_meshio(fast).triangles.shape == (m, 3)
+
+
+@pytest.mark.parametrize("fmt,binary", TEXT_WRITERS, ids=TEXT_IDS)
+@pytest.mark.parametrize("with_data", [False, True])
+def test_fast_text_writer_in_blocks_matches_meshio_bytes(tmp_path, monkeypatch, fmt, binary, with_data):
+    """The text writers format blocks of rows: every block boundary lands right."""
+    monkeypatch.setattr(formats, "_TEXT_ROWS", 7)  # 50 points, 80 faces: blocks of 7 and a short last one
+    rng = np.random.default_rng(8)
+    pts = extreme_points(50, seed=1)
+    tris = rng.integers(0, 50, (80, 3))
+    pdata = {"h": rng.standard_normal(50), "k": np.arange(50, dtype=np.int32)} if with_data else None
+    write_text_both(tmp_path, fmt, binary, pts, tris, pdata)
+    write_text_both(tmp_path, fmt, binary, np.asfortranarray(pts), tris, pdata, name="f")  # not C-contiguous
+    write_text_both(tmp_path, fmt, binary, pts[:14], tris[tris.max(axis=1) < 14][:7], pdata and {k: v[:14] for k, v in pdata.items()},
+                    name="exact")  # whole blocks only
+
+
+_POINTS = np.eye(3)
+_TRIS = np.array([[0, 1, 2]])
+
+
+def _with(**kw):
+    case = {"pts": _POINTS, "tris": _TRIS, "pdata": {}}
+    case.update(kw)
+    return case
+
+
+TEXT_DECLINES = {
+    "nan": _with(pts=np.array([[0.0, 0.0, 0.0], [1.0, np.nan, 0.0], [0.0, 1.0, 0.0]])),
+    "inf": _with(pts=np.array([[0.0, 0.0, 0.0], [1.0, 0.0, np.inf], [0.0, 1.0, 0.0]])),
+    "-inf": _with(pts=np.array([[-np.inf, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])),
+    "no-points": _with(pts=np.zeros((0, 3)), tris=np.zeros((0, 3), dtype=np.int64)),
+    "2d-points": _with(pts=_POINTS[:, :2].copy()),
+    "4-columns": _with(pts=np.eye(3, 4)),
+    "float32-points": _with(pts=_POINTS.astype(np.float32)),
+    "1d-points": _with(pts=np.zeros(9)),
+    "quads": _with(pts=np.eye(4, 3), tris=np.array([[0, 1, 2, 3]])),
+    "lines": _with(tris=np.array([[0, 1]])),
+    "float-indices": _with(tris=_TRIS.astype(np.float64)),
+    "int16-indices": _with(tris=_TRIS.astype(np.int16)),
+    "uint64-indices": _with(tris=_TRIS.astype(np.uint64)),
+    "1d-indices": _with(tris=np.array([0, 1, 2])),
+}
+PLY_TEXT_DECLINES = {
+    "int64-indices": _with(tris=_TRIS.astype(np.int64)),
+    "nan-data": _with(pdata={"h": np.array([0.0, np.nan, 1.0])}),
+    "inf-float32-data": _with(pdata={"h": np.array([0.0, np.inf, 1.0], dtype=np.float32)}),
+    "space-in-name": _with(pdata={"a b": np.arange(3.0)}),
+    "name-x": _with(pdata={"x": np.arange(3.0)}),
+    "bool": _with(pdata={"flag": np.array([True, False, True])}),
+    "complex": _with(pdata={"c": np.arange(3, dtype=np.complex128)}),
+    "strings": _with(pdata={"s": np.array(["a", "b", "c"])}),
+    "int16-data": _with(pdata={"s": np.arange(3, dtype=np.int16)}),  # meshio's ASCII reader does not know "int16"
+    "float16": _with(pdata={"s": np.arange(3, dtype=np.float16)}),
+    "big-endian": _with(pdata={"s": np.arange(3, dtype=">f8")}),
+    "short-data": _with(pdata={"s": np.arange(2.0)}),
+}
+OBJ_DECLINES = {
+    "normals": _with(pdata={"obj:vn": np.eye(3)}),
+    "texture-coordinates": _with(pdata={"obj:vt": np.eye(3)[:, :2].copy()}),
+    "overflowing-index": _with(tris=np.array([[0, 1, np.iinfo(np.int64).max]])),
+    "overflowing-int32-index": _with(tris=np.array([[0, 1, np.iinfo(np.int32).max]], dtype=np.int32)),
+}
+
+
+def _decline_cases():
+    for fmt, binary in TEXT_WRITERS:
+        extra = PLY_TEXT_DECLINES if fmt == "ply" else OBJ_DECLINES if fmt == "obj" else {}
+        for name, case in {**TEXT_DECLINES, **extra}.items():
+            tris = case["tris"]
+            if fmt == "ply" and name != "int64-indices":
+                tris = tris.astype(np.int32) if tris.dtype == np.int64 else tris
+            yield pytest.param(fmt, binary, case["pts"], tris, case["pdata"], id=f"{fmt}-{name}")
+
+
+@pytest.mark.parametrize("fmt,binary,pts,tris,pdata", list(_decline_cases()))
+def test_fast_text_writers_decline_what_they_do_not_write_like_meshio(tmp_path, fmt, binary, pts, tris, pdata):
+    path = tmp_path / f"t.{fmt}"
+    assert not formats.write(path, fmt, pts, tris, pdata, binary=binary)
+    assert not path.exists()
+
+
+@pytest.mark.parametrize("fmt,binary", TEXT_WRITERS, ids=TEXT_IDS)
+def test_declined_text_writes_go_to_meshio(tmp_path, fmt, binary):
+    """Through write_mesh, a declined write is meshio's (its comment line), the others are ours."""
+    pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
+    write_mesh(tmp_path / f"a.{fmt}", pts, [[0, 1, 2]], binary=binary)
+    assert b"written by delcheck" in (tmp_path / f"a.{fmt}").read_bytes()[:100]
+    pts[1, 0] = np.inf
+    try:
+        write_mesh(tmp_path / f"b.{fmt}", pts, [[0, 1, 2]], binary=binary)
+    except Exception:  # noqa: BLE001 - whatever meshio and the read-back make of it
+        return
+    assert b"meshio" in (tmp_path / f"b.{fmt}").read_bytes()[:100]
 
 
 # ---------------------------------------------------------------------------
@@ -672,11 +877,17 @@ def test_write_mesh_round_trip(tmp_path_factory, data):
         m = check_equal(path, "ply")  # meshio writer -> fast reader, and fast writer -> both readers
         assert np.array_equal(bits(m.points), bits(padded)) and np.array_equal(m.triangles, tris)
         assert np.array_equal(bits(m.point_data["h"]), bits(h))
-    # the other text formats, written by meshio, read by the fast readers
-    for suffix in ("obj", "off"):
-        write_mesh(d / f"m.{suffix}", pts, tris)
-        m = check_equal(d / f"m.{suffix}", suffix)
+    # the text formats: the fast writers give meshio's bytes, and write_mesh's files (the fast
+    # writers') read back bit for bit through both readers
+    for fmt, binary in TEXT_WRITERS:
+        write_text_both(d, fmt, binary, pts, tris, {"h": h})
+        path = d / f"m.{fmt}"
+        write_mesh(path, pts, tris, point_data={"h": h}, binary=binary)
+        assert b"written by delcheck" in path.read_bytes()[:100]
+        m = check_equal(path, fmt)
         assert np.array_equal(bits(m.points), bits(padded)) and np.array_equal(m.triangles, tris)
+        if fmt == "ply":
+            assert np.array_equal(bits(m.point_data["h"]), bits(h))
 
 
 @pytest.mark.parametrize("with_data", [False, True])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 import signal
@@ -9,6 +10,7 @@ import stat
 import subprocess
 import sys
 from pathlib import Path
+from unittest import mock
 
 import meshio
 import numpy as np
@@ -112,6 +114,19 @@ def test_msh_means_gmsh(tmp_path):
     assert read_mesh(path).file_format == "gmsh"
 
 
+@pytest.mark.parametrize("name,binary", [("m.obj", True), ("m.off", True), ("m.ply", False), ("m.ply", True)])
+def test_text_formats_written_by_the_fast_writers_read_back_bit_for_bit(tmp_path, name, binary):
+    pts = tricky_points(2)
+    path = tmp_path / name
+    write_mesh(path, pts, fan(30), point_data={"u": np.linspace(-1, 1, 30) / 3}, binary=binary)
+    assert b"written by delcheck" in path.read_bytes()[:100]  # the fast writer, not meshio's
+    for fast in (True, False):
+        with mock.patch.object(dio._fast, "read", return_value=None) if not fast else contextlib.nullcontext():
+            back = read_mesh(path)
+        assert np.array_equal(back.points[:, :2], pts) and np.array_equal(np.signbit(back.points[:, :2]), np.signbit(pts))
+        assert not back.points[:, 2].any() and np.array_equal(back.triangles, fan(30))
+
+
 def test_ply_binary_by_default_and_ascii_on_request(tmp_path):
     write_mesh(tmp_path / "b.ply", tricky_points(3), fan(30))
     write_mesh(tmp_path / "a.ply", tricky_points(3), fan(30), binary=False)
@@ -160,13 +175,16 @@ def test_binary_ply_with_lines_or_cell_data_is_written_by_meshio(tmp_path):
     assert len(read_mesh(path).lines) == 1
 
 
-def test_ply_and_obj_read_and_ply_write_do_not_import_meshio(tmp_path):
+def test_ply_and_obj_read_and_obj_off_ply_write_do_not_import_meshio(tmp_path):
     code = (
         "import sys, numpy as np\n"
         "from delcheck.io import read_mesh, write_mesh\n"
         "pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])\n"
         f"d = {str(tmp_path)!r}\n"
         "write_mesh(d + '/t.ply', pts, np.array([[0, 1, 2]]))\n"
+        "for name in ('w.obj', 'w.off'):\n"
+        "    write_mesh(d + '/' + name, pts, np.array([[0, 1, 2]]))\n"
+        "write_mesh(d + '/w.ply', pts, np.array([[0, 1, 2]]), binary=False)\n"
         "open(d + '/t.obj', 'w').write('v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 3\\n')\n"
         "assert len(read_mesh(d + '/t.ply').triangles) == 1 and len(read_mesh(d + '/t.obj').triangles) == 1\n"
         "assert read_mesh(d + '/t.ply', file_format='ply').file_format == 'ply'\n"
@@ -486,10 +504,10 @@ def test_write_permission_denied_simulated(tmp_path, monkeypatch):
     assert os.listdir(tmp_path) == []
 
 
-@pytest.mark.parametrize("writer", ["fast", "meshio"])
+@pytest.mark.parametrize("writer", ["fast", "fast-ascii", "meshio"])
 @pytest.mark.parametrize("exc", [RuntimeError("disk on fire"), SystemExit(1), KeyboardInterrupt()])
 def test_failed_write_leaves_target_and_no_temp(tmp_path, monkeypatch, exc, writer):
-    # binary PLY goes through the fast writer, ASCII PLY through meshio's
+    # binary and ASCII PLY go through the fast writers; meshio's when they decline
     target = tmp_path / "keep.ply"
     target.write_bytes(b"original content")
     seen = []
@@ -500,11 +518,14 @@ def test_failed_write_leaves_target_and_no_temp(tmp_path, monkeypatch, exc, writ
             f.write(b"ply\nformat binary_little_endian 1.0\nelement vertex 99\n")  # a partial file
         raise exc
 
-    if writer == "fast":
-        import delcheck.formats.ply as fast_ply
+    import delcheck.formats.ply as fast_ply
 
+    if writer == "fast":
         monkeypatch.setattr(fast_ply, "write_binary", partial_then_fail)
+    elif writer == "fast-ascii":
+        monkeypatch.setattr(fast_ply, "write_ascii", partial_then_fail)
     else:
+        monkeypatch.setattr(dio._fast, "write", lambda *args, **kwargs: False)  # the fast writers decline
         monkeypatch.setattr(meshio, "write", partial_then_fail)
     expected = KeyboardInterrupt if isinstance(exc, KeyboardInterrupt) else WriteError
     with pytest.raises(expected):

@@ -11,8 +11,8 @@ meshio prints or warns reaches the user.
 target is either the complete new file or left as it was.
 
 meshio is imported only when it is needed: OBJ, OFF and PLY files that the
-fast readers of :mod:`delcheck.formats` take, and binary PLY output that its
-writer takes, never import it.
+fast readers of :mod:`delcheck.formats` take, and OBJ, OFF and PLY output
+that its writers take, never import it.
 
 :func:`project_to_plane` gives the 2D coordinates a Delaunay check runs on.
 
@@ -663,10 +663,11 @@ def _check_written(tmp: Path, fmt: str, points: np.ndarray, triangles: np.ndarra
 
 def _write_fast(tmp: Path, fmt: str, pts: np.ndarray, blocks: list[tuple[str, np.ndarray]],
                 pdata: dict[str, np.ndarray], cell_data: dict[str, list[np.ndarray]], binary: bool) -> bool:
-    """Write with :func:`delcheck.formats.write` (binary PLY) if it takes this data; False: use meshio.
+    """Write with :func:`delcheck.formats.write` (OBJ, OFF, PLY) if it takes this data; False: use meshio.
 
-    The fast writer produces meshio's layout, which meshio reads back as the
-    same arrays; it takes triangles and one-dimensional point data only.
+    The fast writers produce meshio's bytes (but for the comment line), which
+    meshio reads back as the same arrays; they take triangles, finite
+    coordinates and one-dimensional point data only (no cell data, no lines).
     """
     if len(blocks) != 1 or cell_data:
         return False

@@ -15,11 +15,16 @@ that the caller falls back to meshio. It raises
 the fast path can tell sooner and safely: a header that declares more data than
 the file can hold (meshio would try to allocate it), a truncated file.
 
-:func:`write` writes binary little-endian PLY with :meth:`numpy.ndarray.tobytes`
-in the layout meshio's own writer uses (the same bytes but for the comment
-line), so meshio reads it back identically. :func:`delcheck.io.write_mesh` uses
-it for binary PLY with triangles and plain point data only, which spares
-importing meshio (about 0.1 s); meshio writes everything else.
+:func:`write` writes OBJ, OFF and PLY (binary little-endian and ASCII) with
+numpy and whole-block string formatting, producing the bytes meshio's own
+writers produce for the same data but for the header comment line (meshio's
+version and time stamp; here ``written by delcheck``), so meshio reads them back
+identically. Floats are written as meshio writes them, ``format(x, "")`` of a
+numpy float, which numpy hands to Python's ``float.__format__``: the shortest
+round-trip ``repr``, which ``%r`` of ``tolist()`` values gives too.
+:func:`delcheck.io.write_mesh` uses it for triangles and plain point data with
+finite coordinates only, which spares importing meshio (about 0.1 s) and its
+per-row Python loops; meshio writes everything else.
 
 >>> import os, tempfile
 >>> import numpy as np
@@ -37,9 +42,10 @@ True
 from __future__ import annotations
 
 import importlib
+import itertools
 import os
 import warnings
-from typing import TYPE_CHECKING, Any, Mapping
+from typing import TYPE_CHECKING, Any, BinaryIO, Mapping
 
 import numpy as np
 
@@ -53,8 +59,8 @@ __all__ = ["FAST_READ_FORMATS", "FAST_WRITE_FORMATS", "read", "write"]
 #: meshio format names with a fast reader.
 FAST_READ_FORMATS = frozenset({"obj", "off", "ply"})
 
-#: meshio format names with a fast writer (binary only).
-FAST_WRITE_FORMATS = frozenset({"ply"})
+#: meshio format names with a fast writer.
+FAST_WRITE_FORMATS = frozenset({"obj", "off", "ply"})
 
 
 class _Unsupported(Exception):
@@ -114,14 +120,17 @@ def write(
         The file to create or overwrite (:func:`delcheck.io.write_mesh` passes
         its temporary file).
     file_format : str
-        A meshio format name; only binary ``"ply"`` is written here.
+        A meshio format name; only those in :data:`FAST_WRITE_FORMATS` are written.
     points : ndarray of float64, shape (n, 3)
-    triangles : ndarray of int32, shape (m, 3)
+        Finite, n > 0.
+    triangles : ndarray of int32 (PLY) or int32/int64 (OBJ, OFF), shape (m, 3)
     point_data : dict of str to ndarray, optional
-        Per-vertex arrays of length n. One-dimensional numeric arrays are
-        written as vertex properties; others are dropped, as meshio drops them.
+        Per-vertex arrays of length n. For PLY, one-dimensional numeric arrays
+        are written as vertex properties and others are dropped, as meshio drops
+        them; OFF ignores point data; OBJ ignores it but for ``obj:vn`` and
+        ``obj:vt``, which it leaves to meshio.
     binary : bool, default True
-        ASCII output is left to meshio.
+        Binary or ASCII PLY; ignored by OBJ and OFF (text only).
 
     Returns
     -------
@@ -129,15 +138,101 @@ def write(
         True if the file was written, False if the caller must use meshio
         (nothing was written then).
     """
-    if file_format not in FAST_WRITE_FORMATS or not binary:
+    if file_format not in FAST_WRITE_FORMATS:
         return False
-    from delcheck.formats import ply
-
+    module = importlib.import_module(f"delcheck.formats.{file_format}")
+    writer = module.write_binary if file_format == "ply" and binary else module.write_ascii if file_format == "ply" else module.write
     try:
-        ply.write_binary(path, points, triangles, point_data or {})
+        writer(path, points, triangles, point_data or {})
     except _Unsupported:
         return False
     return True
+
+
+# ---------------------------------------------------------------------------
+# Shared text writing
+
+# Rows per block of the text writers: each block is one ``%`` formatting of a
+# repeated row template (a few MB of text), then one write.
+_TEXT_ROWS = 1 << 16
+
+
+def check_text_points(points: np.ndarray) -> np.ndarray:
+    """The points a text writer takes: float64 (n, 3), n > 0, all finite.
+
+    Parameters
+    ----------
+    points : ndarray
+
+    Returns
+    -------
+    ndarray of float64, shape (n, 3)
+
+    Raises
+    ------
+    _Unsupported
+        Otherwise (meshio writes ``nan`` and ``inf`` as Python spells them, and
+        fails or writes an unreadable file without points: its job).
+    """
+    pts = np.asarray(points)
+    if pts.ndim != 2 or pts.shape[1] != 3 or pts.dtype != np.float64:
+        raise _Unsupported("points are not float64 (n, 3)")
+    if len(pts) == 0:
+        raise _Unsupported("no points")
+    if not np.isfinite(pts).all():
+        raise _Unsupported("non-finite coordinates")
+    return pts
+
+
+def check_text_triangles(triangles: np.ndarray, dtypes: tuple[Any, ...] = (np.int32, np.int64)) -> np.ndarray:
+    """The triangles a text writer takes: shape (m, 3), one of `dtypes`.
+
+    Raises
+    ------
+    _Unsupported
+        Otherwise.
+    """
+    tris = np.asarray(triangles)
+    if tris.ndim != 2 or tris.shape[1] != 3 or not any(tris.dtype == np.dtype(d) for d in dtypes):
+        raise _Unsupported("triangles are not integer (m, 3) of the writer's type")
+    return tris
+
+
+def write_rows(f: BinaryIO, row: str, columns: list[np.ndarray], offset: int = 0) -> None:
+    """Write one line per row: ``row % values``, in blocks of :data:`_TEXT_ROWS` rows.
+
+    Parameters
+    ----------
+    f : binary file
+    row : str
+        A ``%`` template for one line, ending in a newline: ``%r`` for float
+        columns (Python's ``repr``, which is meshio's ``"{}".format`` of a numpy
+        float), ``%d`` for integer columns.
+    columns : list of ndarray
+        Either one 2-D array (every column of one type) or several 1-D arrays of
+        equal length, float64 or integer.
+    offset : int, default 0
+        Added to the values of a single 2-D integer array (OBJ's 1-based
+        indices), in its dtype as meshio's ``c + 1`` does.
+
+    >>> import io
+    >>> f = io.BytesIO()
+    >>> write_rows(f, "%r %d\\n", [np.array([0.1, -0.0, 1e16]), np.array([1, 2, 3])])
+    >>> f.getvalue()
+    b'0.1 1\\n-0.0 2\\n1e+16 3\\n'
+    """
+    n = len(columns[0])
+    full = row * _TEXT_ROWS
+    for start in range(0, n, _TEXT_ROWS):
+        stop = min(n, start + _TEXT_ROWS)
+        if len(columns) == 1:
+            block = columns[0][start:stop]
+            values = (block + offset if offset else block).ravel().tolist()
+        else:
+            lists = [c[start:stop].tolist() for c in columns]
+            values = list(itertools.chain.from_iterable(zip(*lists)))
+        template = full if stop - start == _TEXT_ROWS else row * (stop - start)
+        f.write((template % tuple(values)).encode("ascii"))
 
 
 # ---------------------------------------------------------------------------

@@ -1,4 +1,4 @@
-"""Fast Wavefront OBJ reader, equal to meshio's.
+"""Fast Wavefront OBJ reader and writer, equal to meshio's.
 
 meshio's reader (``meshio/obj/_obj.py``) reads the file line by line in text
 mode and keeps:
@@ -38,6 +38,18 @@ vary, a file without vertices.
 >>> m = read(path)
 >>> m.points.shape, m.triangles.tolist(), m.triangle_data["obj:group_ids"].tolist()
 ((4, 2), [[0, 1, 2], [-5, -3, -2]], [0, 0])
+
+Writing (:func:`write`) produces meshio's writer's bytes (``meshio/obj/_obj.py``)
+but for the first comment line: ``v x y z`` lines with each float as
+``"{}".format`` of a numpy float64 (Python's ``repr``), then ``f i j k`` lines
+with 1-based indices.
+
+>>> write(path, np.array([[0.5, 0.0, -0.0], [1e16, 1e-5, 2.0]]), np.array([[0, 1, 1]]), {})
+>>> print(open(path).read(), end="")
+# written by delcheck
+v 0.5 0.0 -0.0
+v 1e+16 1e-05 2.0
+f 1 2 2
 """
 
 from __future__ import annotations
@@ -45,21 +57,25 @@ from __future__ import annotations
 import locale
 import os
 import re
+from typing import Mapping
 
 import numpy as np
 
 from delcheck.formats import (
     _Unsupported,
+    check_text_points,
+    check_text_triangles,
     gather_lines,
     parse_floats,
     parse_ints,
     split_lines,
     token_positions,
     tokens_per_segment,
+    write_rows,
 )
 from delcheck.io import MeshData
 
-__all__ = ["read"]
+__all__ = ["read", "write"]
 
 # Whitespace for str.split() that is not a line break for readline(): spaces.
 _TO_SPACE = bytes.maketrans(b"\t\x0b\x0c\x1c\x1d\x1e\x1f", b"       ")
@@ -256,3 +272,48 @@ def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarra
     if len(items) != total or np.any(first >= len(numbers)) or np.any(numbers[np.minimum(first, len(numbers) - 1)] != items):
         raise _Unsupported("an f item that starts with '/'")
     return sizes, values[first]
+
+
+# ---------------------------------------------------------------------------
+# Writing
+
+
+def write(
+    path: str | os.PathLike[str],
+    points: np.ndarray,
+    triangles: np.ndarray,
+    point_data: Mapping[str, np.ndarray],
+) -> None:
+    """Write OBJ exactly as meshio 5.3.5 does, but for the first comment line.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Created or truncated.
+    points : ndarray of float64, shape (n, 3)
+        Finite, n > 0; written as ``v x y z`` lines, each coordinate as
+        Python's ``repr`` (meshio's ``f"{p[0]}"`` of a numpy float64 is that).
+    triangles : ndarray of int32 or int64, shape (m, 3)
+        Written as ``f i j k`` lines with 1-based indices (m = 0: none).
+    point_data : dict of str to ndarray
+        Not written (meshio writes none but ``obj:vn`` and ``obj:vt``).
+
+    Raises
+    ------
+    _Unsupported
+        For other points or triangles (shapes, dtypes, non-finite coordinates,
+        no points, an index that overflows when made 1-based), and for
+        ``obj:vn`` or ``obj:vt`` point data: meshio writes them.
+    OSError
+        If the file cannot be written.
+    """
+    if "obj:vn" in point_data or "obj:vt" in point_data:
+        raise _Unsupported("normals or texture coordinates: meshio writes them")
+    pts = check_text_points(points)
+    tris = check_text_triangles(triangles)
+    if tris.size and int(tris.max()) >= np.iinfo(tris.dtype).max:
+        raise _Unsupported("an index that overflows when made 1-based")
+    with open(path, "wb") as f:
+        f.write(b"# written by delcheck\n")
+        write_rows(f, "v %r %r %r\n", [pts])
+        write_rows(f, "f %d %d %d\n", [tris], offset=1)

@@ -1,4 +1,4 @@
-"""Fast OFF reader, equal to meshio's.
+"""Fast OFF reader and writer, equal to meshio's.
 
 meshio's reader (``meshio/off/_off.py``) checks that the first line is ``OFF``,
 skips blank and ``#`` lines, splits the next line on single spaces into
@@ -38,20 +38,39 @@ file, or counts far larger than the file) is a
 >>> m = read(path)
 >>> m.points.tolist(), m.triangles.tolist()
 ([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], [[0, 1, 2]])
+
+Writing (:func:`write`) produces meshio's writer's bytes (``meshio/off/_off.py``)
+but for the comment line: the counts line and a blank line, ``x y z`` lines with
+each float as ``"{}".format`` of a numpy float64 (Python's ``repr``), then
+``3 i j k`` lines; each of the two sections ends with a newline of its own, so
+an empty one is a blank line, as meshio writes it.
+
+>>> write(path, np.array([[0.5, 0.0, -0.0], [1e16, 1e-5, 2.0]]), np.zeros((0, 3), dtype=np.int64), {})
+>>> open(path, "rb").read()
+b'OFF\\n# written by delcheck\\n\\n2 0 0\\n\\n0.5 0.0 -0.0\\n1e+16 1e-05 2.0\\n\\n'
 """
 
 from __future__ import annotations
 
 import os
 import re
+from typing import Mapping
 
 import numpy as np
 
 from delcheck.errors import ReadError
-from delcheck.formats import _Unsupported, parse_floats, parse_ints, token_positions
+from delcheck.formats import (
+    _Unsupported,
+    check_text_points,
+    check_text_triangles,
+    parse_floats,
+    parse_ints,
+    token_positions,
+    write_rows,
+)
 from delcheck.io import MeshData
 
-__all__ = ["read"]
+__all__ = ["read", "write"]
 
 _LINE_END = re.compile(rb"\r\n|\r|\n")
 _MAX_HEADER_LINES = 100_000
@@ -146,3 +165,45 @@ def _readline(data: bytes, pos: int) -> tuple[str, int]:
     m = _LINE_END.search(data, pos)
     end, nxt = (m.start(), m.end()) if m else (len(data), len(data))
     return data[pos:end].decode("ascii"), nxt
+
+
+# ---------------------------------------------------------------------------
+# Writing
+
+
+def write(
+    path: str | os.PathLike[str],
+    points: np.ndarray,
+    triangles: np.ndarray,
+    point_data: Mapping[str, np.ndarray],
+) -> None:
+    """Write OFF exactly as meshio 5.3.5 does, but for the comment line.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Created or truncated.
+    points : ndarray of float64, shape (n, 3)
+        Finite, n > 0; each coordinate as Python's ``repr`` (meshio's
+        ``"{}".format`` of a numpy float64 is that).
+    triangles : ndarray of int32 or int64, shape (m, 3)
+        Written as ``3 i j k`` lines.
+    point_data : dict of str to ndarray
+        Not written (OFF has none).
+
+    Raises
+    ------
+    _Unsupported
+        For other points or triangles (shapes, dtypes, non-finite coordinates,
+        no points): meshio writes them.
+    OSError
+        If the file cannot be written.
+    """
+    pts = check_text_points(points)
+    tris = check_text_triangles(triangles)
+    with open(path, "wb") as f:
+        f.write(f"OFF\n# written by delcheck\n\n{len(pts)} {len(tris)} 0\n\n".encode("ascii"))
+        write_rows(f, "%r %r %r\n", [pts])
+        if not len(tris):
+            f.write(b"\n")  # meshio's "\n".join([]) + "\n"
+        write_rows(f, "3 %d %d %d\n", [tris])

@@ -1,4 +1,4 @@
-"""Fast PLY reader and binary writer, equal to meshio's.
+"""Fast PLY reader and writers, equal to meshio's.
 
 Reading follows meshio's reader (``meshio/ply/_ply.py``) rule for rule:
 
@@ -28,7 +28,10 @@ allocate the declared size first).
 
 Writing (:func:`write_binary`) produces meshio's binary layout: ``double`` x, y,
 z, then the one-dimensional point data as properties, then ``uint8`` counts
-and ``int32`` indices.
+and ``int32`` indices. :func:`write_ascii` produces meshio's ASCII bytes, with
+the same header: one line per vertex (floats as ``"{}".format`` of a numpy
+float, Python's ``repr``; integers in decimal), then ``3 i j k`` lines. Both
+write ``comment written by delcheck`` where meshio writes its version and time.
 
 >>> import os, tempfile
 >>> import numpy as np
@@ -51,10 +54,19 @@ from typing import BinaryIO, Mapping
 import numpy as np
 
 from delcheck.errors import ReadError
-from delcheck.formats import _Unsupported, count_per_segment, parse_floats, parse_ints, token_positions
+from delcheck.formats import (
+    _Unsupported,
+    check_text_points,
+    check_text_triangles,
+    count_per_segment,
+    parse_floats,
+    parse_ints,
+    token_positions,
+    write_rows,
+)
 from delcheck.io import MeshData
 
-__all__ = ["read", "write_binary"]
+__all__ = ["read", "write_ascii", "write_binary"]
 
 # meshio's ASCII type table (ply_to_numpy_dtype) ...
 _ASCII_TYPES = {
@@ -581,28 +593,13 @@ def write_binary(
         raise _Unsupported("points are not float64 (n, 3)")
     if tris.ndim != 2 or tris.shape[1] != 3 or tris.dtype != np.int32:
         raise _Unsupported("triangles are not int32 (m, 3)")
-    props: list[tuple[str, np.ndarray]] = []
-    for key, value in point_data.items():
-        arr = np.asarray(value)
-        if arr.ndim > 1:
-            continue  # meshio: "PLY writer doesn't support multidimensional point data"
-        if arr.ndim != 1 or len(arr) != len(pts) or arr.dtype not in _WRITE_TYPES:
-            raise _Unsupported("point data meshio's writer would reject")
-        if not _SAFE_WRITE_NAME.match(key) or key in ("x", "y", "z") or any(key == k for k, _ in props):
-            raise _Unsupported("a point data name that is not a plain identifier")
-        props.append((key, arr))
-
-    lines = ["ply", "format binary_little_endian 1.0", "comment written by delcheck", f"element vertex {len(pts):d}"]
-    lines += [f"property double {axis}" for axis in "xyz"]
-    lines += [f"property {_WRITE_TYPES[arr.dtype]} {key}" for key, arr in props]
-    if len(tris):
-        lines += [f"element face {len(tris):d}", "property list uint8 int32 vertex_indices"]
-    lines.append("end_header")
+    props = _vertex_properties(point_data, len(pts))
+    header = _header("binary_little_endian", len(pts), props, len(tris))
 
     vertex_dtype = np.dtype([(axis, "<f8") for axis in "xyz"] + [(key, arr.dtype.newbyteorder("<")) for key, arr in props])
     face_dtype = np.dtype([("n", "u1"), ("v", "<i4", (3,))])
     with open(path, "wb") as f:
-        f.write(("\n".join(lines) + "\n").encode("ascii"))
+        f.write(header)
         if not props and pts.dtype == vertex_dtype["x"] and pts.flags.c_contiguous:
             f.write(memoryview(pts).cast("B"))  # already the file's layout
         else:
@@ -622,3 +619,105 @@ def write_binary(
             rows = buffer[: min(_WRITE_ROWS, len(tris) - start)]
             rows["v"] = tris[start: start + len(rows)]
             f.write(memoryview(rows).cast("B"))
+
+
+def _vertex_properties(point_data: Mapping[str, np.ndarray], n: int) -> list[tuple[str, np.ndarray]]:
+    """The point data meshio's PLY writer writes, as (name, array); declines the unusual."""
+    props: list[tuple[str, np.ndarray]] = []
+    for key, value in point_data.items():
+        arr = np.asarray(value)
+        if arr.ndim > 1:
+            continue  # meshio: "PLY writer doesn't support multidimensional point data"
+        if arr.ndim != 1 or len(arr) != n or arr.dtype not in _WRITE_TYPES:
+            raise _Unsupported("point data meshio's writer would reject")
+        if not _SAFE_WRITE_NAME.match(key) or key in ("x", "y", "z") or any(key == k for k, _ in props):
+            raise _Unsupported("a point data name that is not a plain identifier")
+        props.append((key, arr))
+    return props
+
+
+def _header(encoding: str, n: int, props: list[tuple[str, np.ndarray]], m: int) -> bytes:
+    """meshio's PLY header (no face element without faces), with delcheck's comment line."""
+    lines = ["ply", f"format {encoding} 1.0", "comment written by delcheck", f"element vertex {n:d}"]
+    lines += [f"property double {axis}" for axis in "xyz"]
+    lines += [f"property {_WRITE_TYPES[arr.dtype]} {key}" for key, arr in props]
+    if m:
+        lines += [f"element face {m:d}", "property list uint8 int32 vertex_indices"]
+    lines.append("end_header")
+    return ("\n".join(lines) + "\n").encode("ascii")
+
+
+def write_ascii(
+    path: str | os.PathLike[str],
+    points: np.ndarray,
+    triangles: np.ndarray,
+    point_data: Mapping[str, np.ndarray],
+) -> None:
+    """Write ASCII PLY exactly as meshio 5.3.5 does, but for the comment line.
+
+    Parameters
+    ----------
+    path : str or path-like
+        Created or truncated.
+    points : ndarray of float64, shape (n, 3)
+        Finite, n > 0 (meshio's ASCII writer fails without points).
+    triangles : ndarray of int32, shape (m, 3)
+        Written as ``3 i j k`` lines; with m = 0 there is no face element and
+        the vertices are followed by a blank line, as meshio writes them.
+    point_data : dict of str to ndarray
+        As for :func:`write_binary`; float64 and float32 values must be finite.
+        float32 values are written as the float64 ``repr`` of their value, as
+        meshio's ``"{}".format`` of a numpy float32 writes them.
+
+    Raises
+    ------
+    _Unsupported
+        As :func:`write_binary`, and for non-finite coordinates or float
+        point data, for no points, and for int16 point data (meshio names it
+        ``int16``, which its ASCII reader does not know): meshio writes those.
+    OSError
+        If the file cannot be written.
+
+    >>> import tempfile
+    >>> path = os.path.join(tempfile.mkdtemp(), "a.ply")
+    >>> pts = np.array([[0.5, 0.0, -0.0], [1e16, 1e-5, 2.0], [1.0, 1.0, 0.0]])
+    >>> write_ascii(path, pts, np.array([[0, 1, 2]], dtype=np.int32), {"k": np.arange(3, dtype=np.int8)})
+    >>> print(open(path).read(), end="")
+    ply
+    format ascii 1.0
+    comment written by delcheck
+    element vertex 3
+    property double x
+    property double y
+    property double z
+    property int8 k
+    element face 1
+    property list uint8 int32 vertex_indices
+    end_header
+    0.5 0.0 -0.0 0
+    1e+16 1e-05 2.0 1
+    1.0 1.0 0.0 2
+    3 0 1 2
+    """
+    pts = check_text_points(points)
+    tris = check_text_triangles(triangles, (np.int32,))
+    props = _vertex_properties(point_data, len(pts))
+    if any(_WRITE_TYPES[arr.dtype] not in _ASCII_TYPES for _, arr in props):
+        raise _Unsupported("int16 point data: meshio writes it as a type its ASCII reader does not know")
+    columns = [pts] if not props else [pts[:, 0], pts[:, 1], pts[:, 2]]
+    row = "%r %r %r"
+    for _, arr in props:
+        if arr.dtype.kind == "f":
+            if not np.isfinite(arr).all():
+                raise _Unsupported("non-finite point data")
+            columns.append(arr.astype(np.float64))
+            row += " %r"
+        else:
+            columns.append(arr)
+            row += " %d"
+    with open(path, "wb") as f:
+        f.write(_header("ascii", len(pts), props, len(tris)))
+        write_rows(f, row + "\n", columns)
+        if not len(tris):
+            f.write(b"\n")  # meshio's "\n".join([]) + "\n" for the empty triangle block
+        write_rows(f, "3 %d %d %d\n", [tris])
