@@ -15,9 +15,9 @@ that the caller falls back to meshio. It raises
 the fast path can tell sooner and safely: a header that declares more data than
 the file can hold (meshio would try to allocate it), a truncated file.
 
-:func:`write` writes OBJ, OFF and PLY (binary little-endian and ASCII) with
-numpy and whole-block string formatting, producing the bytes meshio's own
-writers produce for the same data but for the header comment line (meshio's
+:func:`write` writes OBJ, OFF and PLY (binary little-endian with
+:meth:`numpy.ndarray.tobytes`, the text formats by ``%`` formatting blocks of
+rows at once), producing the bytes meshio's own writers produce for the same data but for the header comment line (meshio's
 version and time stamp; here ``written by delcheck``), so meshio reads them back
 identically. Floats are written as meshio writes them, ``format(x, "")`` of a
 numpy float, which numpy hands to Python's ``float.__format__``: the shortest
@@ -122,7 +122,7 @@ def write(
     file_format : str
         A meshio format name; only those in :data:`FAST_WRITE_FORMATS` are written.
     points : ndarray of float64, shape (n, 3)
-        Finite, n > 0.
+        For the text writers (OBJ, OFF, ASCII PLY): finite, n > 0.
     triangles : ndarray of int32 (PLY) or int32/int64 (OBJ, OFF), shape (m, 3)
     point_data : dict of str to ndarray, optional
         Per-vertex arrays of length n. For PLY, one-dimensional numeric arrays
