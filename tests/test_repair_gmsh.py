@@ -95,7 +95,7 @@ def test_a_file_that_does_not_read_back_is_an_internal_error(tmp_path, monkeypat
 
     monkeypatch.setattr(meshio, "write", corrupting)
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    for ext in (".vtk", ".msh", ".obj"):
+    for ext in (".vtk", ".msh", ".mesh"):  # (meshio writes these; OBJ, OFF and PLY have fast writers)
         with pytest.raises(InternalError, match="does not read back"):
             write_mesh(tmp_path / f"t{ext}", pts, np.array([[0, 1, 2]]))
     out = tmp_path / "out.vtu"
