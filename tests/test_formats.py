@@ -905,3 +905,19 @@ def test_fast_ply_writer_in_blocks_matches_meshio_bytes(tmp_path, monkeypatch, w
     # points that are not C-contiguous take the buffered path too
     fast2, _ = write_both(tmp_path, np.asfortranarray(pts), tris, pdata, name="f")
     assert _stamp_free(fast2.read_bytes()) == _stamp_free(slow.read_bytes())
+
+
+def test_binary_ply_writer_declines_int16_point_data(tmp_path):
+    """No PLY reader here reads binary int16 back (meshio's has no 16-bit signed type): not written fast."""
+    from delcheck.errors import InternalError
+    from delcheck.io import write_mesh
+
+    pts = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    tris = np.array([[0, 1, 2]], dtype=np.int32)
+    target = tmp_path / "m.ply"
+    assert not formats.write(target, "ply", pts, tris, {"h": np.arange(3, dtype=np.int16)})
+    assert not target.exists()
+    # meshio then writes it, and the read-back refuses the file: nothing is written
+    with pytest.raises(InternalError, match="does not read back"):
+        write_mesh(target, pts, tris, point_data={"h": np.arange(3, dtype=np.int16)})
+    assert list(tmp_path.iterdir()) == []

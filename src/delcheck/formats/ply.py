@@ -594,6 +594,9 @@ def write_binary(
     if tris.ndim != 2 or tris.shape[1] != 3 or tris.dtype != np.int32:
         raise _Unsupported("triangles are not int32 (m, 3)")
     props = _vertex_properties(point_data, len(pts))
+    if any(_WRITE_TYPES[arr.dtype] not in _BINARY_TYPES for _, arr in props):
+        # (meshio's binary reader knows no 16-bit signed type: such a file would not read back)
+        raise _Unsupported("int16 point data: meshio writes it as a type its binary reader does not know")
     header = _header("binary_little_endian", len(pts), props, len(tris))
 
     vertex_dtype = np.dtype([(axis, "<f8") for axis in "xyz"] + [(key, arr.dtype.newbyteorder("<")) for key, arr in props])
