@@ -564,7 +564,7 @@ def write_binary(
     triangles: np.ndarray,
     point_data: Mapping[str, np.ndarray],
 ) -> None:
-    """Write binary little-endian PLY in meshio's layout, with one buffer write each.
+    """Write binary little-endian PLY in meshio's layout: the points as they are, faces in blocks.
 
     Parameters
     ----------
