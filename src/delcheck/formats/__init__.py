@@ -15,8 +15,8 @@ that the caller falls back to meshio. It raises
 the fast path can tell sooner and safely: a header that declares more data than
 the file can hold (meshio would try to allocate it), a truncated file.
 
-:func:`write` writes OBJ, OFF and PLY (binary little-endian with
-:meth:`numpy.ndarray.tobytes`, the text formats by ``%`` formatting blocks of
+:func:`write` writes OBJ, OFF and PLY (binary little-endian from the
+arrays' buffers, in blocks; the text formats by ``%`` formatting blocks of
 rows at once), producing the bytes meshio's own writers produce for the same data but for the header comment line (meshio's
 version and time stamp; here ``written by delcheck``), so meshio reads them back
 identically. Floats are written as meshio writes them, ``format(x, "")`` of a
