@@ -41,7 +41,14 @@ class OptionalBuildExt(build_ext):
 flags = [] if sys.platform == "win32" else ["-O3", "-ffp-contract=off", "-fno-fast-math", "-std=c99"]
 
 setup(
-    ext_modules=[Extension("delcheck._core", ["src/delcheck/_core.c"], depends=["src/delcheck/_core_build.h"],
-                           extra_compile_args=flags, optional=True)],
+    ext_modules=[
+        Extension(
+            "delcheck._core",
+            ["src/delcheck/_core.c"],
+            depends=["src/delcheck/_core_build.h"],
+            extra_compile_args=flags,
+            optional=True,
+        )
+    ],
     cmdclass={"build_ext": OptionalBuildExt},
 )

@@ -34,9 +34,8 @@ from fractions import Fraction
 from pathlib import Path
 
 import numpy as np
-from numba import njit
-
 from meshfiles import write_obj, write_ply
+from numba import njit
 
 GENERATOR_VERSION = 1
 SEED_POINTS = 20240601
@@ -51,6 +50,7 @@ def log(msg: str) -> None:
 
 
 # ---------------------------------------------------------------- geometry helpers
+
 
 def orient_certain(a, b, c) -> np.ndarray:
     """Per row: +1 / -1 when float orientation is certain, 0 when it is not."""
@@ -88,6 +88,7 @@ def check_triangulation(points: np.ndarray, tri: np.ndarray, name: str) -> None:
 
 
 # ---------------------------------------------------------------- the sweep triangulation
+
 
 @njit(cache=True)
 def _sweep(x, y, order, errbound):
@@ -159,6 +160,7 @@ def sweep_triangulation(points: np.ndarray) -> np.ndarray:
 
 # ---------------------------------------------------------------- flipping edges
 
+
 def _interior_edges(tri: np.ndarray, n: int):
     """For each interior edge: (t1, k1, t2, k2), half-edge k of triangle t being tri[t,k] -> tri[t,k+1]."""
     a = tri.reshape(-1)
@@ -217,6 +219,7 @@ def flip_fraction(points: np.ndarray, tri: np.ndarray, fraction: float, seed: in
 
 # ---------------------------------------------------------------- the grid
 
+
 def grid_mesh(k: int = 1000, step: float = 0.001):
     i = np.arange(k, dtype=np.float64) * step
     X, Y = np.meshgrid(i, i, indexing="xy")  # vertex id = row * k + col
@@ -230,6 +233,7 @@ def grid_mesh(k: int = 1000, step: float = 0.001):
 
 
 # ---------------------------------------------------------------- the cache
+
 
 def delaunay(points: np.ndarray) -> np.ndarray:
     import triangle

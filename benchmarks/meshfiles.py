@@ -54,9 +54,9 @@ def write_obj(path, points: np.ndarray, triangles: np.ndarray, chunk: int = 1 <<
     with open(tmp, "w", encoding="ascii", newline="\n") as f:
         f.write("# written by delcheck benchmarks\n")
         for s in range(0, len(points), chunk):
-            block = points[s:s + chunk]
+            block = points[s : s + chunk]
             f.write(("v %r %r 0\n" * len(block)) % tuple(block.ravel().tolist()))
         for s in range(0, len(triangles), chunk):
-            block = triangles[s:s + chunk]
+            block = triangles[s : s + chunk]
             f.write(("f %d %d %d\n" * len(block)) % tuple(block.ravel().tolist()))
     os.replace(tmp, path)

@@ -40,11 +40,21 @@ ROOT = HERE.parent
 DELCHECK = [sys.executable, "-m", "delcheck"]
 PEER = [sys.executable, str(HERE / "peer.py")]
 
-ALL_CASES = ["verify-ply", "verify-obj", "repair-flipped", "repair-sweep", "verify-grid", "memory",
-             "verify-10m", "startup", "plot-png"]
+ALL_CASES = [
+    "verify-ply",
+    "verify-obj",
+    "repair-flipped",
+    "repair-sweep",
+    "verify-grid",
+    "memory",
+    "verify-10m",
+    "startup",
+    "plot-png",
+]
 
 
 # ------------------------------------------------------------------ running one process
+
 
 @dataclass
 class Run:
@@ -59,8 +69,14 @@ def run_once(cmd: list[str], timeout: float, env: dict | None = None) -> Run:
     """Run cmd to completion; wall clock from spawn to exit, rusage of exactly this child."""
     with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
         t0 = time.perf_counter()
-        p = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=out, stderr=err, cwd=ROOT,
-                             env=None if env is None else dict(os.environ, **env))
+        p = subprocess.Popen(
+            cmd,
+            stdin=subprocess.DEVNULL,
+            stdout=out,
+            stderr=err,
+            cwd=ROOT,
+            env=None if env is None else dict(os.environ, **env),
+        )
         timer = threading.Timer(timeout, p.kill)
         timer.start()
         try:
@@ -165,8 +181,11 @@ def measure(w: Workload, repeat: int, timeout: float) -> None:
             r = run_once(s.cmd, timeout)
             _check(s, r)
             s.runs.append(r)
-            print(f"  run {i + 1}/{repeat} {'delcheck' if s is w.delcheck else 'peer    '}: {r.wall:.3f} s wall, "
-                  f"{r.cpu:.3f} s cpu, {r.rss_mb:.0f} MB, exit {r.rc}", flush=True)
+            print(
+                f"  run {i + 1}/{repeat} {'delcheck' if s is w.delcheck else 'peer    '}: {r.wall:.3f} s wall, "
+                f"{r.cpu:.3f} s cpu, {r.rss_mb:.0f} MB, exit {r.rc}",
+                flush=True,
+            )
             if r.rc < 0 or (r.rc != s.expect and r.rc not in (0, 1)):
                 s.failed = _fail_reason(r)
                 print(f"    failed: {s.failed}", flush=True)
@@ -194,10 +213,16 @@ def _ply_faces(path: Path):
 
 # ------------------------------------------------------------------ the --help import check
 
+
 def imports_of_help(timeout: float) -> list[str]:
     """Heavy modules that `python -X importtime -m delcheck --help` imports."""
-    p = subprocess.run([sys.executable, "-X", "importtime", "-m", "delcheck", "--help"], cwd=ROOT,
-                       capture_output=True, text=True, timeout=timeout)
+    p = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "delcheck", "--help"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
     seen = set()
     for line in p.stderr.splitlines():
         if line.startswith("import time:") and "|" in line:
@@ -209,6 +234,7 @@ def imports_of_help(timeout: float) -> list[str]:
 
 
 # ------------------------------------------------------------------ machine details
+
 
 def _loadavg() -> str:
     try:
@@ -230,7 +256,7 @@ def machine() -> list[tuple[str, str]]:
     try:
         for line in open("/proc/meminfo"):
             if line.startswith("MemTotal"):
-                ram = f"{int(line.split()[1]) / 1024 ** 2:.1f} GiB"
+                ram = f"{int(line.split()[1]) / 1024**2:.1f} GiB"
     except OSError:
         pass
     try:
@@ -270,6 +296,7 @@ def machine() -> list[tuple[str, str]]:
 
 # ------------------------------------------------------------------ the report
 
+
 def _s(x, digits=3):
     return "—" if x is None else f"{x:.{digits}f}"
 
@@ -297,9 +324,16 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
         if w.name == "memory":
             dm, pm = d.peak(), (p.peak() if p else None)
             ok = dm is not None and dm <= w.mem_goal_mb
-            rows.append([w.label, "—" if dm is None else f"{dm:.0f} MB", "—" if pm is None else f"{pm:.0f} MB",
-                         "—" if dm is None or not pm else f"{dm / pm:.2f}×", f"≤ {w.mem_goal_mb:.0f} MB",
-                         _met(ok, d, flags)])
+            rows.append(
+                [
+                    w.label,
+                    "—" if dm is None else f"{dm:.0f} MB",
+                    "—" if pm is None else f"{pm:.0f} MB",
+                    "—" if dm is None or not pm else f"{dm / pm:.2f}×",
+                    f"≤ {w.mem_goal_mb:.0f} MB",
+                    _met(ok, d, flags),
+                ]
+            )
             continue
         if w.cpu_goal is not None:
             dc = d.median("cpu")
@@ -314,8 +348,9 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
                 elif bad:
                     ok = False
                     flags.append("imports " + ", ".join(bad))
-            rows.append([w.label, _s(dc), _s(pc), "—" if dc is None or not pc else f"{dc / pc:.2f}×", goal,
-                         _met(ok, d, flags)])
+            rows.append(
+                [w.label, _s(dc), _s(pc), "—" if dc is None or not pc else f"{dc / pc:.2f}×", goal, _met(ok, d, flags)]
+            )
             continue
         if w.wall_goal is not None:
             dw = d.median()
@@ -337,9 +372,16 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
             cold_ratio = cw / pw if pw else None
             cold_ok = cold_ratio is not None and cold_ratio <= w.cold_goal and d.cold.rc == d.expect
             cold_flags = [] if d.cold.rc == d.expect else [f"cold run exit {d.cold.rc}"]
-            rows.append([w.label + ", first run after a fresh install (cold)", _s(cw), _s(pw),
-                         "—" if cold_ratio is None else f"{cold_ratio:.2f}×", f"≤ {w.cold_goal:.1f}×",
-                         _met(cold_ok, d, cold_flags)])
+            rows.append(
+                [
+                    w.label + ", first run after a fresh install (cold)",
+                    _s(cw),
+                    _s(pw),
+                    "—" if cold_ratio is None else f"{cold_ratio:.2f}×",
+                    f"≤ {w.cold_goal:.1f}×",
+                    _met(cold_ok, d, cold_flags),
+                ]
+            )
     return rows
 
 
@@ -359,16 +401,45 @@ def detail_rows(workloads: list[Workload]) -> list[list[str]]:
             if s is None or w.name == "memory":
                 continue
             if s.cold is not None:
-                rows.append([w.label, f"{who}, cold", f"`{_fmt_cmd(s.cmd)}`", _s(s.cold.wall), "(one run)",
-                             _s(s.cold.cpu), f"{s.cold.rss_mb:.0f}", str(s.cold.rc)])
+                rows.append(
+                    [
+                        w.label,
+                        f"{who}, cold",
+                        f"`{_fmt_cmd(s.cmd)}`",
+                        _s(s.cold.wall),
+                        "(one run)",
+                        _s(s.cold.cpu),
+                        f"{s.cold.rss_mb:.0f}",
+                        str(s.cold.rc),
+                    ]
+                )
             if s.runs:
                 walls = [r.wall for r in s.runs]
-                rows.append([w.label, who, f"`{_fmt_cmd(s.cmd)}`", _s(statistics.median(walls)),
-                             f"{min(walls):.3f} – {max(walls):.3f}", _s(s.median("cpu")),
-                             f"{s.peak():.0f}", ", ".join(str(r.rc) for r in s.runs)])
+                rows.append(
+                    [
+                        w.label,
+                        who,
+                        f"`{_fmt_cmd(s.cmd)}`",
+                        _s(statistics.median(walls)),
+                        f"{min(walls):.3f} – {max(walls):.3f}",
+                        _s(s.median("cpu")),
+                        f"{s.peak():.0f}",
+                        ", ".join(str(r.rc) for r in s.runs),
+                    ]
+                )
             else:
-                rows.append([w.label, who, f"`{_fmt_cmd(s.cmd)}`", "—", "—", "—", "—",
-                             (s.failed or "not run").replace("|", "\\|")])
+                rows.append(
+                    [
+                        w.label,
+                        who,
+                        f"`{_fmt_cmd(s.cmd)}`",
+                        "—",
+                        "—",
+                        "—",
+                        "—",
+                        (s.failed or "not run").replace("|", "\\|"),
+                    ]
+                )
     return rows
 
 
@@ -429,27 +500,57 @@ unexpected exit code (verify of a Delaunay mesh must exit 0, repair must exit
 
 def report(workloads, args, help_imports, gen_seconds) -> str:
     command = "python benchmarks/run.py " + shlex.join(args.argv)
-    parts = [INTRO.format(command=command.strip(), repeat=args.repeat), "## Results\n",
-             table(["workload", "delcheck (s)", "peer (s)", "ratio", "goal", "met?"],
-                   summary_rows(workloads, help_imports)), ""]
+    parts = [
+        INTRO.format(command=command.strip(), repeat=args.repeat),
+        "## Results\n",
+        table(["workload", "delcheck (s)", "peer (s)", "ratio", "goal", "met?"], summary_rows(workloads, help_imports)),
+        "",
+    ]
     parts += ["Exact command: `" + command.strip() + "`", ""]
-    parts += ["## Every run\n",
-              table(["workload", "who", "command", "median wall (s)", "min – max (s)", "median cpu (s)",
-                     "peak RSS (MB)", "exit codes"], detail_rows(workloads)), ""]
+    parts += [
+        "## Every run\n",
+        table(
+            [
+                "workload",
+                "who",
+                "command",
+                "median wall (s)",
+                "min – max (s)",
+                "median cpu (s)",
+                "peak RSS (MB)",
+                "exit codes",
+            ],
+            detail_rows(workloads),
+        ),
+        "",
+    ]
     if help_imports is not None:
-        parts += [f"`delcheck --help` imports of note: {', '.join(help_imports) or 'none'} "
-                  "(of numpy, meshio, numba, scipy, rich).", ""]
-    parts += ["## Machine\n", table(["", ""], [[k, v] for k, v in machine()]), "",
-              f"Peak RSS of an empty `python -c pass` child, the floor of every RSS figure: "
-              f"{args.rss_floor:.0f} MB.", "",
-              f"Load average when the run started: {args.load_start}; other processes on the machine "
-              "compete with both sides alike (they alternate), but they make the wall times noisier.", "",
-              ("The inputs were already in the cache." if not gen_seconds else
-               f"Generating the inputs (not timed above) took {gen_seconds:.0f} s on this run."), ""]
+        parts += [
+            f"`delcheck --help` imports of note: {', '.join(help_imports) or 'none'} "
+            "(of numpy, meshio, numba, scipy, rich).",
+            "",
+        ]
+    parts += [
+        "## Machine\n",
+        table(["", ""], [[k, v] for k, v in machine()]),
+        "",
+        f"Peak RSS of an empty `python -c pass` child, the floor of every RSS figure: {args.rss_floor:.0f} MB.",
+        "",
+        f"Load average when the run started: {args.load_start}; other processes on the machine "
+        "compete with both sides alike (they alternate), but they make the wall times noisier.",
+        "",
+        (
+            "The inputs were already in the cache."
+            if not gen_seconds
+            else f"Generating the inputs (not timed above) took {gen_seconds:.0f} s on this run."
+        ),
+        "",
+    ]
     return "\n".join(parts)
 
 
 # ------------------------------------------------------------------ main
+
 
 def _compile_bytecode() -> None:
     """Write delcheck's bytecode, as ``pip install`` does, so no run compiles its sources.
@@ -469,8 +570,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--points", type=float, default=1e6, help="random points N (default 1e6)")
     ap.add_argument("--repeat", type=int, default=3, help="timed runs of each command (default 3)")
-    ap.add_argument("--cases", nargs="+", default=None, metavar="NAME",
-                    help=f"workloads to run, of: {', '.join(ALL_CASES)} (default: all; verify-10m needs --points10m)")
+    ap.add_argument(
+        "--cases",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help=f"workloads to run, of: {', '.join(ALL_CASES)} (default: all; verify-10m needs --points10m)",
+    )
     ap.add_argument("--points10m", action="store_true", help="also run the 10M-point verify workload")
     ap.add_argument("--out", type=Path, default=None, help="also write the report to this markdown file")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache", help="where the inputs are generated")
@@ -520,36 +626,91 @@ def main(argv=None) -> int:
 
     workloads: list[Workload] = []
     if "verify-ply" in cases or "memory" in cases:
-        workloads.append(Workload("verify-ply", f"`delcheck verify` binary PLY ({label_n})", verify(rnd, "delaunay"),
-                                  peer_verify(rnd, "delaunay"), goal=1.0, cold_goal=1.0))
+        workloads.append(
+            Workload(
+                "verify-ply",
+                f"`delcheck verify` binary PLY ({label_n})",
+                verify(rnd, "delaunay"),
+                peer_verify(rnd, "delaunay"),
+                goal=1.0,
+                cold_goal=1.0,
+            )
+        )
     if "verify-obj" in cases:
-        workloads.append(Workload("verify-obj", f"`delcheck verify` OBJ ({label_n})",
-                                  verify(rnd, "delaunay", "obj"), peer_verify(rnd, "delaunay"), goal=2.0))
-    for key, name, label, goal in (("repair-flipped", "flipped10", "10% flipped", 1.0),
-                                   ("repair-sweep", "sweep", "sweep triangulation", 2.0)):
+        workloads.append(
+            Workload(
+                "verify-obj",
+                f"`delcheck verify` OBJ ({label_n})",
+                verify(rnd, "delaunay", "obj"),
+                peer_verify(rnd, "delaunay"),
+                goal=2.0,
+            )
+        )
+    for key, name, label, goal in (
+        ("repair-flipped", "flipped10", "10% flipped", 1.0),
+        ("repair-sweep", "sweep", "sweep triangulation", 2.0),
+    ):
         if key in cases:
             cold = 1.0 if key == "repair-flipped" else None
             out, pout = outdir / f"delcheck_{name}.ply", outdir / f"peer_{name}.ply"
-            workloads.append(Workload(key, f"`delcheck repair` {label} → PLY ({label_n})",
-                                      Side(DELCHECK + ["repair", str(rnd / f"{name}.ply"), str(out)]),
-                                      Side(PEER + ["rebuild", str(rnd / f"{name}.points.npy"), str(pout)]),
-                                      goal=goal, output=out, peer_output=pout, cold_goal=cold))
+            workloads.append(
+                Workload(
+                    key,
+                    f"`delcheck repair` {label} → PLY ({label_n})",
+                    Side(DELCHECK + ["repair", str(rnd / f"{name}.ply"), str(out)]),
+                    Side(PEER + ["rebuild", str(rnd / f"{name}.points.npy"), str(pout)]),
+                    goal=goal,
+                    output=out,
+                    peer_output=pout,
+                    cold_goal=cold,
+                )
+            )
     if "verify-grid" in cases:
-        workloads.append(Workload("verify-grid", "`delcheck verify` 1000×1000 cocircular grid",
-                                  verify(fixed, "grid"), peer_verify(fixed, "grid"), goal=2.0))
+        workloads.append(
+            Workload(
+                "verify-grid",
+                "`delcheck verify` 1000×1000 cocircular grid",
+                verify(fixed, "grid"),
+                peer_verify(fixed, "grid"),
+                goal=2.0,
+            )
+        )
     if "verify-10m" in cases:
-        workloads.append(Workload("verify-10m", "`delcheck verify` binary PLY (10M)", verify(big, "delaunay"),
-                                  peer_verify(big, "delaunay"), goal=1.0, mem_goal_mb=6000))
+        workloads.append(
+            Workload(
+                "verify-10m",
+                "`delcheck verify` binary PLY (10M)",
+                verify(big, "delaunay"),
+                peer_verify(big, "delaunay"),
+                goal=1.0,
+                mem_goal_mb=6000,
+            )
+        )
     if "plot-png" in cases:
         out = outdir / "delcheck_flipped10.png"
-        workloads.append(Workload("plot-png", f"`delcheck plot` 10% flipped → PNG ({label_n})",
-                                  Side(DELCHECK + ["plot", str(rnd / "flipped10.ply"), str(out)]), None,
-                                  wall_goal=3.0, output=None))
+        workloads.append(
+            Workload(
+                "plot-png",
+                f"`delcheck plot` 10% flipped → PNG ({label_n})",
+                Side(DELCHECK + ["plot", str(rnd / "flipped10.ply"), str(out)]),
+                None,
+                wall_goal=3.0,
+                output=None,
+            )
+        )
     if "startup" in cases:
-        workloads.append(Workload("help", "`delcheck --help` (process time)", Side(DELCHECK + ["--help"]), None,
-                                  cpu_goal=0.5))
-        workloads.append(Workload("small", "`delcheck verify` 1k vertices (process time)", verify(fixed, "small"),
-                                  peer_verify(fixed, "small"), cpu_goal=0.5))
+        workloads.append(
+            Workload("help", "`delcheck --help` (process time)", Side(DELCHECK + ["--help"]), None, cpu_goal=0.5)
+        )
+        workloads.append(
+            Workload(
+                "small",
+                "`delcheck verify` 1k vertices (process time)",
+                verify(fixed, "small"),
+                peer_verify(fixed, "small"),
+                cpu_goal=0.5,
+            )
+        )
 
     for w in workloads:
         print(f"== {w.name}", flush=True)
@@ -559,16 +720,36 @@ def main(argv=None) -> int:
 
     if "memory" in cases:
         ply = next(w for w in workloads if w.name == "verify-ply")
-        mem = Workload("memory", f"peak memory of `delcheck verify` binary PLY ({label_n})", ply.delcheck,
-                       ply.peer, mem_goal_mb=600)
+        mem = Workload(
+            "memory",
+            f"peak memory of `delcheck verify` binary PLY ({label_n})",
+            ply.delcheck,
+            ply.peer,
+            mem_goal_mb=600,
+        )
         idx = workloads.index(ply) + 1
         if "verify-ply" not in cases:
             workloads.remove(ply)
             idx -= 1
         workloads.insert(idx, mem)
     # rows in the order of the brief
-    order = {k: i for i, k in enumerate(["verify-ply", "verify-obj", "repair-flipped", "repair-sweep", "verify-grid",
-                                         "memory", "verify-10m", "help", "small", "plot-png"])}
+    order = {
+        k: i
+        for i, k in enumerate(
+            [
+                "verify-ply",
+                "verify-obj",
+                "repair-flipped",
+                "repair-sweep",
+                "verify-grid",
+                "memory",
+                "verify-10m",
+                "help",
+                "small",
+                "plot-png",
+            ]
+        )
+    }
     workloads.sort(key=lambda w: order[w.name])
 
     text = report(workloads, args, help_imports, gen_seconds)

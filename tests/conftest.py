@@ -33,15 +33,19 @@ settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
 @pytest.fixture
 def square():
     """The unit square split along (0, 2): exactly cocircular, Delaunay."""
-    return (np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
-            np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64))
+    return (
+        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+        np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64),
+    )
 
 
 @pytest.fixture
 def kite():
     """A convex quad in general position split along its long diagonal: not Delaunay."""
-    return (np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]]),
-            np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64))
+    return (
+        np.array([[0.0, 0.0], [4.0, -1.0], [8.0, 0.0], [4.0, 1.0]]),
+        np.array([[0, 1, 2], [0, 2, 3]], dtype=np.int64),
+    )
 
 
 @pytest.fixture(autouse=True)

@@ -16,7 +16,6 @@ import math
 from pathlib import Path
 
 import numpy as np
-
 import oracle
 
 __all__ = [
@@ -182,8 +181,9 @@ def perturbed(points, triangles, n_flips: int, seed: int, *, fixed=()) -> np.nda
 # grids
 
 
-def grid(nx: int, ny: int, scale: float = 1.0, seed: int = 0, *, divisor: int | None = None,
-         rotation: float | None = None):
+def grid(
+    nx: int, ny: int, scale: float = 1.0, seed: int = 0, *, divisor: int | None = None, rotation: float | None = None
+):
     """An nx-by-ny grid of points, each cell split by a diagonal in a random direction.
 
     Coordinates are ``i * scale`` (or ``i / divisor`` when ``divisor`` is
@@ -235,8 +235,15 @@ def jittered_grid(nx: int, ny: int, jitter: float, seed: int, *, scale: float = 
 # near-cocircular
 
 
-def circle_points(n: int, *, radius: float = 1.0, center=(0.0, 0.0), seed: int | None = None,
-                  with_center: bool = True, phase: float | None = None) -> np.ndarray:
+def circle_points(
+    n: int,
+    *,
+    radius: float = 1.0,
+    center=(0.0, 0.0),
+    seed: int | None = None,
+    with_center: bool = True,
+    phase: float | None = None,
+) -> np.ndarray:
     """n points cos/sin on a circle (only nearly cocircular in float), plus optionally its centre."""
     if phase is None:
         phase = 0.0 if seed is None else float(np.random.default_rng(seed).uniform(0, 2 * math.pi))
@@ -311,8 +318,7 @@ def square_with_segments(seed: int, n: int = 40):
     locally Delaunay.
     """
     rng = np.random.default_rng(seed)
-    verts = [(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (0.0, 3.0),
-             (0.2, 1.0), (2.8, 1.1), (0.3, 2.0), (2.7, 1.9)]
+    verts = [(0.0, 0.0), (3.0, 0.0), (3.0, 3.0), (0.0, 3.0), (0.2, 1.0), (2.8, 1.1), (0.3, 2.0), (2.7, 1.9)]
     inner = rng.uniform(0.05, 2.95, size=(n, 2))
     verts = np.vstack([np.asarray(verts), inner])
     segs = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (6, 7)]
@@ -344,7 +350,7 @@ def sweep_triangulation(points) -> np.ndarray:
     chain, apex = order[:k], order[k]
     tris = [(chain[i], chain[i + 1], apex) for i in range(k - 1)]
     hull = chain + [apex] if o(chain[0], chain[-1], apex) > 0 else chain[::-1] + [apex]
-    for p in order[k + 1:]:
+    for p in order[k + 1 :]:
         h = len(hull)
         vis = [o(hull[i], hull[(i + 1) % h], p) < 0 for i in range(h)]
         assert any(vis)

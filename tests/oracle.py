@@ -23,8 +23,8 @@ triangulations (see :func:`mesh_problems`).
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Iterable, Sequence
 from fractions import Fraction
-from typing import Iterable, Sequence
 
 __all__ = [
     "exact_points",
@@ -120,11 +120,7 @@ def _incircle(a, b, c, d) -> int:
     alift = adx * adx + ady * ady
     blift = bdx * bdx + bdy * bdy
     clift = cdx * cdx + cdy * cdy
-    det = (
-        alift * (bdx * cdy - bdy * cdx)
-        - blift * (adx * cdy - ady * cdx)
-        + clift * (adx * bdy - ady * bdx)
-    )
+    det = alift * (bdx * cdy - bdy * cdx) - blift * (adx * cdy - ady * cdx) + clift * (adx * bdy - ady * bdx)
     return sign(det)
 
 
@@ -352,8 +348,13 @@ def hull_area2(points) -> Fraction:
             break
         cycle.append(nxt)
         prev, cur = cur, nxt
-    a = sum((cycle[i][0] * cycle[(i + 1) % len(cycle)][1] - cycle[(i + 1) % len(cycle)][0] * cycle[i][1]
-             for i in range(len(cycle))), Fraction(0))
+    a = sum(
+        (
+            cycle[i][0] * cycle[(i + 1) % len(cycle)][1] - cycle[(i + 1) % len(cycle)][0] * cycle[i][1]
+            for i in range(len(cycle))
+        ),
+        Fraction(0),
+    )
     return abs(a)
 
 
@@ -398,7 +399,7 @@ def mesh_problems(points, triangles) -> list[str]:
         # union-find over the fan
         parent = {t: t for t in tl}
 
-        def find(x):
+        def find(x, parent=parent):
             while parent[x] != x:
                 parent[x] = parent[parent[x]]
                 x = parent[x]

@@ -25,7 +25,7 @@ import sys
 import time
 from pathlib import Path
 
-DRIVER = r'''
+DRIVER = r"""
 import os, sys, time
 from pathlib import Path
 
@@ -83,7 +83,7 @@ sys.argv = ["delcheck", *sys.argv[4:]]
 from delcheck.cli import entry
 
 entry()
-'''
+"""
 
 
 def sigint_as_on_a_terminal() -> None:
@@ -134,7 +134,12 @@ def start(where: str, args: list, tmp_path: Path) -> Paused:
             p.unlink()
     driver = control / "driver.py"
     driver.write_text(DRIVER)
-    proc = subprocess.Popen([sys.executable, str(driver), where, str(ready), str(go), *map(str, args)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=dict(os.environ),
-                            preexec_fn=sigint_as_on_a_terminal)
+    proc = subprocess.Popen(
+        [sys.executable, str(driver), where, str(ready), str(go), *map(str, args)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=dict(os.environ),
+        preexec_fn=sigint_as_on_a_terminal,
+    )
     return Paused(proc, ready, go)

@@ -13,18 +13,17 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import meshgen as mg
 import meshio
 import numpy as np
 import pytest
 import triangle
 import trimesh
 from scipy.spatial import ConvexHull, Delaunay
+from test_verify_oracle import check
 
-import meshgen as mg
-import oracle as o
 from delcheck import verify
 from delcheck.errors import UsageError
-from test_verify_oracle import check
 
 
 def snapped(n, q, seed):
@@ -77,8 +76,9 @@ def test_triangle_dict_segments_are_the_constraints(seed):
     assert check(r, out["vertices"], out["triangles"], "constrained", out["segments"])["delaunay"]
     assert r.constrained_edges > 0
     # The same mesh without its constraints, judged on its interior edges alone (the oracle says how).
-    check(verify(out["vertices"], out["triangles"], mode="constrained"), out["vertices"], out["triangles"],
-          "constrained")
+    check(
+        verify(out["vertices"], out["triangles"], mode="constrained"), out["vertices"], out["triangles"], "constrained"
+    )
 
 
 def test_triangle_dict_refuses_second_order_triangles_and_double_lines():
@@ -172,8 +172,13 @@ def test_pyvista_polydata_triangles():
 
 def test_pyvista_polydata_mixed_faces_lines_strips_and_verts():
     pts, tris, segs = mg.square_with_segments(0)
-    mesh = PolyDataStandIn(np.column_stack([pts, np.zeros(len(pts))]), padded([*tris, [0, 1, 2, 3], [0, 1, 2, 3, 4]]),
-                           padded(segs), strips=padded([[0, 1, 2, 3]]), verts=padded([[5], [6]]))
+    mesh = PolyDataStandIn(
+        np.column_stack([pts, np.zeros(len(pts))]),
+        padded([*tris, [0, 1, 2, 3], [0, 1, 2, 3, 4]]),
+        padded(segs),
+        strips=padded([[0, 1, 2, 3]]),
+        verts=padded([[5], [6]]),
+    )
     r = verify(mesh, mode="constrained")
     check(r, pts, tris, "constrained", segs)
     ignored = [f for f in r.findings if f.code == "ignored_cells"][0]
@@ -191,8 +196,9 @@ def test_pyvista_polyline_is_its_segments():
 
 def test_pyvista_unstructured_grid():
     pts, tris, segs = mg.l_shape()
-    grid = UnstructuredGridStandIn(np.column_stack([pts, np.zeros(len(pts))]),
-                                   {5: tris, 3: segs, 9: [[0, 1, 2, 3]], 1: [[0]]})
+    grid = UnstructuredGridStandIn(
+        np.column_stack([pts, np.zeros(len(pts))]), {5: tris, 3: segs, 9: [[0, 1, 2, 3]], 1: [[0]]}
+    )
     r = verify(grid, mode="constrained")
     check(r, pts, tris, "constrained", segs)
     assert "1 quad, 1 vertex" in [f for f in r.findings if f.code == "ignored_cells"][0].message

@@ -4,15 +4,13 @@ import json
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-import numpy as np
+import meshgen
+import oracle
 import pytest
 from click.testing import CliRunner
 
 from delcheck.cli import main
 from delcheck.reporters.github import escape_data, escape_property
-
-import meshgen
-import oracle
 
 SCHEMA = Path(__file__).parent / "fixtures" / "sarif" / "sarif-schema-2.1.0.json"
 
@@ -59,8 +57,10 @@ def test_github_errors_findings_and_max_rows(meshes):
     code, out, err = run("verify", "--format", "github", meshes["invalid"], meshes["missing"])
     assert code == 3  # the worst of 3 (not a valid triangulation) and 2 (unreadable)
     lines = out.splitlines()
-    assert any(line.startswith(f"::error file={escape_property(str(meshes['invalid']))},title=delcheck "
-                               "zero_area_triangles::") for line in lines)
+    assert any(
+        line.startswith(f"::error file={escape_property(str(meshes['invalid']))},title=delcheck zero_area_triangles::")
+        for line in lines
+    )
     assert any(line.startswith(f"{meshes['invalid']}: NOT A VALID TRIANGULATION") for line in lines)
     assert any(line.startswith(f"::error file={escape_property(str(meshes['missing']))},") for line in lines)
     assert len(err.strip().splitlines()) == 2  # stderr keeps its one line per failed file
@@ -84,8 +84,17 @@ def _validator():
 
 def test_sarif_is_valid_against_the_schema_and_names_every_edge(meshes, tmp_path):
     validator = _validator()
-    code, out, _ = run("verify", "--format", "sarif", "--min-angle", 10, meshes["good"], meshes["bad"],
-                       meshes["invalid"], meshes["missing"])
+    code, out, _ = run(
+        "verify",
+        "--format",
+        "sarif",
+        "--min-angle",
+        10,
+        meshes["good"],
+        meshes["bad"],
+        meshes["invalid"],
+        meshes["missing"],
+    )
     assert code == 3
     log = json.loads(out)
     errors = sorted(validator.iter_errors(log), key=str)
@@ -124,8 +133,9 @@ def test_sarif_of_a_clean_run_has_no_results(meshes):
 
 
 def test_junit_one_testcase_per_file(meshes):
-    code, out, err = run("verify", "--format", "junit", meshes["good"], meshes["bad"], meshes["invalid"],
-                         meshes["missing"])
+    code, out, err = run(
+        "verify", "--format", "junit", meshes["good"], meshes["bad"], meshes["invalid"], meshes["missing"]
+    )
     assert code == 3
     root = ET.fromstring(out.encode())
     assert root.tag == "testsuites"

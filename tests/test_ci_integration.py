@@ -8,13 +8,12 @@ import sys
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import meshgen
 import pytest
 from click.testing import CliRunner
 
 import delcheck
 from delcheck.cli import main
-
-import meshgen
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = Path(delcheck.__file__).resolve().parents[1]  # the delcheck under test
@@ -48,8 +47,7 @@ def delcheck_on_path(tmp_path):
 def shell(script: str, *, cwd, env_extra: dict, bin_dir: Path):
     env = {k: v for k, v in os.environ.items() if k != "GITHUB_ACTIONS"}
     env.update({**env_extra, "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}"})
-    return subprocess.run(["bash", "-e", "-c", script], cwd=cwd, env=env, capture_output=True, text=True,
-                          timeout=120)
+    return subprocess.run(["bash", "-e", "-c", script], cwd=cwd, env=env, capture_output=True, text=True, timeout=120)
 
 
 # ---------------------------------------------------------------------------
@@ -92,12 +90,17 @@ def test_pre_commit_try_repo_fails_a_non_delaunay_mesh_and_passes_a_delaunay_one
     project.mkdir()
     for name in ("pyproject.toml", "README.md", ".pre-commit-hooks.yaml"):
         shutil.copy(ROOT / name, project / name)
-    shutil.copytree(SRC / "delcheck", project / "src" / "delcheck",
-                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.so"))
+    shutil.copytree(
+        SRC / "delcheck", project / "src" / "delcheck", ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.so")
+    )
     git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false"]
     # PIP_NO_COMPILE: pip's byte-compiling of numpy, numba, ... is most of the install's CPU time.
-    env = {**os.environ, "PRE_COMMIT_HOME": str(tmp_path / "pre-commit-home"), "GIT_CONFIG_NOSYSTEM": "1",
-           "PIP_NO_COMPILE": "1"}
+    env = {
+        **os.environ,
+        "PRE_COMMIT_HOME": str(tmp_path / "pre-commit-home"),
+        "GIT_CONFIG_NOSYSTEM": "1",
+        "PIP_NO_COMPILE": "1",
+    }
     env.pop("GITHUB_ACTIONS", None)
     env.pop("PYTHONPATH", None)
     for cmd in (["init", "-q"], ["add", "-A"], ["commit", "-q", "-m", "snapshot"]):
@@ -111,9 +114,14 @@ def test_pre_commit_try_repo_fails_a_non_delaunay_mesh_and_passes_a_delaunay_one
     subprocess.run(git + ["add", "good.obj", "bad.obj"], cwd=work, check=True, env=env)
 
     def try_repo(*files):
-        return subprocess.run([sys.executable, "-m", "pre_commit", "try-repo", str(project), "delcheck",
-                               "--files", *files], cwd=work, env=env, capture_output=True, text=True,
-                              timeout=900)
+        return subprocess.run(
+            [sys.executable, "-m", "pre_commit", "try-repo", str(project), "delcheck", "--files", *files],
+            cwd=work,
+            env=env,
+            capture_output=True,
+            text=True,
+            timeout=900,
+        )
 
     passed = try_repo("good.obj")
     assert passed.returncode == 0, passed.stdout + passed.stderr
@@ -154,8 +162,10 @@ def test_action_verify_step_in_a_plain_shell(tmp_path, meshes, delcheck_on_path)
     inputs = {"files": "meshes/*.obj", "args": "--min-angle 0.001"}
     done = shell(verify["run"], cwd=tmp_path, env_extra=_step_env(verify, inputs), bin_dir=delcheck_on_path)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.strip() == "meshes/good one.obj: DELAUNAY: 0 non-Delaunay edges of " + \
-        done.stdout.split(" of ")[1].strip()
+    assert (
+        done.stdout.strip()
+        == "meshes/good one.obj: DELAUNAY: 0 non-Delaunay edges of " + done.stdout.split(" of ")[1].strip()
+    )
     shutil.copy(bad, tmp_path / "meshes" / "bad.obj")
     done = shell(verify["run"], cwd=tmp_path, env_extra=_step_env(verify, inputs), bin_dir=delcheck_on_path)
     assert done.returncode == 1
@@ -181,6 +191,7 @@ def test_action_install_step_in_a_plain_shell(tmp_path):
 # ---------------------------------------------------------------------------
 # docs/ci.md
 
+
 def _yaml_blocks():
     text = (ROOT / "docs" / "ci.md").read_text()
     return [yaml.safe_load(block) for block in re.findall(r"```yaml\n(.*?)```", text, flags=re.S)]
@@ -204,11 +215,18 @@ def test_docs_pre_commit_recipe_names_a_hook(tmp_path):
         assert hook["id"] in ids
     pytest.importorskip("pre_commit")
     (tmp_path / ".pre-commit-config.yaml").write_text(yaml.safe_dump(config))
-    done = subprocess.run([sys.executable, "-m", "pre_commit", "validate-config", ".pre-commit-config.yaml"],
-                          cwd=tmp_path, capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "pre_commit", "validate-config", ".pre-commit-config.yaml"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stdout + done.stderr
-    done = subprocess.run([sys.executable, "-m", "pre_commit", "validate-manifest",
-                           str(ROOT / ".pre-commit-hooks.yaml")], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-m", "pre_commit", "validate-manifest", str(ROOT / ".pre-commit-hooks.yaml")],
+        capture_output=True,
+        text=True,
+    )
     assert done.returncode == 0, done.stdout + done.stderr
 
 
@@ -253,6 +271,7 @@ def test_docs_configuration_example_is_valid(tmp_path):
 # ---------------------------------------------------------------------------
 # --quiet, --color, NO_COLOR, --version, completion
 
+
 def test_quiet_levels(meshes):
     good, bad = meshes
     code, out, _ = run("verify", good, bad)
@@ -277,21 +296,23 @@ def test_color_always_never_and_no_color(meshes):
     assert escape not in run("verify", "--color", "never", good, color=True)[1]
     assert escape not in run("verify", good, color=True)[1]  # auto: not a terminal
     # auto on a terminal: coloured, unless NO_COLOR.
-    script = ("import os, pty, sys\n"
-              "pid, fd = pty.fork()\n"
-              "if pid == 0:\n"
-              "    os.execv(sys.executable, [sys.executable, '-m', 'delcheck', 'verify', sys.argv[1]])\n"
-              "out = b''\n"
-              "while True:\n"
-              "    try:\n"
-              "        chunk = os.read(fd, 65536)\n"
-              "    except OSError:\n"
-              "        break\n"
-              "    if not chunk:\n"
-              "        break\n"
-              "    out += chunk\n"
-              "os.waitpid(pid, 0)\n"
-              "sys.stdout.write(repr(out))\n")
+    script = (
+        "import os, pty, sys\n"
+        "pid, fd = pty.fork()\n"
+        "if pid == 0:\n"
+        "    os.execv(sys.executable, [sys.executable, '-m', 'delcheck', 'verify', sys.argv[1]])\n"
+        "out = b''\n"
+        "while True:\n"
+        "    try:\n"
+        "        chunk = os.read(fd, 65536)\n"
+        "    except OSError:\n"
+        "        break\n"
+        "    if not chunk:\n"
+        "        break\n"
+        "    out += chunk\n"
+        "os.waitpid(pid, 0)\n"
+        "sys.stdout.write(repr(out))\n"
+    )
     env = {**os.environ, "PYTHONPATH": str(SRC)}
     env.pop("NO_COLOR", None)
     tty = subprocess.run([sys.executable, "-c", script, str(good)], env=env, capture_output=True, text=True)
@@ -317,10 +338,12 @@ def test_version_names_delcheck_and_its_engines():
 
 def test_shell_completion_script_and_completions():
     env = {**os.environ, "PYTHONPATH": str(SRC), "_DELCHECK_COMPLETE": "bash_source"}
-    done = subprocess.run([sys.executable, "-c", "from delcheck.cli import entry; entry()"], env=env,
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-c", "from delcheck.cli import entry; entry()"], env=env, capture_output=True, text=True
+    )
     assert done.returncode == 0 and "_delcheck_completion" in done.stdout and "complete " in done.stdout
     env.update({"_DELCHECK_COMPLETE": "bash_complete", "COMP_WORDS": "delcheck verify --for", "COMP_CWORD": "2"})
-    done = subprocess.run([sys.executable, "-c", "from delcheck.cli import entry; entry()"], env=env,
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-c", "from delcheck.cli import entry; entry()"], env=env, capture_output=True, text=True
+    )
     assert "plain,--format" in done.stdout.replace("\n", ",")

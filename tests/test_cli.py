@@ -4,17 +4,26 @@ import json
 import subprocess
 import sys
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
 
 from delcheck.cli import main
 
-import meshgen
-import oracle
-
-JSON_FIELDS = {"file", "points", "triangles", "mode", "delaunay", "non_delaunay_edges", "unused_points",
-               "boundary_is_convex_hull", "cocircular_edges", "findings"}
+JSON_FIELDS = {
+    "file",
+    "points",
+    "triangles",
+    "mode",
+    "delaunay",
+    "non_delaunay_edges",
+    "unused_points",
+    "boundary_is_convex_hull",
+    "cocircular_edges",
+    "findings",
+}
 
 
 def run(*args):
@@ -178,9 +187,11 @@ def test_height_field_is_reported(tmp_path):
 def test_version_and_help_as_a_process():
     out = subprocess.run([sys.executable, "-m", "delcheck", "--version"], capture_output=True, text=True)
     assert out.returncode == 0 and "0.1.0" in out.stdout
-    out = subprocess.run([sys.executable, "-c", "import sys, delcheck.cli; "
-                          "print('numpy' in sys.modules, 'meshio' in sys.modules)"],
-                         capture_output=True, text=True)
+    out = subprocess.run(
+        [sys.executable, "-c", "import sys, delcheck.cli; print('numpy' in sys.modules, 'meshio' in sys.modules)"],
+        capture_output=True,
+        text=True,
+    )
     assert out.stdout.split() == ["False", "False"]
     for command in ([], ["verify"]):
         out = subprocess.run([sys.executable, "-m", "delcheck", *command, "--help"], capture_output=True, text=True)
@@ -196,7 +207,8 @@ def test_star_command_matches_the_oracle(flipped_file):
     doc = json.loads(out)
     assert doc["vertex"] == i
     neighbours = {b for a, b in oracle.interior_edges(tris) + oracle.boundary_edges(tris) if a == i} | {
-        a for a, b in oracle.interior_edges(tris) + oracle.boundary_edges(tris) if b == i}
+        a for a, b in oracle.interior_edges(tris) + oracle.boundary_edges(tris) if b == i
+    }
     assert set(doc["link"]) == neighbours
     failing = {tuple(sorted(e["edge"])) for e in doc["edges"] if not e["delaunay"]}
     assert failing == {e for e, _ in bad if i in e}
@@ -221,8 +233,9 @@ def test_quality_mesh_in_gmsh_and_vtk_files(tmp_path, fmt):
     out = triangle.triangulate(square, "pq30a0.002Q")
     pts, tris = out["vertices"], out["triangles"]
     path = tmp_path / ("mesh.msh" if fmt.startswith("gmsh") else "mesh.vtk")
-    meshio.write(str(path), meshio.Mesh(np.column_stack([pts, np.zeros(len(pts))]), [("triangle", tris)]),
-                 file_format=fmt)
+    meshio.write(
+        str(path), meshio.Mesh(np.column_stack([pts, np.zeros(len(pts))]), [("triangle", tris)]), file_format=fmt
+    )
     code, out_json, _ = run("verify", "--format", "json", path)
     doc = json.loads(out_json)
     expected = [[list(e), list(o)] for e, o in oracle.non_delaunay_edges(pts, tris)]
@@ -239,11 +252,17 @@ BAD_INPUTS = {
     "no_triangles": ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n", 3, "no triangle cells"),
     "zero_area_triangles": ("v 0 0 0\nv 1 0 0\nv 2 0 0\nv 1 1 0\nf 1 2 4\nf 2 3 4\nf 1 2 3\n", 3, "zero area"),
     "duplicate_points": ("v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 1 1 0\nf 1 2 5\nf 1 3 4\n", 3, "share coordinates"),
-    "non_manifold_edges": ("v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.6 2 0\nf 1 2 3\nf 2 1 4\nf 1 2 5\n", 3,
-                           "more than two triangles"),
+    "non_manifold_edges": (
+        "v 0 0 0\nv 1 0 0\nv 0.5 1 0\nv 0.5 -1 0\nv 0.6 2 0\nf 1 2 3\nf 2 1 4\nf 1 2 5\n",
+        3,
+        "more than two triangles",
+    ),
     "folded_edges": ("v 0 0 0\nv 2 0 0\nv 1 1 0\nv 1 2 0\nf 1 2 3\nf 1 2 4\n", 3, "same side"),
-    "overlapping_triangles": ("v 0 0 0\nv 2 0 0\nv 1 2 0\nv 0 1 0\nv 2 1 0\nv 1 -1 0\nf 1 2 3\nf 4 6 5\n", 3,
-                              "overlap"),
+    "overlapping_triangles": (
+        "v 0 0 0\nv 2 0 0\nv 1 2 0\nv 0 1 0\nv 2 1 0\nv 1 -1 0\nf 1 2 3\nf 4 6 5\n",
+        3,
+        "overlap",
+    ),
 }
 
 
@@ -261,10 +280,13 @@ def test_every_bad_input_class_exit_code_and_message(tmp_path, code):
     assert path.read_bytes() == before
 
 
-@pytest.mark.parametrize("text,code,exit_code", [
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.3 0.3 0\nf 1 2 3\n", "unused_points", 1),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 3 2\n", "reoriented_triangles", 0),
-])
+@pytest.mark.parametrize(
+    "text,code,exit_code",
+    [
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0.3 0.3 0\nf 1 2 3\n", "unused_points", 1),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 3 2\n", "reoriented_triangles", 0),
+    ],
+)
 def test_warnings_keep_the_verdict(tmp_path, text, code, exit_code):
     path = tmp_path / "w.obj"
     path.write_text(text)

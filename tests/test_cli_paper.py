@@ -8,13 +8,13 @@ from __future__ import annotations
 
 import json
 
-import pytest
-from click.testing import CliRunner
-
 import meshgen
 import oracle
-from delcheck.cli import main
+import pytest
+from click.testing import CliRunner
 from test_paper import ref_flagged, ref_hull_points, ref_star
+
+from delcheck.cli import main
 
 
 def run(*args):
@@ -29,13 +29,18 @@ def mesh_file(tmp_path_factory):
     return meshgen.write(tmp_path_factory.mktemp("paper") / "m.obj", pts, tris, "obj"), pts, tris
 
 
-@pytest.mark.parametrize("options, reading", [
-    ((), ("printed", "gabriel", "tested")),
-    (("--paper-step2", "printed"), ("printed", "printed", "tested")),
-    (("--paper-hull", "excluded", "--paper-radius", "all"), ("all", "gabriel", "excluded")),
-    (("--paper-radius", "prose", "--paper-step2", "printed", "--paper-hull", "excluded"),
-     ("prose", "printed", "excluded")),
-])
+@pytest.mark.parametrize(
+    "options, reading",
+    [
+        ((), ("printed", "gabriel", "tested")),
+        (("--paper-step2", "printed"), ("printed", "printed", "tested")),
+        (("--paper-hull", "excluded", "--paper-radius", "all"), ("all", "gabriel", "excluded")),
+        (
+            ("--paper-radius", "prose", "--paper-step2", "printed", "--paper-hull", "excluded"),
+            ("prose", "printed", "excluded"),
+        ),
+    ],
+)
 def test_verify_paper_readings_match_the_reference(mesh_file, options, reading):
     path, pts, tris = mesh_file
     code, out, err = run("verify", "--method", "paper", "--format", "json", *options, path)
@@ -56,8 +61,10 @@ def test_text_report_counts_boundary_edges_apart(mesh_file):
     code, text, err = run("verify", "--method", "paper", "--paper-radius", "all", path)
     flagged_b = sum(1 for e in rows if e in boundary)
     assert flagged_b > 0, "the fixture should flag a boundary edge"
-    line = (f"flagged by the paper's method: {len(rows) - flagged_b} of {len(interior)} interior edges, "
-            f"{flagged_b} of {len(boundary)} boundary edges")
+    line = (
+        f"flagged by the paper's method: {len(rows) - flagged_b} of {len(interior)} interior edges, "
+        f"{flagged_b} of {len(boundary)} boundary edges"
+    )
     assert line in text and "cocircular" not in text and "Non-Delaunay edges (flagged by the paper's method)" in text
     _, exact_text, _ = run("verify", path)
     assert "cocircular edges (Delaunay)" in exact_text
@@ -70,9 +77,16 @@ def test_paper_options_need_method_paper(mesh_file):
         assert code == 2 and out == "" and "need --method paper" in err
 
 
-@pytest.mark.parametrize("options, reading", [((), ("printed", "gabriel", "tested")),
-                                              (("--paper-step2", "printed", "--paper-hull", "excluded",
-                                                "--paper-radius", "prose"), ("prose", "printed", "excluded"))])
+@pytest.mark.parametrize(
+    "options, reading",
+    [
+        ((), ("printed", "gabriel", "tested")),
+        (
+            ("--paper-step2", "printed", "--paper-hull", "excluded", "--paper-radius", "prose"),
+            ("prose", "printed", "excluded"),
+        ),
+    ],
+)
 def test_star_method_paper_shows_each_step(mesh_file, options, reading):
     path, pts, tris = mesh_file
     radius, step2, hull = reading
@@ -94,9 +108,17 @@ def test_star_method_paper_shows_each_step(mesh_file, options, reading):
             star_edges.add(key)
             assert e["delaunay"] == (key not in exact)  # the exact verdict beside the paper's
             assert e["paper_flagged"] == (key in flagged)
-            assert e["paper_here"] == ("returned" if e["edge"][1] in St else "radius" if e["edge"][1] not in S1
-                                       else "step 2" if e["edge"][1] not in kept
-                                       else "step 3" if e["edge"][1] not in after3 else "hull rule")
+            assert e["paper_here"] == (
+                "returned"
+                if e["edge"][1] in St
+                else "radius"
+                if e["edge"][1] not in S1
+                else "step 2"
+                if e["edge"][1] not in kept
+                else "step 3"
+                if e["edge"][1] not in after3
+                else "hull rule"
+            )
         assert code == (1 if star_edges & flagged else 0) and err == ""
     code, text, _ = run("star", "--method", "paper", *options, path, 5)
     assert "Algorithm 1: r = " in text and "removed by step 2:" in text and "exact verdict" in text

@@ -4,15 +4,14 @@ import json
 import os
 from pathlib import Path
 
+import meshgen
 import meshio
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
 
 from delcheck.cli import main
-
-import meshgen
-import oracle
 
 
 def run(*args):
@@ -53,8 +52,15 @@ def test_terrain_keeps_z_and_point_data(tmp_path):
     bad = meshgen.perturbed(pts[:, :2], tris, 10, seed=5)
     src = tmp_path / "tin.vtk"
     height = pts[:, 2] * 2.0
-    meshio.write(src, meshio.Mesh(pts, [("triangle", bad)], point_data={"height": height},
-                                  cell_data={"region": [np.arange(len(bad), dtype=np.int64)]}))
+    meshio.write(
+        src,
+        meshio.Mesh(
+            pts,
+            [("triangle", bad)],
+            point_data={"height": height},
+            cell_data={"region": [np.arange(len(bad), dtype=np.int64)]},
+        ),
+    )
     out = tmp_path / "tin_out.vtk"
     code, stdout, _ = run("repair", "--format", "json", src, out)
     assert code == 0
@@ -140,8 +146,7 @@ def test_failed_self_check_exits_4_and_writes_nothing(tmp_path, monkeypatch, thr
     src = meshgen.write(tmp_path / "in.ply", pts, meshgen.perturbed(pts, tris, 30, seed=12), "ply")
     broken = meshgen.perturbed(pts, tris, 1, seed=5)  # Delaunay but for one edge
     real = rep._repair_in_place
-    monkeypatch.setattr(rep, "_repair_in_place",
-                        lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
+    monkeypatch.setattr(rep, "_repair_in_place", lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
     monkeypatch.setattr(dispatch, "COMPILED_MIN_TRIANGLES", 0)  # the large meshes' check
     monkeypatch.setattr(rep, "FAR_MIN_TRIANGLES", 0)
     monkeypatch.setenv("DELCHECK_THREADS", threads)
@@ -228,9 +233,13 @@ def test_interrupted_repair_leaves_no_partial_output(tmp_path, big_point_set, si
     out = tmp_path / "out.ply"
     import paused
 
-    proc = subprocess.Popen([sys.executable, "-m", "delcheck", "repair", str(src), str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            preexec_fn=paused.sigint_as_on_a_terminal)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "delcheck", "repair", str(src), str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=paused.sigint_as_on_a_terminal,
+    )
     _wait_for_sigterm_handler(proc)  # the delay counts from there, not from a loaded machine's start-up
     time.sleep(delay)
     proc.send_signal(getattr(signal, signame))
@@ -293,7 +302,8 @@ def test_gmsh22_input_written_in_the_format_of_out(tmp_path):
 
 def test_large_input_starts_the_kernel_preload(tmp_path, monkeypatch):
     # A file large enough for the compiled kernels: they load in the background while it is read.
-    from delcheck import engine as _dispatch, cli
+    from delcheck import cli
+    from delcheck import engine as _dispatch
 
     calls = []
     monkeypatch.setattr(_dispatch, "preload", lambda readers=(), repair=False: calls.append((readers, repair)))
@@ -322,8 +332,9 @@ def test_input_format_overrides_the_extension(tmp_path):
     code, stdout, _ = run("verify", "--format", "json", "--input-format", "obj", src)
     assert code == 1
     doc = json.loads(stdout)
-    assert sorted((tuple(d["edge"]), tuple(d["opposite"])) for d in doc["non_delaunay_edges"]) == \
-        sorted(oracle.non_delaunay_edges(pts, flipped))
+    assert sorted((tuple(d["edge"]), tuple(d["opposite"])) for d in doc["non_delaunay_edges"]) == sorted(
+        oracle.non_delaunay_edges(pts, flipped)
+    )
     out = tmp_path / "out.ply"
     code, _, stderr = run("repair", "--input-format", "obj", src, out)
     assert code == 0, stderr
@@ -375,8 +386,14 @@ def test_new_triangles_get_nan_and_zero_cell_data(tmp_path):
     weight = np.linspace(0.5, 1.5, len(bad))
     label = np.arange(1, len(bad) + 1, dtype=np.uint16)
     src = tmp_path / "in.vtk"
-    meshio.write(src, meshio.Mesh(np.column_stack([pts, np.zeros(len(pts))]), [("triangle", bad)],
-                                  cell_data={"weight": [weight], "label": [label]}))
+    meshio.write(
+        src,
+        meshio.Mesh(
+            np.column_stack([pts, np.zeros(len(pts))]),
+            [("triangle", bad)],
+            cell_data={"weight": [weight], "label": [label]},
+        ),
+    )
     out = tmp_path / "out.vtk"
     code, stdout, stderr = run("repair", "--format", "json", src, out)
     assert code == 0, stderr

@@ -8,13 +8,13 @@ import subprocess
 import sys
 from pathlib import Path
 
+import meshgen
 import meshio
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
 
-import meshgen
-import oracle
 from delcheck.cli import main
 from delcheck.io import read_mesh
 
@@ -25,11 +25,21 @@ def piped(tmp_path: Path, source: Path, *args: str) -> tuple[int, str, str]:
     """``cat source | python -m delcheck args`` with a private TMPDIR, which must be left empty."""
     tmpdir = tmp_path / "tmpdir"
     tmpdir.mkdir(exist_ok=True)
-    env = {**os.environ, "TMPDIR": str(tmpdir),
-           "PYTHONPATH": os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")]))}
+    env = {
+        **os.environ,
+        "TMPDIR": str(tmpdir),
+        "PYTHONPATH": os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")])),
+    }
     cat = subprocess.Popen(["cat", str(source)], stdout=subprocess.PIPE)
-    proc = subprocess.run([sys.executable, "-m", "delcheck", *args], stdin=cat.stdout, capture_output=True,
-                          text=True, env=env, cwd=tmp_path, timeout=120)
+    proc = subprocess.run(
+        [sys.executable, "-m", "delcheck", *args],
+        stdin=cat.stdout,
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+        timeout=120,
+    )
     cat.stdout.close()
     cat.wait()
     assert list(tmpdir.iterdir()) == [], "the copy of standard input was not removed"
@@ -59,10 +69,11 @@ def test_verify_binary_ply_through_a_pipe(tmp_path, flipped):
 def test_verify_binary_gmsh_through_a_pipe_uses_meshio(tmp_path, flipped):
     pts, pts3, tris = flipped
     path = tmp_path / "m.msh"
-    cell_data = {"gmsh:physical": [np.ones(len(tris), dtype=np.int32)],
-                 "gmsh:geometrical": [np.ones(len(tris), dtype=np.int32)]}
-    meshio.write(path, meshio.Mesh(pts3, [("triangle", tris)], cell_data=cell_data), file_format="gmsh",
-                 binary=True)
+    cell_data = {
+        "gmsh:physical": [np.ones(len(tris), dtype=np.int32)],
+        "gmsh:geometrical": [np.ones(len(tris), dtype=np.int32)],
+    }
+    meshio.write(path, meshio.Mesh(pts3, [("triangle", tris)], cell_data=cell_data), file_format="gmsh", binary=True)
     code, out, err = piped(tmp_path, path, "verify", "--format", "json", "--input-format", "gmsh", "-")
     expected = [[list(e), list(o)] for e, o in oracle.non_delaunay_edges(pts, tris)]
     assert code == 1 and err == ""
@@ -92,13 +103,16 @@ def run(*args, stdin=b""):
     return result.exit_code, result.stdout, result.stderr
 
 
-@pytest.mark.parametrize("args, message", [
-    (("verify", "-"), "FILE - reads standard input: give its format with --input-format"),
-    (("verify", "--input-format", "ply", "-", "-"), "standard input (-) can be given once only"),
-    (("repair", "-", "out.ply"), "FILE - reads standard input: give its format with --input-format"),
-    (("repair", "--input-format", "ply", "--in-place", "-"), "--in-place cannot replace standard input"),
-    (("repair", "--input-format", "ply", "m.ply", "-"), "OUT - : a repair is written to a file"),
-])
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (("verify", "-"), "FILE - reads standard input: give its format with --input-format"),
+        (("verify", "--input-format", "ply", "-", "-"), "standard input (-) can be given once only"),
+        (("repair", "-", "out.ply"), "FILE - reads standard input: give its format with --input-format"),
+        (("repair", "--input-format", "ply", "--in-place", "-"), "--in-place cannot replace standard input"),
+        (("repair", "--input-format", "ply", "m.ply", "-"), "OUT - : a repair is written to a file"),
+    ],
+)
 def test_usage_errors(tmp_path, monkeypatch, args, message):
     monkeypatch.chdir(tmp_path)
     code, out, err = run(*args)
@@ -109,8 +123,10 @@ def test_usage_errors(tmp_path, monkeypatch, args, message):
 def test_triangle_format_cannot_come_on_stdin(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     code, out, err = run("verify", "--input-format", "triangle", "-", stdin=b"4 2 0 0\n")
-    assert code == 2 and err == ("delcheck: -: Triangle's format is several files (.node, .ele, .poly) and "
-                                 "cannot come on one stream: give the .ele's path\n")
+    assert code == 2 and err == (
+        "delcheck: -: Triangle's format is several files (.node, .ele, .poly) and "
+        "cannot come on one stream: give the .ele's path\n"
+    )
 
 
 def test_stdin_beside_files_in_one_verify(tmp_path, flipped):
@@ -119,8 +135,7 @@ def test_stdin_beside_files_in_one_verify(tmp_path, flipped):
     good = meshgen.write(tmp_path / "good.ply", *meshgen.random_delaunay(20, seed=12), "ply")
     bad = tmp_path / "bad.ply"
     meshio.write(bad, meshio.Mesh(pts3, [("triangle", tris.astype(np.int32))]), binary=True)
-    code, out, err = run("verify", "--format", "json", "--input-format", "ply", str(good), "-",
-                         stdin=bad.read_bytes())
+    code, out, err = run("verify", "--format", "json", "--input-format", "ply", str(good), "-", stdin=bad.read_bytes())
     docs = [json.loads(line) for line in out.splitlines()]
     assert code == 1 and [d["file"] for d in docs] == [str(good), "-"]
     assert [d["exit_code"] for d in docs] == [0, 1]
@@ -130,10 +145,17 @@ def test_a_terminal_on_stdin_is_refused(tmp_path):
     master, slave = os.openpty()
     try:
         env = {**os.environ, "PYTHONPATH": os.pathsep.join(filter(None, [str(SRC), os.environ.get("PYTHONPATH")]))}
-        proc = subprocess.run([sys.executable, "-m", "delcheck", "verify", "--input-format", "ply", "-"],
-                              stdin=slave, capture_output=True, text=True, env=env, timeout=120)
+        proc = subprocess.run(
+            [sys.executable, "-m", "delcheck", "verify", "--input-format", "ply", "-"],
+            stdin=slave,
+            capture_output=True,
+            text=True,
+            env=env,
+            timeout=120,
+        )
     finally:
         os.close(master)
         os.close(slave)
     assert proc.returncode == 2 and proc.stderr == (
-        "delcheck: -: standard input is a terminal: pipe a mesh into it (cat mesh.ply | delcheck ...)\n")
+        "delcheck: -: standard input is a terminal: pipe a mesh into it (cat mesh.ply | delcheck ...)\n"
+    )

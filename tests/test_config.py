@@ -2,14 +2,13 @@
 
 import json
 
+import meshgen
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from delcheck.cli import main
 from delcheck.config import find_config, load_config
-
-import meshgen
 
 
 def run(*args):
@@ -76,8 +75,9 @@ def test_delcheck_toml_wins_and_a_pyproject_without_the_table_is_passed_over(pro
 def test_per_file_globs_override_the_top_level_in_order(project):
     (project / "pyproject.toml").write_text(
         "[tool.delcheck]\nconstrained = false\nignore = []\n\n"
-        "[tool.delcheck.per-file.\"domains/*.obj\"]\nconstrained = true\n\n"
-        "[tool.delcheck.per-file.\"*.obj\"]\nignore = [\"reoriented_triangles\"]\n")
+        '[tool.delcheck.per-file."domains/*.obj"]\nconstrained = true\n\n'
+        '[tool.delcheck.per-file."*.obj"]\nignore = ["reoriented_triangles"]\n'
+    )
     code, (l, cw), _ = doc_of(project / "domains" / "l.obj", project / "cw.obj")
     assert code == 0
     assert l["mode"] == "constrained" and cw["mode"] == "delaunay"
@@ -100,16 +100,19 @@ def test_quality_gates_from_the_file(project):
     assert code == 0 and d["quality"]["gates"]["min_angle_deg"] == 0.001
 
 
-@pytest.mark.parametrize("name, body, where", [
-    ("pyproject.toml", "[tool.delcheck]\nconstraind = true\n", "unknown key 'constraind'"),
-    ("pyproject.toml", "[tool.delcheck]\ntolerance = -1\n", "key 'tolerance': must be a number >= 0"),
-    ("pyproject.toml", "[tool.delcheck]\nconstrained = 'yes'\n", "key 'constrained': must be true or false"),
-    ("delcheck.toml", "min-angle = 70\n", "key 'min-angle'"),
-    ("delcheck.toml", "ignore = ['no_such_code']\n", "key 'ignore': unknown finding code 'no_such_code'"),
-    ("delcheck.toml", "[per-file.'*.obj']\nmerge_duplicates = true\n", "[per-file.\"*.obj\"] unknown key"),
-    ("delcheck.toml", "tolerance = [\n", "not valid TOML"),
-    ("delcheck.toml", "conforming = 1\n", "key 'conforming': must be true or false"),
-])
+@pytest.mark.parametrize(
+    "name, body, where",
+    [
+        ("pyproject.toml", "[tool.delcheck]\nconstraind = true\n", "unknown key 'constraind'"),
+        ("pyproject.toml", "[tool.delcheck]\ntolerance = -1\n", "key 'tolerance': must be a number >= 0"),
+        ("pyproject.toml", "[tool.delcheck]\nconstrained = 'yes'\n", "key 'constrained': must be true or false"),
+        ("delcheck.toml", "min-angle = 70\n", "key 'min-angle'"),
+        ("delcheck.toml", "ignore = ['no_such_code']\n", "key 'ignore': unknown finding code 'no_such_code'"),
+        ("delcheck.toml", "[per-file.'*.obj']\nmerge_duplicates = true\n", '[per-file."*.obj"] unknown key'),
+        ("delcheck.toml", "tolerance = [\n", "not valid TOML"),
+        ("delcheck.toml", "conforming = 1\n", "key 'conforming': must be true or false"),
+    ],
+)
 def test_bad_files_are_exit_2_naming_the_file_and_key(project, name, body, where):
     path = project / name
     path.write_text(body)
@@ -121,8 +124,7 @@ def test_bad_files_are_exit_2_naming_the_file_and_key(project, name, body, where
 def test_conforming_from_the_file_and_its_override(project):
     # One obtuse triangle: Delaunay, but its long edge is not Gabriel (the
     # opposite vertex is inside the diametral circle), so only conforming fails.
-    meshgen.write(project / "obtuse.obj", np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.25]]),
-                  np.array([[0, 1, 2]]), "obj")
+    meshgen.write(project / "obtuse.obj", np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.25]]), np.array([[0, 1, 2]]), "obj")
     assert run("verify", project / "obtuse.obj")[0] == 0
     (project / "delcheck.toml").write_text("conforming = true\n")
     code, out, _ = run("verify", "--format", "json", project / "obtuse.obj")

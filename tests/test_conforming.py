@@ -16,17 +16,18 @@ import json
 import math
 from fractions import Fraction
 
+import meshgen as mg
 import meshio
 import numpy as np
-import pytest
-from hypothesis import given, strategies as st
-
-import meshgen as mg
 import oracle as o
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from test_properties import edges, meshes
+
 from delcheck import verify, verify_file
 from delcheck.cli import main
 from delcheck.predicates import indiametral
-from test_properties import edges, meshes
 
 
 def reference_non_gabriel(pts, tris) -> list[tuple[tuple[int, int], int]]:
@@ -71,8 +72,9 @@ def assert_conforming_agrees(pts, tris, lines=None):
     assert report.exit_code == (0 if report.delaunay else 1)
     # A conforming mesh is a constrained Delaunay one whose constraints and boundary edges pass too.
     constrained = verify(pts, tris, lines, mode="constrained")
-    assert {tuple(d["edge"]) for d in constrained.non_delaunay_edges} <= {tuple(d["edge"]) for d in
-                                                                          report.non_delaunay_edges}
+    assert {tuple(d["edge"]) for d in constrained.non_delaunay_edges} <= {
+        tuple(d["edge"]) for d in report.non_delaunay_edges
+    }
     if report.delaunay:
         assert constrained.delaunay
     assert verify(pts, tris, lines, conforming=True).to_dict() | {"seconds": 0} == report.to_dict() | {"seconds": 0}
@@ -93,8 +95,12 @@ def notched_polygon(opts: str):
     return mg._pslg(verts, segs, None, opts)
 
 
-DOMAINS = {"l_shape": mg.l_shape, "square_with_hole": mg.square_with_hole,
-           "inner_segments": square_with_inner_segments, "notched": notched_polygon}
+DOMAINS = {
+    "l_shape": mg.l_shape,
+    "square_with_hole": mg.square_with_hole,
+    "inner_segments": square_with_inner_segments,
+    "notched": notched_polygon,
+}
 
 
 @pytest.mark.parametrize("area", ["a0.05", "a0.01"])
@@ -156,13 +162,16 @@ def test_tolerance_accepts_non_gabriel_edges_by_angle():
 @given(meshes(allow_unused=False), st.data())
 def test_conforming_agrees_with_the_reference(case, data):
     pts, tris, how = case
-    lines = np.array(data.draw(st.lists(st.sampled_from(sorted(edges(tris))), max_size=6, unique=True)),
-                     dtype=np.int64).reshape(-1, 2)
+    lines = np.array(
+        data.draw(st.lists(st.sampled_from(sorted(edges(tris))), max_size=6, unique=True)), dtype=np.int64
+    ).reshape(-1, 2)
     assert_conforming_agrees(pts, tris, lines)
 
 
-@given(st.lists(st.tuples(st.integers(-8, 8), st.integers(-8, 8)), min_size=3, max_size=3, unique=True),
-       st.integers(-1074, 1000))
+@given(
+    st.lists(st.tuples(st.integers(-8, 8), st.integers(-8, 8)), min_size=3, max_size=3, unique=True),
+    st.integers(-1074, 1000),
+)
 def test_indiametral_against_fraction(corners, exponent):
     """Integer corners times a power of two (exact, subnormals included): many exact right angles.
 
@@ -227,12 +236,15 @@ def test_cli_conforming(tmp_path):
     for opts, code in (("pqa0.02DQ", 0), ("pqa0.02Q", 1)):
         pts, tris, segs = mg.square_with_hole(opts)
         path = tmp_path / f"{opts}.vtk"
-        meshio.write(path, meshio.Mesh(np.column_stack([pts, np.zeros(len(pts))]), [("triangle", tris), ("line", segs)]))
+        meshio.write(
+            path, meshio.Mesh(np.column_stack([pts, np.zeros(len(pts))]), [("triangle", tris), ("line", segs)])
+        )
         got, out, err = run_cli("verify", "--conforming", "--format", "json", path)
         doc = json.loads(out)
         assert got == code == doc["exit_code"] and err == "" and doc["mode"] == "conforming"
-        assert [(tuple(d["edge"]), d["opposite"]) for d in doc["non_gabriel_boundary_edges"]] == \
-            reference_non_gabriel(pts, tris)
+        assert [(tuple(d["edge"]), d["opposite"]) for d in doc["non_gabriel_boundary_edges"]] == reference_non_gabriel(
+            pts, tris
+        )
         assert doc["constrained_edges"] == 0 and doc["boundary_edges"] == len(segs)
         # --constrained with --conforming is --conforming
         both = json.loads(run_cli("verify", "--conforming", "--constrained", "--format", "json", path)[1])

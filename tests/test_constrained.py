@@ -15,13 +15,13 @@ import contextlib
 import json
 from unittest import mock
 
+import meshgen
 import meshio
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
 
-import meshgen
-import oracle
 from delcheck import formats, verify
 from delcheck.cli import main
 from delcheck.io import read_mesh
@@ -200,8 +200,15 @@ def test_obj_polylines_are_the_constraints(tmp_path, path_kind):
 
 
 @pytest.mark.parametrize("path_kind", ["fast", "meshio"])
-@pytest.mark.parametrize("line,message", [("l 3", "fewer than 2 vertices"), ("l 1 x", "not a vertex index"),
-                                          ("l 1/ 2", "not a vertex index"), ("l 0 1", "index 0")])
+@pytest.mark.parametrize(
+    "line,message",
+    [
+        ("l 3", "fewer than 2 vertices"),
+        ("l 1 x", "not a vertex index"),
+        ("l 1/ 2", "not a vertex index"),
+        ("l 0 1", "index 0"),
+    ],
+)
 def test_malformed_obj_polyline_exits_2(tmp_path, path_kind, line, message):
     path = tmp_path / "bad.obj"
     path.write_text(f"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n{line}\n")

@@ -15,11 +15,12 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+import oracle
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
-import oracle
+
 from delcheck import predicates as P
 
 C = pytest.importorskip("delcheck._core")
@@ -33,6 +34,7 @@ class K:
     incircle_nb = staticmethod(C.incircle)
     orient2d_batch = staticmethod(P.orient2d_batch)
     incircle_batch = staticmethod(P.incircle_batch)
+
 
 EPS = 2.0**-53
 ORIENT_RATIO = 2.0**983
@@ -157,15 +159,23 @@ def test_scalar_kernels_from_python(rng):
 def test_nextafter_neighbours_against_the_fraction_oracle():
     """Every point within 3 ulps of exactly collinear / cocircular configurations, against tests/oracle.py."""
     rows_o, rows_i = [], []
-    for a, b, c in (((0.1, 0.1), (0.3, 0.3), (0.7, 0.7)), ((1e15, 3.0), (-1e15, 1.0), (0.0, 2.0)),
-                    ((2.0**-1000, 0.0), (0.0, 2.0**-1000), (2.0**-1001, 2.0**-1001))):
+    for a, b, c in (
+        ((0.1, 0.1), (0.3, 0.3), (0.7, 0.7)),
+        ((1e15, 3.0), (-1e15, 1.0), (0.0, 2.0)),
+        ((2.0**-1000, 0.0), (0.0, 2.0**-1000), (2.0**-1001, 2.0**-1001)),
+    ):
         for dx, dy in itertools.product(range(-3, 4), repeat=2):
             rows_o.append((a, b, (float(_nudge(np.array([c[0]]), dx)[0]), float(_nudge(np.array([c[1]]), dy)[0]))))
-    for quad in (((0.0, 0.0), (0.3, 0.0), (0.3, 0.7), (0.0, 0.7)), ((3.0, 4.0), (-4.0, 3.0), (5.0, 0.0), (0.0, -5.0)),
-                 ((1e100, 0.0), (0.0, 1e100), (-1e100, 0.0), (0.0, -1e100))):
+    for quad in (
+        ((0.0, 0.0), (0.3, 0.0), (0.3, 0.7), (0.0, 0.7)),
+        ((3.0, 4.0), (-4.0, 3.0), (5.0, 0.0), (0.0, -5.0)),
+        ((1e100, 0.0), (0.0, 1e100), (-1e100, 0.0), (0.0, -1e100)),
+    ):
         for dx, dy in itertools.product(range(-3, 4), repeat=2):
             d = quad[3]
-            rows_i.append(quad[:3] + ((float(_nudge(np.array([d[0]]), dx)[0]), float(_nudge(np.array([d[1]]), dy)[0])),))
+            rows_i.append(
+                quad[:3] + ((float(_nudge(np.array([d[0]]), dx)[0]), float(_nudge(np.array([d[1]]), dy)[0])),)
+            )
     for row in rows_o:
         want = oracle.orient(*row)
         assert C.orient2d(*itertools.chain(*row)) in (want, C.UNDECIDED), row  # (0 nudged: subnormals)
@@ -177,17 +187,25 @@ def test_nextafter_neighbours_against_the_fraction_oracle():
     assert {oracle.orient(*r) for r in rows_o} == {-1, 0, 1} and {oracle.incircle(*r) for r in rows_i} == {-1, 0, 1}
 
 
-@given(hnp.arrays(np.float64, st.tuples(st.integers(1, 12), st.just(8)),
-                  elements=st.one_of(st.floats(allow_nan=False, allow_infinity=False),
-                                     st.integers(-4, 4).map(lambda i: i / 10.0))))
+@given(
+    hnp.arrays(
+        np.float64,
+        st.tuples(st.integers(1, 12), st.just(8)),
+        elements=st.one_of(
+            st.floats(allow_nan=False, allow_infinity=False), st.integers(-4, 4).map(lambda i: i / 10.0)
+        ),
+    )
+)
 def test_property_against_the_fraction_oracle(coords):
     for row in coords.tolist():
-        a, b, c, d = (tuple(row[i:i + 2]) for i in range(0, 8, 2))
+        a, b, c, d = (tuple(row[i : i + 2]) for i in range(0, 8, 2))
         o, i = C.orient2d(*row[:6]), C.incircle(*row)
         assert o == C.UNDECIDED or o == oracle.orient(a, b, c)
         assert i == C.UNDECIDED or i == oracle.incircle(a, b, c, d)
-    np.testing.assert_array_equal(P.orient2d_batch(coords[:, 0:2], coords[:, 2:4], coords[:, 4:6]),
-                                  [oracle.orient(*(tuple(r[i:i + 2]) for i in (0, 2, 4))) for r in coords.tolist()])
+    np.testing.assert_array_equal(
+        P.orient2d_batch(coords[:, 0:2], coords[:, 2:4], coords[:, 4:6]),
+        [oracle.orient(*(tuple(r[i : i + 2]) for i in (0, 2, 4))) for r in coords.tolist()],
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -379,7 +397,10 @@ def _near_diagonal_grid(x0, y0, step=EPS, size=256):
 
 @pytest.mark.parametrize(
     "q, r",
-    [((12.0, 12.0), (24.0, 24.0)), ((17.300000000000001, 17.300000000000001), (24.00000000000005, 24.0000000000000053))],
+    [
+        ((12.0, 12.0), (24.0, 24.0)),
+        ((17.300000000000001, 17.300000000000001), (24.00000000000005, 24.0000000000000053)),
+    ],
 )
 def test_orient2d_near_diagonal_grid(q, r):
     a = _near_diagonal_grid(0.5, 0.5)

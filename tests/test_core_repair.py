@@ -11,19 +11,37 @@ oracle judges them in tests/test_repair.py.
 
 from __future__ import annotations
 
-import numpy as np
-import pytest
-
 import meshgen
+import numpy as np
 import oracle
+import pytest
 
 C = pytest.importorskip("delcheck._core")
 numba_kernels = pytest.importorskip("delcheck._repair_kernels")  # (numba) the reference of the ports
 MODULES = (C, numba_kernels)
 
-CONSTANTS = ("SP", "FLIPS", "NREMOVED", "SEED", "M3", "LIMIT", "SP0", "STATUS", "LOWWATER", "PROBE", "TRACK",
-             "CTL_SIZE", "SEED_NONE", "SEED_ALL", "SEED_SIGNS", "DONE", "OVER_LIMIT", "CHECK_OK", "CHECK_WRONG",
-             "CHECK_UNSURE")
+CONSTANTS = (
+    "SP",
+    "FLIPS",
+    "NREMOVED",
+    "SEED",
+    "M3",
+    "LIMIT",
+    "SP0",
+    "STATUS",
+    "LOWWATER",
+    "PROBE",
+    "TRACK",
+    "CTL_SIZE",
+    "SEED_NONE",
+    "SEED_ALL",
+    "SEED_SIGNS",
+    "DONE",
+    "OVER_LIMIT",
+    "CHECK_OK",
+    "CHECK_WRONG",
+    "CHECK_UNSURE",
+)
 
 
 def test_constants_are_the_numba_kernels():
@@ -64,8 +82,12 @@ def _validated(pts, tris):
     v = validate(pts, tris)
     assert v.mesh is not None and v.boundary_is_convex_hull
     signs = _fastcheck.incircle_halfedges_fast(pts, v.mesh.triangles, v.mesh.halfedges)
-    return (np.ascontiguousarray(pts, dtype=np.float64), v.mesh.triangles.copy(), v.mesh.halfedges.copy(),
-            np.ascontiguousarray(signs, dtype=np.int8))
+    return (
+        np.ascontiguousarray(pts, dtype=np.float64),
+        v.mesh.triangles.copy(),
+        v.mesh.halfedges.copy(),
+        np.ascontiguousarray(signs, dtype=np.int8),
+    )
 
 
 class _State:
@@ -90,9 +112,18 @@ class _State:
         self.res = (np.zeros(0, np.int64), np.zeros((0, 4), np.int64), np.zeros(0, np.int8))
 
     def arrays(self):
-        return dict(T=self.T, H=self.H, fixed=self.fixed, made=self.made, stack=self.stack, instack=self.instack,
-                    ctl=self.ctl, removed=self.removed[: self.ctl[self.K.NREMOVED]], pend_e=self.pend_e,
-                    pend_quad=self.pend_quad)
+        return dict(
+            T=self.T,
+            H=self.H,
+            fixed=self.fixed,
+            made=self.made,
+            stack=self.stack,
+            instack=self.instack,
+            ctl=self.ctl,
+            removed=self.removed[: self.ctl[self.K.NREMOVED]],
+            pend_e=self.pend_e,
+            pend_quad=self.pend_quad,
+        )
 
     def lawson(self, limit=-1, log=None):
         """:meth:`delcheck.repair._Work.lawson`'s loop, pending edges decided by the Python predicates."""
@@ -103,15 +134,33 @@ class _State:
         res = self.res  # (decided after the previous call stopped: kept for the next, as _Work does)
         while True:
             ctl[K.M3] = 3 * self.m
-            npend = int(K.lawson(self.T, self.H, self.fixed, self.made, self.xy, self.stack, self.instack, ctl,
-                                 self.signs, self.removed, *res, self.pend_e, self.pend_quad))
+            npend = int(
+                K.lawson(
+                    self.T,
+                    self.H,
+                    self.fixed,
+                    self.made,
+                    self.xy,
+                    self.stack,
+                    self.instack,
+                    ctl,
+                    self.signs,
+                    self.removed,
+                    *res,
+                    self.pend_e,
+                    self.pend_quad,
+                )
+            )
             if log is not None:
                 log.append((npend, ctl.copy(), self.pend_e[:npend].copy(), self.pend_quad[:npend].copy()))
             if npend:
                 q = self.pend_quad[:npend].copy()
                 P = self.xy
-                res = (self.pend_e[:npend].copy(), q, incircle(P[q[:, 2]], P[q[:, 0]], P[q[:, 1]], P[q[:, 3]])
-                       .astype(np.int8))
+                res = (
+                    self.pend_e[:npend].copy(),
+                    q,
+                    incircle(P[q[:, 2]], P[q[:, 0]], P[q[:, 1]], P[q[:, 3]]).astype(np.int8),
+                )
             else:
                 res = (np.zeros(0, np.int64), np.zeros((0, 4), np.int64), np.zeros(0, np.int8))
             if ctl[K.STATUS] == K.OVER_LIMIT or (npend == 0 and ctl[K.SP] == 0):
@@ -169,12 +218,32 @@ def test_regions_and_their_seeding_write_what_numba_writes(name, seed, limit):
         for k in (1, 0):  # in either order: the parts are independent
             out = np.zeros(4, np.int64)
             rem = np.full(3 * (cuts[k + 1] - cuts[k]) + 16, -1, np.int64)
-            K.lawson_region(s.T, s.H, s.fixed, s.made, s.xy, s.stack, s.instack, signs, rem, deferred, cuts[k],
-                            cuts[k + 1], 1, limit, out)
+            K.lawson_region(
+                s.T,
+                s.H,
+                s.fixed,
+                s.made,
+                s.xy,
+                s.stack,
+                s.instack,
+                signs,
+                rem,
+                deferred,
+                cuts[k],
+                cuts[k + 1],
+                1,
+                limit,
+                out,
+            )
             outs.append(out)
             removed.append(rem)
-        K.seed_deferred(s.stack, s.instack, s.ctl, deferred,
-                        np.array([[3 * cuts[k], outs[1 - k][1]] for k in range(2)], dtype=np.int64))
+        K.seed_deferred(
+            s.stack,
+            s.instack,
+            s.ctl,
+            deferred,
+            np.array([[3 * cuts[k], outs[1 - k][1]] for k in range(2)], dtype=np.int64),
+        )
         got = s.arrays()
         got.update(deferred=deferred, outs=np.array(outs), removed_parts=np.concatenate(removed))
         s.lawson()
@@ -196,13 +265,17 @@ def test_statistics_and_self_check_are_numba_s(name, seed):
         got = {"flags": K.edge_flags(H, signs)}
         inp = np.full(3 * m, 7, np.uint8)
         src = np.full(m, -9, np.int64)
-        got["changed"] = np.int64(K.flip_stats(s.T, s.H, s.made, m, tris, s.removed, s.ctl[K.NREMOVED],
-                                               np.int64(n), inp, src))
+        got["changed"] = np.int64(
+            K.flip_stats(s.T, s.H, s.made, m, tris, s.removed, s.ctl[K.NREMOVED], np.int64(n), inp, src)
+        )
         got.update(inp=inp, src=src)
-        for label, (T, HH) in {"result": (s.T, s.H), "input": (tris.reshape(-1), H),
-                               "broken_twin": (s.T, np.where(np.arange(3 * m) == 5, 4, s.H)),
-                               "bad_vertex": (np.where(np.arange(3 * m) == 1, n, s.T), s.H),
-                               "unflipped_edge": (s.T.copy(), s.H)}.items():
+        for label, (T, HH) in {
+            "result": (s.T, s.H),
+            "input": (tris.reshape(-1), H),
+            "broken_twin": (s.T, np.where(np.arange(3 * m) == 5, 4, s.H)),
+            "bad_vertex": (np.where(np.arange(3 * m) == 1, n, s.T), s.H),
+            "unflipped_edge": (s.T.copy(), s.H),
+        }.items():
             if label == "unflipped_edge":  # the input's rows with the result's twins: wrong somewhere
                 T = tris.reshape(-1).copy()
             used = np.zeros(n, np.uint8)
@@ -244,11 +317,41 @@ def test_bad_arguments_raise_instead_of_reading_out_of_bounds():
     xy, tris, H, signs = _validated(*_case("random", 0))
     s = _State(C, xy, tris, H, signs)
     with pytest.raises(TypeError):
-        C.lawson(s.T.astype(np.int32), s.H, s.fixed, s.made, xy, s.stack, s.instack, s.ctl, signs, s.removed,
-                 np.zeros(0, np.int64), np.zeros((0, 4), np.int64), np.zeros(0, np.int8), s.pend_e, s.pend_quad)
+        C.lawson(
+            s.T.astype(np.int32),
+            s.H,
+            s.fixed,
+            s.made,
+            xy,
+            s.stack,
+            s.instack,
+            s.ctl,
+            signs,
+            s.removed,
+            np.zeros(0, np.int64),
+            np.zeros((0, 4), np.int64),
+            np.zeros(0, np.int8),
+            s.pend_e,
+            s.pend_quad,
+        )
     with pytest.raises(ValueError):
-        C.lawson_region(s.T, s.H, s.fixed, s.made, xy, s.stack, s.instack, signs, s.removed, s.stack, 0,
-                        len(tris) + 1, 0, -1, np.zeros(4, np.int64))
+        C.lawson_region(
+            s.T,
+            s.H,
+            s.fixed,
+            s.made,
+            xy,
+            s.stack,
+            s.instack,
+            signs,
+            s.removed,
+            s.stack,
+            0,
+            len(tris) + 1,
+            0,
+            -1,
+            np.zeros(4, np.int64),
+        )
     with pytest.raises(ValueError):
         C.edge_flags(H, signs[:3])
     full = np.zeros(3, np.int64)  # a push onto a full stack raises; a refused one does not
@@ -265,8 +368,10 @@ def _build_inputs():
     rng = np.random.default_rng(3)
     p = meshgen.random_points(1500, 2)
     g, _ = meshgen.grid(15, 9, seed=0)
-    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
-                                                           for sx in (1, -1) for sy in (1, -1)])
+    ring = np.array(
+        [[5.0, 0], [0, 5], [-5, 0], [0, -5]]
+        + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3)) for sx in (1, -1) for sy in (1, -1)]
+    )
     return {
         "random": (p, np.arange(len(p))),
         "subset": (p, np.arange(0, len(p), 3)),
@@ -276,8 +381,7 @@ def _build_inputs():
         "huge": (p * 2.0**250, np.arange(len(p))),
         "collinear": (np.array([[0.0, 0], [1, 1], [2, 2], [3, 3]]), np.arange(4)),
         "duplicate": (np.vstack([p, p[:1]]), np.arange(len(p) + 1)),
-        "undecided": (np.vstack([rng.uniform(-1, 1, (15, 2)) * 1e-300, [[1e300, 0], [-1e300, 1e300]]]),
-                      np.arange(17)),
+        "undecided": (np.vstack([rng.uniform(-1, 1, (15, 2)) * 1e-300, [[1e300, 0], [-1e300, 1e300]]]), np.arange(17)),
         "two": (p[:2], np.arange(2)),
     }
 
@@ -292,16 +396,29 @@ def test_rebuild_and_finish_are_numba_s(name, index):
         got = {"order": K.insertion_order(px, py, ids)}
         for cancel in (0, 1):
             T, H, m, order, q, status, degenerate = K.rebuild(px, py, ids, np.array([cancel]), np.zeros(0, index))
-            got.update({f"T{cancel}": T[: 3 * m], f"H{cancel}": H[: 3 * m], f"m{cancel}": np.int64(m),
-                        f"build_order{cancel}": order, f"q{cancel}": q, f"status{cancel}": np.int64(status),
-                        f"degenerate{cancel}": np.bool_(degenerate), f"dtype{cancel}": np.array(str(T.dtype))})
+            got.update(
+                {
+                    f"T{cancel}": T[: 3 * m],
+                    f"H{cancel}": H[: 3 * m],
+                    f"m{cancel}": np.int64(m),
+                    f"build_order{cancel}": order,
+                    f"q{cancel}": q,
+                    f"status{cancel}": np.int64(status),
+                    f"degenerate{cancel}": np.bool_(degenerate),
+                    f"dtype{cancel}": np.array(str(T.dtype)),
+                }
+            )
             if status == K.BUILD_OK:
                 tri, keys = K.finish(T, H, m, order, np.int64(len(p)))
                 got.update({f"tri{cancel}": tri, f"keys{cancel}": keys})
         outs.append(got)
     _assert_same(outs[0], outs[1], name)
-    expected = {"collinear": C.BUILD_COLLINEAR, "two": C.BUILD_COLLINEAR, "duplicate": C.BUILD_DUPLICATE,
-                "undecided": C.BUILD_UNDECIDED}.get(name, C.BUILD_OK)
+    expected = {
+        "collinear": C.BUILD_COLLINEAR,
+        "two": C.BUILD_COLLINEAR,
+        "duplicate": C.BUILD_DUPLICATE,
+        "undecided": C.BUILD_UNDECIDED,
+    }.get(name, C.BUILD_OK)
     assert outs[0]["status0"] == expected and outs[0]["status1"] in (C.BUILD_CANCELLED, expected)
     assert str(outs[0]["dtype0"]) == np.dtype(index).name
     if expected == C.BUILD_OK and index is np.int32 and name not in ("tiny", "huge"):  # (the oracle is slow)
@@ -325,8 +442,9 @@ def test_reconcile_and_placement_are_numba_s(seed):
     outs = []
     for K in MODULES:
         flags = K.edge_flags(H, signs)
-        T, HH, mm, order, q, status, degenerate = K.rebuild(xy[:, 0].copy(), xy[:, 1].copy(), np.arange(n),
-                                                            np.zeros(1, np.int64), np.zeros(0, np.int32))
+        T, HH, mm, order, q, status, degenerate = K.rebuild(
+            xy[:, 0].copy(), xy[:, 1].copy(), np.arange(n), np.zeros(1, np.int64), np.zeros(0, np.int32)
+        )
         assert status == K.BUILD_OK and degenerate
         tri, rebuilt_keys = K.finish(T, HH, mm, order, nn)
         ikeys = np.full(3 * m, -7, np.int64)
@@ -343,9 +461,24 @@ def test_reconcile_and_placement_are_numba_s(seed):
         a, b = keys2.copy(), ikeys.copy()
         na, nb = K.shared_candidates(a, b)
         common = K.count_common(np.sort(a[:na]), np.sort(b[:nb]))
-        outs.append(dict(flags=flags, ikeys=ikeys, missing=missing, rstatus=np.int64(rstatus), flips=np.int64(flips),
-                         T=T[: 3 * mm], H=HH[: 3 * mm], tri2=tri2, keys2=keys2, out=out, src=src, a=a[:na], b=b[:nb],
-                         common=np.int64(common)))
+        outs.append(
+            dict(
+                flags=flags,
+                ikeys=ikeys,
+                missing=missing,
+                rstatus=np.int64(rstatus),
+                flips=np.int64(flips),
+                T=T[: 3 * mm],
+                H=HH[: 3 * mm],
+                tri2=tri2,
+                keys2=keys2,
+                out=out,
+                src=src,
+                a=a[:na],
+                b=b[:nb],
+                common=np.int64(common),
+            )
+        )
     _assert_same(outs[0], outs[1], seed)
     r = outs[0]
     assert r["rstatus"] == C.BUILD_OK and len(r["missing"]) > 0 and r["flips"] > 0
@@ -369,15 +502,21 @@ def test_walk_and_push_are_numba_s(seed):
     m, T = len(tris), tris.reshape(-1).copy()
     px, py = xy[:, 0].copy(), xy[:, 1].copy()
     edge = rng.integers(0, 3 * m, 40)
-    queries = np.vstack([rng.uniform(-0.2, 1.2, (60, 2)),  # inside and outside
-                         xy[rng.integers(0, len(xy), 20)],  # on vertices
-                         (xy[T[edge]] + xy[T[np.where(edge % 3 == 2, edge - 2, edge + 1)]]) / 2])  # (near) edges
+    queries = np.vstack(
+        [
+            rng.uniform(-0.2, 1.2, (60, 2)),  # inside and outside
+            xy[rng.integers(0, len(xy), 20)],  # on vertices
+            (xy[T[edge]] + xy[T[np.where(edge % 3 == 2, edge - 2, edge + 1)]]) / 2,
+        ]
+    )  # (near) edges
     starts = rng.integers(0, m, len(queries))
     pushed = rng.permutation(3 * m)[:200].tolist() * 2  # (each twice: the second is already queued)
     got = []
     for K in MODULES:
-        walks = [tuple(K.walk(T, H, px, py, int(t), float(qx), float(qy), 12345 + i, 4 * m + 100))
-                 for i, (t, (qx, qy)) in enumerate(zip(starts, queries))]
+        walks = [
+            tuple(K.walk(T, H, px, py, int(t), float(qx), float(qy), 12345 + i, 4 * m + 100))
+            for i, (t, (qx, qy)) in enumerate(zip(starts, queries))
+        ]
         walks.append(tuple(K.walk(T, H, px, py, 0, 0.5, 0.5, 7, 1)))  # the step limit
         stack, instack, fixed = np.zeros(3 * m, np.int64), np.zeros(3 * m, np.uint8), np.zeros(3 * m, np.uint8)
         fixed[::7] = 1

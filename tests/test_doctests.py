@@ -9,7 +9,8 @@ import pytest
 import delcheck
 
 MODULES = sorted(
-    name for _, name, _ in pkgutil.walk_packages(delcheck.__path__, prefix="delcheck.")
+    name
+    for _, name, _ in pkgutil.walk_packages(delcheck.__path__, prefix="delcheck.")
     if name != "delcheck.__main__"  # importing it runs the CLI
 )
 

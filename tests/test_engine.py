@@ -3,18 +3,15 @@
 from __future__ import annotations
 
 import json
-import os
 
-import numpy as np
+import engines
+import meshgen
+import oracle
 import pytest
 from click.testing import CliRunner
 
 from delcheck import engine, verify
 from delcheck.cli import main
-
-import engines
-import meshgen
-import oracle
 
 try:
     from delcheck import _core  # noqa: F401 - only whether it is built

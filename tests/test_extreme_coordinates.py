@@ -14,10 +14,10 @@ import math
 from pathlib import Path
 
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
 
-import oracle
 from delcheck import verify
 from delcheck.cli import main
 from delcheck.paper import verify_paper
@@ -34,15 +34,20 @@ def run(*args):
 
 
 def finite_rows(doc):
-    return all(math.isfinite(row["angle_excess_deg"]) and all(map(math.isfinite, row["location"]))
-               for row in doc["non_delaunay_edges"])
+    return all(
+        math.isfinite(row["angle_excess_deg"]) and all(map(math.isfinite, row["location"]))
+        for row in doc["non_delaunay_edges"]
+    )
 
 
-@pytest.mark.parametrize("name, code, paper_code", [
-    ("json_infinite_location.obj", 1, 1),   # the kite at x = 1.6e308: its diagonal is not Delaunay
-    ("overflow_hull_prefilter.obj", 0, 1),  # one triangle up to 1.7e308
-    ("paper_overflow.obj", 0, 1),           # the +-1.7e308 diamond (cocircular)
-])
+@pytest.mark.parametrize(
+    "name, code, paper_code",
+    [
+        ("json_infinite_location.obj", 1, 1),  # the kite at x = 1.6e308: its diagonal is not Delaunay
+        ("overflow_hull_prefilter.obj", 0, 1),  # one triangle up to 1.7e308
+        ("paper_overflow.obj", 0, 1),  # the +-1.7e308 diamond (cocircular)
+    ],
+)
 def test_reproducers_verify_without_warnings(name, code, paper_code):
     path = FUZZ / name
     for method, expected in (("exact", code), ("paper", paper_code)):
@@ -127,8 +132,10 @@ def test_convex_hull_of_huge_points_is_exact(seed):
 #: quadrilateral whose diagonal 0-2 is not Delaunay; every angle opposite a diagonal is measured
 #: between coordinate differences beyond the largest float.
 SQUARE = np.array([[-MAX, -MAX], [MAX, -MAX], [MAX, MAX], [-MAX, MAX]]), np.array([[0, 1, 2], [0, 2, 3]])
-SPINDLE = (np.array([[-MAX, -MAX], [0.9 * MAX, -0.9 * MAX], [MAX, MAX], [-0.9 * MAX, 0.9 * MAX]]),
-           np.array([[0, 1, 2], [0, 2, 3]]))
+SPINDLE = (
+    np.array([[-MAX, -MAX], [0.9 * MAX, -0.9 * MAX], [MAX, MAX], [-0.9 * MAX, 0.9 * MAX]]),
+    np.array([[0, 1, 2], [0, 2, 3]]),
+)
 
 
 def write_obj(path, points, triangles):
@@ -140,8 +147,10 @@ def write_obj(path, points, triangles):
 
 def strict_json(text):
     """json.loads that refuses NaN and Infinity (Python's json.dumps writes them by default)."""
+
     def refuse(constant):
         raise ValueError(f"not JSON: {constant}")
+
     return json.loads(text, parse_constant=refuse)
 
 
@@ -161,8 +170,9 @@ def test_star_beyond_the_float_range(tmp_path, name, mesh, code, vertex):
     assert (status, err) == ((code if interior else 0), ""), out
     assert doc["exit_code"] == status and doc["link"] == small["link"]
     for big, ref in zip(doc["edges"], small["edges"], strict=True):
-        assert {k: v for k, v in big.items() if k != "angle_excess_deg"} == \
-            {k: v for k, v in ref.items() if k != "angle_excess_deg"}
+        assert {k: v for k, v in big.items() if k != "angle_excess_deg"} == {
+            k: v for k, v in ref.items() if k != "angle_excess_deg"
+        }
         if ref["angle_excess_deg"] is None:
             assert big["angle_excess_deg"] is None
         else:
@@ -186,10 +196,12 @@ def test_star_angle_excess_at_the_largest_float():
     assert row["angle_excess_deg"] == pytest.approx(2 * angle - 180)
 
 
-@pytest.mark.parametrize("options", [(), ("--zoom",), ("--star", "0", "--zoom"), ("--repaired",),
-                                     ("--method", "paper", "--zoom")])
-@pytest.mark.parametrize("name, mesh", [("square", SQUARE), ("spindle", SPINDLE),
-                                        ("diamond", None)])  # the reproducer paper_overflow.obj
+@pytest.mark.parametrize(
+    "options", [(), ("--zoom",), ("--star", "0", "--zoom"), ("--repaired",), ("--method", "paper", "--zoom")]
+)
+@pytest.mark.parametrize(
+    "name, mesh", [("square", SQUARE), ("spindle", SPINDLE), ("diamond", None)]
+)  # the reproducer paper_overflow.obj
 def test_plot_beyond_the_float_range(tmp_path, options, name, mesh):
     pytest.importorskip("matplotlib")
     import warnings

@@ -1,5 +1,7 @@
 """The compiled check kernels give exactly what the numpy reference paths give."""
 
+import engines
+import meshgen
 import numpy as np
 import pytest
 
@@ -7,9 +9,6 @@ import delcheck.engine as dispatch
 from delcheck import verify
 from delcheck.mesh import pair_halfedges
 from delcheck.validity import convex_hull
-
-import engines
-import meshgen
 
 fast = engines.compiled_module("delcheck._fastcheck")
 
@@ -56,7 +55,11 @@ def cases():
     holed = tris[np.random.default_rng(0).random(len(tris)) > 0.1]
     yield "holes", pts, holed
     yield "fold", pts, np.vstack([tris, tris[:1]])
-    yield "non-manifold", pts, np.vstack([tris, [[tris[0, 0], tris[0, 1], int(np.setdiff1d(np.arange(300), tris[0])[0])]]])
+    yield (
+        "non-manifold",
+        pts,
+        np.vstack([tris, [[tris[0, 0], tris[0, 1], int(np.setdiff1d(np.arange(300), tris[0])[0])]]]),
+    )
     reversed_ = tris.copy()
     reversed_[::3] = reversed_[::3, ::-1]
     yield "reoriented", pts, reversed_

@@ -19,6 +19,7 @@ import time
 from pathlib import Path
 from unittest import mock
 
+import engines
 import meshio
 import numpy as np
 import pytest
@@ -28,8 +29,6 @@ from hypothesis import strategies as st
 from delcheck import formats
 from delcheck.errors import ReadError
 from delcheck.io import MeshData, read_mesh, write_mesh
-
-import engines
 
 FIXTURES = Path(__file__).parent / "fixtures" / "formats"
 
@@ -147,13 +146,18 @@ OBJ_CORPUS = {
     "cr_only": (QUAD4 + "f 1 2 3\n").replace("\n", "\r"),
     "no_final_newline": QUAD4 + "f 1 2 3",
     "tabs_and_leading_space": "\tv\t0 0 0\n  v 1\t0 0\nv  1  1  0\t\n v 0 1 0\n\t f 1\t2 3\n",
-    "normals_texcoords": QUAD4 + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n" + "vn 0 0 1\n" * 4
+    "normals_texcoords": QUAD4
+    + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\n"
+    + "vn 0 0 1\n" * 4
     + "f 1/1/1 2/2/2 3/3/3\nf 1//1 3//3 4//4\nf 1/1 2/2 4/4\n",
     "interleaved_v_vn": "".join(f"v {x} {y} 0\nvn 0 0 1\nvt {x} {y} 0.5\n" for x, y in [(0, 0), (1, 0), (1, 1), (0, 1)])
     + "f 1 2 3\n",
     "negative_indices": QUAD4 + "f -4 -3 -2\nf 1 -2 -1\n",
-    "quads_polygons_mixed": QUAD4 + "v 2 0 0\nf 1 2 3\nf 1 2 3 4\nf 1 2 5 3 4\nf 2 3 4\nf 1 2\nf 3\nf 1 2 3 4\nf 4 1 2\n",
-    "groups_objects_materials": "mtllib m.mtl\no thing\n" + QUAD4 + "g left\nusemtl red\ns 1\nf 1 2 3\ns off\ng\ng right\nusemtl blue\n"
+    "quads_polygons_mixed": QUAD4
+    + "v 2 0 0\nf 1 2 3\nf 1 2 3 4\nf 1 2 5 3 4\nf 2 3 4\nf 1 2\nf 3\nf 1 2 3 4\nf 4 1 2\n",
+    "groups_objects_materials": "mtllib m.mtl\no thing\n"
+    + QUAD4
+    + "g left\nusemtl red\ns 1\nf 1 2 3\ns off\ng\ng right\nusemtl blue\n"
     "f 1 3 4\nf 1 2 3 4\nl 1 2\nvp 0.5\ncstype bezier\n",
     "faces_before_vertices": "f 1 2 3\n" + QUAD4,
     "two_dimensional": "v 0 0\nv 1 0\nv 0 1\nf 1 2 3\n",
@@ -161,7 +165,9 @@ OBJ_CORPUS = {
     "v 1e400 -1e400 4.9e-324\nv 123456789012345678901234567890 -0 00012.5000\nf 1 2 3\nf 3 4 5\n",
     "plus_and_zero_padded_indices": QUAD4 + "f +1 002 3\n",
     "utf8_comment": "# caf\u00e9 \u2014 \u00e9t\u00e9\n" + QUAD4 + "f 1 2 3\n",
-    "utf8_names": "mtllib mat\u00e9riaux.mtl\no pi\u00e8ce\n" + QUAD4 + "g c\u00f4t\u00e9\nusemtl rouge\u00a0vif\nf 1 2 3\n",
+    "utf8_names": "mtllib mat\u00e9riaux.mtl\no pi\u00e8ce\n"
+    + QUAD4
+    + "g c\u00f4t\u00e9\nusemtl rouge\u00a0vif\nf 1 2 3\n",
     "vertices_only": QUAD4,
     "keywords_lookalike": QUAD4 + "vx 1 2 3\nfo 1 2 3\nF 1 2 3\nV 9 9 9\n#v 9 9 9\nf 1 2 3\n",
     "large_indices": QUAD4 + "f 1 2 3000000000\n",
@@ -194,7 +200,7 @@ def test_compiled_token_counts_equal_numpy_ones():
 
     count = engines.compiled_module("delcheck._core").count_tokens
     rng = np.random.default_rng(8)
-    for trial in range(200):
+    for _trial in range(200):
         a = rng.choice(np.frombuffer(b"ab1 \t\n\r\x00\x7f\xff", np.uint8), rng.integers(0, 60))
         starts = np.unique(rng.integers(0, max(len(a), 1), rng.integers(0, 8)))
         out = np.empty(len(starts), dtype=np.int64)
@@ -302,9 +308,26 @@ def test_off_declined_variants_give_meshio_result(tmp_path, name):
 # ---------------------------------------------------------------------------
 # PLY
 
-PLY_TYPES = {"char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4", "uint": "u4",
-             "float": "f4", "double": "f8", "int8": "i1", "uint8": "u1", "int16": "i2", "uint16": "u2",
-             "int32": "i4", "uint32": "u4", "int64": "i8", "uint64": "u8", "float32": "f4", "float64": "f8"}
+PLY_TYPES = {
+    "char": "i1",
+    "uchar": "u1",
+    "short": "i2",
+    "ushort": "u2",
+    "int": "i4",
+    "uint": "u4",
+    "float": "f4",
+    "double": "f8",
+    "int8": "i1",
+    "uint8": "u1",
+    "int16": "i2",
+    "uint16": "u2",
+    "int32": "i4",
+    "uint32": "u4",
+    "int64": "i8",
+    "uint64": "u8",
+    "float32": "f4",
+    "float64": "f8",
+}
 
 
 def ply_bytes(encoding, props, columns, faces=None, count_type="uchar", index_type="int", header_extra=(), crlf=False):
@@ -319,8 +342,12 @@ def ply_bytes(encoding, props, columns, faces=None, count_type="uchar", index_ty
     nl = "\r\n" if crlf else "\n"
     out = (nl.join(head) + nl).encode()
     if order is None:
-        rows = [" ".join(repr(float(c[i])) if PLY_TYPES[t][0] == "f" else str(int(c[i])) for (t, _), c in zip(props, columns))
-                for i in range(n)]
+        rows = [
+            " ".join(
+                repr(float(c[i])) if PLY_TYPES[t][0] == "f" else str(int(c[i])) for (t, _), c in zip(props, columns)
+            )
+            for i in range(n)
+        ]
         out += (nl.join(rows) + nl).encode()
         if faces is not None:
             out += "".join(f"{len(f)} " + " ".join(map(str, f)) + nl for f in faces).encode()
@@ -330,7 +357,10 @@ def ply_bytes(encoding, props, columns, faces=None, count_type="uchar", index_ty
             rec[name] = c
         out += rec.tobytes()
         for f in faces or []:
-            out += np.array([len(f)], order + PLY_TYPES[count_type]).tobytes() + np.array(f, order + PLY_TYPES[index_type]).tobytes()
+            out += (
+                np.array([len(f)], order + PLY_TYPES[count_type]).tobytes()
+                + np.array(f, order + PLY_TYPES[index_type]).tobytes()
+            )
     return out
 
 
@@ -346,28 +376,50 @@ PLY_CORPUS = {}
 for _enc in ENCODINGS:
     PLY_CORPUS[f"{_enc}-float"] = ply_bytes(_enc, XYZ_F, [X, Y, Z], TRIS)
     PLY_CORPUS[f"{_enc}-double"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], TRIS)
-    PLY_CORPUS[f"{_enc}-int-coords"] = ply_bytes(_enc, [("int", "x"), ("int", "y"), ("uint", "z")],
-                                                 [np.arange(6) - 3, np.arange(6) * 7, np.arange(6)], TRIS)
+    PLY_CORPUS[f"{_enc}-int-coords"] = ply_bytes(
+        _enc, [("int", "x"), ("int", "y"), ("uint", "z")], [np.arange(6) - 3, np.arange(6) * 7, np.arange(6)], TRIS
+    )
     PLY_CORPUS[f"{_enc}-colors-normals"] = ply_bytes(
-        _enc, XYZ_F + [("float", "nx"), ("float", "ny"), ("float", "nz"), ("uchar", "red"), ("uchar", "green"),
-                       ("uchar", "blue"), ("int", "label"), ("double", "quality")],
-        [X, Y, Z, Y, Z, X, np.array([0, 255, 3, 4, 200, 1]), np.arange(6), np.arange(6) * 40, -np.arange(6), X * Y], TRIS)
+        _enc,
+        XYZ_F
+        + [
+            ("float", "nx"),
+            ("float", "ny"),
+            ("float", "nz"),
+            ("uchar", "red"),
+            ("uchar", "green"),
+            ("uchar", "blue"),
+            ("int", "label"),
+            ("double", "quality"),
+        ],
+        [X, Y, Z, Y, Z, X, np.array([0, 255, 3, 4, 200, 1]), np.arange(6), np.arange(6) * 40, -np.arange(6), X * Y],
+        TRIS,
+    )
     PLY_CORPUS[f"{_enc}-mixed-sizes"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], MIXED)
-    PLY_CORPUS[f"{_enc}-int-count-uint-index"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], MIXED, count_type="int", index_type="uint")
+    PLY_CORPUS[f"{_enc}-int-count-uint-index"] = ply_bytes(
+        _enc, XYZ_D, [X, Y, Z], MIXED, count_type="int", index_type="uint"
+    )
     PLY_CORPUS[f"{_enc}-uint8-int32"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], TRIS, count_type="uint8", index_type="int32")
     PLY_CORPUS[f"{_enc}-no-faces"] = ply_bytes(_enc, XYZ_D, [X, Y, Z])
     PLY_CORPUS[f"{_enc}-zero-faces"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], [])
     PLY_CORPUS[f"{_enc}-only-quads"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], [[0, 1, 2, 3], [2, 3, 4, 5]])
 for _enc in ENCODINGS[1:]:
-    PLY_CORPUS[f"{_enc}-xyz-not-first"] = ply_bytes(_enc, [("float", "nx"), ("double", "z"), ("double", "x"), ("float", "y")],
-                                                    [Y, Z, X, Y], TRIS)
+    PLY_CORPUS[f"{_enc}-xyz-not-first"] = ply_bytes(
+        _enc, [("float", "nx"), ("double", "z"), ("double", "x"), ("float", "y")], [Y, Z, X, Y], TRIS
+    )
     PLY_CORPUS[f"{_enc}-long-lists"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], [[0, 1, 2] * 70, [0, 1, 2]])
     PLY_CORPUS[f"{_enc}-int64-index"] = ply_bytes(_enc, XYZ_D, [X, Y, Z], TRIS, count_type="uint8", index_type="int64")
 PLY_CORPUS["ascii-crlf"] = ply_bytes("ascii", XYZ_D, [X, Y, Z], MIXED, crlf=True)
 PLY_CORPUS["binary-crlf-header"] = ply_bytes("binary_little_endian", XYZ_D, [X, Y, Z], TRIS, crlf=True)
-PLY_CORPUS["ascii-2d-with-data"] = ply_bytes("ascii", [("double", "x"), ("double", "y"), ("float", "h")], [X, Y, Z], TRIS)
-PLY_CORPUS["ascii-char-short"] = ply_bytes("ascii", XYZ_D + [("char", "c"), ("short", "s"), ("ushort", "u")],
-                                           [X, Y, Z, np.arange(6) - 3, np.arange(6) * -1000, np.arange(6) * 1000], TRIS)
+PLY_CORPUS["ascii-2d-with-data"] = ply_bytes(
+    "ascii", [("double", "x"), ("double", "y"), ("float", "h")], [X, Y, Z], TRIS
+)
+PLY_CORPUS["ascii-char-short"] = ply_bytes(
+    "ascii",
+    XYZ_D + [("char", "c"), ("short", "s"), ("ushort", "u")],
+    [X, Y, Z, np.arange(6) - 3, np.arange(6) * -1000, np.arange(6) * 1000],
+    TRIS,
+)
 PLY_CORPUS["ascii-uchar-list-150"] = ply_bytes("ascii", XYZ_D, [X, Y, Z], [list(range(6)) * 25, [0, 1, 2]])
 
 
@@ -397,9 +449,11 @@ def test_ply_many_mixed_faces_compiled_walk(tmp_path, order):
     n_faces = ply._COMPILED_WALK_FROM + 1000
     sizes = rng.choice([3, 4, 3, 5, 2], n_faces)
     pts = rng.standard_normal((500, 3))
-    head = (f"ply\nformat binary_{'little' if order == '<' else 'big'}_endian 1.0\nelement vertex 500\n"
-            "property double x\nproperty double y\nproperty double z\n"
-            f"element face {n_faces}\nproperty list uchar uint vertex_indices\nend_header\n").encode()
+    head = (
+        f"ply\nformat binary_{'little' if order == '<' else 'big'}_endian 1.0\nelement vertex 500\n"
+        "property double x\nproperty double y\nproperty double z\n"
+        f"element face {n_faces}\nproperty list uchar uint vertex_indices\nend_header\n"
+    ).encode()
     counts = sizes.astype(np.uint8)
     idx = rng.integers(0, 500, int(sizes.sum())).astype(order + "u4")
     # interleave count bytes and index bytes
@@ -420,23 +474,37 @@ def test_ply_many_mixed_faces_compiled_walk(tmp_path, order):
 
 
 def _face_colors(enc):
-    head = ply_bytes(enc, XYZ_D, [X, Y, Z], None, header_extra=["element face 1", "property list uchar int vertex_indices",
-                                                                  "property uchar red"])
+    head = ply_bytes(
+        enc,
+        XYZ_D,
+        [X, Y, Z],
+        None,
+        header_extra=["element face 1", "property list uchar int vertex_indices", "property uchar red"],
+    )
     return head + (b"3 0 1 2 255\n" if enc == "ascii" else b"\x03" + np.array([0, 1, 2], "<i4").tobytes() + b"\xff")
 
 
 PLY_DECLINED = {
     "face-colors-ascii": _face_colors("ascii"),
     "face-colors-binary": _face_colors("binary_little_endian"),
-    "vertex-index-name": ply_bytes("binary_little_endian", XYZ_D, [X, Y, Z], None,
-                                   header_extra=["element face 0", "property list uchar int vertex_index"]),
-    "float64-binary": ply_bytes("binary_little_endian", [("float64", "x"), ("float64", "y"), ("float64", "z")], [X, Y, Z], TRIS),
+    "vertex-index-name": ply_bytes(
+        "binary_little_endian",
+        XYZ_D,
+        [X, Y, Z],
+        None,
+        header_extra=["element face 0", "property list uchar int vertex_index"],
+    ),
+    "float64-binary": ply_bytes(
+        "binary_little_endian", [("float64", "x"), ("float64", "y"), ("float64", "z")], [X, Y, Z], TRIS
+    ),
     "int16-ascii": ply_bytes("ascii", XYZ_D + [("int16", "q")], [X, Y, Z, X * 0], TRIS),
     "edge-element": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS, header_extra=["element edge 0", "property int vertex1"]),
     "ascii-comment-in-data": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS).replace(b"end_header\n", b"end_header\n# c\n"),
     "ascii-blank-in-data": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS).replace(b"end_header\n", b"end_header\n\n"),
     "ascii-nan": ply_bytes("ascii", XYZ_D, [np.full(6, np.nan), Y, Z], TRIS),
-    "ascii-float-in-int-property": ply_bytes("ascii", XYZ_D + [("int", "k")], [X, Y, Z, X], TRIS).replace(b" 0\n", b" 0.0\n", 1),
+    "ascii-float-in-int-property": ply_bytes("ascii", XYZ_D + [("int", "k")], [X, Y, Z, X], TRIS).replace(
+        b" 0\n", b" 0.0\n", 1
+    ),
     "ascii-2-props": ply_bytes("ascii", [("double", "x"), ("double", "y")], [X, Y], TRIS),
     "ascii-renamed-property": ply_bytes("ascii", XYZ_D + [("float", "a-b")], [X, Y, Z, X], TRIS),
     "ascii-extra-face-values": ply_bytes("ascii", XYZ_D, [X, Y, Z], TRIS).replace(b"3 0 1 2\n", b"3 0 1 2 9 9\n"),
@@ -492,7 +560,7 @@ def _truncations():
         "cut-faces.off": b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1\n",
     }
     for enc in ENCODINGS:
-        body = ply_bytes(enc, XYZ_D, [X, Y, Z], MIXED)[len(_ply_header(enc, 6, len(MIXED))):]
+        body = ply_bytes(enc, XYZ_D, [X, Y, Z], MIXED)[len(_ply_header(enc, 6, len(MIXED))) :]
         cases[f"absurd-vertices-{enc}.ply"] = _ply_header(enc, 99999999999, 2) + body
         cases[f"absurd-faces-{enc}.ply"] = _ply_header(enc, 6, 99999999999) + body
         cases[f"absurd-vertices-no-faces-{enc}.ply"] = _ply_header(enc, 99999999999) + body
@@ -557,8 +625,13 @@ def test_fast_ply_writer_matches_meshio_bytes_and_reads_back(tmp_path):
     rng = np.random.default_rng(3)
     pts = rng.standard_normal((50, 3))
     tris = rng.integers(0, 50, (80, 3))
-    pdata = {"h": rng.standard_normal(50), "k": np.arange(50, dtype=np.int32), "f": rng.random(50).astype(np.float32),
-             "u": np.arange(50, dtype=np.uint8), "vec": rng.standard_normal((50, 3))}
+    pdata = {
+        "h": rng.standard_normal(50),
+        "k": np.arange(50, dtype=np.int32),
+        "f": rng.random(50).astype(np.float32),
+        "u": np.arange(50, dtype=np.uint8),
+        "vec": rng.standard_normal((50, 3)),
+    }
     fast, slow = write_both(tmp_path, pts, tris, pdata)
     assert b"written by delcheck" in fast.read_bytes()[:200] and b"meshio" in slow.read_bytes()[:200]
     assert _stamp_free(fast.read_bytes()) == _stamp_free(slow.read_bytes())
@@ -580,8 +653,13 @@ def test_fast_ply_writer_without_triangles(tmp_path):
 
 @pytest.mark.parametrize(
     "pdata",
-    [{"a b": np.arange(3.0)}, {"x": np.arange(3.0)}, {"flag": np.array([True, False, True])},
-     {"c": np.arange(3, dtype=np.complex128)}, {"s": np.array(["a", "b", "c"])}],
+    [
+        {"a b": np.arange(3.0)},
+        {"x": np.arange(3.0)},
+        {"flag": np.array([True, False, True])},
+        {"c": np.arange(3, dtype=np.complex128)},
+        {"s": np.array(["a", "b", "c"])},
+    ],
     ids=["space-in-name", "name-x", "bool", "complex", "strings"],
 )
 def test_fast_ply_writer_declines_what_it_does_not_write_like_meshio(tmp_path, pdata):
@@ -613,7 +691,7 @@ def _unstamped(data: bytes, fmt: str) -> bytes:
     lines = data.split(b"\n")
     at = 0 if fmt == "obj" else 1  # OBJ: the first line; OFF: the line after "OFF"
     assert lines[at].startswith(b"# ")
-    return b"\n".join(lines[:at] + lines[at + 1:])
+    return b"\n".join(lines[:at] + lines[at + 1 :])
 
 
 def write_text_both(directory: Path, fmt: str, binary: bool, pts, tris, pdata=None, name="m"):
@@ -626,15 +704,41 @@ def write_text_both(directory: Path, fmt: str, binary: bool, pts, tris, pdata=No
     assert formats.write(fast, fmt, pts, tris, pdata or {}, binary=binary)
     kwargs = {"binary": binary} if fmt == "ply" else {}
     with mock.patch("warnings.warn"):
-        meshio.write(slow, meshio.Mesh(pts, [("triangle", tris)], point_data=dict(pdata or {})), file_format=fmt, **kwargs)
+        meshio.write(
+            slow, meshio.Mesh(pts, [("triangle", tris)], point_data=dict(pdata or {})), file_format=fmt, **kwargs
+        )
     assert b"written by delcheck" in fast.read_bytes()[:200] and b"meshio" in slow.read_bytes()[:200]
     assert _unstamped(fast.read_bytes(), fmt) == _unstamped(slow.read_bytes(), fmt)
     return fast, slow
 
 
-EXTREMES = [0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 2.225073858507201e-308, 1.7976931348623157e308,
-            -1.7976931348623157e308, 1e16, 9999999999999998.0, 1e15, 1e-5, 1e-4, 0.0001, 9.999999999999999e-5,
-            2.0**53, 2.0**53 + 2, 9007199254740993.0, 2.0**63, 2.0**64, 1e22, 1e23, 0.1, 1 / 3, 123456789.123456789]
+EXTREMES = [
+    0.0,
+    -0.0,
+    5e-324,
+    -5e-324,
+    2.2250738585072014e-308,
+    2.225073858507201e-308,
+    1.7976931348623157e308,
+    -1.7976931348623157e308,
+    1e16,
+    9999999999999998.0,
+    1e15,
+    1e-5,
+    1e-4,
+    0.0001,
+    9.999999999999999e-5,
+    2.0**53,
+    2.0**53 + 2,
+    9007199254740993.0,
+    2.0**63,
+    2.0**64,
+    1e22,
+    1e23,
+    0.1,
+    1 / 3,
+    123456789.123456789,
+]
 
 
 def extreme_points(n: int = 60, seed: int = 0) -> np.ndarray:
@@ -642,7 +746,7 @@ def extreme_points(n: int = 60, seed: int = 0) -> np.ndarray:
     pts = rng.standard_normal((n, 3)) * 10.0 ** rng.integers(-20, 20, (n, 3))
     flat = pts.ravel()
     flat[: len(EXTREMES)] = EXTREMES
-    flat[len(EXTREMES): 2 * len(EXTREMES)] = np.negative(EXTREMES)
+    flat[len(EXTREMES) : 2 * len(EXTREMES)] = np.negative(EXTREMES)
     return pts
 
 
@@ -651,11 +755,21 @@ def test_float_text_is_meshios_format_of_numpy_floats():
     rng = np.random.default_rng(5)
     bit_patterns = rng.integers(0, 2**64, 20_000, dtype=np.uint64).view(np.float64)
     powers = 10.0 ** np.arange(-323, 309, dtype=np.float64)
-    corpus = np.concatenate([
-        EXTREMES, np.negative(EXTREMES), bit_patterns[np.isfinite(bit_patterns)], powers, np.nextafter(powers, 0),
-        np.nextafter(powers, np.inf), np.ldexp(1.0, np.arange(-1074, 1024)),  # every power of two, subnormals included
-        rng.integers(1, 2**52, 2000).astype(np.float64) * 5e-324,  # subnormals
-        np.arange(-2000, 2000) / 8.0, 2.0**53 + np.arange(-8, 9), rng.standard_normal(2000)])
+    corpus = np.concatenate(
+        [
+            EXTREMES,
+            np.negative(EXTREMES),
+            bit_patterns[np.isfinite(bit_patterns)],
+            powers,
+            np.nextafter(powers, 0),
+            np.nextafter(powers, np.inf),
+            np.ldexp(1.0, np.arange(-1074, 1024)),  # every power of two, subnormals included
+            rng.integers(1, 2**52, 2000).astype(np.float64) * 5e-324,  # subnormals
+            np.arange(-2000, 2000) / 8.0,
+            2.0**53 + np.arange(-8, 9),
+            rng.standard_normal(2000),
+        ]
+    )
     corpus = corpus[: len(corpus) // 3 * 3].reshape(-1, 3)
     out = io.BytesIO()
     formats.write_rows(out, "v %r %r %r\n", [corpus])  # the writers' formatting, in blocks
@@ -667,8 +781,10 @@ def test_float_text_is_meshios_format_of_numpy_floats():
     # float32 point data as float64 repr, integers of every size as %d: meshio's "{}".format of numpy scalars
     f32 = rng.integers(0, 2**32, 20_000, dtype=np.uint64).astype(np.uint32).view(np.float32)
     f32 = f32[np.isfinite(f32)]
-    ints = [np.array([np.iinfo(t).min, -1 if np.iinfo(t).min else 1, 0, np.iinfo(t).max], dtype=t)
-            for t in (np.int8, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64)]
+    ints = [
+        np.array([np.iinfo(t).min, -1 if np.iinfo(t).min else 1, 0, np.iinfo(t).max], dtype=t)
+        for t in (np.int8, np.int32, np.int64, np.uint8, np.uint16, np.uint32, np.uint64)
+    ]
     out = io.BytesIO()
     formats.write_rows(out, "%r" + " %d" * len(ints) + "\n", [f32[:4].astype(np.float64), *ints])
     rows = np.rec.fromarrays([f32[:4], *ints])  # as meshio's ASCII PLY writer builds them
@@ -683,21 +799,41 @@ def test_fast_text_writer_matches_meshio_bytes_and_reads_back(tmp_path, fmt, bin
     rng = np.random.default_rng(7)
     pts = extreme_points()
     tris = rng.integers(0, len(pts), (90, 3))
-    pdata = {"h": rng.standard_normal(60), "k": np.arange(60, dtype=np.int32) - 30, "s": np.arange(60, dtype=np.uint16), "f": rng.random(60).astype(np.float32),
-             "u": np.arange(60, dtype=np.uint64) + np.uint64(2**53 - 60), "b": np.full(60, -128, dtype=np.int8),
-             "vec": rng.standard_normal((60, 3))}
+    pdata = {
+        "h": rng.standard_normal(60),
+        "k": np.arange(60, dtype=np.int32) - 30,
+        "s": np.arange(60, dtype=np.uint16),
+        "f": rng.random(60).astype(np.float32),
+        "u": np.arange(60, dtype=np.uint64) + np.uint64(2**53 - 60),
+        "b": np.full(60, -128, dtype=np.int8),
+        "vec": rng.standard_normal((60, 3)),
+    }
     fast, _ = write_text_both(tmp_path, fmt, binary, pts, tris, pdata)
     back = read_meshio(fast)
     assert np.array_equal(bits(back.points), bits(pts)) and np.array_equal(back.triangles, tris)
     assert_same_mesh(read_fast(fast, fmt), back)
     if fmt == "ply":
-        assert sorted(back.point_data) == ["b", "f", "h", "k", "s", "u"]  # multi-component data dropped, as meshio drops it
+        assert sorted(back.point_data) == [
+            "b",
+            "f",
+            "h",
+            "k",
+            "s",
+            "u",
+        ]  # multi-component data dropped, as meshio drops it
         for key in ("h", "k", "u", "b", "s"):
             assert np.array_equal(back.point_data[key], pdata[key])
         assert np.array_equal(back.point_data["f"].astype(np.float32), pdata["f"])
     # integers beyond 2**53 are written exactly (readers go through float64 and do not get them back)
-    write_text_both(tmp_path, fmt, binary, pts, tris, {"u": np.full(60, np.iinfo(np.uint64).max, dtype=np.uint64),
-                                                       "i": np.full(60, np.iinfo(np.int64).min)}, name="big")
+    write_text_both(
+        tmp_path,
+        fmt,
+        binary,
+        pts,
+        tris,
+        {"u": np.full(60, np.iinfo(np.uint64).max, dtype=np.uint64), "i": np.full(60, np.iinfo(np.int64).min)},
+        name="big",
+    )
 
 
 @pytest.mark.parametrize("fmt,binary", TEXT_WRITERS, ids=TEXT_IDS)
@@ -720,8 +856,15 @@ def test_fast_text_writer_in_blocks_matches_meshio_bytes(tmp_path, monkeypatch, 
     pdata = {"h": rng.standard_normal(50), "k": np.arange(50, dtype=np.int32)} if with_data else None
     write_text_both(tmp_path, fmt, binary, pts, tris, pdata)
     write_text_both(tmp_path, fmt, binary, np.asfortranarray(pts), tris, pdata, name="f")  # not C-contiguous
-    write_text_both(tmp_path, fmt, binary, pts[:14], tris[tris.max(axis=1) < 14][:7], pdata and {k: v[:14] for k, v in pdata.items()},
-                    name="exact")  # whole blocks only
+    write_text_both(
+        tmp_path,
+        fmt,
+        binary,
+        pts[:14],
+        tris[tris.max(axis=1) < 14][:7],
+        pdata and {k: v[:14] for k, v in pdata.items()},
+        name="exact",
+    )  # whole blocks only
 
 
 _POINTS = np.eye(3)
@@ -807,10 +950,27 @@ def test_declined_text_writes_go_to_meshio(tmp_path, fmt, binary):
 # Property tests
 
 # Decimal text as people and programs write it, and the float64 edge cases.
-_special = st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1.7976931348623157e308, 1e-300, 1e300,
-                            0.1, 1 / 3, 2.0**53 + 1, 9007199254740993.0])
-_floats = st.one_of(_special, st.floats(allow_nan=False, allow_infinity=False),
-                    st.floats(min_value=-1e6, max_value=1e6, allow_nan=False))
+_special = st.sampled_from(
+    [
+        0.0,
+        -0.0,
+        5e-324,
+        -5e-324,
+        2.2250738585072014e-308,
+        1.7976931348623157e308,
+        1e-300,
+        1e300,
+        0.1,
+        1 / 3,
+        2.0**53 + 1,
+        9007199254740993.0,
+    ]
+)
+_floats = st.one_of(
+    _special,
+    st.floats(allow_nan=False, allow_infinity=False),
+    st.floats(min_value=-1e6, max_value=1e6, allow_nan=False),
+)
 
 
 @st.composite
@@ -830,7 +990,9 @@ def number_text(draw):
         whole = "0"
     mant = whole + ("." + frac if frac or draw(st.booleans()) else "")
     if kind == 4:
-        mant += draw(st.sampled_from(["e", "E"])) + draw(st.sampled_from(["", "+", "-"])) + str(draw(st.integers(0, 400)))
+        mant += (
+            draw(st.sampled_from(["e", "E"])) + draw(st.sampled_from(["", "+", "-"])) + str(draw(st.integers(0, 400)))
+        )
     return sign + mant
 
 
@@ -846,8 +1008,12 @@ def test_obj_floats_bit_identical_to_python_float(tmp_path_factory, data):
     newline = data.draw(st.sampled_from(["\n", "\r\n"]))
     lines = []
     for row in coords:
-        lines.append(data.draw(st.sampled_from(["", " ", "\t"])) + "v" + "".join(data.draw(_space) + c for c in row)
-                     + data.draw(st.sampled_from(["", " ", "\t "])))
+        lines.append(
+            data.draw(st.sampled_from(["", " ", "\t"]))
+            + "v"
+            + "".join(data.draw(_space) + c for c in row)
+            + data.draw(st.sampled_from(["", " ", "\t "]))
+        )
         if data.draw(st.booleans()):
             lines.append(data.draw(st.sampled_from(["# note", "", "s 1", "g part", "o x", "usemtl m"])))
     faces = data.draw(st.lists(st.lists(st.integers(-n, n).filter(bool), min_size=3, max_size=5), max_size=8))
@@ -894,7 +1060,9 @@ def test_binary_ply_random_layouts(tmp_path_factory, data):
         values = _floats if dt.itemsize == 8 else st.floats(width=32, allow_nan=False, allow_infinity=False)
         xyz = data.draw(st.lists(st.lists(values, min_size=3, max_size=3), min_size=n, max_size=n))
     else:
-        xyz = data.draw(st.lists(st.lists(st.integers(-(2**31), 2**31 - 1), min_size=3, max_size=3), min_size=n, max_size=n))
+        xyz = data.draw(
+            st.lists(st.lists(st.integers(-(2**31), 2**31 - 1), min_size=3, max_size=3), min_size=n, max_size=n)
+        )
     cols = [np.array([r[i] for r in xyz], dtype=dt) for i in range(3)]
     props = [(coord_type, "x"), (coord_type, "y"), (coord_type, "z")]
     for i in range(data.draw(st.integers(0, 3))):
@@ -914,8 +1082,9 @@ def test_write_mesh_round_trip(tmp_path_factory, data):
     n = data.draw(st.integers(3, 30))
     dim = data.draw(st.sampled_from([2, 3]))
     pts = np.array(data.draw(st.lists(st.lists(_floats, min_size=dim, max_size=dim), min_size=n, max_size=n)))
-    tris = np.array(data.draw(st.lists(st.lists(st.integers(0, n - 1), min_size=3, max_size=3), max_size=20)),
-                    dtype=np.int64).reshape(-1, 3)
+    tris = np.array(
+        data.draw(st.lists(st.lists(st.integers(0, n - 1), min_size=3, max_size=3), max_size=20)), dtype=np.int64
+    ).reshape(-1, 3)
     h = np.array(data.draw(st.lists(_floats, min_size=n, max_size=n)))
     d = tmp_path_factory.mktemp("rt")
     fast, slow = write_both(d, pts, tris, {"h": h})

@@ -72,6 +72,7 @@ import time
 from pathlib import Path
 from unittest import mock
 
+import meshgen
 import meshio
 import numpy as np
 import pytest
@@ -79,7 +80,6 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
-import meshgen
 from delcheck import formats
 from delcheck.cli import main
 from delcheck.errors import ReadError
@@ -144,8 +144,12 @@ def replay_without_limit(path: Path) -> tuple[bool, int, float] | None:
     saved = resource.getrlimit(resource.RLIMIT_AS)
     resource.setrlimit(resource.RLIMIT_AS, (saved[1], saved[1]))  # the child starts without the limit
     try:
-        proc = subprocess.Popen([sys.executable, "-c", _REPLAY_SCRIPT, str(path)], stdout=subprocess.DEVNULL,
-                                stderr=subprocess.DEVNULL, cwd=ROOT)
+        proc = subprocess.Popen(
+            [sys.executable, "-c", _REPLAY_SCRIPT, str(path)],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            cwd=ROOT,
+        )
     finally:
         resource.setrlimit(resource.RLIMIT_AS, saved)
     t0, peak, killed = time.perf_counter(), 0, False
@@ -179,8 +183,10 @@ def _allocation_failure(path: Path, message: str) -> None:
             COUNTS[f"known:{name}"] = COUNTS.get(f"known:{name}", 0) + 1
             return
     killed, peak, seconds = verdict
-    raise AssertionError(f"memory blow-up: without the limit, verify was killed at {peak >> 20} MB RSS "
-                         f"after {seconds:.1f} s; with it: {message}")
+    raise AssertionError(
+        f"memory blow-up: without the limit, verify was killed at {peak >> 20} MB RSS "
+        f"after {seconds:.1f} s; with it: {message}"
+    )
 
 
 def examples(default: int) -> int:
@@ -213,8 +219,15 @@ def _ply_binary(points, tris, endian: str, *, extra_point_prop=False, count_type
     """A binary PLY written by hand, in either byte order."""
     order = "<" if endian == "little" else ">"
     n, m = len(points), len(tris)
-    head = [f"ply", f"format binary_{endian}_endian 1.0", "comment fuzz seed", f"element vertex {n}",
-            "property double x", "property double y", "property double z"]
+    head = [
+        "ply",
+        f"format binary_{endian}_endian 1.0",
+        "comment fuzz seed",
+        f"element vertex {n}",
+        "property double x",
+        "property double y",
+        "property double z",
+    ]
     vdt = [("x", order + "f8"), ("y", order + "f8"), ("z", order + "f8")]
     if extra_point_prop:
         head.append("property float quality")
@@ -236,9 +249,11 @@ def _ply_binary(points, tris, endian: str, *, extra_point_prop=False, count_type
 def _ply_mixed(points, endian: str) -> bytes:
     """A binary PLY whose face list mixes sizes 1 to 5 (the sequential walk)."""
     order = "<" if endian == "little" else ">"
-    head = (f"ply\nformat binary_{endian}_endian 1.0\nelement vertex {len(points)}\nproperty double x\n"
-            "property double y\nproperty double z\nelement face 7\nproperty list uchar int vertex_indices\n"
-            "end_header\n").encode()
+    head = (
+        f"ply\nformat binary_{endian}_endian 1.0\nelement vertex {len(points)}\nproperty double x\n"
+        "property double y\nproperty double z\nelement face 7\nproperty list uchar int vertex_indices\n"
+        "end_header\n"
+    ).encode()
     body = np.asarray(points, dtype=order + "f8").tobytes()
     for face in ([0, 1, 2], [0, 1, 2, 3], [3, 4, 5], [1, 2], [0], [0, 1, 2, 3, 4], [2, 3, 4]):
         body += struct.pack(order + "B" + "i" * len(face), len(face), *face)
@@ -252,8 +267,10 @@ def _meshio_bytes(tmp: Path, name: str, points, tris, fmt, lines=None, **kw) -> 
         cells.append(("line", np.asarray(lines, dtype=cells[0][1].dtype)))
     cell_data = {}
     if fmt in ("gmsh", "gmsh22"):
-        cell_data = {"gmsh:physical": [np.ones(len(c[1]), dtype=np.int32) for c in cells],
-                     "gmsh:geometrical": [np.ones(len(c[1]), dtype=np.int32) for c in cells]}
+        cell_data = {
+            "gmsh:physical": [np.ones(len(c[1]), dtype=np.int32) for c in cells],
+            "gmsh:geometrical": [np.ones(len(c[1]), dtype=np.int32) for c in cells],
+        }
     mesh = meshio.Mesh(points, cells, cell_data=cell_data)
     with warnings_off():
         meshio.write(path, mesh, file_format=fmt, **kw)
@@ -265,8 +282,11 @@ def warnings_off():
     import io as _io
     import warnings
 
-    with warnings.catch_warnings(), contextlib.redirect_stdout(_io.StringIO()), \
-            contextlib.redirect_stderr(_io.StringIO()):
+    with (
+        warnings.catch_warnings(),
+        contextlib.redirect_stdout(_io.StringIO()),
+        contextlib.redirect_stderr(_io.StringIO()),
+    ):
         warnings.simplefilter("ignore")
         yield
 
@@ -279,9 +299,13 @@ def _generated_seeds(tmp: Path) -> dict[str, bytes]:
     lines = np.array([[0, 1], [1, 2]])
     seeds = {}
     seeds["gen.obj"] = _meshio_bytes(tmp, "a.obj", pts3, tris, "obj")
-    seeds["gen2d.obj"] = ("".join(f"v {x!r} {y!r}\n" for x, y in pts2.tolist()) + "g one\n"
-                          + "".join(f"f {a + 1}/1 {b + 1}/2 {c + 1}/3\n" for a, b, c in tris[:-1])
-                          + "g two\nf 1 2 3 4\n" + f"f {' '.join(map(str, tris[-1] - len(pts2)))}\n").encode()
+    seeds["gen2d.obj"] = (
+        "".join(f"v {x!r} {y!r}\n" for x, y in pts2.tolist())
+        + "g one\n"
+        + "".join(f"f {a + 1}/1 {b + 1}/2 {c + 1}/3\n" for a, b, c in tris[:-1])
+        + "g two\nf 1 2 3 4\n"
+        + f"f {' '.join(map(str, tris[-1] - len(pts2)))}\n"
+    ).encode()
     seeds["gen.off"] = _meshio_bytes(tmp, "a.off", pts3, tris, "off")
     seeds["gen_ascii.ply"] = _meshio_bytes(tmp, "a.ply", terrain, tris, "ply", binary=False)
     seeds["gen_le.ply"] = _meshio_bytes(tmp, "b.ply", pts3, tris, "ply", binary=True)
@@ -404,7 +428,8 @@ def run_verify(path: Path, json_output: bool, options=()) -> tuple[int, str, str
         result = CliRunner().invoke(main, args)
     out, err = result.stdout, result.stderr
     assert result.exception is None or isinstance(result.exception, SystemExit), (
-        f"exception escaped: {result.exception!r}")
+        f"exception escaped: {result.exception!r}"
+    )
     code = result.exit_code
     assert "Traceback" not in err and "Traceback" not in out
     assert code in (0, 1, 2, 3), f"exit {code}: {err!r}"
@@ -475,8 +500,11 @@ def compiled_paths(on: bool):
     from delcheck import engine, predicates
     from delcheck.formats import ply
 
-    with mock.patch.object(engine, "COMPILED_MIN_TRIANGLES", 0), mock.patch.object(ply, "_COMPILED_WALK_FROM", 0), \
-            mock.patch.object(predicates, "COMPILED_EXACT_MIN_ROWS", 0):
+    with (
+        mock.patch.object(engine, "COMPILED_MIN_TRIANGLES", 0),
+        mock.patch.object(ply, "_COMPILED_WALK_FROM", 0),
+        mock.patch.object(predicates, "COMPILED_EXACT_MIN_ROWS", 0),
+    ):
         yield
 
 
@@ -495,8 +523,9 @@ class SlowRun(AssertionError):
     pass
 
 
-def check_input(directory: Path, name: str, content: bytes, json_output: bool, counter: str,
-                compiled: bool = False, options=()) -> int:
+def check_input(
+    directory: Path, name: str, content: bytes, json_output: bool, counter: str, compiled: bool = False, options=()
+) -> int:
     path = directory / name
     path.write_bytes(content)
     with compiled_paths(compiled):
@@ -572,38 +601,157 @@ def _dump_counts():
 
 #: Tokens worth inserting: the edges of every parser.
 TOKENS = [
-    b"\n", b"\r\n", b"\r", b" ", b"\t", b"\x00", b"\xff", b"\xc3\xa9", b"#", b"-", b".", b"e", b"E", b"+",
-    b"nan", b"inf", b"-inf", b"NaN", b"1e308", b"1e309", b"-1e309", b"4.9e-324", b"0x1p3", b"1_0", b"1.e5", b"1.5e",
-    b"0", b"-0", b"-1", b"1", b"2", b"3", b"4", b"255", b"256", b"65536", b"2147483647", b"2147483648",
-    b"4294967296", b"9223372036854775807", b"9223372036854775808", b"18446744073709551616",
-    b"99999999999", b"999999999999", b"1" * 40,
-    b"v 0 0 0\n", b"f 1 2 3\n", b"f -1 -2 -3\n", b"f 1/2/3 2//3 3/4\n", b"f 0 0 0\n", b"vn 0 0 1\n", b"vt 0 0\n",
-    b"g\n", b"o x\n", b"l 1 2\n",
-    b"OFF\n", b"COFF\n", b"NOFF\n", b"OFF 3 1 0\n",
-    b"ply\n", b"format ascii 1.0\n", b"format binary_little_endian 1.0\n", b"format binary_big_endian 1.0\n",
-    b"element vertex 99999999999\n", b"element face 99999999999\n", b"element vertex 0\n", b"element edge 2\n",
-    b"property float x\n", b"property list uchar int vertex_indices\n", b"property list uint int vertex_indices\n",
-    b"property list uchar float vertex_indices\n", b"property list int int vertex_index\n",
-    b"property uchar red\n", b"property double z\n", b"comment c\n", b"obj_info o\n", b"end_header\n",
-    b"POINTS 99999999999 double\n", b"CELLS 2 8\n", b"CELL_TYPES 1\n", b"POINT_DATA 3\n", b"DATASET UNSTRUCTURED_GRID\n",
-    b"$Nodes\n", b"$EndNodes\n", b"$Elements\n", b"$EndElements\n", b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n",
-    b"<Piece NumberOfPoints=\"99999999999\" NumberOfCells=\"1\">", b"<DataArray", b"</VTKFile>",
-    b"Vertices\n", b"Triangles\n", b"End\n", b"facet normal 0 0 1\n", b"endsolid\n",
+    b"\n",
+    b"\r\n",
+    b"\r",
+    b" ",
+    b"\t",
+    b"\x00",
+    b"\xff",
+    b"\xc3\xa9",
+    b"#",
+    b"-",
+    b".",
+    b"e",
+    b"E",
+    b"+",
+    b"nan",
+    b"inf",
+    b"-inf",
+    b"NaN",
+    b"1e308",
+    b"1e309",
+    b"-1e309",
+    b"4.9e-324",
+    b"0x1p3",
+    b"1_0",
+    b"1.e5",
+    b"1.5e",
+    b"0",
+    b"-0",
+    b"-1",
+    b"1",
+    b"2",
+    b"3",
+    b"4",
+    b"255",
+    b"256",
+    b"65536",
+    b"2147483647",
+    b"2147483648",
+    b"4294967296",
+    b"9223372036854775807",
+    b"9223372036854775808",
+    b"18446744073709551616",
+    b"99999999999",
+    b"999999999999",
+    b"1" * 40,
+    b"v 0 0 0\n",
+    b"f 1 2 3\n",
+    b"f -1 -2 -3\n",
+    b"f 1/2/3 2//3 3/4\n",
+    b"f 0 0 0\n",
+    b"vn 0 0 1\n",
+    b"vt 0 0\n",
+    b"g\n",
+    b"o x\n",
+    b"l 1 2\n",
+    b"OFF\n",
+    b"COFF\n",
+    b"NOFF\n",
+    b"OFF 3 1 0\n",
+    b"ply\n",
+    b"format ascii 1.0\n",
+    b"format binary_little_endian 1.0\n",
+    b"format binary_big_endian 1.0\n",
+    b"element vertex 99999999999\n",
+    b"element face 99999999999\n",
+    b"element vertex 0\n",
+    b"element edge 2\n",
+    b"property float x\n",
+    b"property list uchar int vertex_indices\n",
+    b"property list uint int vertex_indices\n",
+    b"property list uchar float vertex_indices\n",
+    b"property list int int vertex_index\n",
+    b"property uchar red\n",
+    b"property double z\n",
+    b"comment c\n",
+    b"obj_info o\n",
+    b"end_header\n",
+    b"POINTS 99999999999 double\n",
+    b"CELLS 2 8\n",
+    b"CELL_TYPES 1\n",
+    b"POINT_DATA 3\n",
+    b"DATASET UNSTRUCTURED_GRID\n",
+    b"$Nodes\n",
+    b"$EndNodes\n",
+    b"$Elements\n",
+    b"$EndElements\n",
+    b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n",
+    b'<Piece NumberOfPoints="99999999999" NumberOfCells="1">',
+    b"<DataArray",
+    b"</VTKFile>",
+    b"Vertices\n",
+    b"Triangles\n",
+    b"End\n",
+    b"facet normal 0 0 1\n",
+    b"endsolid\n",
 ]
-ABSURD_NUMBERS = [b"0", b"-1", b"-2", b"1", b"3", b"4", b"255", b"65535", b"2147483647", b"2147483648",
-                  b"4294967295", b"4294967296", b"9223372036854775807", b"9223372036854775808", b"99999999999",
-                  b"999999999999", b"1" * 30, b"1e9", b"1e300", b"nan", b"inf", b"-0", b"0.5"]
+ABSURD_NUMBERS = [
+    b"0",
+    b"-1",
+    b"-2",
+    b"1",
+    b"3",
+    b"4",
+    b"255",
+    b"65535",
+    b"2147483647",
+    b"2147483648",
+    b"4294967295",
+    b"4294967296",
+    b"9223372036854775807",
+    b"9223372036854775808",
+    b"99999999999",
+    b"999999999999",
+    b"1" * 30,
+    b"1e9",
+    b"1e300",
+    b"nan",
+    b"inf",
+    b"-0",
+    b"0.5",
+]
 
 _position = st.integers(0, 2**32)
 
 
 @st.composite
 def mutation(draw):
-    kind = draw(st.sampled_from(["flip", "byte", "truncate", "insert", "delete", "dup_line", "del_line",
-                                 "swap_lines", "garble_line", "number", "repeat"]))
-    return (kind, draw(_position), draw(_position),
-            draw(st.one_of(st.sampled_from(TOKENS), st.binary(min_size=1, max_size=12))),
-            draw(st.sampled_from(ABSURD_NUMBERS)))
+    kind = draw(
+        st.sampled_from(
+            [
+                "flip",
+                "byte",
+                "truncate",
+                "insert",
+                "delete",
+                "dup_line",
+                "del_line",
+                "swap_lines",
+                "garble_line",
+                "number",
+                "repeat",
+            ]
+        )
+    )
+    return (
+        kind,
+        draw(_position),
+        draw(_position),
+        draw(st.one_of(st.sampled_from(TOKENS), st.binary(min_size=1, max_size=12))),
+        draw(st.sampled_from(ABSURD_NUMBERS)),
+    )
 
 
 _NUMBER = re.compile(rb"-?\d+(?:\.\d*)?(?:[eE][-+]?\d+)?")
@@ -618,10 +766,10 @@ def apply_mutation(data: bytes, op) -> bytes:
     n = len(data)
     if kind == "flip" and n:
         i = p % n
-        return data[:i] + bytes([data[i] ^ (1 << (q % 8))]) + data[i + 1:]
+        return data[:i] + bytes([data[i] ^ (1 << (q % 8))]) + data[i + 1 :]
     if kind == "byte" and n:
         i = p % n
-        return data[:i] + token[:1] + data[i + 1:]
+        return data[:i] + token[:1] + data[i + 1 :]
     if kind == "truncate":
         return data[: p % (n + 1)]
     if kind == "insert":
@@ -629,17 +777,17 @@ def apply_mutation(data: bytes, op) -> bytes:
         return data[:i] + token * (1 + q % 3) + data[i:]
     if kind == "delete" and n:
         i = p % n
-        return data[:i] + data[i + 1 + q % 64:]
+        return data[:i] + data[i + 1 + q % 64 :]
     if kind == "repeat" and n:
         i = p % n
-        chunk = data[i: i + 1 + q % 256]
+        chunk = data[i : i + 1 + q % 256]
         return data[:i] + chunk * (2 + q % 4) + data[i:]
     lines = _lines(data)
     k = p % len(lines)
     if kind == "dup_line":
         return b"".join(lines[: k + 1] + lines[k:])
     if kind == "del_line":
-        return b"".join(lines[:k] + lines[k + 1:])
+        return b"".join(lines[:k] + lines[k + 1 :])
     if kind == "swap_lines":
         j = q % len(lines)
         lines[k], lines[j] = lines[j], lines[k]
@@ -655,7 +803,7 @@ def apply_mutation(data: bytes, op) -> bytes:
         found = list(_NUMBER.finditer(data[:65536]))
         if found:
             m = found[(p % 24) if q % 2 else p % len(found)] if len(found) > 24 else found[p % len(found)]
-            return data[: m.start()] + number + data[m.end():]
+            return data[: m.start()] + number + data[m.end() :]
     return data
 
 
@@ -665,13 +813,18 @@ def mutated_file(draw):
     data = SEEDS[name]
     for op in draw(st.lists(mutation(), min_size=1, max_size=4)):
         data = apply_mutation(data, op)
-    ext = draw(st.one_of(st.just(_ext(name)), st.sampled_from(EXTENSIONS))) if draw(st.integers(0, 9)) == 0 \
+    ext = (
+        draw(st.one_of(st.just(_ext(name)), st.sampled_from(EXTENSIONS)))
+        if draw(st.integers(0, 9)) == 0
         else _ext(name)
+    )
     return name, ext, data
 
 
-_word = st.one_of(st.sampled_from([t.strip() for t in TOKENS if t.strip()] + ABSURD_NUMBERS),
-                  st.text("abcdefxyz0123456789.-+e_", min_size=1, max_size=8).map(str.encode))
+_word = st.one_of(
+    st.sampled_from([t.strip() for t in TOKENS if t.strip()] + ABSURD_NUMBERS),
+    st.text("abcdefxyz0123456789.-+e_", min_size=1, max_size=8).map(str.encode),
+)
 
 
 @st.composite
@@ -679,8 +832,26 @@ def ply_header(draw):
     """A plausible PLY header with random elements, properties and counts, then random bytes."""
     enc = draw(st.sampled_from(["ascii", "binary_little_endian", "binary_big_endian", "binary", "ASCII"]))
     lines = [b"ply", b"format " + enc.encode() + b" " + draw(st.sampled_from([b"1.0", b"1", b"2.0", b""]))]
-    types = [b"char", b"uchar", b"short", b"ushort", b"int", b"uint", b"float", b"double", b"int8", b"uint8",
-             b"int16", b"uint16", b"int32", b"uint32", b"int64", b"float32", b"float64", b"bogus"]
+    types = [
+        b"char",
+        b"uchar",
+        b"short",
+        b"ushort",
+        b"int",
+        b"uint",
+        b"float",
+        b"double",
+        b"int8",
+        b"uint8",
+        b"int16",
+        b"uint16",
+        b"int32",
+        b"uint32",
+        b"int64",
+        b"float32",
+        b"float64",
+        b"bogus",
+    ]
     for _ in range(draw(st.integers(0, 3))):
         lines.append(draw(st.sampled_from([b"comment x", b"obj_info y", b"", b"comment"])))
     for _ in range(draw(st.integers(1, 3))):
@@ -689,16 +860,28 @@ def ply_header(draw):
         lines.append(b"element " + element + b" " + count)
         for _ in range(draw(st.integers(0, 5))):
             if draw(st.booleans()):
-                lines.append(b"property " + draw(st.sampled_from(types)) + b" "
-                             + draw(st.sampled_from([b"x", b"y", b"z", b"nx", b"red", b"x", b"quality"])))
+                lines.append(
+                    b"property "
+                    + draw(st.sampled_from(types))
+                    + b" "
+                    + draw(st.sampled_from([b"x", b"y", b"z", b"nx", b"red", b"x", b"quality"]))
+                )
             else:
-                lines.append(b"property list " + draw(st.sampled_from(types)) + b" " + draw(st.sampled_from(types))
-                             + b" " + draw(st.sampled_from([b"vertex_indices", b"vertex_index", b"other"])))
+                lines.append(
+                    b"property list "
+                    + draw(st.sampled_from(types))
+                    + b" "
+                    + draw(st.sampled_from(types))
+                    + b" "
+                    + draw(st.sampled_from([b"vertex_indices", b"vertex_index", b"other"]))
+                )
     lines.append(b"end_header")
-    body = draw(st.one_of(
-        st.binary(max_size=400),
-        st.lists(st.lists(_word, min_size=1, max_size=6).map(b" ".join), max_size=20).map(b"\n".join),
-    ))
+    body = draw(
+        st.one_of(
+            st.binary(max_size=400),
+            st.lists(st.lists(_word, min_size=1, max_size=6).map(b" ".join), max_size=20).map(b"\n".join),
+        )
+    )
     return b"\n".join(lines) + b"\n" + body
 
 
@@ -706,20 +889,48 @@ def ply_header(draw):
 def text_file(draw):
     """Lines of OBJ / OFF / VTK / Gmsh / Medit keywords and numbers in random order."""
     ext = draw(st.sampled_from([".obj", ".off", ".vtk", ".msh", ".mesh"]))
-    first = {".obj": [], ".off": [b"OFF"], ".vtk": [b"# vtk DataFile Version 4.2", b"fuzz", b"ASCII",
-                                                      b"DATASET UNSTRUCTURED_GRID"],
-             ".msh": [b"$MeshFormat", draw(st.sampled_from([b"2.2 0 8", b"4.1 0 8", b"4.1 1 8", b"2.2 1 8"])),
-                      b"$EndMeshFormat"],
-             ".mesh": [b"MeshVersionFormatted 2", b"Dimension 3"]}[ext]
-    keywords = {".obj": [b"v", b"vn", b"vt", b"f", b"g", b"o", b"l", b"#", b"s", b"usemtl"],
-                ".off": [b""], ".vtk": [b"POINTS", b"CELLS", b"CELL_TYPES", b"POINT_DATA", b"CELL_DATA",
-                                         b"SCALARS", b"LOOKUP_TABLE", b"FIELD"],
-                ".msh": [b"$Nodes", b"$EndNodes", b"$Elements", b"$EndElements", b"$Entities", b"$EndEntities",
-                         b"$PhysicalNames", b""],
-                ".mesh": [b"Vertices", b"Triangles", b"Edges", b"End", b""]}[ext]
-    body = draw(st.lists(
-        st.tuples(st.sampled_from(keywords), st.lists(_word, max_size=5)).map(lambda t: b" ".join([t[0], *t[1]])),
-        max_size=25))
+    first = {
+        ".obj": [],
+        ".off": [b"OFF"],
+        ".vtk": [b"# vtk DataFile Version 4.2", b"fuzz", b"ASCII", b"DATASET UNSTRUCTURED_GRID"],
+        ".msh": [
+            b"$MeshFormat",
+            draw(st.sampled_from([b"2.2 0 8", b"4.1 0 8", b"4.1 1 8", b"2.2 1 8"])),
+            b"$EndMeshFormat",
+        ],
+        ".mesh": [b"MeshVersionFormatted 2", b"Dimension 3"],
+    }[ext]
+    keywords = {
+        ".obj": [b"v", b"vn", b"vt", b"f", b"g", b"o", b"l", b"#", b"s", b"usemtl"],
+        ".off": [b""],
+        ".vtk": [
+            b"POINTS",
+            b"CELLS",
+            b"CELL_TYPES",
+            b"POINT_DATA",
+            b"CELL_DATA",
+            b"SCALARS",
+            b"LOOKUP_TABLE",
+            b"FIELD",
+        ],
+        ".msh": [
+            b"$Nodes",
+            b"$EndNodes",
+            b"$Elements",
+            b"$EndElements",
+            b"$Entities",
+            b"$EndEntities",
+            b"$PhysicalNames",
+            b"",
+        ],
+        ".mesh": [b"Vertices", b"Triangles", b"Edges", b"End", b""],
+    }[ext]
+    body = draw(
+        st.lists(
+            st.tuples(st.sampled_from(keywords), st.lists(_word, max_size=5)).map(lambda t: b" ".join([t[0], *t[1]])),
+            max_size=25,
+        )
+    )
     return ext, b"\n".join(first + body) + draw(st.sampled_from([b"\n", b"", b"\r\n"]))
 
 
@@ -737,8 +948,12 @@ def test_random_bytes(campaign, ext, content, json_output):
 
 @fuzz_settings(500)
 @_maybe_seed
-@given(case=mutated_file(), json_output=st.booleans(), compiled=st.booleans(),
-       options=st.one_of(st.just(()), st.sampled_from(VERIFY_OPTIONS)))
+@given(
+    case=mutated_file(),
+    json_output=st.booleans(),
+    compiled=st.booleans(),
+    options=st.one_of(st.just(()), st.sampled_from(VERIFY_OPTIONS)),
+)
 def test_mutated_files(campaign, case, json_output, compiled, options):
     name, ext, content = case
     check_input(campaign, "mutant" + ext, content, json_output, "mutations", compiled, options)
@@ -776,20 +991,28 @@ def _triangle_seeds() -> dict[str, dict[str, bytes]]:
     import triangle
 
     data = Path(triangle.__file__).resolve().parent / "data"
-    seeds = {name: {ext: (data / (name + ext)).read_bytes() for ext in (".node", ".ele", ".poly")
-                    if (data / (name + ext)).exists()} for name in ("A.1", "face.1", "ell", "spiral.q.1")}
+    seeds = {
+        name: {
+            ext: (data / (name + ext)).read_bytes()
+            for ext in (".node", ".ele", ".poly")
+            if (data / (name + ext)).exists()
+        }
+        for name in ("A.1", "face.1", "ell", "spiral.q.1")
+    }
     seeds["zero_based_attributes"] = {  # 0-based, attributes everywhere, comments, a .poly listing its vertices
         ".node": b"# four\n4 2 1 1\n0 0 0 0.5 1\n1 1 0 -2 1 # x\n2 1 1 7 1\n\n3 0 1 1e-3 1\n",
         ".ele": b"2 3 2\n0 0 1 2 1 0.5\n1 0 2 3 2 -0.5\n# Generated by hand\n",
-        ".poly": b"4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n2 1\n0 0 2 5\n1 0 1 1\n1\n0 9 9\n0\n"}
+        ".poly": b"4 2 0 0\n0 0 0\n1 1 0\n2 1 1\n3 0 1\n2 1\n0 0 2 5\n1 0 1 1\n1\n0 9 9\n0\n",
+    }
     return seeds
 
 
 TRIANGLE_SEEDS = _triangle_seeds()
 
 
-def check_triangle_set(directory: Path, files: dict[str, bytes], json_output: bool, options=(),
-                       counter: str = "triangle") -> int:
+def check_triangle_set(
+    directory: Path, files: dict[str, bytes], json_output: bool, options=(), counter: str = "triangle"
+) -> int:
     """The reader and ``delcheck verify`` contract on one .ele/.node/.poly set (mutant.*)."""
     for ext in (".node", ".ele", ".poly"):
         path = directory / ("mutant" + ext)
@@ -808,9 +1031,13 @@ def check_triangle_set(directory: Path, files: dict[str, bytes], json_output: bo
 
 @fuzz_settings(150)
 @_maybe_seed
-@given(name=st.sampled_from(sorted(TRIANGLE_SEEDS)), which=st.sampled_from([".node", ".ele", ".poly"]),
-       ops=st.lists(mutation(), min_size=1, max_size=3), json_output=st.booleans(),
-       options=st.sampled_from(VERIFY_OPTIONS))
+@given(
+    name=st.sampled_from(sorted(TRIANGLE_SEEDS)),
+    which=st.sampled_from([".node", ".ele", ".poly"]),
+    ops=st.lists(mutation(), min_size=1, max_size=3),
+    json_output=st.booleans(),
+    options=st.sampled_from(VERIFY_OPTIONS),
+)
 def test_mutated_triangle_files(campaign, name, which, ops, json_output, options):
     files = dict(TRIANGLE_SEEDS[name])
     content = files.get(which, b"0 2 0 0\n1 0\n1 1 2\n0\n")
@@ -839,8 +1066,24 @@ def test_triangle_seeds_are_meshes_and_every_truncation_is_handled(campaign):
 #: "overflow-warnings" and "json-infinite-location", tests/fixtures/fuzz/, and the star and plot
 #: overflow of docs/robustness.md).
 MAX_ABS_COORD = float(np.finfo(np.float64).max)
-EXTREME_SCALES = [5e-324, 3 * 2.0**-1074, 1e-320, 1e-310, 2.0**-1000, 1e-300, 1e-150, 1.0, 1e150, 1e300,
-                  2.0**1000, 1e307, 4e307, 2.0**1023, 1.7e308, MAX_ABS_COORD]
+EXTREME_SCALES = [
+    5e-324,
+    3 * 2.0**-1074,
+    1e-320,
+    1e-310,
+    2.0**-1000,
+    1e-300,
+    1e-150,
+    1.0,
+    1e150,
+    1e300,
+    2.0**1000,
+    1e307,
+    4e307,
+    2.0**1023,
+    1.7e308,
+    MAX_ABS_COORD,
+]
 #: (offset, stretch): the unit-square points become (p + offset) * stretch * scale, so the last one
 #: spans [-scale, scale): differences up to twice the largest float.
 EXTREME_SHIFTS = [(0.0, 1.0), (-0.5, 1.0), (-1.0, 1.0), (-0.5, 2.0)]
@@ -848,10 +1091,14 @@ EXTREME_SHIFTS = [(0.0, 1.0), (-0.5, 1.0), (-1.0, 1.0), (-0.5, 2.0)]
 #: plot costing 0.1-0.3 s of CPU. None without matplotlib (the optional extra ``delcheck[plot]``).
 PLOT_OPTIONS = [(), ("--zoom", "--star", "{vertex}"), ("--repaired",), ("--method", "paper", "--zoom")]
 HAVE_MATPLOTLIB = importlib.util.find_spec("matplotlib") is not None
+
+
 def _strict_json(text: str):
     """json.loads refusing NaN and Infinity (the CLI's json.dumps would write them)."""
+
     def refuse(constant):
         raise AssertionError(f"{constant} in JSON output: {text[:200]!r}")
+
     return json.loads(text, parse_constant=refuse)
 
 
@@ -859,8 +1106,11 @@ def run_star(path: Path, vertex: int, json_output: bool, options=()) -> tuple[in
     """``delcheck star [--merge-duplicates] FILE VERTEX`` in-process, with the contract of verify:
     0/1 and nothing on stderr, 3 with one line (invalid), 2 only for a vertex id out of range
     (click's usage message); JSON is one strict object with finite angle excesses."""
-    args = ["star", *(o for o in options if o == "--merge-duplicates")] + \
-        (["--format", "json"] if json_output else []) + [str(path), str(vertex)]
+    args = (
+        ["star", *(o for o in options if o == "--merge-duplicates")]
+        + (["--format", "json"] if json_output else [])
+        + [str(path), str(vertex)]
+    )
     start = _clock()
     with hang_guard():
         result = CliRunner().invoke(main, args)
@@ -913,13 +1163,21 @@ def run_plot(path: Path, out: Path, options=()) -> tuple[int, str]:
 
 @fuzz_settings(80)
 @_maybe_seed
-@given(n=st.integers(4, 30), mesh_seed=st.integers(0, 2**16), flips=st.integers(0, 6),
-       scale=st.sampled_from(EXTREME_SCALES), shift=st.sampled_from(EXTREME_SHIFTS),
-       fmt=st.sampled_from(["obj", "off", "ply_ascii", "ply_binary", "vtk", "msh"]),
-       options=st.sampled_from(VERIFY_OPTIONS), json_output=st.booleans(), vertex=st.integers(0, 29),
-       plot=st.sampled_from([None] * (3 * len(PLOT_OPTIONS)) + PLOT_OPTIONS))
-def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale, shift, fmt, options, json_output,
-                                            vertex, plot):
+@given(
+    n=st.integers(4, 30),
+    mesh_seed=st.integers(0, 2**16),
+    flips=st.integers(0, 6),
+    scale=st.sampled_from(EXTREME_SCALES),
+    shift=st.sampled_from(EXTREME_SHIFTS),
+    fmt=st.sampled_from(["obj", "off", "ply_ascii", "ply_binary", "vtk", "msh"]),
+    options=st.sampled_from(VERIFY_OPTIONS),
+    json_output=st.booleans(),
+    vertex=st.integers(0, 29),
+    plot=st.sampled_from([None] * (3 * len(PLOT_OPTIONS)) + PLOT_OPTIONS),
+)
+def test_generated_meshes_at_extreme_scales(
+    campaign, n, mesh_seed, flips, scale, shift, fmt, options, json_output, vertex, plot
+):
     import oracle
 
     pts, tris = meshgen.random_delaunay(n, mesh_seed)
@@ -929,7 +1187,7 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
     with np.errstate(all="ignore"):
         points = ((pts + offset) * stretch) * scale
     assert np.isfinite(points).all() and np.abs(points).max() <= MAX_ABS_COORD
-    path = campaign / f"extreme.{ {'ply_ascii': 'ply', 'ply_binary': 'ply'}.get(fmt, fmt)}"
+    path = campaign / f"extreme.{ {'ply_ascii': 'ply', 'ply_binary': 'ply'}.get(fmt, fmt) }"
     with warnings_off():
         if fmt in meshgen.FORMATS:
             meshgen.write(path, points, tris, fmt)
@@ -951,8 +1209,9 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
         plotted = _timed(run_plot, path, campaign / "extreme.png", plot_options)
         if plotted is not None:
             COUNTS[f"extreme_scales:plot:exit{plotted[0]}"] = COUNTS.get(f"extreme_scales:plot:exit{plotted[0]}", 0) + 1
-            COUNTS["extreme_scales:plot:beyond_half_max"] = COUNTS.get("extreme_scales:plot:beyond_half_max", 0) \
-                + beyond_half
+            COUNTS["extreme_scales:plot:beyond_half_max"] = (
+                COUNTS.get("extreme_scales:plot:beyond_half_max", 0) + beyond_half
+            )
     xy = read_mesh(path).points[:, :2]  # what the file holds (text formats may round)
     distinct = len({tuple(p) for p in xy.tolist()}) == len(xy)
     if not distinct or oracle.mesh_problems(xy, meshgen_ccw_or_none(xy, tris)):
@@ -964,8 +1223,9 @@ def test_generated_meshes_at_extreme_scales(campaign, n, mesh_seed, flips, scale
     exact = oracle.non_delaunay_edges(xy, tris)
     # star: exactly the non-Delaunay edges at its vertex, whatever the scale
     assert star_code == (1 if any(vertex in e for e, _ in exact) else 0)
-    assert sorted((tuple(sorted(e["edge"])), tuple(e["opposite"])) for e in star["edges"] if not e["delaunay"]) \
-        == [(e, o) for e, o in exact if vertex in e]
+    assert sorted((tuple(sorted(e["edge"])), tuple(e["opposite"])) for e in star["edges"] if not e["delaunay"]) == [
+        (e, o) for e, o in exact if vertex in e
+    ]
     if plotted is not None:
         assert plotted[0] == 0
         if "--method" not in plot:  # the exact method's red edges
@@ -1000,50 +1260,52 @@ ABSURD = {
     "int64.off": b"OFF\n9223372036854775807 1 0\n0 0 0\n",
     "negative.off": b"OFF\n-3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
     "vertices_ascii.ply": b"ply\nformat ascii 1.0\nelement vertex 99999999999\nproperty double x\n"
-                          b"property double y\nproperty double z\nend_header\n0 0 0\n1 0 0\n",
+    b"property double y\nproperty double z\nend_header\n0 0 0\n1 0 0\n",
     "vertices_le.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 99999999999\nproperty double x\n"
-                       b"property double y\nproperty double z\nelement face 1\n"
-                       b"property list uchar int vertex_indices\nend_header\n" + bytes(100),
+    b"property double y\nproperty double z\nelement face 1\n"
+    b"property list uchar int vertex_indices\nend_header\n" + bytes(100),
     "vertices_be.ply": b"ply\nformat binary_big_endian 1.0\nelement vertex 99999999999\nproperty double x\n"
-                       b"property double y\nproperty double z\nend_header\n" + bytes(100),
+    b"property double y\nproperty double z\nend_header\n" + bytes(100),
     "faces_le.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
-                    b"property double y\nproperty double z\nelement face 4294967295\n"
-                    b"property list uchar int vertex_indices\nend_header\n" + bytes(72) + b"\x03" + bytes(12),
+    b"property double y\nproperty double z\nelement face 4294967295\n"
+    b"property list uchar int vertex_indices\nend_header\n" + bytes(72) + b"\x03" + bytes(12),
     "list_uint_count.ply": b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty double x\n"
-                           b"property double y\nproperty double z\nelement face 1\n"
-                           b"property list uint int vertex_indices\nend_header\n" + bytes(72)
-                           + struct.pack("<I", 4000000000) + bytes(12),
+    b"property double y\nproperty double z\nelement face 1\n"
+    b"property list uint int vertex_indices\nend_header\n" + bytes(72) + struct.pack("<I", 4000000000) + bytes(12),
     "faces_ascii.ply": b"ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                       b"property double z\nelement face 99999999999\nproperty list uchar int vertex_indices\n"
-                       b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
+    b"property double z\nelement face 99999999999\nproperty list uchar int vertex_indices\n"
+    b"end_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n",
     "huge_list_ascii.ply": b"ply\nformat ascii 1.0\nelement vertex 3\nproperty double x\nproperty double y\n"
-                           b"property double z\nelement face 1\nproperty list uint int vertex_indices\n"
-                           b"end_header\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n",
+    b"property double z\nelement face 1\nproperty list uint int vertex_indices\n"
+    b"end_header\n0 0 0\n1 0 0\n0 1 0\n4000000000 0 1 2\n",
     "points.vtk": b"# vtk DataFile Version 4.2\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 99999999999 double\n"
-                  b"0 0 0 1 0 0 0 1 0\nCELLS 1 4\n3 0 1 2\nCELL_TYPES 1\n5\n",
+    b"0 0 0 1 0 0 0 1 0\nCELLS 1 4\n3 0 1 2\nCELL_TYPES 1\n5\n",
     "cells.vtk": b"# vtk DataFile Version 4.2\nx\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 3 double\n"
-                 b"0 0 0 1 0 0 0 1 0\nCELLS 99999999999 99999999999\n3 0 1 2\nCELL_TYPES 1\n5\n",
+    b"0 0 0 1 0 0 0 1 0\nCELLS 99999999999 99999999999\n3 0 1 2\nCELL_TYPES 1\n5\n",
     "points_binary.vtk": b"# vtk DataFile Version 4.2\nx\nBINARY\nDATASET UNSTRUCTURED_GRID\n"
-                         b"POINTS 99999999999 double\n" + bytes(72) + b"\n",
+    b"POINTS 99999999999 double\n" + bytes(72) + b"\n",
     "nodes22.msh": b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n99999999999\n1 0 0 0\n$EndNodes\n",
     "nodes22_binary.msh": b"$MeshFormat\n2.2 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n$Nodes\n99999999999\n"
-                          + bytes(64) + b"\n$EndNodes\n",
+    + bytes(64)
+    + b"\n$EndNodes\n",
     "elements22.msh": b"$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n1 0 0 0\n2 1 0 0\n3 0 1 0\n$EndNodes\n"
-                      b"$Elements\n99999999999\n1 2 2 0 1 1 2 3\n$EndElements\n",
+    b"$Elements\n99999999999\n1 2 2 0 1 1 2 3\n$EndElements\n",
     "nodes41.msh": b"$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 99999999999 1 99999999999\n"
-                   b"2 1 0 99999999999\n1\n0 0 0\n$EndNodes\n",
+    b"2 1 0 99999999999\n1\n0 0 0\n$EndNodes\n",
     "nodes41_binary.msh": b"$MeshFormat\n4.1 1 8\n\x01\x00\x00\x00\n$EndMeshFormat\n$Nodes\n"
-                          + struct.pack("<4Q", 1, 99999999999, 1, 99999999999) + bytes(64) + b"\n$EndNodes\n",
+    + struct.pack("<4Q", 1, 99999999999, 1, 99999999999)
+    + bytes(64)
+    + b"\n$EndNodes\n",
     "points.vtu": b'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="0.1" byte_order="LittleEndian">'
-                  b'<UnstructuredGrid><Piece NumberOfPoints="99999999999" NumberOfCells="1"><Points>'
-                  b'<DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray>'
-                  b'</Points><Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2</DataArray>'
-                  b'<DataArray type="Int64" Name="offsets" format="ascii">3</DataArray>'
-                  b'<DataArray type="UInt8" Name="types" format="ascii">5</DataArray></Cells></Piece>'
-                  b'</UnstructuredGrid></VTKFile>\n',
+    b'<UnstructuredGrid><Piece NumberOfPoints="99999999999" NumberOfCells="1"><Points>'
+    b'<DataArray type="Float64" NumberOfComponents="3" format="ascii">0 0 0 1 0 0 0 1 0</DataArray>'
+    b'</Points><Cells><DataArray type="Int64" Name="connectivity" format="ascii">0 1 2</DataArray>'
+    b'<DataArray type="Int64" Name="offsets" format="ascii">3</DataArray>'
+    b'<DataArray type="UInt8" Name="types" format="ascii">5</DataArray></Cells></Piece>'
+    b"</UnstructuredGrid></VTKFile>\n",
     "vertices.mesh": b"MeshVersionFormatted 2\nDimension 3\nVertices\n99999999999\n0 0 0 0\nEnd\n",
     "triangles.mesh": b"MeshVersionFormatted 2\nDimension 3\nVertices\n3\n0 0 0 0\n1 0 0 0\n0 1 0 0\n"
-                      b"Triangles\n99999999999\n1 2 3 0\nEnd\n",
+    b"Triangles\n99999999999\n1 2 3 0\nEnd\n",
     "facets.stl": b"\x00" * 80 + struct.pack("<I", 4294967295) + bytes(50),
 }
 
@@ -1065,8 +1327,13 @@ _ABSURD_SCRIPT = textwrap.dedent("""
 
 
 def _run_limited(paths: list[Path], timeout: float = 120.0) -> dict:
-    proc = subprocess.run([sys.executable, "-c", _ABSURD_SCRIPT, *map(str, paths)], capture_output=True,
-                          text=True, timeout=timeout, cwd=ROOT)
+    proc = subprocess.run(
+        [sys.executable, "-c", _ABSURD_SCRIPT, *map(str, paths)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        cwd=ROOT,
+    )
     assert proc.returncode == 0, proc.stderr[-3000:]
     return json.loads(proc.stdout.splitlines()[-1])
 
@@ -1082,8 +1349,14 @@ def test_absurd_counts_under_a_2gb_address_space_limit(tmp_path):
     problems = []
     for r in report["results"]:
         err = r["stderr"]
-        ok = (r["exception"] is None and r["code"] in (2, 3) and "Traceback" not in err
-              and err.count("\n") == 1 and err.startswith(f"delcheck: {r['path']}: ") and r["seconds"] < TIME_LIMIT)
+        ok = (
+            r["exception"] is None
+            and r["code"] in (2, 3)
+            and "Traceback" not in err
+            and err.count("\n") == 1
+            and err.startswith(f"delcheck: {r['path']}: ")
+            and r["seconds"] < TIME_LIMIT
+        )
         if not ok:
             problems.append(r)
     COUNTS["absurd_counts"] = len(report["results"])

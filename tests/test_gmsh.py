@@ -18,6 +18,7 @@ import time
 import warnings
 from pathlib import Path
 
+import meshgen
 import meshio
 import numpy as np
 import pytest
@@ -25,7 +26,6 @@ from click.testing import CliRunner
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import meshgen
 from delcheck.cli import main
 from delcheck.errors import ReadError
 from delcheck.formats import gmsh
@@ -46,8 +46,13 @@ def binary41(tags, points, triangles) -> bytes:
     """A binary Gmsh 4.1 file (meshio's layout): one node block, one triangle block."""
     n = len(tags)
     head = b"$MeshFormat\n4.1 1 8\n" + struct.pack("<i", 1) + b"\n$EndMeshFormat\n"
-    nodes = (struct.pack("<4Q", 1, n, min(tags), max(tags)) + struct.pack("<3i", 2, 1, 0) + struct.pack("<Q", n)
-             + struct.pack(f"<{n}Q", *tags) + np.asarray(points, dtype="<f8").tobytes())
+    nodes = (
+        struct.pack("<4Q", 1, n, min(tags), max(tags))
+        + struct.pack("<3i", 2, 1, 0)
+        + struct.pack("<Q", n)
+        + struct.pack(f"<{n}Q", *tags)
+        + np.asarray(points, dtype="<f8").tobytes()
+    )
     m = len(triangles)
     rows = np.column_stack([np.arange(1, m + 1), np.asarray(tags)[np.asarray(triangles)]]).astype("<u8")
     elements = struct.pack("<4Q", 1, m, 1, m) + struct.pack("<3i", 2, 1, 2) + struct.pack("<Q", m) + rows.tobytes()
@@ -81,16 +86,18 @@ def test_sparse_reproducers_under_a_2gb_address_space_limit():
         print(json.dumps([out, peak_kb]))
     """)
     paths = [str(FUZZ / name) for name in SPARSE_ASCII + [SPARSE_BINARY]]
-    proc = subprocess.run([sys.executable, "-c", script, *paths], capture_output=True, text=True, timeout=120,
-                          cwd=ROOT)
+    proc = subprocess.run([sys.executable, "-c", script, *paths], capture_output=True, text=True, timeout=120, cwd=ROOT)
     codes, maxrss_kb = json.loads(proc.stdout.splitlines()[-1])
     assert codes == [0, 0, 0, 2] and maxrss_kb < 512 << 10
 
 
 def test_sparse_binary_is_refused_with_one_line():
     path = FUZZ / SPARSE_BINARY
-    with pytest.raises(ReadError, match=r"^Gmsh 4.1 binary file with sparse node tags \(largest 2147483647 for 3 "
-                                        r"nodes\): not supported"):
+    with pytest.raises(
+        ReadError,
+        match=r"^Gmsh 4.1 binary file with sparse node tags \(largest 2147483647 for 3 "
+        r"nodes\): not supported",
+    ):
         read_mesh(path)
     for fmt in ([], ["--format", "json"]):
         code, out, err = run("verify", *fmt, path)
@@ -121,8 +128,12 @@ def test_normal_files_are_not_copied(tmp_path):
 
 
 @settings(max_examples=30, deadline=None)
-@given(n=st.integers(3, 40), seed=st.integers(0, 2**16), version=st.sampled_from(["gmsh22", "gmsh"]),
-       big=st.sampled_from([2**21, 2**28 - 1, 2**31 - 1, 2**40, 2**53]))
+@given(
+    n=st.integers(3, 40),
+    seed=st.integers(0, 2**16),
+    version=st.sampled_from(["gmsh22", "gmsh"]),
+    big=st.sampled_from([2**21, 2**28 - 1, 2**31 - 1, 2**40, 2**53]),
+)
 def test_renumbered_ascii_files_read_as_their_dense_twins(tmp_path_factory, n, seed, version, big):
     """Sparse tags (shuffled, one of them huge) read exactly as the same file with tags 1..n."""
     if version == "gmsh22" and big > 2**31 - 1:
@@ -134,12 +145,15 @@ def test_renumbered_ascii_files_read_as_their_dense_twins(tmp_path_factory, n, s
     tags[rng.integers(n)] = big
     d = tmp_path_factory.mktemp("sparse")
     dense = d / "dense.msh"
-    cell_data = {"gmsh:physical": [np.full(len(tris), 7, dtype=np.int32)],
-                 "gmsh:geometrical": [np.ones(len(tris), dtype=np.int32)]}
+    cell_data = {
+        "gmsh:physical": [np.full(len(tris), 7, dtype=np.int32)],
+        "gmsh:geometrical": [np.ones(len(tris), dtype=np.int32)],
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        meshio.write(dense, meshio.Mesh(pts, [("triangle", tris)], cell_data=cell_data), file_format=version,
-                     binary=False)
+        meshio.write(
+            dense, meshio.Mesh(pts, [("triangle", tris)], cell_data=cell_data), file_format=version, binary=False
+        )
     text = dense.read_text()
     sparse = d / "sparse.msh"
     sparse.write_text(_retag(text, version, tags))
@@ -172,8 +186,8 @@ def _retag(text: str, version: str, tags) -> str:
             block = lines[i].split()
             k = int(block[3])
             out_nodes.append(lines[i])
-            out_nodes += [str(new[int(t)]) for t in lines[i + 1:i + 1 + k]]
-            out_nodes += lines[i + 1 + k:i + 1 + 2 * k]
+            out_nodes += [str(new[int(t)]) for t in lines[i + 1 : i + 1 + k]]
+            out_nodes += lines[i + 1 + k : i + 1 + 2 * k]
             i += 1 + 2 * k
         lines = out_nodes
         elines = elements.splitlines()
@@ -182,21 +196,34 @@ def _retag(text: str, version: str, tags) -> str:
             block = elines[i].split()
             k = int(block[3])
             out.append(elines[i])
-            for line in elines[i + 1:i + 1 + k]:
+            for line in elines[i + 1 : i + 1 + k]:
                 w = line.split()
                 out.append(" ".join([w[0]] + [str(new[int(v)]) for v in w[1:]]))
             i += 1 + k
-    return (head + "$Nodes\n" + "\n".join(lines) + "\n$EndNodes\n" + middle + "$Elements\n" + "\n".join(out)
-            + "\n$EndElements\n" + tail)
+    return (
+        head
+        + "$Nodes\n"
+        + "\n".join(lines)
+        + "\n$EndNodes\n"
+        + middle
+        + "$Elements\n"
+        + "\n".join(out)
+        + "\n$EndElements\n"
+        + tail
+    )
 
 
 def test_sparse_tags_below_1_are_refused_not_repaired(tmp_path):
     path = tmp_path / "neg.msh"
-    path.write_text("$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n-4 0 0 0\n2 1 0 0\n2147483647 0 1 0\n$EndNodes\n"
-                    "$Elements\n1\n1 2 2 0 1 -4 2 2147483647\n$EndElements\n")
+    path.write_text(
+        "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n3\n-4 0 0 0\n2 1 0 0\n2147483647 0 1 0\n$EndNodes\n"
+        "$Elements\n1\n1 2 2 0 1 -4 2 2147483647\n$EndElements\n"
+    )
     code, _, err = run("verify", path)
-    assert code == 2 and err == (f"delcheck: {path}: Gmsh 2.2 ASCII file with sparse node tags (largest 2147483647 "
-                                 "for 3 nodes): tags below 1 too\n")
+    assert code == 2 and err == (
+        f"delcheck: {path}: Gmsh 2.2 ASCII file with sparse node tags (largest 2147483647 "
+        "for 3 nodes): tags below 1 too\n"
+    )
 
 
 @pytest.mark.parametrize("binary", [False, True])
@@ -207,10 +234,12 @@ def test_a_nodes_header_declaring_more_nodes_than_its_blocks_is_refused(tmp_path
     if binary:
         data = bytearray(binary41([1, 2, 3], [[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]]))
         at = data.index(b"$Nodes\n") + 7 + 8
-        data[at:at + 8] = struct.pack("<Q", 777)
+        data[at : at + 8] = struct.pack("<Q", 777)
         path.write_bytes(bytes(data))
     else:
-        path.write_text("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 777 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n"
-                        "0 1 0\n$EndNodes\n$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n$EndElements\n")
+        path.write_text(
+            "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 777 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n"
+            "0 1 0\n$EndNodes\n$Elements\n1 1 1 1\n2 1 2 1\n1 1 2 3\n$EndElements\n"
+        )
     code, _, err = run("verify", path)
     assert code == 2 and err == f"delcheck: {path}: Gmsh 4.1 $Nodes section declares 777 nodes, its blocks hold 3\n"

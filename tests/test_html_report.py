@@ -15,12 +15,12 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
 
-import meshgen
-import oracle
 from delcheck.cli import main
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -28,8 +28,11 @@ ROOT = Path(__file__).resolve().parent.parent
 
 def _blobs(html: str) -> dict:
     found = {}
-    for name, dtype, data in re.findall(r'<script type="application/octet-stream" id="blob-([a-z_]+)" '
-                                        r'data-dtype="([^"]+)">([^<]*)</script>', html):
+    for name, dtype, data in re.findall(
+        r'<script type="application/octet-stream" id="blob-([a-z_]+)" '
+        r'data-dtype="([^"]+)">([^<]*)</script>',
+        html,
+    ):
         found[name] = np.frombuffer(base64.b64decode(data), dtype=np.dtype(dtype))
     return found
 
@@ -63,8 +66,7 @@ def test_payload_matches_the_oracle(small):
     ref = oracle.non_delaunay_edges(pts, tris)
     assert ref and sorted(((int(i), int(j)), (int(k), int(l))) for i, j, k, l in bad) == ref
     assert (np.diff(blobs["excess"]) <= 0).all() and (blobs["excess"] > 0).all()  # worst first
-    assert sorted(map(tuple, np.sort(blobs["boundary"].reshape(-1, 2), axis=1).tolist())) == \
-        oracle.boundary_edges(tris)
+    assert sorted(map(tuple, np.sort(blobs["boundary"].reshape(-1, 2), axis=1).tolist())) == oracle.boundary_edges(tris)
     assert blobs["unused"].tolist() == oracle.unused_points(pts, tris) == [5]
     # The density grids count every point and every bad edge's midpoint.
     assert blobs["density_mesh"].sum() == len(pts) and blobs["density_bad"].sum() == len(bad)
@@ -120,9 +122,18 @@ def test_cli_refuses_picture_options_for_html_and_bad_numbers(small, tmp_path):
 
 # ------------------------------------------------------------------ in a real browser
 
-_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-          "--disable-background-networking", "--disable-component-update", "--disable-sync",
-          "--window-size=1200,800", "--force-device-scale-factor=1"]
+_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--window-size=1200,800",
+    "--force-device-scale-factor=1",
+]
 
 
 def _browser_or_skip():
@@ -172,7 +183,8 @@ def _canvas_rgba(browser) -> np.ndarray:
     data = browser.execute_script(
         "const c = document.getElementById('view'), d = c.getContext('2d').getImageData(0, 0, c.width, c.height);"
         "let s = ''; const u = d.data; for (let i = 0; i < u.length; i += 8192) "
-        "s += String.fromCharCode.apply(null, u.subarray(i, i + 8192)); return [c.width, c.height, btoa(s)];")
+        "s += String.fromCharCode.apply(null, u.subarray(i, i + 8192)); return [c.width, c.height, btoa(s)];"
+    )
     w, h, b64 = data
     return np.frombuffer(base64.b64decode(b64), dtype=np.uint8).reshape(h, w, 4)
 
@@ -202,7 +214,7 @@ def test_canvas_draws_where_the_mesh_is(browser, small):
     for v in used[:40]:
         x, y = browser.execute_script(f"return window.delcheck.toScreen({float(pts[v, 0])!r}, {float(pts[v, 1])!r})")
         x, y = int(round(x)), int(round(y))
-        hits += bool(drawn[y - 1:y + 2, x - 1:x + 2].any())  # edges meet at every used vertex
+        hits += bool(drawn[y - 1 : y + 2, x - 1 : x + 2].any())  # edges meet at every used vertex
     assert hits == min(40, len(used))
     # Outside the mesh's box nothing is drawn.
     x0, _ = browser.execute_script(f"return window.delcheck.toScreen({float(pts[:, 0].min())!r}, 0)")
@@ -235,10 +247,11 @@ def test_clicking_the_first_row_flies_to_its_edge(browser, small):
     assert f"{worst['angle_excess_deg']:.6g}" in info
     # The screenshot shows the edge in red through the centre of the view.
     shot = np.asarray(Image.open(io.BytesIO(browser.get_screenshot_as_png())).convert("RGB"))
-    rect = browser.execute_script("const r = document.getElementById('view').getBoundingClientRect();"
-                                  "return [r.left, r.top, r.width, r.height]")
+    rect = browser.execute_script(
+        "const r = document.getElementById('view').getBoundingClientRect();return [r.left, r.top, r.width, r.height]"
+    )
     cx, cy = int(rect[0] + rect[2] / 2), int(rect[1] + rect[3] / 2)
-    assert _red(shot[cy - 3:cy + 4, cx - 3:cx + 4]).any()
+    assert _red(shot[cy - 3 : cy + 4, cx - 3 : cx + 4]).any()
     errors = [e for e in browser.get_log("browser") if e["level"] in ("SEVERE", "ERROR")]
     assert errors == []
 

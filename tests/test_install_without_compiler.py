@@ -31,8 +31,24 @@ def test_install_with_a_broken_compiler_runs_the_numpy_engine(tmp_path):
     shutil.copytree(ROOT / "src", project / "src", ignore=shutil.ignore_patterns("*.so", "*.pyd", "__pycache__"))
     env = dict(os.environ, CC="false", CXX="false", LDSHARED="false")
     wheels = tmp_path / "wheels"
-    build = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-build-isolation", "--no-deps", "-q",
-                            "-w", str(wheels), str(project)], env=env, capture_output=True, text=True, timeout=300)
+    build = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "pip",
+            "wheel",
+            "--no-build-isolation",
+            "--no-deps",
+            "-q",
+            "-w",
+            str(wheels),
+            str(project),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert build.returncode == 0, build.stderr
     (wheel,) = wheels.glob("delcheck-*.whl")
     with zipfile.ZipFile(wheel) as zf:
@@ -41,15 +57,30 @@ def test_install_with_a_broken_compiler_runs_the_numpy_engine(tmp_path):
         zf.extractall(tmp_path / "site")
 
     mesh = tmp_path / "square.vtk"
-    meshio.write_points_cells(str(mesh), np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
-                              [("triangle", np.array([[0, 1, 2], [0, 2, 3]]))])
+    meshio.write_points_cells(
+        str(mesh),
+        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+        [("triangle", np.array([[0, 1, 2], [0, 2, 3]]))],
+    )
     run_env = {k: v for k, v in os.environ.items() if k != "DELCHECK_ENGINE"}
     run_env["PYTHONPATH"] = str(tmp_path / "site")
-    result = subprocess.run([sys.executable, "-m", "delcheck", "verify", str(mesh), "--format", "json"],
-                            env=run_env, capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    result = subprocess.run(
+        [sys.executable, "-m", "delcheck", "verify", str(mesh), "--format", "json"],
+        env=run_env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
     assert result.returncode == 0, result.stderr
     report = json.loads(result.stdout)
     assert report["engine"] == "numpy" and report["delaunay"] and report["cocircular_edges"] == 1
-    where = subprocess.run([sys.executable, "-c", "import delcheck; print(delcheck.__file__)"], env=run_env,
-                           capture_output=True, text=True, timeout=60, cwd=tmp_path)
+    where = subprocess.run(
+        [sys.executable, "-c", "import delcheck; print(delcheck.__file__)"],
+        env=run_env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+        cwd=tmp_path,
+    )
     assert where.stdout.strip().startswith(str(tmp_path / "site"))  # the wheel's package ran, not another

@@ -123,7 +123,9 @@ def test_text_formats_written_by_the_fast_writers_read_back_bit_for_bit(tmp_path
     for fast in (True, False):
         with mock.patch.object(dio._fast, "read", return_value=None) if not fast else contextlib.nullcontext():
             back = read_mesh(path)
-        assert np.array_equal(back.points[:, :2], pts) and np.array_equal(np.signbit(back.points[:, :2]), np.signbit(pts))
+        assert np.array_equal(back.points[:, :2], pts) and np.array_equal(
+            np.signbit(back.points[:, :2]), np.signbit(pts)
+        )
         assert not back.points[:, 2].any() and np.array_equal(back.triangles, fan(30))
 
 
@@ -137,7 +139,8 @@ def test_ply_binary_by_default_and_ascii_on_request(tmp_path):
 def test_fast_extension_table_is_meshios():
     # io tells OBJ, OFF and PLY from the extension without importing meshio
     assert {ext: [fmt] for ext, fmt in dio._FAST_EXTENSIONS.items()} == {
-        ext: fmts for ext, fmts in meshio.extension_to_filetypes.items() if ext.endswith(tuple(dio._FAST_EXTENSIONS))}
+        ext: fmts for ext, fmts in meshio.extension_to_filetypes.items() if ext.endswith(tuple(dio._FAST_EXTENSIONS))
+    }
     readers, writers = dio._meshio_tables()
     assert set(dio._FAST_EXTENSIONS.values()) <= set(readers) & set(writers)
 
@@ -154,8 +157,13 @@ def test_binary_ply_output_is_meshios_layout_and_reads_back_bit_for_bit(tmp_path
     ours, theirs = tmp_path / "ours.ply", tmp_path / "theirs.ply"
     write_mesh(ours, pts, tris, point_data={"u": u, "k": np.arange(30, dtype=np.int32)})
     pts3 = pts if d == 3 else np.column_stack([pts, np.zeros(30)])
-    meshio.write(theirs, meshio.Mesh(pts3, [("triangle", tris.astype(np.int32))],
-                                     point_data={"u": u, "k": np.arange(30, dtype=np.int32)}), binary=True)
+    meshio.write(
+        theirs,
+        meshio.Mesh(
+            pts3, [("triangle", tris.astype(np.int32))], point_data={"u": u, "k": np.arange(30, dtype=np.int32)}
+        ),
+        binary=True,
+    )
     assert b"written by delcheck" in ours.read_bytes()[:200]  # the fast writer, not meshio's
 
     def unstamped(path):
@@ -220,7 +228,11 @@ def test_point_and_triangle_data_vtk(tmp_path):
 
 def test_ply_point_data_types(tmp_path):
     pts, tris = tricky_points(3), fan(30)
-    data = {"f64": np.linspace(0, 1, 30) / 3, "i32": np.arange(30, dtype=np.int32) - 7, "u8": np.arange(30, dtype=np.uint8)}
+    data = {
+        "f64": np.linspace(0, 1, 30) / 3,
+        "i32": np.arange(30, dtype=np.int32) - 7,
+        "u8": np.arange(30, dtype=np.uint8),
+    }
     for binary in (True, False):
         write_mesh(tmp_path / "p.ply", pts, tris, point_data=data, binary=binary)
         mesh = read_mesh(tmp_path / "p.ply")

@@ -12,20 +12,18 @@ from __future__ import annotations
 
 import itertools
 
+import engines
 import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-import engines
-
 K = engines.compiled_module("delcheck._kernels")
-from numba import njit  # noqa: E402 - after the engine check, which skips when told to
+import oracle  # noqa: E402 - after the engine check, which skips when told to
+from numba import njit  # noqa: E402
 
-from delcheck import predicates as P
-
-import oracle
+from delcheck import predicates as P  # noqa: E402
 
 EPS = 2.0**-53
 ORIENT_RATIO = 2.0**983
@@ -354,7 +352,10 @@ def _near_diagonal_grid(x0, y0, step=EPS, size=256):
 
 @pytest.mark.parametrize(
     "q, r",
-    [((12.0, 12.0), (24.0, 24.0)), ((17.300000000000001, 17.300000000000001), (24.00000000000005, 24.0000000000000053))],
+    [
+        ((12.0, 12.0), (24.0, 24.0)),
+        ((17.300000000000001, 17.300000000000001), (24.00000000000005, 24.0000000000000053)),
+    ],
 )
 def test_orient2d_near_diagonal_grid(q, r):
     a = _near_diagonal_grid(0.5, 0.5)

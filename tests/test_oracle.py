@@ -4,14 +4,13 @@ from __future__ import annotations
 
 from fractions import Fraction
 
+import meshgen as mg
 import meshio
 import numpy as np
-import pytest
-from hypothesis import assume, given, strategies as st
-
-import meshgen as mg
 import oracle as o
-
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
 # --------------------------------------------------------------------------
 # predicates
@@ -187,10 +186,12 @@ def _brute_hull_check(pts):
     # at least one strictly, and no point is strictly between p and q.
     brute = set()
     for i, p in enumerate(P):
-        for q in P[i + 1:]:
+        for q in P[i + 1 :]:
             s = {o._orient(p, q, r) for r in P}
-            if (s <= {0, 1} or s <= {0, -1}) and s != {0} and not any(
-                o._orient(p, q, r) == 0 and o._between(p, q, r) for r in P
+            if (
+                (s <= {0, 1} or s <= {0, -1})
+                and s != {0}
+                and not any(o._orient(p, q, r) == 0 and o._between(p, q, r) for r in P)
             ):
                 brute.add(frozenset((p, q)))
     assert hull == brute
@@ -290,7 +291,9 @@ def test_generator_valid_pslg(gen, area2):
     assert o.area2(pts, tris) == area2
     assert o.unused_points(pts, tris) == []
     # every segment is an edge of the mesh, and every boundary edge is a segment
-    edges = set(map(tuple, np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1).tolist()))
+    edges = set(
+        map(tuple, np.sort(np.concatenate([tris[:, [0, 1]], tris[:, [1, 2]], tris[:, [2, 0]]]), axis=1).tolist())
+    )
     segset = set(map(tuple, segs.tolist()))
     assert segset <= edges
     assert set(o.boundary_edges(tris)) <= segset

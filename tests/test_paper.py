@@ -14,13 +14,13 @@ from __future__ import annotations
 import math
 from functools import cmp_to_key
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import meshgen
-import oracle
 from delcheck import paper
 from delcheck.check import verify
 from delcheck.paper import HULL, RADII, STEP2, paper_star, paper_stars, verify_paper
@@ -85,6 +85,7 @@ def ref_star(points, p, radius="printed", active=None, step2="gabriel", hull="te
         r2 = None
     # step 5
     S1 = [i for i in ids if i != p and (r2 is None or _d2(P[p], P[i]) <= r2)]
+
     def mid(k):
         return ((P[p][0] + P[k][0]) / 2, (P[p][1] + P[k][1]) / 2)
 
@@ -171,8 +172,7 @@ def test_decimal_grid_matches_reference(step2):
 
 
 @settings(max_examples=25)
-@given(seed=st.integers(0, 10**6), n=st.integers(5, 35), flips=st.integers(0, 15),
-       radius=st.sampled_from(RADII))
+@given(seed=st.integers(0, 10**6), n=st.integers(5, 35), flips=st.integers(0, 15), radius=st.sampled_from(RADII))
 def test_perturbed_matches_reference(seed, n, flips, radius):
     pts, tris = meshgen.random_delaunay(n, seed)
     tris = meshgen.perturbed(pts, tris, flips, seed)
@@ -223,8 +223,13 @@ def test_printed_step2_grid_ties_match_reference(step2):
 
 
 @settings(max_examples=15, deadline=None)
-@given(seed=st.integers(0, 10**6), n=st.integers(4, 24), step2=st.sampled_from(STEP2),
-       hull=st.sampled_from(HULL), radius=st.sampled_from(RADII))
+@given(
+    seed=st.integers(0, 10**6),
+    n=st.integers(4, 24),
+    step2=st.sampled_from(STEP2),
+    hull=st.sampled_from(HULL),
+    radius=st.sampled_from(RADII),
+)
 def test_readings_on_snapped_points_match_reference(seed, n, step2, hull, radius):
     # A coarse lattice: collinear hull sides, right angles, equal distances.
     rng = np.random.default_rng(seed)
@@ -235,11 +240,14 @@ def test_readings_on_snapped_points_match_reference(seed, n, step2, hull, radius
         _check_star(pts, p, radius, step2, hull, on_hull)
 
 
-@pytest.mark.parametrize("pts", [
-    [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0]],             # all collinear: every point on the hull
-    [[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 0.5]],  # a point on a hull edge, one inside
-    [[0.0, 0.0], [0.1, 0.0], [0.3, 0.0], [0.3, 0.1], [0.0, 0.3], [0.1, 0.1]],  # inexact decimals on the sides
-])
+@pytest.mark.parametrize(
+    "pts",
+    [
+        [[0.0, 0.0], [1.0, 1.0], [2.0, 2.0], [3.0, 3.0]],  # all collinear: every point on the hull
+        [[0.0, 0.0], [2.0, 0.0], [1.0, 0.0], [1.0, 1.0], [1.0, 0.5]],  # a point on a hull edge, one inside
+        [[0.0, 0.0], [0.1, 0.0], [0.3, 0.0], [0.3, 0.1], [0.0, 0.3], [0.1, 0.1]],  # inexact decimals on the sides
+    ],
+)
 def test_hull_points_match_reference(pts):
     pts = np.array(pts)
     got = set(np.flatnonzero(paper._hull_points(pts, np.arange(len(pts)))).tolist())
@@ -321,8 +329,7 @@ def test_nearest_first_pruning_does_not_change_results(monkeypatch):
 
 
 @settings(max_examples=25)
-@given(seed=st.integers(0, 10**6), n=st.integers(5, 60), flips=st.integers(0, 30),
-       radius=st.sampled_from(RADII))
+@given(seed=st.integers(0, 10**6), n=st.integers(5, 60), flips=st.integers(0, 30), radius=st.sampled_from(RADII))
 def test_no_false_negatives(seed, n, flips, radius):
     # A non-locally-Delaunay edge has an opposite angle > 90 degrees: not Gabriel.
     pts, tris = meshgen.random_delaunay(n, seed)

@@ -17,8 +17,9 @@ NAMES = ["figure1.png", "figure2.png", "figure3.png", "figure4.png", "flagged.pn
 def _run(out: Path, **env) -> str:
     full = {**os.environ, "MPLBACKEND": "Agg", **env}
     full["PYTHONPATH"] = os.pathsep.join([str(ROOT / "src"), full.get("PYTHONPATH", "")])
-    done = subprocess.run([sys.executable, str(SCRIPT), "--out", str(out)], capture_output=True, text=True,
-                          env=full, timeout=300)
+    done = subprocess.run(
+        [sys.executable, str(SCRIPT), "--out", str(out)], capture_output=True, text=True, env=full, timeout=300
+    )
     assert done.returncode == 0, done.stderr
     return done.stdout
 

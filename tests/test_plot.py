@@ -5,10 +5,10 @@ from __future__ import annotations
 import builtins
 import os
 
+import meshgen
 import numpy as np
 import pytest
 
-import meshgen
 from delcheck.errors import InvalidMeshError, UsageError, WriteError
 
 HEADERS = {"png": b"\x89PNG\r\n\x1a\n", "pdf": b"%PDF-"}
@@ -160,8 +160,11 @@ def test_missing_matplotlib_is_a_usage_error(monkeypatch, tmp_path, mesh):
     import importlib.util
 
     real_find_spec = importlib.util.find_spec
-    monkeypatch.setattr(importlib.util, "find_spec",
-                        lambda name, *a: None if name.split(".")[0] == "matplotlib" else real_find_spec(name, *a))
+    monkeypatch.setattr(
+        importlib.util,
+        "find_spec",
+        lambda name, *a: None if name.split(".")[0] == "matplotlib" else real_find_spec(name, *a),
+    )
     from delcheck.plot import plot
 
     with pytest.raises(UsageError, match=r"pip install 'delcheck\[plot\]'"):

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import meshgen
-import oracle
 from delcheck.errors import UsageError
 from delcheck.plot_aggregate import cell_counts, circumcircle, edge_detail, grid_shape, in_view, worst_clusters
 
@@ -62,7 +62,7 @@ def test_worst_clusters_are_the_densest_blocks(seed, block):
     sums = {}
     for r in range(0, 12, block):
         for c in range(0, 10, block):
-            sums[(r // block, c // block)] = int(counts[r:r + block, c:c + block].sum())
+            sums[(r // block, c // block)] = int(counts[r : r + block, c : c + block].sum())
     best = max(sums.values())
     if best == 0:
         assert clusters == []
@@ -99,7 +99,7 @@ def test_edge_detail_agrees_with_the_oracle():
     mesh = Mesh.from_triangles(pts, meshgen.ccw(pts, tris))
     bad = {e: kl for e, kl in oracle.non_delaunay_edges(pts, tris)}
     assert bad
-    for (i, j) in oracle.interior_edges(tris)[:25] + list(bad):
+    for i, j in oracle.interior_edges(tris)[:25] + list(bad):
         d = edge_detail(mesh, tris, j, i)
         assert d.edge == (i, j) and not d.boundary
         assert d.delaunay == ((i, j) not in bad)
@@ -193,8 +193,11 @@ def test_a_window_draws_only_what_it_shows_in_full_detail(big_mesh):
     assert ax.get_xlim() == (0.4, 0.6) and ax.get_ylim() == (0.4, 0.6)
     grey = ax.collections[0]
     segments = grey.get_segments()
-    ref = {tuple(e) for e in oracle.interior_edges(tris) + oracle.boundary_edges(tris)
-           if (np.abs(pts[list(e)] - 0.5) <= 0.1).all()}  # edges wholly inside the window
+    ref = {
+        tuple(e)
+        for e in oracle.interior_edges(tris) + oracle.boundary_edges(tris)
+        if (np.abs(pts[list(e)] - 0.5) <= 0.1).all()
+    }  # edges wholly inside the window
     drawn = {tuple(sorted(map(tuple, s))) for s in segments}
     assert {tuple(sorted(map(tuple, pts[list(e)]))) for e in ref} <= drawn
     assert len(segments) < len(tris) / 4  # not the whole mesh

@@ -89,9 +89,11 @@ def frac_incircle(a, b, c, d) -> np.ndarray:
     for (ax, ay), (bx, by), (cx, cy), (dx, dy) in rows:
         ax, ay, bx, by, cx, cy, dx, dy = map(Fraction, (ax, ay, bx, by, cx, cy, dx, dy))
         adx, ady, bdx, bdy, cdx, cdy = ax - dx, ay - dy, bx - dx, by - dy, cx - dx, cy - dy
-        det = ((adx * adx + ady * ady) * (bdx * cdy - bdy * cdx)
-               - (bdx * bdx + bdy * bdy) * (adx * cdy - ady * cdx)
-               + (cdx * cdx + cdy * cdy) * (adx * bdy - ady * bdx))
+        det = (
+            (adx * adx + ady * ady) * (bdx * cdy - bdy * cdx)
+            - (bdx * bdx + bdy * bdy) * (adx * cdy - ady * cdx)
+            + (cdx * cdx + cdy * cdy) * (adx * bdy - ady * bdx)
+        )
         out.append(_sgn(det))
     return np.array(out, dtype=np.int8)
 
@@ -136,20 +138,25 @@ def check_orient(a, b, c, *, kind, expected=None, fraction=None, rng=None, scala
     if BUILT:
         kern = P.orient2d_batch(a, b, c)
         bad = np.flatnonzero(got != kern)
-        assert len(bad) == 0, \
+        assert len(bad) == 0, (
             f"predicates != kernels at {a[bad[0]]}, {b[bad[0]]}, {c[bad[0]]}: {got[bad[0]]} {kern[bad[0]]}"
+        )
     _integer_check(P.orient2d_exact, (a, b, c), got, integer, rng)
     if expected is not None:
         expected = np.broadcast_to(np.asarray(expected, dtype=np.int8), got.shape)
         bad = np.flatnonzero(got != expected)
-        assert len(bad) == 0, f"orient2d{tuple(map(tuple, (a[bad[0]], b[bad[0]], c[bad[0]])))} = {got[bad[0]]}, " \
-                              f"expected {expected[bad[0]]}"
+        assert len(bad) == 0, (
+            f"orient2d{tuple(map(tuple, (a[bad[0]], b[bad[0]], c[bad[0]])))} = {got[bad[0]]}, "
+            f"expected {expected[bad[0]]}"
+        )
         COUNTS["analytic"] += len(got)
     idx = _subsample(got, fraction, rng)
     ref = frac_orient(a[idx], b[idx], c[idx])
     bad = np.flatnonzero(got[idx] != ref)
-    assert len(bad) == 0, f"orient2d{tuple(map(tuple, (a[idx][bad[0]], b[idx][bad[0]], c[idx][bad[0]])))} = " \
-                          f"{got[idx][bad[0]]}, Fraction says {ref[bad[0]]}"
+    assert len(bad) == 0, (
+        f"orient2d{tuple(map(tuple, (a[idx][bad[0]], b[idx][bad[0]], c[idx][bad[0]])))} = "
+        f"{got[idx][bad[0]]}, Fraction says {ref[bad[0]]}"
+    )
     for i in idx[:scalar].tolist():  # with Python floats, as the library calls it
         assert P.orient2d_scalar(*a[i].tolist(), *b[i].tolist(), *c[i].tolist()) == got[i]
     COUNTS[kind] += len(got)
@@ -165,20 +172,25 @@ def check_incircle(a, b, c, d, *, kind, expected=None, fraction=None, rng=None, 
     if BUILT:
         kern = P.incircle_batch(a, b, c, d)
         bad = np.flatnonzero(got != kern)
-        assert len(bad) == 0, (f"predicates != kernels at {a[bad[0]]}, {b[bad[0]]}, {c[bad[0]]}, {d[bad[0]]}: "
-                               f"{got[bad[0]]} {kern[bad[0]]}")
+        assert len(bad) == 0, (
+            f"predicates != kernels at {a[bad[0]]}, {b[bad[0]]}, {c[bad[0]]}, {d[bad[0]]}: {got[bad[0]]} {kern[bad[0]]}"
+        )
     _integer_check(P.incircle_exact, (a, b, c, d), got, integer, rng)
     if expected is not None:
         expected = np.broadcast_to(np.asarray(expected, dtype=np.int8), got.shape)
         bad = np.flatnonzero(got != expected)
-        assert len(bad) == 0, (f"incircle{tuple(map(tuple, (a[bad[0]], b[bad[0]], c[bad[0]], d[bad[0]])))} = "
-                               f"{got[bad[0]]}, expected {expected[bad[0]]}")
+        assert len(bad) == 0, (
+            f"incircle{tuple(map(tuple, (a[bad[0]], b[bad[0]], c[bad[0]], d[bad[0]])))} = "
+            f"{got[bad[0]]}, expected {expected[bad[0]]}"
+        )
         COUNTS["analytic"] += len(got)
     idx = _subsample(got, fraction, rng)
     ref = frac_incircle(a[idx], b[idx], c[idx], d[idx])
     bad = np.flatnonzero(got[idx] != ref)
-    assert len(bad) == 0, (f"incircle{tuple(map(tuple, (a[idx][bad[0]], b[idx][bad[0]], c[idx][bad[0]], d[idx][bad[0]])))}"
-                           f" = {got[idx][bad[0]]}, Fraction says {ref[bad[0]]}")
+    assert len(bad) == 0, (
+        f"incircle{tuple(map(tuple, (a[idx][bad[0]], b[idx][bad[0]], c[idx][bad[0]], d[idx][bad[0]])))}"
+        f" = {got[idx][bad[0]]}, Fraction says {ref[bad[0]]}"
+    )
     COUNTS[kind] += len(got)
     COUNTS["fraction"] += len(idx)
     return got
@@ -241,17 +253,44 @@ def _random_family(name: str, rng, n: int):
         row = rng.integers(-800, 780, (n, 1))
         return [rng.uniform(-1, 1, (n, 2)) * 2.0 ** (row + rng.integers(-200, 200, (n, 2))) for _ in range(4)]
     if name == "special_values":
-        special = np.array([0.0, -0.0, 5e-324, -5e-324, 2.0**-1022, 1.7976931348623157e308, -1.7976931348623157e308,
-                            2.0**-1074 * 3, 1.0, -1.0, 0.5, 0.1, 1e-300, 1e300, 2.0**52, 2.0**53 + 2])
-        return [np.where(rng.random((n, 2)) < 0.7, rng.choice(special, (n, 2)), rng.uniform(-1, 1, (n, 2)))
-                for _ in range(4)]
+        special = np.array(
+            [
+                0.0,
+                -0.0,
+                5e-324,
+                -5e-324,
+                2.0**-1022,
+                1.7976931348623157e308,
+                -1.7976931348623157e308,
+                2.0**-1074 * 3,
+                1.0,
+                -1.0,
+                0.5,
+                0.1,
+                1e-300,
+                1e300,
+                2.0**52,
+                2.0**53 + 2,
+            ]
+        )
+        return [
+            np.where(rng.random((n, 2)) < 0.7, rng.choice(special, (n, 2)), rng.uniform(-1, 1, (n, 2)))
+            for _ in range(4)
+        ]
     raise ValueError(name)
 
 
 # Rows per family: 1e6 in all, fewer where every row is undecided and huge integers are slow.
-RANDOM_FAMILIES = {"uniform": 260_000, "row_power_of_two": 125_000, "small_integers": 125_000,
-                   "dyadic_grid": 125_000, "near_collinear": 125_000, "near_cocircular": 125_000,
-                   "wide_exponents": 100_000, "special_values": 15_000}
+RANDOM_FAMILIES = {
+    "uniform": 260_000,
+    "row_power_of_two": 125_000,
+    "small_integers": 125_000,
+    "dyadic_grid": 125_000,
+    "near_collinear": 125_000,
+    "near_cocircular": 125_000,
+    "wide_exponents": 100_000,
+    "special_values": 15_000,
+}
 
 
 @pytest.mark.parametrize("family", sorted(RANDOM_FAMILIES))
@@ -307,17 +346,25 @@ def test_near_diagonal_grid_against_the_line_y_equals_x(q, r, rng):
         pts = [p, np.array([q, q]), np.array([r, r])]
         for perm in itertools.permutations(range(3)):
             parity = 1 if perm in ((0, 1, 2), (1, 2, 0), (2, 0, 1)) else -1
-            check_orient(*(pts[k] for k in perm), kind="adversarial", expected=parity * base,
-                         fraction=300, rng=rng)
+            check_orient(*(pts[k] for k in perm), kind="adversarial", expected=parity * base, fraction=300, rng=rng)
 
 
-@pytest.mark.parametrize("p0, q, r", [
-    ((0.50000000000002531, 0.5000000000000171), (17.300000000000001, 17.300000000000001),
-     (24.00000000000005, 24.0000000000000053)),  # Kettner et al., Figure 2
-    ((0.5, 0.5), (8.8000000000000007, 7.7000000000000002), (12.1, 12.1)),  # Figure 3
-    ((7.3000000000000194, 7.3000000000000167), (24.000000000000068, 24.000000000000071),
-     (24.00000000000005, 24.000000000000053)),  # the hull failure's points
-])
+@pytest.mark.parametrize(
+    "p0, q, r",
+    [
+        (
+            (0.50000000000002531, 0.5000000000000171),
+            (17.300000000000001, 17.300000000000001),
+            (24.00000000000005, 24.0000000000000053),
+        ),  # Kettner et al., Figure 2
+        ((0.5, 0.5), (8.8000000000000007, 7.7000000000000002), (12.1, 12.1)),  # Figure 3
+        (
+            (7.3000000000000194, 7.3000000000000167),
+            (24.000000000000068, 24.000000000000071),
+            (24.00000000000005, 24.000000000000053),
+        ),  # the hull failure's points
+    ],
+)
 def test_kettner_classroom_grids(p0, q, r, rng):
     """256 x 256 ulp grids at p0 (as published) and centred where the line qr crosses x = p0.x,
     against q and r: Fraction on 2048 rows of each, the others by agreement."""
@@ -344,8 +391,8 @@ def _exact_lines(rng, n: int, scaled: bool = True):
     """a, b with 40-bit dyadic coordinates and c = a + t (b - a), t = m / 16: c exact, on the line.
 
     With ``scaled`` every row is then multiplied by a random power of two in [2**-1040, 2**980)."""
-    a = rng.integers(-2**20, 2**20, (n, 2)) * 2.0**-20
-    b = rng.integers(-2**20, 2**20, (n, 2)) * 2.0**-20
+    a = rng.integers(-(2**20), 2**20, (n, 2)) * 2.0**-20
+    b = rng.integers(-(2**20), 2**20, (n, 2)) * 2.0**-20
     vertical = rng.random(n) < 0.05  # some vertical and horizontal lines
     b[vertical, 0] = a[vertical, 0]
     horizontal = rng.random(n) < 0.05
@@ -372,8 +419,7 @@ def test_points_nudged_off_exact_lines(rng):
         cy = np.column_stack([c[:, 0], nudge(c[:, 1], k)])
         results["y", k] = check_orient(a, b, cy, kind="adversarial", expected=np.sign(k) * sx, fraction=300, rng=rng)
         cx = np.column_stack([nudge(c[:, 0], k), c[:, 1]])
-        results["x", k] = check_orient(a, b, cx, kind="adversarial", expected=-np.sign(k) * sy, fraction=300,
-                                       rng=rng)
+        results["x", k] = check_orient(a, b, cx, kind="adversarial", expected=-np.sign(k) * sy, fraction=300, rng=rng)
         # c nudged, and the line given in the other direction and from c's side
         check_orient(b, a, cy, kind="adversarial", expected=-np.sign(k) * sx, fraction=0, rng=rng)
         check_orient(cy, a, b, kind="adversarial", expected=np.sign(k) * sx, fraction=0, rng=rng)
@@ -395,18 +441,20 @@ def test_points_nudged_off_exact_circles(radius, rng):
     ring = lattice_circle(radius)
     n = 2000
     idx = np.array([rng.choice(len(ring), 4, replace=False) for _ in range(n)])
-    top = np.flatnonzero((ring[:, 0] == 0))  # force tangent moves on some rows
+    top = np.flatnonzero(ring[:, 0] == 0)  # force tangent moves on some rows
     idx[: n // 10, 3] = top[0]
-    idx[: n // 10, :3] = [[k for k in rng.choice(len(ring), 4, replace=False) if k != top[0]][:3]
-                          for _ in range(n // 10)]
+    idx[: n // 10, :3] = [
+        [k for k in rng.choice(len(ring), 4, replace=False) if k != top[0]][:3] for _ in range(n // 10)
+    ]
     L = [ring[idx[:, k]] for k in range(4)]  # int64 lattice points
     centre = rng.integers(-1024, 1025, (n, 2)) / 8.0
     s = 2.0 ** rng.integers(-600, 600, (n, 1))
     pts = [(q + centre) * s for q in L]
     a, b, c, d = pts
     # orientation of (a, b, c) from the integers: never 0 for three points of a circle
-    o = np.sign((L[1][:, 0] - L[0][:, 0]) * (L[2][:, 1] - L[0][:, 1])
-                - (L[1][:, 1] - L[0][:, 1]) * (L[2][:, 0] - L[0][:, 0])).astype(np.int8)
+    o = np.sign(
+        (L[1][:, 0] - L[0][:, 0]) * (L[2][:, 1] - L[0][:, 1]) - (L[1][:, 1] - L[0][:, 1]) * (L[2][:, 0] - L[0][:, 0])
+    ).astype(np.int8)
     assert np.all(o != 0)
     check_incircle(a, b, c, d, kind="adversarial", expected=0, fraction=200, rng=rng)
     u = np.sign(L[3][:, 0])  # sign of dx - cx
@@ -431,8 +479,14 @@ def test_robust_predicates_incircle_fixtures():
     a, b, c = np.array([1.0, 0.0]), np.array([-1.0, 0.0]), np.array([0.0, 1.0])  # clockwise
     assert P.orient2d(a, b, c) == -1
     near_inside, near_outside = np.nextafter(-1.0, 0.0), np.nextafter(-1.0, -2.0)
-    check_incircle(a, b, c, [[0.0, near_inside], [0.0, near_outside], [0.0, -1.0], [-0.5, 0.0], [-1.5, 0.0]],
-                   kind="adversarial", expected=[-1, 1, 0, -1, 1])
+    check_incircle(
+        a,
+        b,
+        c,
+        [[0.0, near_inside], [0.0, near_outside], [0.0, -1.0], [-0.5, 0.0], [-1.5, 0.0]],
+        kind="adversarial",
+        expected=[-1, 1, 0, -1, 1],
+    )
     # (0, x), (-x, -x), (x, -x) is counter-clockwise; its circle has centre (0, -x/4), radius 5x/4.
     x = 10.0 ** np.arange(-300, 301, dtype=np.float64)[:, None]
     mant, expo = np.frexp(x)
@@ -446,9 +500,13 @@ def test_robust_predicates_incircle_fixtures():
     check_incircle(a, b, c, np.hstack([z, nudge(-1.5 * x[:, 0], 1)[:, None]]), kind="adversarial", expected=1)
     check_incircle(a, b, c, np.hstack([z, nudge(-1.5 * x[:, 0], -1)[:, None]]), kind="adversarial", expected=-1)
     # orient2d: robust-predicates' three signs, and a point one ulp of 2 above the diagonal
-    check_orient([[0.0, 0.0]] * 4, [[1.0, 1.0], [0.0, 1.0], [0.5, 0.5], [1.0, 1.0]],
-                 [[0.0, 1.0], [1.0, 1.0], [1.0, 1.0], [2.0, 2.0 + 2.0**-51]], kind="adversarial",
-                 expected=[1, -1, 0, 1])
+    check_orient(
+        [[0.0, 0.0]] * 4,
+        [[1.0, 1.0], [0.0, 1.0], [0.5, 0.5], [1.0, 1.0]],
+        [[0.0, 1.0], [1.0, 1.0], [1.0, 1.0], [2.0, 2.0 + 2.0**-51]],
+        kind="adversarial",
+        expected=[1, -1, 0, 1],
+    )
 
 
 # ---------------------------------------------------------------------------
@@ -530,8 +588,10 @@ def test_near_collinear_and_near_cocircular_far_from_the_origin(offset, rng):
     check_orient(a, b, c, kind="adversarial", fraction=1000, rng=rng)
     theta = rng.uniform(0, 2 * np.pi, (n, 4))
     r = scale * 1e-6 * rng.uniform(0.5, 2, (n, 1))
-    pts = [np.column_stack([offset + r[:, 0] * np.cos(theta[:, k]), offset + r[:, 0] * np.sin(theta[:, k])])
-           for k in range(4)]
+    pts = [
+        np.column_stack([offset + r[:, 0] * np.cos(theta[:, k]), offset + r[:, 0] * np.sin(theta[:, k])])
+        for k in range(4)
+    ]
     check_incircle(*pts, kind="adversarial", fraction=800, rng=rng)
 
 
@@ -540,7 +600,7 @@ def test_exact_translations_keep_signs(rng):
     _contributes("translate")
     base = _sweep_base(rng)
     o0, i0 = P.orient2d(*base[:3]), P.incircle(*base)
-    for offset in (1.0, 1024.0, -2.0**20, 2.0**30):
+    for offset in (1.0, 1024.0, -(2.0**20), 2.0**30):
         pts = [q + offset for q in base]
         exact = np.all([np.all(q - offset == p, axis=1) for p, q in zip(base, pts)], axis=0)
         assert exact.mean() > 0.15
@@ -596,8 +656,13 @@ def test_property_any_finite_floats_against_fraction(coords):
     check_incircle(coords[:, 0:2], coords[:, 2:4], coords[:, 4:6], coords[:, 6:8], kind="adversarial")
 
 
-@given(st.lists(st.tuples(st.integers(-2**20, 2**20), st.integers(-2**20, 2**20)), min_size=2, max_size=2),
-       st.integers(-64, 64), st.integers(-1040, 980), st.integers(-4, 4), st.booleans())
+@given(
+    st.lists(st.tuples(st.integers(-(2**20), 2**20), st.integers(-(2**20), 2**20)), min_size=2, max_size=2),
+    st.integers(-64, 64),
+    st.integers(-1040, 980),
+    st.integers(-4, 4),
+    st.booleans(),
+)
 def test_property_exact_line_nudged(ab, m, s, k, along_x):
     (ax, ay), (bx, by) = ab
     a = np.array([ax, ay]) * 2.0**-20 * 2.0**s

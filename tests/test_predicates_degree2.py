@@ -42,8 +42,14 @@ def _naive_diametral(a, b, c):
 
 
 @settings(max_examples=200)
-@given(cx=st.floats(-1e6, 1e6), cy=st.floats(-1e6, 1e6), rad=st.floats(1e-3, 1e3),
-       t=st.floats(0, 2 * math.pi), u=st.floats(0, 2 * math.pi), scale=st.sampled_from([1.0, 1e-200, 1e200]))
+@given(
+    cx=st.floats(-1e6, 1e6),
+    cy=st.floats(-1e6, 1e6),
+    rad=st.floats(1e-3, 1e3),
+    t=st.floats(0, 2 * math.pi),
+    u=st.floats(0, 2 * math.pi),
+    scale=st.sampled_from([1.0, 1e-200, 1e200]),
+)
 def test_diametral_is_exact_near_the_circle(cx, cy, rad, t, u, scale):
     # c is computed (with round-off) on the circle with diameter a-b.
     a = (scale * (cx + rad * math.cos(t)), scale * (cy + rad * math.sin(t)))
@@ -80,14 +86,24 @@ def test_diametral_broadcasts_and_covers_the_float_range():
         assert got.shape == (60,)
         assert got.tolist() == [ref_diametral(*row) for row in pts.tolist()]
         assert [P.indiametral_scalar(*row[0], *row[1], *row[2]) for row in pts.tolist()] == got.tolist()
-    grid = P.indiametral([0.0, 0.0], np.array([[2.0, 0.0], [0.0, 2.0]])[:, None, :],
-                       np.array([[1.0, 1.0], [1.0, 0.5], [5.0, 5.0]])[None, :, :])
+    grid = P.indiametral(
+        [0.0, 0.0],
+        np.array([[2.0, 0.0], [0.0, 2.0]])[:, None, :],
+        np.array([[1.0, 1.0], [1.0, 0.5], [5.0, 5.0]])[None, :, :],
+    )
     assert grid.shape == (2, 3) and grid.tolist() == [[0, 1, -1], [0, -1, -1]]
 
 
 @settings(max_examples=200)
-@given(x=st.floats(-1e6, 1e6), y=st.floats(-1e6, 1e6), t=st.floats(0, 2 * math.pi), rad=st.floats(1e-3, 1e3),
-       ulps=st.integers(-2, 2), weight=st.sampled_from([1, 4]), scale=st.sampled_from([1.0, 2.0**-900, 2.0**900]))
+@given(
+    x=st.floats(-1e6, 1e6),
+    y=st.floats(-1e6, 1e6),
+    t=st.floats(0, 2 * math.pi),
+    rad=st.floats(1e-3, 1e3),
+    ulps=st.integers(-2, 2),
+    weight=st.sampled_from([1, 4]),
+    scale=st.sampled_from([1.0, 2.0**-900, 2.0**900]),
+)
 def test_compare_lengths_is_exact_at_ties(x, y, t, rad, ulps, weight, scale):
     # d is on the circle of radius rad (weight 1) or 2 rad (weight 4) around c, nudged by a few ulps.
     a = (scale * x, scale * y)
@@ -99,8 +115,9 @@ def test_compare_lengths_is_exact_at_ties(x, y, t, rad, ulps, weight, scale):
     d = (scale * dx, scale * (y - k * rad * math.cos(t)))
     expected = ref_lengths(a, b, a, d, weight)
     assert int(P.compare_lengths(a, b, a, d, weight=weight)) == expected
-    assert int(P.compare_lengths_exact(np.array([a]), np.array([b]), np.array([a]), np.array([d]),
-                                       weight)[0]) == expected
+    assert (
+        int(P.compare_lengths_exact(np.array([a]), np.array([b]), np.array([a]), np.array([d]), weight)[0]) == expected
+    )
 
 
 def test_compare_lengths_exact_ties_and_weights():

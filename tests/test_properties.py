@@ -31,15 +31,13 @@ the output changes nothing).
 
 from __future__ import annotations
 
-import math
-
+import meshgen as mg
 import numpy as np
+import oracle as o
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-import meshgen as mg
-import oracle as o
 from delcheck import verify
 from delcheck.errors import InvalidMeshError
 from delcheck.io import read_mesh
@@ -48,8 +46,9 @@ from delcheck.repair import repair, repair_file
 # ---------------------------------------------------------------------------
 # point-set strategies
 
-_LATTICE = {r: [(x, y) for x in range(-r, r + 1) for y in range(-r, r + 1) if x * x + y * y == r * r]
-            for r in (5, 25, 65)}
+_LATTICE = {
+    r: [(x, y) for x in range(-r, r + 1) for y in range(-r, r + 1) if x * x + y * y == r * r] for r in (5, 25, 65)
+}
 EXACT_SCALES = [1.0, 2.0**-1000, 2.0**-500, 2.0**-40, 2.0**40, 2.0**500, 2.0**1000]
 INEXACT_SCALES = [0.1, 1 / 3, 1e5, 1e-300, 1e300]
 
@@ -154,8 +153,9 @@ def meshes(draw, *, allow_unused=True, allow_removal=True):
         pts = cand
         how += "-unused"
     if draw(st.integers(0, 3)) == 0:
-        pts = _negative_zeros(pts, np.array(draw(st.lists(st.booleans(), min_size=pts.size, max_size=pts.size)))
-                              .reshape(pts.shape))
+        pts = _negative_zeros(
+            pts, np.array(draw(st.lists(st.booleans(), min_size=pts.size, max_size=pts.size))).reshape(pts.shape)
+        )
     return pts, tris, how
 
 
@@ -184,15 +184,23 @@ def expected_report(pts, tris, mode="delaunay", lines=None):
     hull = o.area2(pts, mg.ccw(pts, tris)) == o.hull_area2(pts)
     if not unused:
         assert hull == o.is_convex_hull_boundary(pts, tris)
-    return {"non_delaunay_edges": nd, "cocircular_edges": o.cocircular_edges(pts, tris, fixed=fixed),
-            "unused_points": unused, "boundary_is_convex_hull": hull,
-            "delaunay": not nd and not unused and (hull or mode == "constrained")}
+    return {
+        "non_delaunay_edges": nd,
+        "cocircular_edges": o.cocircular_edges(pts, tris, fixed=fixed),
+        "unused_points": unused,
+        "boundary_is_convex_hull": hull,
+        "delaunay": not nd and not unused and (hull or mode == "constrained"),
+    }
 
 
 def got_report(report):
-    return {"non_delaunay_edges": [(tuple(d["edge"]), tuple(d["opposite"])) for d in report.non_delaunay_edges],
-            "cocircular_edges": report.cocircular_edges, "unused_points": list(report.unused_points),
-            "boundary_is_convex_hull": report.boundary_is_convex_hull, "delaunay": report.delaunay}
+    return {
+        "non_delaunay_edges": [(tuple(d["edge"]), tuple(d["opposite"])) for d in report.non_delaunay_edges],
+        "cocircular_edges": report.cocircular_edges,
+        "unused_points": list(report.unused_points),
+        "boundary_is_convex_hull": report.boundary_is_convex_hull,
+        "delaunay": report.delaunay,
+    }
 
 
 def assert_verify_agrees(pts, tris, mode="delaunay", lines=None):
@@ -208,8 +216,13 @@ def assert_same_result(r1, r2):
     for name in ("triangles", "lines", "source_triangles", "unused_points", "vertex_map"):
         a, b = getattr(r1, name), getattr(r2, name)
         assert (a is None and b is None) or (a.dtype == b.dtype and np.array_equal(a, b)), name
-    assert (r1.flips, r1.inserted_points, r1.triangles_added, r1.edges_changed, r1.rebuilt) == \
-           (r2.flips, r2.inserted_points, r2.triangles_added, r2.edges_changed, r2.rebuilt)
+    assert (r1.flips, r1.inserted_points, r1.triangles_added, r1.edges_changed, r1.rebuilt) == (
+        r2.flips,
+        r2.inserted_points,
+        r2.triangles_added,
+        r2.edges_changed,
+        r2.rebuilt,
+    )
 
 
 def checked_repair(pts, tris, lines=None, **kw):
@@ -251,8 +264,9 @@ def test_verify_agrees_with_the_oracle(case):
 def test_verify_constrained_agrees_with_the_oracle(case, data):
     pts, tris, how = case
     candidates = sorted(edges(tris))
-    lines = np.array(data.draw(st.lists(st.sampled_from(candidates), max_size=8, unique=True)),
-                     dtype=np.int64).reshape(-1, 2)
+    lines = np.array(data.draw(st.lists(st.sampled_from(candidates), max_size=8, unique=True)), dtype=np.int64).reshape(
+        -1, 2
+    )
     assert_verify_agrees(pts, tris, "constrained", lines)
 
 
@@ -305,7 +319,7 @@ def seams(draw):
         rows = np.flatnonzero((tris == v).any(axis=1))
         for c in range(k):
             P.append(pts[v][None, :])
-            use = rows[c + 1:: k + 1]
+            use = rows[c + 1 :: k + 1]
             T[use] = np.where(T[use] == v, nxt, T[use])
             nxt += 1
     return np.vstack(P), T, tris, pts, how
@@ -411,8 +425,13 @@ def test_constrained_repair_keeps_constraints_and_is_cdt(case):
 
 
 @settings(max_examples=max(5, settings.default.max_examples // 4))  # files: 10 in CI
-@given(st.integers(8, 60), st.integers(0, 2**16), st.integers(1, 25), st.sampled_from(["ply", "obj", "off"]),
-       st.sampled_from([1.0, 2.0**-300, 2.0**300]))
+@given(
+    st.integers(8, 60),
+    st.integers(0, 2**16),
+    st.integers(1, 25),
+    st.sampled_from(["ply", "obj", "off"]),
+    st.sampled_from([1.0, 2.0**-300, 2.0**300]),
+)
 def test_terrain_file_repair_keeps_every_coordinate(tmp_path_factory, n, seed, flips, fmt, scale):
     pts, tris = mg.terrain(n, seed)
     pts = pts * scale

@@ -7,11 +7,11 @@ has a defect, its test fails here, and docs/testing.md must say so.
 from __future__ import annotations
 
 import numpy as np
+import oracle as o
 import pytest
 from hypothesis import Phase, find, settings
 from scipy.spatial import Delaunay
 
-import oracle as o
 from delcheck import strategies as ds
 from delcheck.testing import assert_delaunay
 
@@ -53,8 +53,9 @@ def test_a_unit_grid_far_from_the_origin_loses_points():
     assert f"{unused[0]} ({float(pts[unused[0]][0])!r}, {float(pts[unused[0]][1])!r})" in message
 
 
-@pytest.mark.parametrize("strategy", [ds.snapped_grids(), ds.huge_coordinates(ds.integer_grids())],
-                         ids=["snapped_grids", "huge_coordinates"])
+@pytest.mark.parametrize(
+    "strategy", [ds.snapped_grids(), ds.huge_coordinates(ds.integer_grids())], ids=["snapped_grids", "huge_coordinates"]
+)
 def test_the_strategies_find_a_defect(strategy):
     points = find(strategy, qhull_output_is_not_delaunay, settings=SEARCH)
     with pytest.raises(AssertionError, match="not Delaunay"):

@@ -4,17 +4,17 @@ import json
 import math
 from fractions import Fraction
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 from click.testing import CliRunner
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 from delcheck.cli import main
 from delcheck.predicates import angle_below
 from delcheck.quality import WORST_NAMED, assess, min_angle_threshold, radius_edge_threshold
-
-import meshgen
-import oracle
 
 
 def run(*args):
@@ -52,16 +52,26 @@ coordinate = st.floats(-1e3, 1e3, allow_nan=False, allow_infinity=False, width=6
 point = st.tuples(coordinate, coordinate)
 
 
-@given(st.lists(st.tuples(point, point, point), min_size=1, max_size=20),
-       st.sampled_from([Fraction(1, 4), Fraction(1, 2), Fraction(3, 4), Fraction(0), Fraction(1),
-                        Fraction(math.cos(math.radians(20)) ** 2)]))
+@given(
+    st.lists(st.tuples(point, point, point), min_size=1, max_size=20),
+    st.sampled_from(
+        [
+            Fraction(1, 4),
+            Fraction(1, 2),
+            Fraction(3, 4),
+            Fraction(0),
+            Fraction(1),
+            Fraction(math.cos(math.radians(20)) ** 2),
+        ]
+    ),
+)
 def test_angle_below_matches_the_fraction_reference(rows, cos2):
     apex, b, c = (np.array([r[k] for r in rows]) for k in range(3))
     got = angle_below(apex, b, c, cos2)
     P = [tuple(map(Fraction, p)) for r in rows for p in r]
     expected = []
     for n in range(len(rows)):
-        (ax, ay), (bx, by), (cx, cy) = P[3 * n:3 * n + 3]
+        (ax, ay), (bx, by), (cx, cy) = P[3 * n : 3 * n + 3]
         dot = (bx - ax) * (cx - ax) + (by - ay) * (cy - ay)
         lengths = ((bx - ax) ** 2 + (by - ay) ** 2) * ((cx - ax) ** 2 + (cy - ay) ** 2)
         expected.append(dot > 0 and dot * dot > cos2 * lengths)
@@ -139,7 +149,8 @@ def test_radius_edge_gate_matches_the_exact_circumradius(ratio):
     assert quality.failing_count == len(expected)
     assert {row["triangle"] for row in quality.failing} <= set(expected)
     assert quality.max_radius_edge_ratio == pytest.approx(
-        max(math.sqrt(oracle.radius_edge_ratio_sq(P, t)) for t in tris.tolist()), rel=1e-9)
+        max(math.sqrt(oracle.radius_edge_ratio_sq(P, t)) for t in tris.tolist()), rel=1e-9
+    )
 
 
 def test_equilateral_bound_and_thresholds():

@@ -18,17 +18,16 @@ import time
 from contextlib import contextmanager, nullcontext
 from pathlib import Path
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-import meshgen
-import oracle
 from delcheck import check as check_module
 from delcheck.errors import InternalError, InvalidMeshError, UsageError
 from delcheck.repair import RepairResult, _lawson, _lawson_reference, repair
-
 
 # --------------------------------------------------------------------------
 # helpers
@@ -291,15 +290,17 @@ def test_holes_touching_at_a_vertex():
 
 def test_unused_points_inserted_everywhere():
     pts, tris = meshgen.grid(6, 6, seed=1)  # integer coordinates 0..5
-    extra = np.array([
-        [1.5, 0.0],  # on a hull edge
-        [1.5, 1.5],  # on an interior diagonal or inside a cell
-        [0.5, 1.0],  # on an interior axis-parallel edge
-        [2.25, 3.75],  # strictly inside
-        [6.0, 0.0],  # outside, collinear with the bottom hull edge
-        [-1.0, -1.0],  # outside a corner
-        [2.5, 9.0],  # far outside, sees several hull edges
-    ])
+    extra = np.array(
+        [
+            [1.5, 0.0],  # on a hull edge
+            [1.5, 1.5],  # on an interior diagonal or inside a cell
+            [0.5, 1.0],  # on an interior axis-parallel edge
+            [2.25, 3.75],  # strictly inside
+            [6.0, 0.0],  # outside, collinear with the bottom hull edge
+            [-1.0, -1.0],  # outside a corner
+            [2.5, 9.0],  # far outside, sees several hull edges
+        ]
+    )
     P = np.vstack([pts, extra])
     r = repair(P, tris)
     assert r.inserted_points == len(extra) and len(r.unused_points) == 0
@@ -410,14 +411,16 @@ def test_constrained_keeps_domain_of_non_convex_input():
 
 def test_constrained_unused_points():
     pts, tris, segs = meshgen.square_with_hole()
-    extra = np.array([
-        [0.513, 0.5137],  # inside the domain
-        [1.5, 1.5],  # inside the hole: stays unused
-        [-1.0, -1.0],  # outside the square: stays unused
-        [1.5317, 1.0],  # on the hole's boundary: inserted, splits a boundary segment
-        [3.0, 1.737],  # on the outer boundary: inserted, splits a segment
-        [2.537, 0.2531],  # inside
-    ])
+    extra = np.array(
+        [
+            [0.513, 0.5137],  # inside the domain
+            [1.5, 1.5],  # inside the hole: stays unused
+            [-1.0, -1.0],  # outside the square: stays unused
+            [1.5317, 1.0],  # on the hole's boundary: inserted, splits a boundary segment
+            [3.0, 1.737],  # on the outer boundary: inserted, splits a segment
+            [2.537, 0.2531],  # inside
+        ]
+    )
     P = np.vstack([pts, extra])
     n = len(pts)
     r = repair(P, tris, segs, mode="constrained")
@@ -438,8 +441,9 @@ def test_constrained_unused_points():
 def test_constrained_lines_must_be_edges():
     pts, tris, segs = meshgen.square_with_segments(0, 30)
     with pytest.raises(InvalidMeshError, match="not edges"):
-        repair(pts, tris, np.array([[8, 20]]) if (8, 20) not in edge_set(tris) else np.array([[8, 21]]),
-               mode="constrained")
+        repair(
+            pts, tris, np.array([[8, 20]]) if (8, 20) not in edge_set(tris) else np.array([[8, 21]]), mode="constrained"
+        )
     with pytest.raises(InvalidMeshError):
         repair(pts, tris, np.array([[0, len(pts)]]), mode="constrained")
     with pytest.raises(UsageError):
@@ -478,7 +482,11 @@ def test_duplicates():
     # Unused copies of used vertices are one point with them (issue 11): kept, unused, not inserted.
     for r in (repair(P, tris), repair(P)):
         assert tri_set(r.triangles) == tri_set(tris) and len(r.unused_points) == 0
-        assert r.vertex_map[len(pts):].tolist() == [0, 1, 2] and r.check.duplicate_points == [[40, 0], [41, 1], [42, 2]]
+        assert r.vertex_map[len(pts) :].tolist() == [0, 1, 2] and r.check.duplicate_points == [
+            [40, 0],
+            [41, 1],
+            [42, 2],
+        ]
         assert np.array_equal(r.points.view(np.uint64), P.view(np.uint64))
     assert repair(P, tris).inserted_points == 0
     # two used copies of vertex 0 (a seam) stay an error without merging
@@ -581,8 +589,10 @@ def test_property_integer_grids(pts, seed, n_flips):
 @settings(max_examples=20)
 def test_property_cocircular_rings(n, rings, seed, center):
     rng = np.random.default_rng(seed)
-    parts = [meshgen.circle_points(n, radius=float(k), phase=float(rng.uniform(0, 6.3)), with_center=False)
-             for k in range(1, rings + 1)]
+    parts = [
+        meshgen.circle_points(n, radius=float(k), phase=float(rng.uniform(0, 6.3)), with_center=False)
+        for k in range(1, rings + 1)
+    ]
     if center:
         parts.append(np.zeros((1, 2)))
     pts = np.vstack(parts)
@@ -769,8 +779,10 @@ def test_far_path_on_cocircular_points_keeps_the_input_choices(seed):
     assert grid_delaunay_edges(pts, bad) <= edge_set(r.triangles)
     assert tri_set(bad) & tri_set(grid_tris) <= tri_set(r.triangles)
     # 12 points on an empty circle (a Delaunay 12-gon) amid others: the input's chords of it are kept
-    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
-                                                           for sx in (1, -1) for sy in (1, -1)])
+    ring = np.array(
+        [[5.0, 0], [0, 5], [-5, 0], [0, -5]]
+        + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3)) for sx in (1, -1) for sy in (1, -1)]
+    )
     outer = meshgen.circle_points(9, radius=13.0, phase=0.3 + seed, with_center=False)
     pts = np.vstack([ring, outer])
     dt = meshgen.scipy_delaunay(pts)
@@ -794,8 +806,10 @@ def test_speculative_rebuild_gives_the_same_result():
     assert np.array_equal(a.triangles, b.triangles) and np.array_equal(a.source_triangles, b.source_triangles)
     assert a.edges_changed == b.edges_changed
     # cocircular points (the build is finished in the second thread, then reconciled): the same too
-    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
-                                                           for sx in (1, -1) for sy in (1, -1)])
+    ring = np.array(
+        [[5.0, 0], [0, 5], [-5, 0], [0, -5]]
+        + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3)) for sx in (1, -1) for sy in (1, -1)]
+    )
     P = np.vstack([ring, meshgen.circle_points(9, radius=13.0, phase=0.3, with_center=False)])
     t = flipped(P, meshgen.scipy_delaunay(P), 20, 1)
     out = []
@@ -894,8 +908,16 @@ def test_self_check_catches_a_broken_result(monkeypatch, speculate):
                 report = rep._check_on_hull(pts, good.triangles, rep._boundary_keys(tris, pair(tris, pts), len(pts)))
                 full = check_module.verify(pts, good.triangles)
                 assert report is not None and full.delaunay
-                for key in ("valid", "delaunay", "boundary_is_convex_hull", "interior_edges", "cocircular_edges",
-                            "unused_points", "non_delaunay_edges", "findings"):
+                for key in (
+                    "valid",
+                    "delaunay",
+                    "boundary_is_convex_hull",
+                    "interior_edges",
+                    "cocircular_edges",
+                    "unused_points",
+                    "non_delaunay_edges",
+                    "findings",
+                ):
                     assert getattr(report, key) == getattr(full, key), key
             for what, broken in corruptions(pts, good.triangles):
                 with monkeypatch.context() as mp:
@@ -903,8 +925,9 @@ def test_self_check_catches_a_broken_result(monkeypatch, speculate):
                     with pytest.raises(InternalError):
                         repair(pts, bad_in)
                     if large:
-                        assert rep._check_on_hull(pts, broken, rep._boundary_keys(tris, pair(tris, pts), len(pts))) \
-                            is None, what
+                        assert (
+                            rep._check_on_hull(pts, broken, rep._boundary_keys(tris, pair(tris, pts), len(pts))) is None
+                        ), what
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
 
 
@@ -991,11 +1014,13 @@ def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, 
         assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"] and src.read_bytes() == before
         # With a second core the file is written while the check runs, under a temporary name only,
         # and removed; without, it is never written. Never renamed over the target either way.
-        assert [(event, staged.split(".")[1], staged.endswith(".tmp.ply")) for event, staged, _ in events] == \
-            ([("discard", "out", True), ("discard", "in", True)] if speculate else [])
+        assert [(event, staged.split(".")[1], staged.endswith(".tmp.ply")) for event, staged, _ in events] == (
+            [("discard", "out", True), ("discard", "in", True)] if speculate else []
+        )
         assert all(names == sorted(["in.ply", staged]) for _, staged, names in events), events
     # the write fails while the check runs: its error, and nothing left behind either
     with large_paths(speculate=speculate), monkeypatch.context() as mp:
+
         def failing(*args, **kwargs):
             raise WriteError("disk full")
 
@@ -1071,8 +1096,9 @@ def test_rebuild_kernel(rk):
     def build(p, ids=None, cancel=0, index=np.int32):
         p = np.ascontiguousarray(p, dtype=np.float64)
         ids = np.arange(len(p)) if ids is None else ids
-        T, H, m, order, _, status, degenerate = rk.rebuild(p[:, 0].copy(), p[:, 1].copy(), ids, np.array([cancel]),
-                                                           np.zeros(0, dtype=index))
+        T, H, m, order, _, status, degenerate = rk.rebuild(
+            p[:, 0].copy(), p[:, 1].copy(), ids, np.array([cancel]), np.zeros(0, dtype=index)
+        )
         if status != rk.BUILD_OK:
             return None, None, status, degenerate
         assert T.dtype == index
@@ -1100,8 +1126,10 @@ def test_rebuild_kernel(rk):
     assert status == rk.BUILD_OK and degenerate
     assert oracle.mesh_problems(g, tri) == [] and oracle.is_delaunay(g, tri)
     assert oracle.area2(g, tri) == oracle.hull_area2(g)
-    ring = np.array([[5.0, 0], [0, 5], [-5, 0], [0, -5]] + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3))
-                                                           for sx in (1, -1) for sy in (1, -1)])
+    ring = np.array(
+        [[5.0, 0], [0, 5], [-5, 0], [0, -5]]
+        + [[sx * a, sy * b] for a, b in ((3, 4), (4, 3)) for sx in (1, -1) for sy in (1, -1)]
+    )
     tri, _, status, degenerate = build(ring)  # 12 points exactly on one circle
     assert status == rk.BUILD_OK and degenerate and oracle.is_delaunay(ring, tri)
     # coordinates scaled exactly by extreme powers of two: the same verdicts
@@ -1150,8 +1178,10 @@ def _perturb_fast(points, triangles, fraction, seed):
                 continue
             a, b = T[e], T[e - 2 if e % 3 == 2 else e + 1]
             c, d = T[e + 2 if e % 3 == 0 else e - 1], T[tw + 2 if tw % 3 == 0 else tw - 1]
-            if (orient2d_nb(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
-                    and orient2d_nb(px[d], py[d], px[b], py[b], px[c], py[c]) > 0):
+            if (
+                orient2d_nb(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
+                and orient2d_nb(px[d], py[d], px[b], py[b], px[c], py[c]) > 0
+            ):
                 _flip(T, H, fixed, made, stack, 0, instack, e, removed, 0, 1, False)
                 used[e // 3] = used[tw // 3] = 1
                 done += 1
@@ -1182,7 +1212,7 @@ def _benchmark(n: int) -> None:
     show(f"10% interior edges flipped ({k})", r, time.perf_counter() - t)
     sweep = meshgen.sweep_triangulation(pts) if n <= 20_000 else None
     if sweep is None:
-        from delcheck.repair import _Work, _rk
+        from delcheck.repair import _rk, _Work
 
         order = np.lexsort((pts[:, 1], pts[:, 0]))
         w = _Work(pts, np.zeros((0, 3), np.int64), np.zeros(0, np.int64), 2 * n)
@@ -1213,8 +1243,10 @@ def test_far_input_is_validated_without_its_in_circle_signs(monkeypatch):
     monkeypatch.setattr(validity, "validate", spy)
     pts = meshgen.random_points(3000, 12)
     sweep = meshgen.sweep_triangulation(pts)
-    assert rep._sample_failing(pts, meshgen.ccw(pts, sweep), real_validate(pts, sweep).mesh.halfedges) \
+    assert (
+        rep._sample_failing(pts, meshgen.ccw(pts, sweep), real_validate(pts, sweep).mesh.halfedges)
         >= rep.FAR_FAILING_FRACTION
+    )
     with large_paths(speculate=False) as calls:
         r = repair(pts, sweep)
     assert asked == [False] and calls == [True] and r.flips == 0
@@ -1286,8 +1318,6 @@ def test_check_threads_follow_the_free_core(monkeypatch, second):
     """The check's compiled pass splits over two threads only on a free core (not the speculation's)."""
     from delcheck import _fastcheck
 
-    import delcheck.repair as rep
-
     parts = []
     real = _fastcheck.check_arrays
 
@@ -1315,6 +1345,7 @@ def test_check_threads_follow_the_free_core(monkeypatch, second):
 
 def _flip_consistently(T, H, e):
     """Flip interior edge ``e`` of flat triangles ``T`` with twins ``H``, keeping both consistent (in place)."""
+
     def nx(x):
         return x - 2 if x % 3 == 2 else x + 1
 
@@ -1362,8 +1393,16 @@ def test_check_flips_accepts_the_true_result_with_verify_counts(seed):
     pts, bad, r, report, _ = _flips_check_inputs(seed)
     full = check_module.verify(pts, r.triangles)
     assert report is not None and r.check is report and full.delaunay and r.flips > 0
-    for key in ("valid", "delaunay", "boundary_is_convex_hull", "interior_edges", "cocircular_edges",
-                "unused_points", "non_delaunay_edges", "findings"):
+    for key in (
+        "valid",
+        "delaunay",
+        "boundary_is_convex_hull",
+        "interior_edges",
+        "cocircular_edges",
+        "unused_points",
+        "non_delaunay_edges",
+        "findings",
+    ):
         assert getattr(report, key) == getattr(full, key), key
 
 
@@ -1399,8 +1438,12 @@ def test_check_flips_rejects_every_consistent_corruption():
         for e in range(len(flat)):
             f = H[e]
             if f > e and e // 3 in slots and f // 3 in other_slots:
-                a, b, c, d = flat[e], flat[e + 1 - 3 * (e % 3 == 2)], flat[e - 1 + 3 * (e % 3 == 0)], \
-                    flat[f - 1 + 3 * (f % 3 == 0)]
+                a, b, c, d = (
+                    flat[e],
+                    flat[e + 1 - 3 * (e % 3 == 2)],
+                    flat[e - 1 + 3 * (e % 3 == 0)],
+                    flat[f - 1 + 3 * (f % 3 == 0)],
+                )
                 # a convex quad, so the flip gives two counter-clockwise triangles
                 if oracle.orient(pts[c], pts[d], pts[b]) > 0 and oracle.orient(pts[d], pts[c], pts[a]) > 0:
                     return e
@@ -1410,8 +1453,10 @@ def test_check_flips_rejects_every_consistent_corruption():
         return rep._check_flips(pts, T2.reshape(-1, 3), H2, reference, hull_keys)
 
     assert check(T.copy(), H.copy()) is not None
-    for what, slots, others in (("inside the changed region", set(changed), set(changed)),
-                                ("between two unchanged triangles", set(unchanged), set(unchanged))):
+    for what, slots, others in (
+        ("inside the changed region", set(changed), set(changed)),
+        ("between two unchanged triangles", set(unchanged), set(unchanged)),
+    ):
         T2, H2 = flat.copy(), H.copy()
         _flip_consistently(T2, H2, interior_edge_in(slots, others))
         assert check(T2, H2) is None, what  # the flipped edge is not Delaunay (general position)
@@ -1452,14 +1497,16 @@ def test_check_flips_leaves_undecided_predicates_to_verify():
     T = np.array([[0, 1, 2], [1, 0, 3]], dtype=np.int64)  # sharing edge 0-1
     H = np.array([3, -1, -1, 0, -1, -1], dtype=np.int64)
     ref = (np.array([[1, 2, 0], [0, 3, 1]], dtype=np.int64), np.full(6, -1, np.int8))  # every row changed
-    status, boundary, _ = rk.check_flipped(pts, T.reshape(-1), H, ref[0].reshape(-1), ref[1],
-                                           np.zeros(4, np.uint8), np.empty(2, np.uint8))
+    status, boundary, _ = rk.check_flipped(
+        pts, T.reshape(-1), H, ref[0].reshape(-1), ref[1], np.zeros(4, np.uint8), np.empty(2, np.uint8)
+    )
     assert (status, boundary) == (rk.CHECK_UNSURE, 4)
     keys = rep._boundary_keys(T, H, 4)
     assert rep._check_flips(pts, T, H, ref, keys) is None
     # the same edge between two unchanged rows with a reused sign: no predicate runs
-    status, _, _ = rk.check_flipped(pts, T.reshape(-1), H, T.reshape(-1), ref[1], np.zeros(4, np.uint8),
-                                    np.empty(2, np.uint8))
+    status, _, _ = rk.check_flipped(
+        pts, T.reshape(-1), H, T.reshape(-1), ref[1], np.zeros(4, np.uint8), np.empty(2, np.uint8)
+    )
     assert status == rk.CHECK_OK and rep._check_flips(pts, T, H, (T, ref[1]), keys) is not None
 
 
@@ -1534,10 +1581,27 @@ def test_regions_are_independent():
         for k in order:
             lo, hi = m * k // 2, m * (k + 1) // 2
             out = np.zeros(4, dtype=np.int64)
-            rk.lawson_region(w.T, w.H, w.fixed, w.made, w.xy, w.stack, w.instack, signs, np.empty(3 * m, np.int64),
-                             deferred, lo, hi, 0, -1, out)
+            rk.lawson_region(
+                w.T,
+                w.H,
+                w.fixed,
+                w.made,
+                w.xy,
+                w.stack,
+                w.instack,
+                signs,
+                np.empty(3 * m, np.int64),
+                deferred,
+                lo,
+                hi,
+                0,
+                -1,
+                out,
+            )
             outs.append((k, out.copy()))
-        results.append((w.T.copy(), w.H.copy(), w.instack.copy(), deferred.copy(), sorted((k, o.tolist()) for k, o in outs)))
+        results.append(
+            (w.T.copy(), w.H.copy(), w.instack.copy(), deferred.copy(), sorted((k, o.tolist()) for k, o in outs))
+        )
     a, b = results
     assert all(np.array_equal(x, y) for x, y in zip(a[:4], b[:4])) and a[4] == b[4]
     flips = sum(o[1][0] for o in a[4])
@@ -1626,6 +1690,7 @@ def test_large_flips_only_repair_on_the_compiled_engine_needs_no_numba():
         print("ok")
     """)
     env = {k: v for k, v in os.environ.items() if k != "DELCHECK_ENGINE"}
-    done = subprocess.run([sys.executable, "-c", script, str(Path(__file__).parent)], capture_output=True,
-                          text=True, timeout=600, env=env)
+    done = subprocess.run(
+        [sys.executable, "-c", script, str(Path(__file__).parent)], capture_output=True, text=True, timeout=600, env=env
+    )
     assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]

@@ -14,20 +14,23 @@ import os
 import warnings
 from pathlib import Path
 
+import meshgen
 import meshio
 import numpy as np
 import pytest
 from click.testing import CliRunner
 
-import meshgen
 from delcheck.cli import main
 from delcheck.errors import InternalError
 from delcheck.io import read_mesh, write_mesh
 from delcheck.repair import repair_file
 
 FUZZ = Path(__file__).resolve().parent / "fixtures" / "fuzz"
-GMSH_REPRODUCERS = ["repair_gmsh41_physical.msh", "repair_gmsh41_without_physical.msh",
-                    "repair_gmsh22_any_extension.msh"]
+GMSH_REPRODUCERS = [
+    "repair_gmsh41_physical.msh",
+    "repair_gmsh41_without_physical.msh",
+    "repair_gmsh22_any_extension.msh",
+]
 
 
 def run(*args):
@@ -57,10 +60,15 @@ def _gmsh41_with_entities(path, points, triangles, physical=5, geometrical=3):
     """A Gmsh 4.1 file as Gmsh writes one: nodes on surface entity (2, geometrical) with a
     physical group, so the file has $Entities."""
     n = len(points)
-    mesh = meshio.Mesh(np.column_stack([points, np.zeros(n)]), [("triangle", triangles)],
-                       point_data={"gmsh:dim_tags": np.tile([2, geometrical], (n, 1))},
-                       cell_data={"gmsh:physical": [np.full(len(triangles), physical)],
-                                  "gmsh:geometrical": [np.full(len(triangles), geometrical)]})
+    mesh = meshio.Mesh(
+        np.column_stack([points, np.zeros(n)]),
+        [("triangle", triangles)],
+        point_data={"gmsh:dim_tags": np.tile([2, geometrical], (n, 1))},
+        cell_data={
+            "gmsh:physical": [np.full(len(triangles), physical)],
+            "gmsh:geometrical": [np.full(len(triangles), geometrical)],
+        },
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         meshio.write(path, mesh, file_format="gmsh", binary=False)

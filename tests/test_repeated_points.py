@@ -16,11 +16,12 @@ from __future__ import annotations
 import json
 
 import numpy as np
+import oracle as o
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.spatial import Delaunay
 
-import oracle as o
 from delcheck import verify
 from delcheck.cli import main
 from delcheck.repair import repair
@@ -70,8 +71,7 @@ def assert_judged_as_a_set(pts, tris, hull_check=True):
     distinct = np.array(sorted(set(range(len(pts))) - copy_ids))
     index = np.full(len(pts), -1)
     index[distinct] = np.arange(len(distinct))
-    hull = (o.is_convex_hull_boundary(pts[distinct], index[np.asarray(tris)])
-            if hull_check and not unused else None)
+    hull = o.is_convex_hull_boundary(pts[distinct], index[np.asarray(tris)]) if hull_check and not unused else None
     assert [(tuple(d["edge"]), tuple(d["opposite"])) for d in report.non_delaunay_edges] == nd
     assert report.cocircular_edges == o.cocircular_edges(pts, tris)
     assert report.unused_points == unused
@@ -87,8 +87,9 @@ def assert_judged_as_a_set(pts, tris, hull_check=True):
     assert merged.valid and merged.delaunay == report.delaunay
 
     def welded(edges):
-        return sorted((tuple(sorted(lowest[d["edge"]].tolist())), tuple(sorted(lowest[d["opposite"]].tolist())))
-                      for d in edges)
+        return sorted(
+            (tuple(sorted(lowest[d["edge"]].tolist())), tuple(sorted(lowest[d["opposite"]].tolist()))) for d in edges
+        )
 
     assert welded(merged.non_delaunay_edges) == welded(report.non_delaunay_edges)
     return report

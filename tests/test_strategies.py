@@ -8,12 +8,12 @@ from fractions import Fraction
 from itertools import combinations
 
 import numpy as np
-import pytest
-from hypothesis import Phase, find, given, settings, strategies as st
-
 import oracle as o
-from delcheck import strategies as ds
+import pytest
+from hypothesis import Phase, find, given, settings
+from hypothesis import strategies as st
 
+from delcheck import strategies as ds
 
 # An example that shows the strategy can draw something, found without shrinking it (slow here).
 ANY = settings(phases=[Phase.generate], database=None, max_examples=200)
@@ -58,7 +58,7 @@ def test_collinear_runs_hold_three_exactly_collinear_points(points):
 
 @given(st.data())
 def test_cocircular_rings_are_exactly_cocircular(data):
-    centre = data.draw(st.tuples(st.integers(-10**6, 10**6), st.integers(-10**6, 10**6)))
+    centre = data.draw(st.tuples(st.integers(-(10**6), 10**6), st.integers(-(10**6), 10**6)))
     points = data.draw(ds.cocircular_rings(centre=centre))
     shape_ok(points)
     rings = rings_around(points, centre)
@@ -67,7 +67,9 @@ def test_cocircular_rings_are_exactly_cocircular(data):
         assert d == 0 or (count >= 4 and d.denominator == 1 and int(d) in {r * r for r in ds.RING_RADII})
     # Any four points of one ring are cocircular for the oracle's in-circle test too.
     for d in rings:
-        ring = [p for p in points.tolist() if (Fraction(p[0]) - centre[0]) ** 2 + (Fraction(p[1]) - centre[1]) ** 2 == d]
+        ring = [
+            p for p in points.tolist() if (Fraction(p[0]) - centre[0]) ** 2 + (Fraction(p[1]) - centre[1]) ** 2 == d
+        ]
         if d:
             assert all(o.incircle(ring[0], ring[1], ring[2], q) == 0 for q in ring[3:])
 
@@ -102,8 +104,9 @@ def test_snapped_grids_are_i_over_q(q):
 
 
 def test_snapped_grids_keep_snap_collisions_when_asked():
-    points = find(ds.snapped_grids(denominators=(3,), unique=False), lambda p: len(np.unique(p, axis=0)) < len(p),
-                  settings=ANY)
+    points = find(
+        ds.snapped_grids(denominators=(3,), unique=False), lambda p: len(np.unique(p, axis=0)) < len(p), settings=ANY
+    )
     assert len(np.unique(points, axis=0)) < len(points)
 
 
@@ -145,11 +148,13 @@ def test_degenerate_points_have_a_triangulation(points):
 
 
 def test_without_hypothesis_the_import_error_says_so():
-    code = ("import sys\n"
-            "sys.modules['hypothesis'] = None  # as if not installed\n"
-            "try:\n"
-            "    import delcheck.strategies\n"
-            "except ImportError as exc:\n"
-            "    print(exc)\n")
+    code = (
+        "import sys\n"
+        "sys.modules['hypothesis'] = None  # as if not installed\n"
+        "try:\n"
+        "    import delcheck.strategies\n"
+        "except ImportError as exc:\n"
+        "    print(exc)\n"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "delcheck.strategies needs hypothesis: pip install hypothesis"

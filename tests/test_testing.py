@@ -5,15 +5,14 @@ from __future__ import annotations
 
 import re
 
+import meshgen as mg
 import meshio
 import numpy as np
+import oracle as o
 import pytest
 import triangle
 from scipy.spatial import Delaunay
 
-import meshgen as mg
-import oracle as o
-from delcheck import verify
 from delcheck.errors import UsageError
 from delcheck.testing import SHOWN, assert_delaunay, assert_valid_triangulation
 
@@ -46,8 +45,10 @@ def test_message_names_the_first_failing_edges_with_coordinates(flips, seed):
     message = str(info.value)
     assert message.startswith(f"not Delaunay: {len(failing)} of {len(o.interior_edges(bad))} interior edges fail")
     for (i, j), (k, l) in failing[:SHOWN]:
-        assert (f"edge {i}-{j}: {vertex_text(pts, i)}, {vertex_text(pts, j)}; "
-                f"opposite {vertex_text(pts, k)}, {vertex_text(pts, l)}; ") in message
+        assert (
+            f"edge {i}-{j}: {vertex_text(pts, i)}, {vertex_text(pts, j)}; "
+            f"opposite {vertex_text(pts, k)}, {vertex_text(pts, l)}; "
+        ) in message
     shown = re.findall(r"edge (\d+)-(\d+):", message)
     assert [tuple(map(int, e)) for e in shown] == [e for e, _ in failing[:SHOWN]]
     if len(failing) > SHOWN:
@@ -118,8 +119,11 @@ def test_invalid_triangulations_name_the_error_codes(case):
     elif case == "overlap":  # two triangles with no shared vertex, both around the point (1.6, 0.5)
         pts = np.vstack([pts, [[1.5, 0.2], [3.0, 0.2], [1.5, 3.0]]])
         for a, b, c in tris:
-            assert {o.orient(pts[a], pts[b], (1.6, 0.5)), o.orient(pts[b], pts[c], (1.6, 0.5)),
-                    o.orient(pts[c], pts[a], (1.6, 0.5))} == {1}
+            assert {
+                o.orient(pts[a], pts[b], (1.6, 0.5)),
+                o.orient(pts[b], pts[c], (1.6, 0.5)),
+                o.orient(pts[c], pts[a], (1.6, 0.5)),
+            } == {1}
     else:
         assert any(problem in p for p in o.mesh_problems(pts, tris))
     for check in (assert_valid_triangulation, assert_delaunay):
@@ -157,8 +161,9 @@ def test_usage_errors_are_not_assertion_errors():
 
 
 def test_conforming_is_passed_through():
-    out = triangle.triangulate({"vertices": [[0, 0], [4, 0], [4, 1], [0, 1.0]],
-                                "segments": [[0, 1], [1, 2], [2, 3], [3, 0]]}, "pqDQ")
+    out = triangle.triangulate(
+        {"vertices": [[0, 0], [4, 0], [4, 1], [0, 1.0]], "segments": [[0, 1], [1, 2], [2, 3], [3, 0]]}, "pqDQ"
+    )
     assert_delaunay(out, constrained=True, conforming=True)
     # One obtuse triangle: Delaunay, but its long edge is not Gabriel.
     obtuse = (np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 0.25]]), np.array([[0, 1, 2]]))

@@ -13,13 +13,13 @@ import os
 import shutil
 from pathlib import Path
 
+import meshgen
 import numpy as np
+import oracle
 import pytest
 import triangle
 from click.testing import CliRunner
 
-import meshgen
-import oracle
 from delcheck.check import verify_file
 from delcheck.cli import main
 from delcheck.errors import ReadError, WriteError
@@ -83,9 +83,17 @@ def reference(name: str) -> dict:
     boundary = {frozenset((exact[i], exact[j])) for (i, j), inc in incidence.items() if len(inc) == 1}
     edges = set(incidence)
     fixed = {(int(min(a, b)), int(max(a, b))) for a, b in segments.tolist()}
-    ref = {"data": d, "points": pts, "triangles": tris, "segments": segments, "tests": tests,
-           "unused": oracle.unused_points(pts, tris), "hull": boundary == hull_edges(pts),
-           "fixed": fixed, "missing": sorted(e for e in fixed if e not in edges)}
+    ref = {
+        "data": d,
+        "points": pts,
+        "triangles": tris,
+        "segments": segments,
+        "tests": tests,
+        "unused": oracle.unused_points(pts, tris),
+        "hull": boundary == hull_edges(pts),
+        "fixed": fixed,
+        "missing": sorted(e for e in fixed if e not in edges),
+    }
     _REFERENCES[name] = ref
     return ref
 
@@ -95,13 +103,23 @@ def expected_report(name: str, mode: str) -> dict:
     fixed = ref["fixed"] if mode == "constrained" else set()
     checked = [(e, kl, s) for e, kl, s in ref["tests"] if e not in fixed]
     failing = [[list(e), list(kl)] for e, kl, s in checked if s > 0]
-    delaunay = (not failing and not ref["unused"] and (mode == "constrained" or ref["hull"])
-                and not (mode == "constrained" and ref["missing"]))
-    return {"valid": True, "delaunay": delaunay, "non_delaunay_edges": failing, "unused_points": ref["unused"],
-            "boundary_is_convex_hull": ref["hull"], "cocircular_edges": sum(1 for *_, s in checked if s == 0),
-            "interior_edges": len(checked),
-            "missing_constraints": [list(e) for e in ref["missing"]] if mode == "constrained" else [],
-            "exit_code": 0 if delaunay else 1}
+    delaunay = (
+        not failing
+        and not ref["unused"]
+        and (mode == "constrained" or ref["hull"])
+        and not (mode == "constrained" and ref["missing"])
+    )
+    return {
+        "valid": True,
+        "delaunay": delaunay,
+        "non_delaunay_edges": failing,
+        "unused_points": ref["unused"],
+        "boundary_is_convex_hull": ref["hull"],
+        "cocircular_edges": sum(1 for *_, s in checked if s == 0),
+        "interior_edges": len(checked),
+        "missing_constraints": [list(e) for e in ref["missing"]] if mode == "constrained" else [],
+        "exit_code": 0 if delaunay else 1,
+    }
 
 
 def test_the_data_folder_has_triangle_output():
@@ -176,8 +194,9 @@ SQUARE_NODE = "4 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 1 1\n4 0 1 1\n"
 SQUARE_ELE = "2 3 0\n1 1 2 3\n2 1 3 4\n"
 
 
-def write_set(directory: Path, name: str = "m", node: str = SQUARE_NODE, ele: str = SQUARE_ELE,
-              poly: str | None = None) -> Path:
+def write_set(
+    directory: Path, name: str = "m", node: str = SQUARE_NODE, ele: str = SQUARE_ELE, poly: str | None = None
+) -> Path:
     (directory / f"{name}.node").write_text(node)
     (directory / f"{name}.ele").write_text(ele)
     if poly is not None:
@@ -190,8 +209,10 @@ def as_triangle_load(path: Path):
 
 
 def test_zero_based_numbering_comments_blank_lines_and_short_headers(tmp_path):
-    node = ("# vertices, numbered from 0\n\n4 2  # no attributes, markers not given\n"
-            "0 0 0\n1 1 0 # a comment after a vertex\n\n2 1 1\n3 0 1\n# the end")
+    node = (
+        "# vertices, numbered from 0\n\n4 2  # no attributes, markers not given\n"
+        "0 0 0\n1 1 0 # a comment after a vertex\n\n2 1 1\n3 0 1\n# the end"
+    )
     ele = "2\n0 0 1 2\n1 0 2 3\n"
     poly = "0 2 0 0\n1 0\n0 0 2\n0\n"
     mesh = read_mesh(write_set(tmp_path, node=node, ele=ele, poly=poly))
@@ -214,14 +235,30 @@ def test_a_poly_with_its_own_vertices_must_list_the_nodes(tmp_path):
 
 BAD_FILES = [
     # (which file, its text, the message)
-    ("node", "4 2 0 1\n1 0 0 1\n2 1 0\n3 1 1 1\n4 0 1 1\n", r"^m\.node line 3: 3 fields, expected 4 \(vertex number, x, y, marker\)$"),
+    (
+        "node",
+        "4 2 0 1\n1 0 0 1\n2 1 0\n3 1 1 1\n4 0 1 1\n",
+        r"^m\.node line 3: 3 fields, expected 4 \(vertex number, x, y, marker\)$",
+    ),
     ("node", "4 3 0 0\n1 0 0 0\n", r"^m\.node line 1: dimension 3"),
     ("node", "4 2 0 2\n", r"^m\.node line 1: 2 boundary markers per vertex, expected 0 or 1$"),
-    ("node", "4 2 0 1\n2 0 0 1\n3 1 0 1\n4 1 1 1\n5 0 1 1\n", r"^m\.node line 2: vertex numbers must start at 0 or 1, not at 2$"),
+    (
+        "node",
+        "4 2 0 1\n2 0 0 1\n3 1 0 1\n4 1 1 1\n5 0 1 1\n",
+        r"^m\.node line 2: vertex numbers must start at 0 or 1, not at 2$",
+    ),
     ("node", "4 2 0 1\n1 0 0 1\n2 1 0 1\n4 1 1 1\n5 0 1 1\n", r"^m\.node line 4: vertex number 4 where 3 was expected"),
     ("node", "4 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 x 1\n4 0 1 1\n", r"^m\.node line 4: 'x' is not a number$"),
-    ("node", "4 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 1 1.5\n4 0 1 1\n", r"^m\.node line 4: boundary marker 1\.5 is not an integer$"),
-    ("node", "5 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 1 1\n4 0 1 1\n", r"^m\.node: 5 vertices declared, 4 found \(truncated file\?\)$"),
+    (
+        "node",
+        "4 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 1 1.5\n4 0 1 1\n",
+        r"^m\.node line 4: boundary marker 1\.5 is not an integer$",
+    ),
+    (
+        "node",
+        "5 2 0 1\n1 0 0 1\n2 1 0 1\n3 1 1 1\n4 0 1 1\n",
+        r"^m\.node: 5 vertices declared, 4 found \(truncated file\?\)$",
+    ),
     ("node", "# only a comment\n", r"^m\.node: no vertex count line"),
     ("node", "0 2 0 0\n", r"^m\.node: no vertices$"),
     ("node", "4 2 0 1 7\n", r"^m\.node line 1: 5 numbers where the vertex count line has at most 4"),
@@ -233,7 +270,11 @@ BAD_FILES = [
     ("ele", "2 3 1\n1 1 2 3 0.5\n3 1 3 4 0.5\n", r"^line 3: triangle number 3 where 2 was expected"),
     ("ele", "2 3 0\n1 1 2 3\n2 1 3 4.5\n", r"^line 3: vertex number 4\.5 is not an integer$"),
     ("ele", "2 x 0\n", r"^line 1: 'x' in the triangle count line is not an integer$"),
-    ("poly", "0 2 0 0\n1 1\n1 1 3\n0\n", r"^m\.poly line 3: 3 fields, expected 4 \(segment number, endpoint, endpoint, marker\)$"),
+    (
+        "poly",
+        "0 2 0 0\n1 1\n1 1 3\n0\n",
+        r"^m\.poly line 3: 3 fields, expected 4 \(segment number, endpoint, endpoint, marker\)$",
+    ),
     ("poly", "0 2 0 0\n1 0\n1 1 3\n", r"^m\.poly: no hole count line"),
     ("poly", "0 2 0 0\n1 0\n1 1 3\n1\n2 0.5 0.5\n", r"^m\.poly line 5: hole numbers must start at 0 or 1, not at 2$"),
 ]
@@ -255,7 +296,10 @@ def test_bad_files_are_one_line_naming_file_and_line(tmp_path, which, text, mess
 def test_missing_node_and_tetgen_not_tried(tmp_path):
     (tmp_path / "m.ele").write_text(SQUARE_ELE)
     code, out, err = run("verify", tmp_path / "m.ele")
-    assert code == 2 and err == f"delcheck: {tmp_path / 'm.ele'}: no m.node beside it (Triangle's vertices are in the .node)\n"
+    assert (
+        code == 2
+        and err == f"delcheck: {tmp_path / 'm.ele'}: no m.node beside it (Triangle's vertices are in the .node)\n"
+    )
     code, out, err = run("verify", "--input-format", "triangle", write_set(tmp_path, "t").with_suffix(".ele"))
     assert code == 0
 
@@ -282,19 +326,31 @@ def test_write_round_trips_through_triangle_load(tmp_path):
     pts, tris = meshgen.random_delaunay(30, seed=3)
     pts = pts * np.array([1e-7, 3e5]) + np.array([-0.0, 1 / 3])  # odd values: repr must read back exactly
     segments = np.array([[0, 1], [4, 7]])
-    point_data = {"triangle:marker": rng.integers(-5, 9, len(pts)),
-                  "triangle:attribute_0": rng.normal(size=len(pts)), "triangle:attribute_1": rng.normal(size=len(pts)),
-                  "quality": np.ones(len(pts))}
+    point_data = {
+        "triangle:marker": rng.integers(-5, 9, len(pts)),
+        "triangle:attribute_0": rng.normal(size=len(pts)),
+        "triangle:attribute_1": rng.normal(size=len(pts)),
+        "quality": np.ones(len(pts)),
+    }
     triangle_data = {"triangle:attribute_0": rng.normal(size=len(tris))}
-    write_mesh(tmp_path / "w.1.ele", pts, tris, point_data=point_data, triangle_data=triangle_data, lines=segments,
-               line_data={"triangle:marker": np.array([3, 4])})
+    write_mesh(
+        tmp_path / "w.1.ele",
+        pts,
+        tris,
+        point_data=point_data,
+        triangle_data=triangle_data,
+        lines=segments,
+        line_data={"triangle:marker": np.array([3, 4])},
+    )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["w.1.ele", "w.1.node", "w.1.poly"]
     back = triangle.load(str(tmp_path), "w.1")
     assert back["vertices"].tobytes() == pts.tobytes()
     assert np.array_equal(back["triangles"], tris)
     assert np.array_equal(back["vertex_markers"][:, 0], point_data["triangle:marker"])
-    assert back["vertex_attributes"].tobytes() == np.column_stack(
-        [point_data["triangle:attribute_0"], point_data["triangle:attribute_1"]]).tobytes()
+    assert (
+        back["vertex_attributes"].tobytes()
+        == np.column_stack([point_data["triangle:attribute_0"], point_data["triangle:attribute_1"]]).tobytes()
+    )
     assert back["triangle_attributes"][:, 0].tobytes() == triangle_data["triangle:attribute_0"].tobytes()
     assert np.array_equal(back["segments"], segments) and back["segment_markers"][:, 0].tolist() == [3, 4]
     mine = read_mesh(tmp_path / "w.1.ele")
@@ -328,8 +384,14 @@ def test_repair_writes_triangle_files_keeping_markers(tmp_path):
     ref = reference("box.4")
     tris = meshgen.perturbed(ref["points"], ref["triangles"], 25, seed=6, fixed=ref["segments"].tolist())
     assert oracle.non_delaunay_edges(ref["points"], tris, fixed=ref["segments"].tolist())
-    write_mesh(tmp_path / "in.ele", ref["points"], tris, point_data=read_mesh(DATA / "box.4.ele").point_data,
-               lines=ref["segments"], line_data=read_mesh(DATA / "box.4.ele").line_data)
+    write_mesh(
+        tmp_path / "in.ele",
+        ref["points"],
+        tris,
+        point_data=read_mesh(DATA / "box.4.ele").point_data,
+        lines=ref["segments"],
+        line_data=read_mesh(DATA / "box.4.ele").line_data,
+    )
     code, out, err = run("repair", "--constrained", "--format", "json", tmp_path / "in.ele", tmp_path / "out.ele")
     assert code == 0 and err == "" and json.loads(out)["flips"] > 0
     back = triangle.load(str(tmp_path), "out")
@@ -338,7 +400,10 @@ def test_repair_writes_triangle_files_keeping_markers(tmp_path):
     assert np.array_equal(back["vertex_markers"], d["vertex_markers"])
     assert oracle.mesh_problems(back["vertices"], back["triangles"]) == []
     assert oracle.non_delaunay_edges(back["vertices"], back["triangles"], fixed=back["segments"].tolist()) == []
-    seg = lambda s, m: sorted((min(a, b), max(a, b), int(k)) for (a, b), k in zip(s.tolist(), m[:, 0]))
+
+    def seg(s, m):
+        return sorted((min(a, b), max(a, b), int(k)) for (a, b), k in zip(s.tolist(), m[:, 0]))
+
     assert seg(back["segments"], back["segment_markers"]) == seg(d["segments"], d["segment_markers"])
 
 
@@ -384,11 +449,13 @@ def triangle_files(draw):
     n = draw(st.integers(3, 12))
     points = np.array(draw(st.lists(st.tuples(_FLOATS, _FLOATS), min_size=n, max_size=n)))
     m = draw(st.integers(0, 8))
-    tris = np.array(draw(st.lists(st.tuples(*[st.integers(0, n - 1)] * 3), min_size=m, max_size=m)),
-                    dtype=np.int64).reshape(-1, 3)
+    tris = np.array(
+        draw(st.lists(st.tuples(*[st.integers(0, n - 1)] * 3), min_size=m, max_size=m)), dtype=np.int64
+    ).reshape(-1, 3)
     k = draw(st.integers(0, 5))
-    segs = np.array(draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), min_size=k, max_size=k)),
-                    dtype=np.int64).reshape(-1, 2)
+    segs = np.array(
+        draw(st.lists(st.tuples(st.integers(0, n - 1), st.integers(0, n - 1)), min_size=k, max_size=k)), dtype=np.int64
+    ).reshape(-1, 2)
     base = draw(st.sampled_from([0, 1]))
     n_attr = draw(st.integers(0, 2))
     attrs = np.array(draw(st.lists(_FLOATS, min_size=n * n_attr, max_size=n * n_attr))).reshape(n, n_attr)
@@ -409,11 +476,17 @@ def triangle_files(draw):
 
     node = line([str(n), "2", str(n_attr), str(int(markers))]) + "".join(
         line([str(i + base), spell(x), spell(y), *map(spell, attrs[i].tolist()), *([str(vmark[i])] if markers else [])])
-        for i, (x, y) in enumerate(points.tolist()))
-    ele = line([str(m), "3", "0"]) + "".join(line([str(i + base), *(str(v + base) for v in t)])
-                                             for i, t in enumerate(tris.tolist()))
-    poly = line(["0", "2", "0", "0"]) + line([str(k), "0"]) + "".join(
-        line([str(i + base), str(a + base), str(b + base)]) for i, (a, b) in enumerate(segs.tolist())) + line(["0"])
+        for i, (x, y) in enumerate(points.tolist())
+    )
+    ele = line([str(m), "3", "0"]) + "".join(
+        line([str(i + base), *(str(v + base) for v in t)]) for i, t in enumerate(tris.tolist())
+    )
+    poly = (
+        line(["0", "2", "0", "0"])
+        + line([str(k), "0"])
+        + "".join(line([str(i + base), str(a + base), str(b + base)]) for i, (a, b) in enumerate(segs.tolist()))
+        + line(["0"])
+    )
     return {"node": node, "ele": ele, "poly": poly}, points, tris, segs, attrs, (vmark if markers else None)
 
 
@@ -475,9 +548,12 @@ def test_repair_carries_segment_markers_onto_split_pieces(tmp_path):
 
     def containing(a, b):
         for (p, q), marker in zip(before["segments"].tolist(), before["segment_markers"][:, 0].tolist()):
-            inside = [oracle.orient(pts[p], pts[q], pts[v]) == 0 and
-                      min(pts[p][0], pts[q][0]) <= pts[v][0] <= max(pts[p][0], pts[q][0]) and
-                      min(pts[p][1], pts[q][1]) <= pts[v][1] <= max(pts[p][1], pts[q][1]) for v in (a, b)]
+            inside = [
+                oracle.orient(pts[p], pts[q], pts[v]) == 0
+                and min(pts[p][0], pts[q][0]) <= pts[v][0] <= max(pts[p][0], pts[q][0])
+                and min(pts[p][1], pts[q][1]) <= pts[v][1] <= max(pts[p][1], pts[q][1])
+                for v in (a, b)
+            ]
             if all(inside):
                 return marker
         return None

@@ -208,17 +208,20 @@ def test_is_valid_triad():
     assert is_valid_reason(SQUARE, np.array([[0, 1, 2], [0, 1, 2]])).startswith("folded_edges")
 
 
-@pytest.mark.parametrize("extra,expected", [
-    ([], []),  # a grid: x repeats, (x, y) does not
-    ([[3 * 0.1, 7 * 0.1]], [400]),  # a real duplicate of vertex (3, 7)
-    ([[-0.0, 0.5]], [400]),  # -0.0 equals 0.0
-])
+@pytest.mark.parametrize(
+    "extra,expected",
+    [
+        ([], []),  # a grid: x repeats, (x, y) does not
+        ([[3 * 0.1, 7 * 0.1]], [400]),  # a real duplicate of vertex (3, 7)
+        ([[-0.0, 0.5]], [400]),  # -0.0 equals 0.0
+    ],
+)
 def test_duplicate_groups_on_grids(extra, expected):
-    from delcheck.validity import _duplicate_groups
+    from delcheck.mesh import duplicate_groups
 
     i, j = np.meshgrid(np.arange(20), np.arange(20), indexing="ij")
     pts = np.vstack([np.column_stack([i.ravel() * 0.1, j.ravel() * 0.1]), np.reshape(extra, (-1, 2))])
-    vertex_map = _duplicate_groups(pts)
+    vertex_map = duplicate_groups(pts)
     moved = np.flatnonzero(vertex_map != np.arange(len(pts)))
     assert moved.tolist() == expected
     for v in moved:

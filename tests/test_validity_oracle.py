@@ -34,7 +34,8 @@ from fractions import Fraction
 
 import numpy as np
 import pytest
-from hypothesis import assume, event, given, settings, strategies as st
+from hypothesis import assume, event, given, settings
+from hypothesis import strategies as st
 from scipy.spatial import Delaunay, QhullError
 
 from delcheck.validity import validate
@@ -113,11 +114,10 @@ def oracle_validity(points, triangles) -> tuple[bool, str]:
             return False, f"triangle {ti} {t} has zero area"
         ccw.append((a, b, c) if o > 0 else (a, c, b))
     corners = [[P[v] for v in t] for t in ccw]
-    boxes = [(min(p[0] for p in T), max(p[0] for p in T), min(p[1] for p in T), max(p[1] for p in T))
-             for T in corners]
+    boxes = [(min(p[0] for p in T), max(p[0] for p in T), min(p[1] for p in T), max(p[1] for p in T)) for T in corners]
     order = sorted(range(len(ccw)), key=lambda i: boxes[i][0])
     for oi, i in enumerate(order):
-        for j in order[oi + 1:]:
+        for j in order[oi + 1 :]:
             if boxes[j][0] > boxes[i][1]:
                 break  # sorted by xmin: no later box reaches back into i's x-range
             if boxes[j][2] > boxes[i][3] or boxes[i][2] > boxes[j][3]:
@@ -152,8 +152,12 @@ def hull_area2(P) -> int:
         return chain
 
     hull = half(pts)[:-1] + half(pts[::-1])[:-1]
-    return abs(sum(hull[k][0] * hull[(k + 1) % len(hull)][1] - hull[(k + 1) % len(hull)][0] * hull[k][1]
-                   for k in range(len(hull))))
+    return abs(
+        sum(
+            hull[k][0] * hull[(k + 1) % len(hull)][1] - hull[(k + 1) % len(hull)][0] * hull[k][1]
+            for k in range(len(hull))
+        )
+    )
 
 
 def oracle_covers_hull(points, triangles) -> bool:
@@ -179,24 +183,27 @@ def oracle_unused(points, triangles) -> list[int]:
 TRI = [(0.0, 0.0), (4.0, 0.0), (0.0, 4.0)]
 
 
-@pytest.mark.parametrize("pts, tris, valid", [
-    (TRI, [[0, 1, 2]], True),
-    (TRI, [[0, 2, 1]], True),
-    (TRI, [[0, 1, 2], [0, 2, 1]], False),  # the same triangle twice
-    (TRI + [(1.0, 1.0), (2.0, 1.0), (1.0, 2.0)], [[0, 1, 2], [3, 4, 5]], False),  # nested
-    (TRI + [(1.0, 1.0)], [[0, 1, 2], [0, 1, 3]], False),  # fold over edge 0-1
-    (TRI + [(4.0, 4.0)], [[0, 1, 2], [1, 3, 2]], True),  # square
-    (TRI + [(2.0, 0.0), (2.0, -1.0)], [[0, 1, 2], [0, 4, 3]], False),  # T-junction, vertex 3 on edge 0-1
-    (TRI + [(2.0, 0.0), (2.0, -1.0), (4.0, -1.0)], [[0, 1, 2], [3, 4, 5]], False),  # T at vertex only
-    (TRI + [(2.0, 0.0), (6.0, 0.0), (4.0, -4.0)], [[0, 1, 2], [3, 4, 5]], False),  # collinear edges overlap
-    (TRI + [(4.0, -4.0), (0.0, -4.0)], [[0, 1, 2], [0, 3, 1], [0, 4, 3]], True),
-    (TRI + [(-1.0, 0.0), (0.0, -1.0)], [[0, 1, 2], [0, 3, 4]], True),  # pinch
-    (TRI + [(1.0, 1.0)], [[0, 1, 3], [1, 2, 3], [2, 0, 3]], True),  # fan
-    (TRI + [(1.0, 1.0)], [[0, 1, 3], [1, 2, 3], [2, 0, 3], [0, 1, 2]], False),  # fan + cover
-    (TRI + [(8.0, 0.0), (2.0, 2.0)], [[0, 1, 2], [1, 3, 4]], False),  # vertex 4 on edge 1-2... crossing
-    (TRI + [(8.0, 0.0)], [[0, 1, 2], [0, 3, 2]], False),  # contains
-    ([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)], [[0, 1, 2]], False),
-])
+@pytest.mark.parametrize(
+    "pts, tris, valid",
+    [
+        (TRI, [[0, 1, 2]], True),
+        (TRI, [[0, 2, 1]], True),
+        (TRI, [[0, 1, 2], [0, 2, 1]], False),  # the same triangle twice
+        (TRI + [(1.0, 1.0), (2.0, 1.0), (1.0, 2.0)], [[0, 1, 2], [3, 4, 5]], False),  # nested
+        (TRI + [(1.0, 1.0)], [[0, 1, 2], [0, 1, 3]], False),  # fold over edge 0-1
+        (TRI + [(4.0, 4.0)], [[0, 1, 2], [1, 3, 2]], True),  # square
+        (TRI + [(2.0, 0.0), (2.0, -1.0)], [[0, 1, 2], [0, 4, 3]], False),  # T-junction, vertex 3 on edge 0-1
+        (TRI + [(2.0, 0.0), (2.0, -1.0), (4.0, -1.0)], [[0, 1, 2], [3, 4, 5]], False),  # T at vertex only
+        (TRI + [(2.0, 0.0), (6.0, 0.0), (4.0, -4.0)], [[0, 1, 2], [3, 4, 5]], False),  # collinear edges overlap
+        (TRI + [(4.0, -4.0), (0.0, -4.0)], [[0, 1, 2], [0, 3, 1], [0, 4, 3]], True),
+        (TRI + [(-1.0, 0.0), (0.0, -1.0)], [[0, 1, 2], [0, 3, 4]], True),  # pinch
+        (TRI + [(1.0, 1.0)], [[0, 1, 3], [1, 2, 3], [2, 0, 3]], True),  # fan
+        (TRI + [(1.0, 1.0)], [[0, 1, 3], [1, 2, 3], [2, 0, 3], [0, 1, 2]], False),  # fan + cover
+        (TRI + [(8.0, 0.0), (2.0, 2.0)], [[0, 1, 2], [1, 3, 4]], False),  # vertex 4 on edge 1-2... crossing
+        (TRI + [(8.0, 0.0)], [[0, 1, 2], [0, 3, 2]], False),  # contains
+        ([(0.0, 0.0), (1.0, 0.0), (2.0, 0.0)], [[0, 1, 2]], False),
+    ],
+)
 def test_oracle_hand_cases(pts, tris, valid):
     assert oracle_validity(np.array(pts), np.array(tris))[0] == valid
 
@@ -239,13 +246,15 @@ def compare(points, triangles):
     assert got.valid == expected, (
         f"validate says valid={got.valid}, oracle says {expected} ({why});\n"
         f"findings={[(f.code, f.message) for f in got.findings]}\n"
-        f"points={points.tolist()}\ntriangles={triangles.tolist()}")
+        f"points={points.tolist()}\ntriangles={triangles.tolist()}"
+    )
     if expected:
         hull = oracle_covers_hull(points, triangles)
         event(f"covers hull: {hull}")
         assert got.boundary_is_convex_hull == hull, (
             f"boundary_is_convex_hull={got.boundary_is_convex_hull}, oracle {hull}\n"
-            f"points={points.tolist()}\ntriangles={triangles.tolist()}")
+            f"points={points.tolist()}\ntriangles={triangles.tolist()}"
+        )
         assert sorted(got.unused_points.tolist()) == oracle_unused(points, triangles)
     return expected
 
@@ -304,11 +313,13 @@ def delaunay_mesh(point_strategy):
         tris = scipy_tris(pts)
         assume(tris is not None and len(tris) > 0)
         return pts, tris
+
     return build()
 
 
-ANY_MESH = st.one_of(delaunay_mesh(random_cloud()), delaunay_mesh(integer_grid()),
-                     delaunay_mesh(small_integer_points()))
+ANY_MESH = st.one_of(
+    delaunay_mesh(random_cloud()), delaunay_mesh(integer_grid()), delaunay_mesh(small_integer_points())
+)
 
 
 @st.composite
@@ -364,8 +375,11 @@ def location(draw, b: Builder, rng):
         return u + s * (v - u)
     if kind == "near_vertex":
         w = pts[rng.integers(len(pts))]
-        return np.nextafter(w, w + rng.choice([-1.0, 1.0], size=2)) if rng.random() < 0.5 \
+        return (
+            np.nextafter(w, w + rng.choice([-1.0, 1.0], size=2))
+            if rng.random() < 0.5
             else w + rng.normal(size=2) * 1e-3 * span
+        )
     return np.round(lo + rng.random(2) * span * 2 - 0.5 * span)
 
 
@@ -460,8 +474,11 @@ def exact_symmetry(draw, mesh):
         scaled = np.ldexp(pts, k)
         back = np.ldexp(scaled, -k)
         # keep only scalings that are exact (no overflow, no subnormal rounding)
-        if np.isfinite(scaled).all() and (back == pts).all() and \
-                ((scaled == 0) | (np.abs(scaled) >= np.finfo(float).tiny)).all():
+        if (
+            np.isfinite(scaled).all()
+            and (back == pts).all()
+            and ((scaled == 0) | (np.abs(scaled) >= np.finfo(float).tiny)).all()
+        ):
             pts = scaled
     return pts, tris
 
@@ -589,8 +606,12 @@ def crossing_polygons(draw):
     inner = []
     for t in draw(st.lists(st.sampled_from(tops), min_size=1, max_size=3)):
         w = draw(st.sampled_from([(1, 1, 1), (1, 1, 2), (2, 1, 1), (1, 2, 1), (3, 1, 4), (1, 3, 4)]))
-        inner.append((Fraction(w[0] * c[0] + w[1] * d[0] + w[2] * t[0], sum(w)),
-                      Fraction(w[0] * c[1] + w[1] * d[1] + w[2] * t[1], sum(w))))
+        inner.append(
+            (
+                Fraction(w[0] * c[0] + w[1] * d[0] + w[2] * t[0], sum(w)),
+                Fraction(w[0] * c[1] + w[1] * d[1] + w[2] * t[1], sum(w)),
+            )
+        )
     B = lattice_hull([c, d] + inner + bottoms)
     assert c in B and d in B
     k = draw(st.integers(-2, 2))

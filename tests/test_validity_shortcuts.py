@@ -6,6 +6,8 @@ also run with that shortcut disabled (``all_used`` forced False), and the two
 results must agree.
 """
 
+import engines
+import meshgen
 import numpy as np
 import pytest
 
@@ -13,19 +15,22 @@ import delcheck.engine as dispatch
 import delcheck.validity as validity
 from delcheck.validity import validate
 
-import engines
-import meshgen
-
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
 SQUARE_TRIS = np.array([[0, 1, 2], [0, 2, 3]])
 
 
 def summary(v, signs=True):
-    return (v.valid, v.boundary_is_convex_hull, [f.to_dict() for f in v.findings], v.duplicates.tolist(),
-            v.unused_points.tolist(), None if v.vertex_map is None else v.vertex_map.tolist(),
-            None if v.mesh is None else v.mesh.triangles.tolist(),
-            None if v.mesh is None else v.mesh.halfedges.tolist(),
-            None if v.halfedge_signs is None or not signs else v.halfedge_signs.tolist())
+    return (
+        v.valid,
+        v.boundary_is_convex_hull,
+        [f.to_dict() for f in v.findings],
+        v.duplicates.tolist(),
+        v.unused_points.tolist(),
+        None if v.vertex_map is None else v.vertex_map.tolist(),
+        None if v.mesh is None else v.mesh.triangles.tolist(),
+        None if v.mesh is None else v.mesh.halfedges.tolist(),
+        None if v.halfedge_signs is None or not signs else v.halfedge_signs.tolist(),
+    )
 
 
 def without_shortcut(monkeypatch, fn):
@@ -62,13 +67,28 @@ def cases():
     # Merged duplicates: point_ids is a subset of the points.
     dup = np.vstack([SQUARE, SQUARE[[2, 0]]])
     yield "merged duplicates of corners", dup, np.array([[0, 1, 4], [5, 2, 3]]), {"merge_duplicates": True}, True
-    yield "merged, unused duplicates outside", np.vstack([SQUARE, [[2.0, 0.5], [2.0, 0.5]]]), \
-        SQUARE_TRIS, {"merge_duplicates": True}, False
+    yield (
+        "merged, unused duplicates outside",
+        np.vstack([SQUARE, [[2.0, 0.5], [2.0, 0.5]]]),
+        SQUARE_TRIS,
+        {"merge_duplicates": True},
+        False,
+    )
     out = np.vstack([SQUARE, [[0.5, 0.5], [0.5, 0.5]]])
-    yield "merged, duplicates inside, one used", out, np.array([[0, 1, 5], [1, 2, 5], [2, 3, 5], [3, 0, 5]]), \
-        {"merge_duplicates": True}, True
-    yield "pinched", np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]), \
-        np.array([[0, 1, 2], [0, 3, 4]]), {}, False
+    yield (
+        "merged, duplicates inside, one used",
+        out,
+        np.array([[0, 1, 5], [1, 2, 5], [2, 3, 5], [3, 0, 5]]),
+        {"merge_duplicates": True},
+        True,
+    )
+    yield (
+        "pinched",
+        np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]),
+        np.array([[0, 1, 2], [0, 3, 4]]),
+        {},
+        False,
+    )
     yield "holes", pts, tris[np.random.default_rng(0).random(len(tris)) > 0.1], {}, None
     ring, rtris = meshgen.ring_delaunay(40, seed=1, with_center=False)
     yield "ring", ring, rtris, {}, None
@@ -123,8 +143,12 @@ def bad_inputs():
     t[:5, 0] = 300 + np.arange(5)
     yield "merged duplicates", d, t, {"merge_duplicates": True}
     q = int(tris[0, 0])
-    yield "merged, a vertex used only through its duplicate", np.vstack([pts, pts[[q]]]), \
-        np.where(tris == q, 300, tris), {"merge_duplicates": True}
+    yield (
+        "merged, a vertex used only through its duplicate",
+        np.vstack([pts, pts[[q]]]),
+        np.where(tris == q, 300, tris),
+        {"merge_duplicates": True},
+    )
     yield "unused points", np.vstack([pts, [[0.5, 0.5], [3.0, 3.0]]]), tris, {}
     yield "unused merged", np.vstack([pts, [[3.0, 3.0], [3.0, 3.0]]]), tris, {"merge_duplicates": True}
     yield "unused copies, not merged", np.vstack([pts, pts[tris[:4, 1]], [[3.0, 3.0], [3.0, 3.0]]]), tris, {}
@@ -142,8 +166,12 @@ def bad_inputs():
     yield "flat", pts, r.reshape(-1), {}
     yield "fold", pts, np.vstack([tris, tris[:1]]), {}
     # An edge used twice in the same direction: the two triangles on one side of it.
-    yield "same-side fold", np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, 2.0]]), \
-        np.array([[0, 1, 2], [0, 1, 3]]), {}
+    yield (
+        "same-side fold",
+        np.array([[0.0, 0.0], [2.0, 0.0], [1.0, 1.0], [1.0, 2.0]]),
+        np.array([[0, 1, 2], [0, 1, 3]]),
+        {},
+    )
 
 
 @pytest.mark.parametrize("name,pts,tris,kw", list(bad_inputs()), ids=[c[0] for c in bad_inputs()])
@@ -184,8 +212,9 @@ def test_scan_arrays_flags():
     assert flags == fast.PLAIN and np.shares_memory(out, tris)
 
 
-@pytest.mark.parametrize("value", [0.0, -0.0, 1.0, 2.0**-197, -(2.0**248), 2.0**-198, 2.0**248 * (1 + 2.0**-52), 5e-324,
-                                   np.inf, np.nan])
+@pytest.mark.parametrize(
+    "value", [0.0, -0.0, 1.0, 2.0**-197, -(2.0**248), 2.0**-198, 2.0**248 * (1 + 2.0**-52), 5e-324, np.inf, np.nan]
+)
 @pytest.mark.parametrize("column", [0, 1])
 def test_scan_arrays_plain_flag_is_plain_range(value, column):
     # check_arrays takes the scan's flag for plain_range: unguarded filters on it.

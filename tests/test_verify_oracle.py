@@ -11,14 +11,14 @@ from __future__ import annotations
 import json
 import math
 
-import numpy as np
-import pytest
-from hypothesis import assume, given, strategies as st
-
 import meshgen as mg
+import numpy as np
 import oracle as o
-from delcheck import verify, verify_file
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
 
+from delcheck import verify, verify_file
 
 # --------------------------------------------------------------------------
 # the comparison
@@ -184,9 +184,11 @@ def _naive_incircle_signs(pts, tris):
         adx, ady = a - d
         bdx, bdy = b - d
         cdx, cdy = c - d
-        det = ((adx * adx + ady * ady) * (bdx * cdy - bdy * cdx)
-               - (bdx * bdx + bdy * bdy) * (adx * cdy - ady * cdx)
-               + (cdx * cdx + cdy * cdy) * (adx * bdy - ady * bdx))
+        det = (
+            (adx * adx + ady * ady) * (bdx * cdy - bdy * cdx)
+            - (bdx * bdx + bdy * bdy) * (adx * cdy - ady * cdx)
+            + (cdx * cdx + cdy * cdy) * (adx * bdy - ady * bdx)
+        )
         out[e] = int(np.sign(det))
     return out
 
@@ -348,7 +350,6 @@ def test_non_convex_default_mode(gen):
     assert exp["non_delaunay_edges"] == []
 
 
-
 @pytest.mark.parametrize("dent", [-0.5, "ulp in", "ulp out", 0.0], ids=["dented", "ulp-in", "ulp-out", "straight"])
 @pytest.mark.parametrize("side", ["right", "left"])
 def test_boundary_dent_keeps_its_direction_half_plane(side, dent):
@@ -363,6 +364,7 @@ def test_boundary_dent_keeps_its_direction_half_plane(side, dent):
     tris = mg.ccw(pts, [(0, 1, 5), (1, 2, 5), (2, 3, 5), (3, 4, 5), (4, 0, 5)])
     exp = run(pts, tris)
     assert exp["boundary_is_convex_hull"] == (dent in ("ulp out", 0.0))
+
 
 @pytest.mark.parametrize("gen", [mg.l_shape, mg.square_with_hole])
 def test_non_convex_constrained_mode(gen):
@@ -614,8 +616,12 @@ def test_property_constrained_random_lines(pts, flips, seed, data):
     run(verts, tris, mode="constrained", lines=lines[:, ::-1])  # direction does not matter
 
 
-@given(point_sets, st.integers(0, 10), st.integers(0, 2**16),
-       st.sampled_from([2.0**-900, 2.0**-500, 2.0**300, 2.0**1000, 1e-250, 1e-150, 1e200, 3e300]))
+@given(
+    point_sets,
+    st.integers(0, 10),
+    st.integers(0, 2**16),
+    st.sampled_from([2.0**-900, 2.0**-500, 2.0**300, 2.0**1000, 1e-250, 1e-150, 1e200, 3e300]),
+)
 def test_property_extreme_scales(pts, flips, seed, scale):
     # power-of-two scales keep the geometry exact; others move points: the oracle decides either way
     pts = _usable(pts)

@@ -12,14 +12,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import engines
+import meshgen
 import meshio
 import numpy as np
+import oracle
 import pytest
 
 import delcheck
-import engines
-import meshgen
-import oracle
 
 # The delcheck these tests import (installed, with its extension, or the source tree): the child runs the same one.
 HOME = Path(delcheck.__file__).resolve().parent.parent
@@ -65,5 +65,6 @@ def test_numpy_engine_without_numba_refuses_repair_in_one_line_and_still_verifie
     assert code == 1, stderr
     doc = json.loads(stdout)
     assert doc["engine"] == "numpy"
-    assert [(tuple(r["edge"]), tuple(r["opposite"])) for r in doc["non_delaunay_edges"]] == \
-        oracle.non_delaunay_edges(pts, bad)
+    assert [(tuple(r["edge"]), tuple(r["opposite"])) for r in doc["non_delaunay_edges"]] == oracle.non_delaunay_edges(
+        pts, bad
+    )

@@ -82,8 +82,10 @@ class Mutation:
     @property
     def compiled(self) -> bool:
         """The mutation edits compiled code: it needs a fresh copy (and cache, and maybe a build)."""
-        return any(e.path.endswith(COMPILED_SUFFIXES) or "@njit" in (ROOT / "src" / PACKAGE / e.path).read_text()
-                   for e in self.edits)
+        return any(
+            e.path.endswith(COMPILED_SUFFIXES) or "@njit" in (ROOT / "src" / PACKAGE / e.path).read_text()
+            for e in self.edits
+        )
 
     @property
     def needs_build(self) -> bool:
@@ -102,222 +104,383 @@ MUTATIONS: tuple[Mutation, ...] = (
     Mutation(
         "predicates-incircle-fallback-off",
         "numpy engine: incircle rows the float filter leaves undecided stay 0 (no exact re-evaluation)",
-        (Edit("predicates.py",
-              '        result[undecided] = _exact_rows("incircle", a[undecided], b[undecided], c[undecided], d[undecided])',
-              "        pass"),),
-        (NUDGED_GRID,), quick=True, env=NUMPY_ENGINE),
+        (
+            Edit(
+                "predicates.py",
+                '        result[undecided] = _exact_rows("incircle", a[undecided], b[undecided], c[undecided], d[undecided])',
+                "        pass",
+            ),
+        ),
+        (NUDGED_GRID,),
+        quick=True,
+        env=NUMPY_ENGINE,
+    ),
     Mutation(
         "predicates-orient-fallback-off",
         "numpy engine: orient2d rows the float filter leaves undecided stay 0 (collinear)",
-        (Edit("predicates.py",
-              '        result[undecided] = _exact_rows("orient2d", a[undecided], b[undecided], c[undecided])',
-              "        pass"),),
-        (HARD_ORIENT_ROWS,), quick=True, env=NUMPY_ENGINE),
+        (
+            Edit(
+                "predicates.py",
+                '        result[undecided] = _exact_rows("orient2d", a[undecided], b[undecided], c[undecided])',
+                "        pass",
+            ),
+        ),
+        (HARD_ORIENT_ROWS,),
+        quick=True,
+        env=NUMPY_ENGINE,
+    ),
     Mutation(
         "predicates-orient-undecided-plus-one",
         "numpy engine: undecided orient2d rows answer +1 (counter-clockwise)",
-        (Edit("predicates.py",
-              '        result[undecided] = _exact_rows("orient2d", a[undecided], b[undecided], c[undecided])',
-              "        result[undecided] = 1"),),
-        (HARD_ORIENT_ROWS,), env=NUMPY_ENGINE),
+        (
+            Edit(
+                "predicates.py",
+                '        result[undecided] = _exact_rows("orient2d", a[undecided], b[undecided], c[undecided])',
+                "        result[undecided] = 1",
+            ),
+        ),
+        (HARD_ORIENT_ROWS,),
+        env=NUMPY_ENGINE,
+    ),
     Mutation(
         "predicates-orient-scalar-fallback-off",
         "orient2d_scalar (the hull's monotone chain): undecided triples answer 0",
-        (Edit("predicates.py",
-              "    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]\n",
-              "    return 0\n    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]\n"),),
-        (HARD_ORIENT_ROWS,)),
+        (
+            Edit(
+                "predicates.py",
+                "    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]\n",
+                "    return 0\n    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]\n",
+            ),
+        ),
+        (HARD_ORIENT_ROWS,),
+    ),
     Mutation(
         "kernels-incircle-exact-off",
         "numba engine: the expansion-arithmetic stage of incircle answers 0 (cocircular)",
-        (Edit("_kernels.py",
-              "def _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, p):\n",
-              "def _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, p):\n    return 0\n"),),
-        (KERNELS + "::test_grid_rectangles_and_quads",)),
+        (
+            Edit(
+                "_kernels.py",
+                "def _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, p):\n",
+                "def _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, p):\n    return 0\n",
+            ),
+        ),
+        (KERNELS + "::test_grid_rectangles_and_quads",),
+    ),
     Mutation(
         "kernels-orient-exact-off",
         "numba engine: the expansion-arithmetic stage of orient2d answers 0 (collinear)",
-        (Edit("_kernels.py",
-              "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n",
-              "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n    return 0\n"),),
-        (KERNELS + "::test_near_collinear",)),
+        (
+            Edit(
+                "_kernels.py",
+                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n",
+                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n    return 0\n",
+            ),
+        ),
+        (KERNELS + "::test_near_collinear",),
+    ),
     Mutation(
         "kernels-orient-undecided-plus-one",
         "numba engine: the expansion-arithmetic stage of orient2d answers +1",
-        (Edit("_kernels.py",
-              "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n",
-              "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n    return 1\n"),),
-        (KERNELS + "::test_near_collinear",)),
+        (
+            Edit(
+                "_kernels.py",
+                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n",
+                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n    return 1\n",
+            ),
+        ),
+        (KERNELS + "::test_near_collinear",),
+    ),
     Mutation(
         "core-incircle-exact-off",
         "C engine: the expansion-arithmetic stage of incircle answers 0 (cocircular)",
-        (Edit("_core.c",
-              "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n",
-              "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n    return 0;\n"),),
-        (T + "test_core.py::test_grid_rectangles_and_quads",)),
+        (
+            Edit(
+                "_core.c",
+                "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n",
+                "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n    return 0;\n",
+            ),
+        ),
+        (T + "test_core.py::test_grid_rectangles_and_quads",),
+    ),
     Mutation(
         "core-incircle-exact-off-in-verify",
         "C engine, verify's check: the incircle exact stage answers 0 (the extension's own tests not run)",
-        (Edit("_core.c",
-              "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n",
-              "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n    return 0;\n"),),
-        (NUDGED_GRID, T + "test_fastcheck.py"), quick=True),
+        (
+            Edit(
+                "_core.c",
+                "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n",
+                "static int incircle_slow(double ax, double ay, double bx, double by, double cx, double cy, double dx, double dy)\n{\n    return 0;\n",
+            ),
+        ),
+        (NUDGED_GRID, T + "test_fastcheck.py"),
+        quick=True,
+    ),
     Mutation(
         "core-orient-exact-off",
         "C engine: the expansion-arithmetic stage of orient2d answers 0 (collinear)",
-        (Edit("_core.c",
-              "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n",
-              "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n    return 0;\n"),),
-        (T + "test_core.py::test_near_collinear",)),
+        (
+            Edit(
+                "_core.c",
+                "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n",
+                "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n    return 0;\n",
+            ),
+        ),
+        (T + "test_core.py::test_near_collinear",),
+    ),
     Mutation(
         "core-orient-undecided-plus-one",
         "C engine: the expansion-arithmetic stage of orient2d answers +1",
-        (Edit("_core.c",
-              "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n",
-              "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n    return 1;\n"),),
-        (T + "test_core.py::test_near_collinear",)),
+        (
+            Edit(
+                "_core.c",
+                "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n",
+                "static int orient2d_slow(double ax, double ay, double bx, double by, double cx, double cy)\n{\n    return 1;\n",
+            ),
+        ),
+        (T + "test_core.py::test_near_collinear",),
+    ),
     # --- the float filter's error bound --------------------------------------------
     Mutation(
         "predicates-orient-bound-halved",
         "numpy engine: orient2d's float filter trusts determinants above half Shewchuk's bound",
-        (Edit("predicates.py", "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS",
-              "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS / 2"),),
-        (HARD_ORIENT_ROWS,), env=NUMPY_ENGINE),
+        (
+            Edit(
+                "predicates.py",
+                "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS",
+                "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS / 2",
+            ),
+        ),
+        (HARD_ORIENT_ROWS,),
+        env=NUMPY_ENGINE,
+    ),
     Mutation(
         "kernels-orient-bound-halved",
         "numba engine: orient2d's float filter trusts determinants above half Shewchuk's bound",
-        (Edit("_kernels.py", "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS",
-              "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS / 2"),),
-        (KERNELS + "::test_filter_error_bound_is_needed",)),
+        (
+            Edit(
+                "_kernels.py",
+                "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS",
+                "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS / 2",
+            ),
+        ),
+        (KERNELS + "::test_filter_error_bound_is_needed",),
+    ),
     Mutation(
         "core-orient-bound-halved",
         "C engine: orient2d's float filter trusts determinants above half Shewchuk's bound",
-        (Edit("_core.c", "static const double CCW_ERRBOUND_A = (3.0 + 16.0 * EPS) * EPS;",
-              "static const double CCW_ERRBOUND_A = (3.0 + 16.0 * EPS) * EPS / 2;"),),
-        (T + "test_core.py::test_filter_constants_are_predicates_constants", HARD_ORIENT_ROWS)),
+        (
+            Edit(
+                "_core.c",
+                "static const double CCW_ERRBOUND_A = (3.0 + 16.0 * EPS) * EPS;",
+                "static const double CCW_ERRBOUND_A = (3.0 + 16.0 * EPS) * EPS / 2;",
+            ),
+        ),
+        (T + "test_core.py::test_filter_constants_are_predicates_constants", HARD_ORIENT_ROWS),
+    ),
     # (incircle's bound halved is not in the list: no input is known on which it matters; docs/robustness.md)
     # --- validity ---------------------------------------------------------------
     Mutation(
         "pairing-skips-twin-check",
         "numpy engine: two half-edges on one edge are twins even when they run the same way (a fold)",
-        (Edit("mesh.py", "    opposite = start[e1] == end[e2]\n",
-              "    opposite = np.ones(len(e1), dtype=bool)\n"),),
-        (T + "test_validity.py",), quick=True, env=NUMPY_ENGINE),
+        (Edit("mesh.py", "    opposite = start[e1] == end[e2]\n", "    opposite = np.ones(len(e1), dtype=bool)\n"),),
+        (T + "test_validity.py",),
+        quick=True,
+        env=NUMPY_ENGINE,
+    ),
     Mutation(
         "core-pairing-skips-twin-check",
         "C engine: the compiled pairing accepts two half-edges running the same way",
-        (Edit("_core.c",
-              "                    if (mate != -1 || (((other ^ word) >> 32) & 1) == 0)",
-              "                    if (mate != -1)"),),
-        (T + "test_validity_shortcuts.py::test_scan_gives_the_numpy_findings[same-side fold]",)),
+        (
+            Edit(
+                "_core.c",
+                "                    if (mate != -1 || (((other ^ word) >> 32) & 1) == 0)",
+                "                    if (mate != -1)",
+            ),
+        ),
+        (T + "test_validity_shortcuts.py::test_scan_gives_the_numpy_findings[same-side fold]",),
+    ),
     Mutation(
         "hull-accepts-concave",
         "the boundary shortcut takes any boundary loop for the convex hull (concave ones too)",
-        (Edit("validity.py", "        convex = ((turn > 0) | ((turn == 0) & forward)).all()",
-              "        convex = True"),),
-        (T + "test_verify_oracle.py::test_boundary_dent_keeps_its_direction_half_plane",), quick=True),
+        (
+            Edit(
+                "validity.py", "        convex = ((turn > 0) | ((turn == 0) & forward)).all()", "        convex = True"
+            ),
+        ),
+        (T + "test_verify_oracle.py::test_boundary_dent_keeps_its_direction_half_plane",),
+        quick=True,
+    ),
     # --- constrained mode -------------------------------------------------------
     Mutation(
         "constraint-not-in-mesh-unreported",
         "a constraint that is not an edge of the mesh goes unreported",
-        (Edit("check.py", "        if len(missing):\n            report.missing_constraints",
-              "        if False:\n            report.missing_constraints"),),
-        (T + "test_constrained.py::test_constraint_not_in_mesh",)),
+        (
+            Edit(
+                "check.py",
+                "        if len(missing):\n            report.missing_constraints",
+                "        if False:\n            report.missing_constraints",
+            ),
+        ),
+        (T + "test_constrained.py::test_constraint_not_in_mesh",),
+    ),
     Mutation(
         "invalid-constraints-unchecked",
         "line cells with vertex ids outside the points, or repeating one, are not an error",
-        (Edit("check.py", "        bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))",
-              "        bad = np.zeros(0, dtype=np.int64)"),),
-        (T + "test_constrained.py::test_invalid_constraints_are_an_error",)),
+        (
+            Edit(
+                "check.py",
+                "        bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))",
+                "        bad = np.zeros(0, dtype=np.int64)",
+            ),
+        ),
+        (T + "test_constrained.py::test_invalid_constraints_are_an_error",),
+    ),
     Mutation(
         "repair-drops-line-cells",
         "repair --constrained writes no line cells",
-        (Edit("repair.py", '        lines = result.lines if mode == "constrained" else data.lines',
-              "        lines = None"),),
-        (T + "test_constrained.py::test_repair_constrained_writes_the_line_cells_back",)),
+        (
+            Edit(
+                "repair.py",
+                '        lines = result.lines if mode == "constrained" else data.lines',
+                "        lines = None",
+            ),
+        ),
+        (T + "test_constrained.py::test_repair_constrained_writes_the_line_cells_back",),
+    ),
     # --- options ----------------------------------------------------------------
     Mutation(
         "cli-drops-input-format",
         "repair reads IN by its extension even when --input-format names the format",
-        (Edit("cli.py", "merge_duplicates=merge_duplicates, input_format=input_format,",
-              "merge_duplicates=merge_duplicates, input_format=None,"),),
-        (T + "test_cli_repair.py::test_input_format_overrides_the_extension",)),
+        (
+            Edit(
+                "cli.py",
+                "                input_format=input_format,\n                output_format",
+                "                input_format=None,\n                output_format",
+            ),
+        ),
+        (T + "test_cli_repair.py::test_input_format_overrides_the_extension",),
+    ),
     Mutation(
         "cli-drops-mesh-format",
         "repair writes OUT by its extension even when --mesh-format names the format",
-        (Edit("cli.py", "output_format=mesh_format)", "output_format=None)"),),
-        (T + "test_cli_repair.py::test_mesh_format_overrides_the_extension_of_out",)),
+        (Edit("cli.py", "output_format=mesh_format,", "output_format=None,"),),
+        (T + "test_cli_repair.py::test_mesh_format_overrides_the_extension_of_out",),
+    ),
     Mutation(
         "cli-drops-merge-duplicates-in-repair",
         "repair ignores --merge-duplicates",
-        (Edit("cli.py", "merge_duplicates=merge_duplicates, input_format=input_format,",
-              "merge_duplicates=False, input_format=input_format,"),),
-        (T + "test_cli_repair.py::test_repair_merge_duplicates",)),
+        (
+            Edit(
+                "cli.py",
+                "                merge_duplicates=merge_duplicates,\n                input_format=input_format,",
+                "                merge_duplicates=False,\n                input_format=input_format,",
+            ),
+        ),
+        (T + "test_cli_repair.py::test_repair_merge_duplicates",),
+    ),
     Mutation(
         "cell-data-float-fill",
         "new triangles get -1, not NaN, in float cell data",
         (Edit("repair.py", "            fill = np.nan\n", "            fill = -1\n"),),
-        (T + "test_cli_repair.py::test_new_triangles_get_nan_and_zero_cell_data",)),
+        (T + "test_cli_repair.py::test_new_triangles_get_nan_and_zero_cell_data",),
+    ),
     Mutation(
         "cell-data-unsigned-fill",
         "new triangles get 1, not 0, in unsigned cell data",
         (Edit("repair.py", "            fill = 0\n", "            fill = 1\n"),),
-        (T + "test_cli_repair.py::test_new_triangles_get_nan_and_zero_cell_data",)),
+        (T + "test_cli_repair.py::test_new_triangles_get_nan_and_zero_cell_data",),
+    ),
     # --- repair, files and signals ----------------------------------------------
     Mutation(
         "repair-skips-self-check",
         "repair's exact self-check reports on the result but never refuses it",
-        (Edit("repair.py",
-              '    from .check import verify\n\n    if hull_keys is not None and result.mode == "delaunay":',
-              "    from .check import verify\n\n"
-              "    result.check = verify(result.points, result.triangles, result.lines if len(result.lines) else None,\n"
-              "                          mode=result.mode, merge_duplicates=merge_duplicates)\n"
-              "    return\n"
-              '    if hull_keys is not None and result.mode == "delaunay":'),),
-        (T + "test_cli_repair.py::test_failed_self_check_exits_4_and_writes_nothing",)),
+        (
+            Edit(
+                "repair.py",
+                '    from .check import verify\n\n    if hull_keys is not None and result.mode == "delaunay":',
+                "    from .check import verify\n\n"
+                "    result.check = verify(result.points, result.triangles, result.lines if len(result.lines) else None,\n"
+                "                          mode=result.mode, merge_duplicates=merge_duplicates)\n"
+                "    return\n"
+                '    if hull_keys is not None and result.mode == "delaunay":',
+            ),
+        ),
+        (T + "test_cli_repair.py::test_failed_self_check_exits_4_and_writes_nothing",),
+    ),
     Mutation(
         "write-not-atomic",
         "write_mesh writes straight onto the target instead of a temporary file renamed over it",
-        (Edit("io.py", "        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])",
-              "        tmp = target"),),
-        (T + "test_io.py::test_failed_write_leaves_target_and_no_temp",), quick=True),
+        (
+            Edit(
+                "io.py",
+                "        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])",
+                "        tmp = target",
+            ),
+        ),
+        (T + "test_io.py::test_failed_write_leaves_target_and_no_temp",),
+        quick=True,
+    ),
     Mutation(
         "write-not-atomic-staged",
         "the same direct write, caught where repair_file renames its staged file",
-        (Edit("io.py", "        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])",
-              "        tmp = target"),),
-        (T + "test_repair.py::test_repair_file_writes_during_the_check_and_renames_after",)),
+        (
+            Edit(
+                "io.py",
+                "        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])",
+                "        tmp = target",
+            ),
+        ),
+        (T + "test_repair.py::test_repair_file_writes_during_the_check_and_renames_after",),
+    ),
     Mutation(
         "write-not-atomic-slowed-writer",
         "the same direct write, caught by a real interrupt during a slowed write in a subprocess",
-        (Edit("io.py", "        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])",
-              "        tmp = target"),),
-        (T + "test_cli_repair.py::test_interrupt_during_the_write",)),
+        (
+            Edit(
+                "io.py",
+                "        tmp = _create_temp(directory, target.name, _extension_formats(target)[0])",
+                "        tmp = target",
+            ),
+        ),
+        (T + "test_cli_repair.py::test_interrupt_during_the_write",),
+    ),
     Mutation(
         "interrupt-hold-removed",
         "the CLI no longer holds Ctrl-C and SIGTERM while the library call runs",
-        (Edit("cli.py",
-              "    previous = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)}",
-              "    previous = {}"),),
-        (T + "test_cli.py::test_interrupts_are_held_until_the_job_returns",), quick=True),
+        (
+            Edit(
+                "cli.py",
+                "    previous = {sig: signal.signal(sig, hold) for sig in (signal.SIGINT, signal.SIGTERM)}",
+                "    previous = {}",
+            ),
+        ),
+        (T + "test_cli.py::test_interrupts_are_held_until_the_job_returns",),
+        quick=True,
+    ),
     Mutation(
         "sigterm-handler-removed",
         "entry() no longer turns SIGTERM into an interrupt (the default action kills the process)",
         (Edit("cli.py", "    signal.signal(signal.SIGTERM, terminate)\n", ""),),
-        (T + "test_cli.py::test_sigterm_outside_the_job_exits_130",)),
+        (T + "test_cli.py::test_sigterm_outside_the_job_exits_130",),
+    ),
     Mutation(
         "interrupt-exit-code",
         "an interrupt leaves with exit 1 (which means 'not Delaunay') instead of 130",
         (Edit("cli.py", "        os._exit(EXIT_INTERRUPTED)", "        os._exit(1)"),),
-        (T + "test_cli.py::test_interrupted_verify_exits_130",)),
+        (T + "test_cli.py::test_interrupted_verify_exits_130",),
+    ),
 )
 
 
 def copy_tree(dest: Path, with_build_files: bool = False) -> Path:
     """Copy src/ (and the build files) to ``dest``; return the scratch src/ directory."""
     src = dest / "src"
-    shutil.copytree(ROOT / "src", src, ignore=shutil.ignore_patterns("__pycache__", "*.so", "*.pyd", "build"),
-                    copy_function=shutil.copy2)
+    shutil.copytree(
+        ROOT / "src",
+        src,
+        ignore=shutil.ignore_patterns("__pycache__", "*.so", "*.pyd", "build"),
+        copy_function=shutil.copy2,
+    )
     if with_build_files:
         for name in BUILD_FILES:
             if (ROOT / name).exists():
@@ -358,8 +521,13 @@ def environment(src: Path, cache: Path) -> dict:
 
 def imports_from(src: Path, env: dict) -> None:
     """Refuse to go on unless the tests would import the scratch copy (else nothing is tested)."""
-    done = subprocess.run([sys.executable, "-c", f"import {PACKAGE}; print({PACKAGE}.__file__)"], cwd=ROOT, env=env,
-                          capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-c", f"import {PACKAGE}; print({PACKAGE}.__file__)"],
+        cwd=ROOT,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     where = Path(done.stdout.strip() or ".").resolve()
     if done.returncode or src.resolve() not in where.parents:
         raise SystemExit(f"the tests would import {PACKAGE} from {where}, not from the scratch copy {src}")
@@ -385,8 +553,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="only the quick subset (.ci/run)")
     parser.add_argument("--list", action="store_true", help="list the mutations and exit")
     parser.add_argument("--verbose", "-v", action="store_true", help="show pytest's output")
-    parser.add_argument("--tests", metavar="ARGS",
-                        help="pytest arguments (one string) to run instead of each mutation's own: what else kills it?")
+    parser.add_argument(
+        "--tests",
+        metavar="ARGS",
+        help="pytest arguments (one string) to run instead of each mutation's own: what else kills it?",
+    )
     args = parser.parse_args(argv)
 
     chosen = [m for m in MUTATIONS if (not args.quick or m.quick) and (not args.names or m.name in args.names)]
@@ -420,8 +591,9 @@ def main(argv: list[str] | None = None) -> int:
             if code:
                 print(f"the unmutated copy fails {' '.join(tests)}:\n{out[-3000:]}")
                 return 2
-        print(f"baseline: the unmutated copy passes the {len(selections)} selections "
-              f"({time.perf_counter() - t0:.0f} s)")
+        print(
+            f"baseline: the unmutated copy passes the {len(selections)} selections ({time.perf_counter() - t0:.0f} s)"
+        )
         for i, m in enumerate(chosen):
             t = time.perf_counter()
             if m.compiled:

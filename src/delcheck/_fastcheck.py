@@ -32,8 +32,20 @@ import numpy as np
 from . import _core
 from .engine import threads as _default_parts
 
-__all__ = ["scan_arrays", "check_arrays", "pair_halfedges_fast", "orient_triangles_fast", "incircle_halfedges_fast",
-           "hull_candidates_fast", "plain_range", "UNDECIDED", "NONFINITE", "OUT_OF_RANGE", "REPEATED", "PLAIN"]
+__all__ = [
+    "scan_arrays",
+    "check_arrays",
+    "pair_halfedges_fast",
+    "orient_triangles_fast",
+    "incircle_halfedges_fast",
+    "hull_candidates_fast",
+    "plain_range",
+    "UNDECIDED",
+    "NONFINITE",
+    "OUT_OF_RANGE",
+    "REPEATED",
+    "PLAIN",
+]
 
 UNDECIDED = _core.UNDECIDED
 # Flags of :func:`scan_arrays`: what the numpy passes of the validation must
@@ -137,8 +149,19 @@ def _in_parts(step: int, parts: int, *args) -> list[int]:
     return statuses
 
 
-def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *, orient: bool, pair: bool,
-                 incircle: bool, plain: bool | None = None) -> int:
+def _check_steps(
+    points,
+    triangles,
+    orientation,
+    halfedges,
+    signs,
+    parts: int,
+    *,
+    orient: bool,
+    pair: bool,
+    incircle: bool,
+    plain: bool | None = None,
+) -> int:
     """Orientation, pairing and in-circle signs, each step split over ``parts`` threads.
 
     Stops after the orientation (returns 1) when some triangle is not strictly
@@ -167,13 +190,29 @@ def _check_steps(points, triangles, orientation, halfedges, signs, parts: int, *
             return 2
         del args, bucket  # its memory is free again for the signs' step and the caller
     if incircle:
-        _in_parts(_INCIRCLE, parts, points, triangles, orientation, halfedges, signs, counts,
-                  np.empty(0, dtype=np.int64), bool(plain))
+        _in_parts(
+            _INCIRCLE,
+            parts,
+            points,
+            triangles,
+            orientation,
+            halfedges,
+            signs,
+            counts,
+            np.empty(0, dtype=np.int64),
+            bool(plain),
+        )
     return 0
 
 
-def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None = None, incircle: bool = True,
-                 plain: bool | None = None):
+def check_arrays(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    *,
+    parts: int | None = None,
+    incircle: bool = True,
+    plain: bool | None = None,
+):
     """Orientation, twins and in-circle signs of a mesh in one compiled pass.
 
     Parameters
@@ -204,8 +243,9 @@ def check_arrays(points: np.ndarray, triangles: np.ndarray, *, parts: int | None
     halfedges = np.empty(3 * len(triangles), dtype=np.int64)  # all written when pairing succeeds
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
     parts = _default_parts(len(triangles)) if parts is None else parts
-    if _check_steps(points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True,
-                    incircle=incircle, plain=plain):
+    if _check_steps(
+        points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True, incircle=incircle, plain=plain
+    ):
         return orientation, None, None
     return orientation, halfedges, signs if incircle else None
 
@@ -232,8 +272,7 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | No
     points = np.empty((int(n_points), 2))  # only its length is read
     unused = np.empty(0, dtype=np.int8)
     parts = _default_parts(len(triangles)) if parts is None else parts
-    status = _check_steps(points, triangles, unused, halfedges, unused, parts, orient=False, pair=True,
-                          incircle=False)
+    status = _check_steps(points, triangles, unused, halfedges, unused, parts, orient=False, pair=True, incircle=False)
     return halfedges if status == 0 else None
 
 
@@ -241,13 +280,23 @@ def orient_triangles_fast(points: np.ndarray, triangles: np.ndarray) -> np.ndarr
     """``orient2d`` of every triangle; may hold ``UNDECIDED`` (int8, shape (m,))."""
     out = np.empty(len(triangles), dtype=np.int8)
     unused = np.empty(0, dtype=np.int64)
-    _check_steps(np.ascontiguousarray(points), np.ascontiguousarray(triangles, dtype=np.int64), out, unused,
-                 np.empty(0, dtype=np.int8), 1, orient=True, pair=False, incircle=False)
+    _check_steps(
+        np.ascontiguousarray(points),
+        np.ascontiguousarray(triangles, dtype=np.int64),
+        out,
+        unused,
+        np.empty(0, dtype=np.int8),
+        1,
+        orient=True,
+        pair=False,
+        incircle=False,
+    )
     return out
 
 
-def incircle_halfedges_fast(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, *,
-                            parts: int | None = None) -> np.ndarray:
+def incircle_halfedges_fast(
+    points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, *, parts: int | None = None
+) -> np.ndarray:
     """The in-circle sign of every interior half-edge ``e < halfedges[e]``.
 
     Returns
@@ -258,9 +307,17 @@ def incircle_halfedges_fast(points: np.ndarray, triangles: np.ndarray, halfedges
     """
     out = np.empty(len(halfedges), dtype=np.int8)
     parts = _default_parts(len(triangles)) if parts is None else parts
-    _check_steps(np.ascontiguousarray(points), np.ascontiguousarray(triangles, dtype=np.int64),
-                 np.empty(0, dtype=np.int8), np.ascontiguousarray(halfedges, dtype=np.int64), out, parts,
-                 orient=False, pair=False, incircle=True)
+    _check_steps(
+        np.ascontiguousarray(points),
+        np.ascontiguousarray(triangles, dtype=np.int64),
+        np.empty(0, dtype=np.int8),
+        np.ascontiguousarray(halfedges, dtype=np.int64),
+        out,
+        parts,
+        orient=False,
+        pair=False,
+        incircle=True,
+    )
     return out
 
 
@@ -270,9 +327,12 @@ def hull_candidates_fast(points: np.ndarray, directions: np.ndarray) -> np.ndarr
     Returns None when the filter polygon needs the exact integer path.
     """
     outside = np.empty(len(points), dtype=np.int8)
-    status = _core.hull_candidates(np.ascontiguousarray(points, dtype=np.float64),
-                                   np.ascontiguousarray(directions[:, 0]), np.ascontiguousarray(directions[:, 1]),
-                                   outside)
+    status = _core.hull_candidates(
+        np.ascontiguousarray(points, dtype=np.float64),
+        np.ascontiguousarray(directions[:, 0]),
+        np.ascontiguousarray(directions[:, 1]),
+        outside,
+    )
     if status < 0:
         return None
     candidates = np.flatnonzero(outside)

@@ -143,8 +143,9 @@ def _prefetch(typingctx, arr, idx):
         ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]], wraparound=False)
         i8p = ir.IntType(8).as_pointer()
         i32 = ir.IntType(32)
-        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
-                                            "llvm.prefetch.p0")
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]), "llvm.prefetch.p0"
+        )
         # read, high temporal locality, data cache
         builder.call(fn, [builder.bitcast(ptr, i8p), ir.Constant(i32, 0), ir.Constant(i32, 3), ir.Constant(i32, 1)])
         return context.get_dummy_value()
@@ -647,8 +648,12 @@ def _orient2d_plain(ax, ay, bx, by, cx, cy):
 def _orient2d_filter(ax, ay, bx, by, cx, cy):
     lo = _ORIENT_LO
     hi = _ORIENT_HI
-    if (_in_range(ax - cx, lo, hi) and _in_range(ay - cy, lo, hi) and _in_range(bx - cx, lo, hi)
-            and _in_range(by - cy, lo, hi)):
+    if (
+        _in_range(ax - cx, lo, hi)
+        and _in_range(ay - cy, lo, hi)
+        and _in_range(bx - cx, lo, hi)
+        and _in_range(by - cy, lo, hi)
+    ):
         return _orient2d_plain(ax, ay, bx, by, cx, cy)
     return _FILTER_FAIL
 
@@ -781,9 +786,7 @@ def _incircle_plain(ax, ay, bx, by, cx, cy, dx, dy):
     clift = cdx * cdx + cdy * cdy
     det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
     permanent = (
-        (abs(bdxcdy) + abs(cdxbdy)) * alift
-        + (abs(cdxady) + abs(adxcdy)) * blift
-        + (abs(adxbdy) + abs(bdxady)) * clift
+        (abs(bdxcdy) + abs(cdxbdy)) * alift + (abs(cdxady) + abs(adxcdy)) * blift + (abs(adxbdy) + abs(bdxady)) * clift
     )
     if abs(det) > _ICC_ERRBOUND_A * permanent:
         return 1 if det > 0.0 else -1

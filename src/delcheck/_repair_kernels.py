@@ -19,16 +19,15 @@ import numpy as np
 from numba import njit
 
 from ._kernels import (
-    _prefetch,
     _FILTER_FAIL,
     UNDECIDED,
     WORKSPACE_SIZE,
     _incircle_filter,
     _orient2d_filter,
+    _prefetch,
     incircle_nb_ws,
     orient2d_nb_ws,
 )
-
 
 # ---------------------------------------------------------------------------
 # Predicates: the float filter inlined, the exact stage called only when it fails
@@ -671,8 +670,7 @@ def _flip(T, H, fixed, made, stack, sp, instack, e, removed, nrem, n, track):
 
 
 @njit(cache=True, nogil=True)
-def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign,
-           pend_e, pend_quad):
+def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, res_quad, res_sign, pend_e, pend_quad):
     """The Lawson flip loop over the flat arrays; returns the number of pending edges.
 
     ``xy``: the points, shape (n, 2), C-contiguous.
@@ -713,8 +711,12 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
         sp = 0
         for e in range(ctl[M3]):
             t = H[e]
-            if (t > e and fixed[e] == 0 and fixed[t] == 0
-                    and (mode == SEED_ALL or signs[e] == 1 or signs[e] == UNDECIDED)):
+            if (
+                t > e
+                and fixed[e] == 0
+                and fixed[t] == 0
+                and (mode == SEED_ALL or signs[e] == 1 or signs[e] == UNDECIDED)
+            ):
                 stack[sp] = e
                 instack[e] = 1
                 sp += 1
@@ -728,8 +730,12 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
         tw = H[e]
         if tw < 0 or fixed[e] != 0:
             continue
-        if (T[e] != res_quad[k, 0] or T[_nx(e)] != res_quad[k, 1] or T[_pv(e)] != res_quad[k, 2]
-                or T[_pv(tw)] != res_quad[k, 3]):
+        if (
+            T[e] != res_quad[k, 0]
+            or T[_nx(e)] != res_quad[k, 1]
+            or T[_pv(e)] != res_quad[k, 2]
+            or T[_pv(tw)] != res_quad[k, 3]
+        ):
             sp = _push(stack, sp, instack, H, fixed, e)
             continue
         if res_sign[k] > 0:
@@ -899,8 +905,13 @@ def lawson_region(T, H, fixed, made, xy, stack, instack, signs, removed, deferre
         s = _incircle(xy[c, 0], xy[c, 1], xy[a, 0], xy[a, 1], xy[b, 0], xy[b, 1], xy[d, 0], xy[d, 1], work)
         if s != UNDECIDED and s <= 0:
             continue
-        if (s == UNDECIDED or not _inside(H[_nx(e)], e0, e1) or not _inside(H[_pv(e)], e0, e1)
-                or not _inside(H[_nx(tw)], e0, e1) or not _inside(H[_pv(tw)], e0, e1)):
+        if (
+            s == UNDECIDED
+            or not _inside(H[_nx(e)], e0, e1)
+            or not _inside(H[_pv(e)], e0, e1)
+            or not _inside(H[_nx(tw)], e0, e1)
+            or not _inside(H[_pv(tw)], e0, e1)
+        ):
             instack[e] = 2
             deferred[nd] = e
             nd += 1
@@ -1081,8 +1092,7 @@ def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp, src):
         a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
         if s < m_in:
             x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
-            if ((a == x or a == y or a == z) and (b == x or b == y or b == z)
-                    and (c == x or c == y or c == z)):
+            if (a == x or a == y or a == z) and (b == x or b == y or b == z) and (c == x or c == y or c == z):
                 same[s] = True
                 src[s] = s
                 continue
@@ -1554,8 +1564,7 @@ def stats_in_place(T, H, keep, tris_in, n):
     for s in range(m_in):
         a, b, c = T[3 * s], T[3 * s + 1], T[3 * s + 2]
         x, y, z = tris_in[s, 0], tris_in[s, 1], tris_in[s, 2]
-        same[s] = ((a == x or a == y or a == z) and (b == x or b == y or b == z)
-                   and (c == x or c == y or c == z))
+        same[s] = (a == x or a == y or a == z) and (b == x or b == y or b == z) and (c == x or c == y or c == z)
         if not same[s]:
             n_changed += 1
     size = 16

@@ -62,11 +62,26 @@ __all__ = ["Triangulation", "as_triangulation"]
 # VTK cell type ids (vtkCellType.h) of the cells a 2D mesh may hold, for the
 # ignored-cells finding; the others are named by number.
 _VTK_LINE, _VTK_POLY_LINE, _VTK_TRIANGLE = 3, 4, 5
-_VTK_NAMES = {1: "vertex", 2: "poly_vertex", 3: "line", 4: "poly_line", 5: "triangle", 6: "triangle_strip",
-              7: "polygon", 8: "pixel", 9: "quad", 10: "tetra", 12: "hexahedron", 13: "wedge", 14: "pyramid"}
+_VTK_NAMES = {
+    1: "vertex",
+    2: "poly_vertex",
+    3: "line",
+    4: "poly_line",
+    5: "triangle",
+    6: "triangle_strip",
+    7: "polygon",
+    8: "pixel",
+    9: "quad",
+    10: "tetra",
+    12: "hexahedron",
+    13: "wedge",
+    14: "pyramid",
+}
 
-_ACCEPTED = ("(points, triangles) arrays, flat Delaunator coords and triangles, scipy.spatial.Delaunay, "
-             "a Triangle dict, meshio.Mesh, trimesh.Trimesh or a pyvista mesh")
+_ACCEPTED = (
+    "(points, triangles) arrays, flat Delaunator coords and triangles, scipy.spatial.Delaunay, "
+    "a Triangle dict, meshio.Mesh, trimesh.Trimesh or a pyvista mesh"
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -137,8 +152,9 @@ def as_triangulation(obj, triangles=None, lines=None) -> Triangulation:
         raise UsageError("a Triangle dict without 'triangles': nothing to check")
     read = _reader_of(obj)
     if read is None:
-        raise UsageError(f"cannot read a triangulation from an object of type {type(obj).__name__}: "
-                         f"expected {_ACCEPTED}")
+        raise UsageError(
+            f"cannot read a triangulation from an object of type {type(obj).__name__}: expected {_ACCEPTED}"
+        )
     source, read = read
     try:
         points, tris, own_lines, ignored = read(obj)
@@ -150,11 +166,14 @@ def as_triangulation(obj, triangles=None, lines=None) -> Triangulation:
 
     points = np.asarray(points)
     if points.ndim != 2 or points.shape[1] not in (2, 3) or points.dtype.kind not in "fiu":
-        raise UsageError(f"{source}: points have shape {points.shape} and type {points.dtype}, "
-                         "expected numbers of shape (n, 2) or (n, 3)")
+        raise UsageError(
+            f"{source}: points have shape {points.shape} and type {points.dtype}, "
+            "expected numbers of shape (n, 2) or (n, 3)"
+        )
     projection = project_to_plane(points)
-    return Triangulation(projection.xy, tris, lines if lines is not None else own_lines,
-                         projection.kind, ignored, source)
+    return Triangulation(
+        projection.xy, tris, lines if lines is not None else own_lines, projection.kind, ignored, source
+    )
 
 
 def _from_arrays(points, triangles, lines) -> Triangulation:
@@ -205,10 +224,15 @@ def _read_triangle_dict(d: Mapping):
     segments = d.get("segments")
     tris = np.asarray(d["triangles"])
     if tris.ndim == 2 and tris.shape[1] == 6:
-        raise ReadError("second-order triangles (6 nodes, Triangle's -o2): pass d['triangles'][:, :3] "
-                        "and the corner vertices")
-    return (d["vertices"], _index_array(tris, 3, "triangle"),
-            None if segments is None else _index_array(segments, 2, "segment"), {})
+        raise ReadError(
+            "second-order triangles (6 nodes, Triangle's -o2): pass d['triangles'][:, :3] and the corner vertices"
+        )
+    return (
+        d["vertices"],
+        _index_array(tris, 3, "triangle"),
+        None if segments is None else _index_array(segments, 2, "segment"),
+        {},
+    )
 
 
 def _read_scipy(d):
@@ -236,7 +260,7 @@ def _padded_blocks(flat, kind: str) -> dict[int, np.ndarray]:
         return {}
     k = int(flat[0])
     # One cell size throughout (all triangles, say): every header sits on the stride.
-    if k >= 1 and len(flat) % (k + 1) == 0 and (flat[::k + 1] == k).all():
+    if k >= 1 and len(flat) % (k + 1) == 0 and (flat[:: k + 1] == k).all():
         return {k: flat.reshape(-1, k + 1)[:, 1:]}
     cells: dict[int, list[np.ndarray]] = {}
     i = 0
@@ -244,7 +268,7 @@ def _padded_blocks(flat, kind: str) -> dict[int, np.ndarray]:
         k = int(flat[i])
         if k < 1 or i + 1 + k > len(flat):
             raise ReadError(f"{kind} connectivity is not VTK's padded [k, i1..ik, ...] at position {i}")
-        cells.setdefault(k, []).append(flat[i + 1:i + 1 + k])
+        cells.setdefault(k, []).append(flat[i + 1 : i + 1 + k])
         i += 1 + k
     return {k: np.stack(c) for k, c in cells.items()}
 
@@ -257,8 +281,10 @@ def _read_vtk_polydata(mesh):
             name = "quad" if k == 4 else "polygon"
             ignored[name] = ignored.get(name, 0) + len(cells)
     # A polyline of k points is its k - 1 consecutive segments.
-    segments = [np.stack([c[:, :-1].reshape(-1), c[:, 1:].reshape(-1)], axis=1)
-                for c in _padded_blocks(getattr(mesh, "lines", ()), "lines").values()]
+    segments = [
+        np.stack([c[:, :-1].reshape(-1), c[:, 1:].reshape(-1)], axis=1)
+        for c in _padded_blocks(getattr(mesh, "lines", ()), "lines").values()
+    ]
     for name, attribute in (("triangle_strip", "strips"), ("vertex", "verts")):
         count = sum(len(c) for c in _padded_blocks(getattr(mesh, attribute, ()), attribute).values())
         if count:

@@ -20,9 +20,9 @@ import numpy as np
 
 from .adapters import as_triangulation
 from .findings import ERROR, INFO, WARNING, Finding
-from .report import Report
 from .mesh import next_halfedge, prev_halfedge
 from .predicates import indiametral
+from .report import Report
 from .star import _angle_at, angle_excess_deg, edge_test
 from .validity import validate
 
@@ -121,8 +121,10 @@ def non_gabriel_boundary_edges(mesh, tolerance_deg: float | None = None) -> tupl
         a, b, c, angle = a[kept], b[kept], c[kept], angle[kept]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     order = np.lexsort((hi, lo))
-    rows = [{"edge": [i, j], "opposite": k, "angle_deg": x}
-            for i, j, k, x in zip(lo[order].tolist(), hi[order].tolist(), c[order].tolist(), angle[order].tolist())]
+    rows = [
+        {"edge": [i, j], "opposite": k, "angle_deg": x}
+        for i, j, k, x in zip(lo[order].tolist(), hi[order].tolist(), c[order].tolist(), angle[order].tolist())
+    ]
     return rows, len(e), tolerated
 
 
@@ -133,14 +135,22 @@ def record_coverage(report: Report, validation) -> None:
     report.duplicate_points = validation.duplicates.tolist()
     report.boundary_is_convex_hull = validation.boundary_is_convex_hull
     if len(validation.unused_points):
-        report.findings.append(Finding.make(
-            "unused_points", WARNING,
-            f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
-            vertices=validation.unused_points))
+        report.findings.append(
+            Finding.make(
+                "unused_points",
+                WARNING,
+                f"{len(validation.unused_points)} points are used by no triangle: the triangulation does not cover S",
+                vertices=validation.unused_points,
+            )
+        )
     if not validation.boundary_is_convex_hull:
-        report.findings.append(Finding.make(
-            "boundary_not_convex_hull", WARNING if report.mode == "delaunay" else INFO,
-            "the boundary is not the convex hull of the points (holes or concavities)"))
+        report.findings.append(
+            Finding.make(
+                "boundary_not_convex_hull",
+                WARNING if report.mode == "delaunay" else INFO,
+                "the boundary is not the convex hull of the points (holes or concavities)",
+            )
+        )
 
 
 def verify(
@@ -230,22 +240,29 @@ def verify(
     lines = np.zeros((0, 2), dtype=np.int64) if lines is None else np.asarray(lines, dtype=np.int64).reshape(-1, 2)
     n = len(points)
 
-    report = Report(file=file, points=n, triangles=len(triangles), mode=mode, projection=projection,
-                    tolerance_deg=tolerance_deg)
+    report = Report(
+        file=file, points=n, triangles=len(triangles), mode=mode, projection=projection, tolerance_deg=tolerance_deg
+    )
     if given.ignored_cells:
         report.findings.append(ignored_cells_finding(given.ignored_cells))
     if projection == "height_field":
-        report.findings.append(Finding.make(
-            "height_field", INFO, "3D height field (terrain): checked in its xy projection"))
+        report.findings.append(
+            Finding.make("height_field", INFO, "3D height field (terrain): checked in its xy projection")
+        )
 
     validation = validate(points, triangles, merge_duplicates=merge_duplicates, copy=False)  # only read
     report.findings.extend(validation.findings)
     if mode != "delaunay" and len(lines):
         bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))
         if len(bad):
-            report.findings.append(Finding.make(
-                "invalid_constraints", ERROR, f"{len(bad)} line cells use vertex ids outside [0, {n}) or repeat one",
-                count=len(bad)))
+            report.findings.append(
+                Finding.make(
+                    "invalid_constraints",
+                    ERROR,
+                    f"{len(bad)} line cells use vertex ids outside [0, {n}) or repeat one",
+                    count=len(bad),
+                )
+            )
     mesh = validation.mesh
     if mesh is None or any(f.severity == ERROR for f in report.findings):
         report.valid = False
@@ -269,10 +286,15 @@ def verify(
         report.constrained_edges = int(np.count_nonzero(constraint))
         if len(missing):
             report.missing_constraints = np.stack([missing // n, missing % n], axis=1).tolist()
-            report.findings.append(Finding.make(
-                "constraint_not_in_mesh", WARNING,
-                f"{len(missing)} constraint segments are not edges of the triangulation",
-                vertices=np.unique(report.missing_constraints), count=len(missing)))
+            report.findings.append(
+                Finding.make(
+                    "constraint_not_in_mesh",
+                    WARNING,
+                    f"{len(missing)} constraint segments are not edges of the triangulation",
+                    vertices=np.unique(report.missing_constraints),
+                    count=len(missing),
+                )
+            )
     report.interior_edges = int(np.count_nonzero(checked))
     report.cocircular_edges = int(np.count_nonzero(checked & (test.sign == 0)))
 
@@ -296,13 +318,21 @@ def verify(
         rows, report.boundary_edges, tolerated_gabriel = non_gabriel_boundary_edges(mesh, tolerance_deg)
         report.non_gabriel_boundary_edges = rows
         if tolerated_gabriel:
-            kinds = (f"non-Delaunay edges and {tolerated_gabriel} non-Gabriel boundary edges"
-                     if report.tolerated_edges else "non-Gabriel boundary edges")
+            kinds = (
+                f"non-Delaunay edges and {tolerated_gabriel} non-Gabriel boundary edges"
+                if report.tolerated_edges
+                else "non-Gabriel boundary edges"
+            )
             report.tolerated_edges += tolerated_gabriel
     if report.tolerated_edges:
-        report.findings.append(Finding.make(
-            "tolerated_edges", INFO, f"{report.tolerated_edges} {kinds} accepted within {tolerance_deg} degrees",
-            count=report.tolerated_edges))
+        report.findings.append(
+            Finding.make(
+                "tolerated_edges",
+                INFO,
+                f"{report.tolerated_edges} {kinds} accepted within {tolerance_deg} degrees",
+                count=report.tolerated_edges,
+            )
+        )
     report.delaunay = (
         not report.non_delaunay_edges
         and not report.non_gabriel_boundary_edges
@@ -314,9 +344,16 @@ def verify(
     return report
 
 
-def verify_file(path, *, mode: str = "delaunay", merge_duplicates: bool = False,
-                tolerance_deg: float | None = None, file_format: str | None = None,
-                conforming: bool = False, quality: dict | None = None) -> Report:
+def verify_file(
+    path,
+    *,
+    mode: str = "delaunay",
+    merge_duplicates: bool = False,
+    tolerance_deg: float | None = None,
+    file_format: str | None = None,
+    conforming: bool = False,
+    quality: dict | None = None,
+) -> Report:
     """Read a mesh file and :func:`verify` it.
 
     Parameters
@@ -345,8 +382,17 @@ def verify_file(path, *, mode: str = "delaunay", merge_duplicates: bool = False,
 
     data = read_mesh(path, file_format=file_format)
     projection = project_to_plane(data.points)
-    report = verify(projection.xy, data.triangles, data.lines, mode=mode, merge_duplicates=merge_duplicates,
-                    tolerance_deg=tolerance_deg, projection=projection.kind, file=str(path), conforming=conforming)
+    report = verify(
+        projection.xy,
+        data.triangles,
+        data.lines,
+        mode=mode,
+        merge_duplicates=merge_duplicates,
+        tolerance_deg=tolerance_deg,
+        projection=projection.kind,
+        file=str(path),
+        conforming=conforming,
+    )
     if data.ignored_cells:
         report.findings.insert(0, ignored_cells_finding(data.ignored_cells))
     if quality is not None and report.valid:
@@ -359,8 +405,12 @@ def verify_file(path, *, mode: str = "delaunay", merge_duplicates: bool = False,
 def ignored_cells_finding(counts: dict[str, int]) -> Finding:
     """The warning that cells other than triangles and lines were left out, by kind and count."""
     kinds = ", ".join(f"{count} {kind}" for kind, count in sorted(counts.items()))
-    return Finding.make("ignored_cells", WARNING, f"cells other than triangles and lines were ignored: {kinds}",
-                        count=sum(counts.values()))
+    return Finding.make(
+        "ignored_cells",
+        WARNING,
+        f"cells other than triangles and lines were ignored: {kinds}",
+        count=sum(counts.values()),
+    )
 
 
 def load_mesh(path, *, merge_duplicates: bool = False, file_format: str | None = None):

@@ -121,8 +121,14 @@ def _print_version(ctx, param, value):
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
-@click.option("--version", is_flag=True, expose_value=False, is_eager=True, callback=_print_version,
-              help="Show the versions of delcheck and its engine, and exit.")
+@click.option(
+    "--version",
+    is_flag=True,
+    expose_value=False,
+    is_eager=True,
+    callback=_print_version,
+    help="Show the versions of delcheck and its engine, and exit.",
+)
 def main() -> None:
     """Exact Delaunay checks and repairs of 2D triangle meshes.
 
@@ -132,12 +138,22 @@ def main() -> None:
     """
 
 
-_FORMAT = click.option("--format", "output_format", type=click.Choice(["text", "json"]), default="text",
-                       show_default=True, help="Report for people (text) or for scripts (one JSON object per file).")
+_FORMAT = click.option(
+    "--format",
+    "output_format",
+    type=click.Choice(["text", "json"]),
+    default="text",
+    show_default=True,
+    help="Report for people (text) or for scripts (one JSON object per file).",
+)
 _DEBUG = click.option("--debug", is_flag=True, help="Show the traceback of an unexpected error.")
-_INPUT_FORMAT = click.option("--input-format", metavar="FMT", default=None,
-                             help="meshio format name (or triangle), instead of guessing from the extension; "
-                                  "required for FILE - (standard input).")
+_INPUT_FORMAT = click.option(
+    "--input-format",
+    metavar="FMT",
+    default=None,
+    help="meshio format name (or triangle), instead of guessing from the extension; "
+    "required for FILE - (standard input).",
+)
 
 
 def _stdin_usage(paths, input_format) -> None:
@@ -146,8 +162,9 @@ def _stdin_usage(paths, input_format) -> None:
     if count > 1:
         raise click.UsageError("standard input (-) can be given once only")
     if count and input_format is None:
-        raise click.UsageError("FILE - reads standard input: give its format with --input-format "
-                               "(for example --input-format ply)")
+        raise click.UsageError(
+            "FILE - reads standard input: give its format with --input-format (for example --input-format ply)"
+        )
 
 
 @contextmanager
@@ -168,9 +185,16 @@ def _color_option(ctx, param, value):
     ctx.meta["delcheck.color"] = value
 
 
-_COLOR = click.option("--color", type=click.Choice(["auto", "always", "never"]), default="auto", show_default=True,
-                      expose_value=False, callback=_color_option, is_eager=True,
-                      help="Colour in text output: auto is on a terminal unless NO_COLOR is set.")
+_COLOR = click.option(
+    "--color",
+    type=click.Choice(["auto", "always", "never"]),
+    default="auto",
+    show_default=True,
+    expose_value=False,
+    callback=_color_option,
+    is_eager=True,
+    help="Colour in text output: auto is on a terminal unless NO_COLOR is set.",
+)
 
 
 def _default_format() -> str:
@@ -180,15 +204,29 @@ def _default_format() -> str:
 
 def _paper_options(command):
     """The readings of the seed paper's method (docs/paper.md), for --method paper only."""
-    for option in reversed([
-        click.option("--paper-radius", type=click.Choice(["printed", "prose", "all"]), default=None,
-                     help="Algorithm 1's radius: printed (with /2, the default), prose (without), all (S' = S)."),
-        click.option("--paper-step2", type=click.Choice(["gabriel", "printed"]), default=None,
-                     help="Algorithm 2's step 2: gabriel (midpoint of S_p and S'_i, the default) or printed "
-                          "(midpoint of S_p and S'_j, for all j != i)."),
-        click.option("--paper-hull", type=click.Choice(["tested", "excluded"]), default=None,
-                     help="excluded: the abstract's rule, no convex hull point in a star (their edges untested)."),
-    ]):
+    for option in reversed(
+        [
+            click.option(
+                "--paper-radius",
+                type=click.Choice(["printed", "prose", "all"]),
+                default=None,
+                help="Algorithm 1's radius: printed (with /2, the default), prose (without), all (S' = S).",
+            ),
+            click.option(
+                "--paper-step2",
+                type=click.Choice(["gabriel", "printed"]),
+                default=None,
+                help="Algorithm 2's step 2: gabriel (midpoint of S_p and S'_i, the default) or printed "
+                "(midpoint of S_p and S'_j, for all j != i).",
+            ),
+            click.option(
+                "--paper-hull",
+                type=click.Choice(["tested", "excluded"]),
+                default=None,
+                help="excluded: the abstract's rule, no convex hull point in a star (their edges untested).",
+            ),
+        ]
+    ):
         command = option(command)
     return command
 
@@ -203,44 +241,114 @@ def _paper_readings(method, paper_radius, paper_step2, paper_hull) -> dict:
 
 @main.command()
 @click.argument("files", nargs=-1, required=True, type=click.Path(dir_okay=True))
-@click.option("--constrained/--no-constrained", default=False,
-              help="Check for a constrained Delaunay triangulation of the mesh's own domain: "
-                   "boundary edges and line cells are fixed.")
-@click.option("--conforming/--no-conforming", default=False,
-              help="Stricter than --constrained, for finite-volume meshes: every interior edge, line cells "
-                   "included, locally Delaunay, and every boundary edge Gabriel.")
-@click.option("--merge-duplicates/--no-merge-duplicates", default=False,
-              help="Weld vertices with identical coordinates first (reported as a finding).")
-@click.option("--tolerance", "tolerance_deg", type=click.FloatRange(min=0.0), default=None, metavar="DEG",
-              help="Accept an edge whose opposite angles sum to at most 180 + DEG degrees. Exact by default.")
-@click.option("--min-angle", "min_angle_deg", type=click.FloatRange(0.0, 60.0, min_open=True), default=None,
-              metavar="DEG", help="Quality gate: every angle at least DEG degrees (exit 1 otherwise).")
-@click.option("--max-radius-edge-ratio", type=click.FloatRange(min=0.5, min_open=True), default=None,
-              metavar="R", help="Quality gate: every circumradius / shortest edge at most R (exit 1 otherwise).")
-@click.option("--quality", "show_quality", is_flag=True,
-              help="Report angles and radius-edge ratios (implied by a quality gate).")
-@click.option("--max-rows", type=click.IntRange(min=0), default=20, show_default=True,
-              help="Rows of the non-Delaunay edge table shown in text output (annotations in github output).")
-@click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
-              help="exact: the empty-circle test of every edge. paper: the seed paper's Algorithms 1-2 "
-                   "(by default a Gabriel test; see docs/paper.md and the --paper-* readings).")
+@click.option(
+    "--constrained/--no-constrained",
+    default=False,
+    help="Check for a constrained Delaunay triangulation of the mesh's own domain: "
+    "boundary edges and line cells are fixed.",
+)
+@click.option(
+    "--conforming/--no-conforming",
+    default=False,
+    help="Stricter than --constrained, for finite-volume meshes: every interior edge, line cells "
+    "included, locally Delaunay, and every boundary edge Gabriel.",
+)
+@click.option(
+    "--merge-duplicates/--no-merge-duplicates",
+    default=False,
+    help="Weld vertices with identical coordinates first (reported as a finding).",
+)
+@click.option(
+    "--tolerance",
+    "tolerance_deg",
+    type=click.FloatRange(min=0.0),
+    default=None,
+    metavar="DEG",
+    help="Accept an edge whose opposite angles sum to at most 180 + DEG degrees. Exact by default.",
+)
+@click.option(
+    "--min-angle",
+    "min_angle_deg",
+    type=click.FloatRange(0.0, 60.0, min_open=True),
+    default=None,
+    metavar="DEG",
+    help="Quality gate: every angle at least DEG degrees (exit 1 otherwise).",
+)
+@click.option(
+    "--max-radius-edge-ratio",
+    type=click.FloatRange(min=0.5, min_open=True),
+    default=None,
+    metavar="R",
+    help="Quality gate: every circumradius / shortest edge at most R (exit 1 otherwise).",
+)
+@click.option(
+    "--quality", "show_quality", is_flag=True, help="Report angles and radius-edge ratios (implied by a quality gate)."
+)
+@click.option(
+    "--max-rows",
+    type=click.IntRange(min=0),
+    default=20,
+    show_default=True,
+    help="Rows of the non-Delaunay edge table shown in text output (annotations in github output).",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["exact", "paper"]),
+    default="exact",
+    show_default=True,
+    help="exact: the empty-circle test of every edge. paper: the seed paper's Algorithms 1-2 "
+    "(by default a Gabriel test; see docs/paper.md and the --paper-* readings).",
+)
 @_paper_options
-@click.option("--format", "output_format", type=click.Choice(["text", "json", "github", "sarif", "junit"]),
-              default=None,
-              help="text for people (default; github when GITHUB_ACTIONS=true), json (one object per file), "
-                   "github (workflow annotations), sarif (SARIF 2.1.0) or junit (JUnit XML).")
-@click.option("--config", "config_path", type=click.Path(dir_okay=False), default=None, metavar="PATH",
-              help="Read settings from PATH instead of the delcheck.toml or pyproject.toml found upwards.")
+@click.option(
+    "--format",
+    "output_format",
+    type=click.Choice(["text", "json", "github", "sarif", "junit"]),
+    default=None,
+    help="text for people (default; github when GITHUB_ACTIONS=true), json (one object per file), "
+    "github (workflow annotations), sarif (SARIF 2.1.0) or junit (JUnit XML).",
+)
+@click.option(
+    "--config",
+    "config_path",
+    type=click.Path(dir_okay=False),
+    default=None,
+    metavar="PATH",
+    help="Read settings from PATH instead of the delcheck.toml or pyproject.toml found upwards.",
+)
 @click.option("--isolated", is_flag=True, help="Ignore every configuration file.")
-@click.option("-q", "--quiet", count=True,
-              help="Only the verdict line per file; -qq: nothing for a clean file (text and github output).")
+@click.option(
+    "-q",
+    "--quiet",
+    count=True,
+    help="Only the verdict line per file; -qq: nothing for a clean file (text and github output).",
+)
 @_COLOR
 @_INPUT_FORMAT
 @_DEBUG
 @click.pass_context
-def verify(ctx, files, constrained, conforming, merge_duplicates, tolerance_deg, min_angle_deg, max_radius_edge_ratio,
-           show_quality, max_rows, method, paper_radius, paper_step2, paper_hull, output_format, config_path, isolated,
-           quiet, input_format, debug):
+def verify(
+    ctx,
+    files,
+    constrained,
+    conforming,
+    merge_duplicates,
+    tolerance_deg,
+    min_angle_deg,
+    max_radius_edge_ratio,
+    show_quality,
+    max_rows,
+    method,
+    paper_radius,
+    paper_step2,
+    paper_hull,
+    output_format,
+    config_path,
+    isolated,
+    quiet,
+    input_format,
+    debug,
+):
     """Say exactly whether each FILE is a Delaunay triangulation.
 
     FILE is any mesh meshio reads (OBJ, PLY, OFF, VTK, MSH, ...), Triangle's
@@ -254,42 +362,77 @@ def verify(ctx, files, constrained, conforming, merge_duplicates, tolerance_deg,
     from .check import verify_file
     from .report import render_json, render_text
 
-    if method == "paper" and (constrained or conforming or tolerance_deg is not None or min_angle_deg is not None
-                              or max_radius_edge_ratio is not None or show_quality):
+    if method == "paper" and (
+        constrained
+        or conforming
+        or tolerance_deg is not None
+        or min_angle_deg is not None
+        or max_radius_edge_ratio is not None
+        or show_quality
+    ):
         raise click.UsageError("--method paper has no --constrained, --conforming, --tolerance or quality gates")
     if output_format is None:
         output_format = _default_format()
     config = _load_config(config_path, isolated)
-    given = {name: value for name, value in (
-        ("constrained", constrained), ("conforming", conforming), ("merge-duplicates", merge_duplicates),
-        ("tolerance", tolerance_deg), ("min-angle", min_angle_deg), ("max-radius-edge-ratio", max_radius_edge_ratio))
-        if ctx.get_parameter_source(_PARAMETER_OF[name]) not in _NOT_GIVEN}
+    given = {
+        name: value
+        for name, value in (
+            ("constrained", constrained),
+            ("conforming", conforming),
+            ("merge-duplicates", merge_duplicates),
+            ("tolerance", tolerance_deg),
+            ("min-angle", min_angle_deg),
+            ("max-radius-edge-ratio", max_radius_edge_ratio),
+        )
+        if ctx.get_parameter_source(_PARAMETER_OF[name]) not in _NOT_GIVEN
+    }
     readings = _paper_readings(method, paper_radius, paper_step2, paper_hull)
 
     def check(path):
         from .config import filter_findings
 
         settings = {**config.for_file(path), **given}
-        gates = {"min_angle_deg": settings.get("min-angle"),
-                 "max_radius_edge_ratio": settings.get("max-radius-edge-ratio")}
+        gates = {
+            "min_angle_deg": settings.get("min-angle"),
+            "max_radius_edge_ratio": settings.get("max-radius-edge-ratio"),
+        }
         quality = gates if show_quality or any(v is not None for v in gates.values()) else None
         with _readable(path, input_format) as readable:
             if method == "paper":
-                if (settings.get("constrained") or settings.get("conforming") or settings.get("tolerance") is not None
-                        or quality is not None):
-                    raise click.UsageError("--method paper has no constrained, conforming, tolerance or quality "
-                                           "gates (set in the configuration file)")
+                if (
+                    settings.get("constrained")
+                    or settings.get("conforming")
+                    or settings.get("tolerance") is not None
+                    or quality is not None
+                ):
+                    raise click.UsageError(
+                        "--method paper has no constrained, conforming, tolerance or quality "
+                        "gates (set in the configuration file)"
+                    )
                 from .paper import verify_paper_file
 
-                report = verify_paper_file(readable, merge_duplicates=settings.get("merge-duplicates", False),
-                                           file_format=input_format, **readings)
+                report = verify_paper_file(
+                    readable,
+                    merge_duplicates=settings.get("merge-duplicates", False),
+                    file_format=input_format,
+                    **readings,
+                )
             else:
-                mode = ("conforming" if settings.get("conforming") else
-                        "constrained" if settings.get("constrained") else "delaunay")
-                report = verify_file(readable, mode=mode,
-                                     merge_duplicates=settings.get("merge-duplicates", False),
-                                     tolerance_deg=settings.get("tolerance"), file_format=input_format,
-                                     quality=quality)
+                mode = (
+                    "conforming"
+                    if settings.get("conforming")
+                    else "constrained"
+                    if settings.get("constrained")
+                    else "delaunay"
+                )
+                report = verify_file(
+                    readable,
+                    mode=mode,
+                    merge_duplicates=settings.get("merge-duplicates", False),
+                    tolerance_deg=settings.get("tolerance"),
+                    file_format=input_format,
+                    quality=quality,
+                )
         report.file = str(path)
         if "select" in settings or "ignore" in settings:
             filter_findings(report, select=settings.get("select"), ignore=settings.get("ignore", ()))
@@ -300,7 +443,7 @@ def verify(ctx, files, constrained, conforming, merge_duplicates, tolerance_deg,
     outcomes: list = []
     console = None
     for path in files:
-        report, code, message = _run(path, debug, lambda: check(path))
+        report, code, message = _run(path, debug, lambda path=path: check(path))
         if report is None:
             outcomes.append(_file_error(path, message, code))
             if output_format == "json":
@@ -327,8 +470,14 @@ def verify(ctx, files, constrained, conforming, merge_duplicates, tolerance_deg,
 
 # Configuration and CI formats (docs/ci.md): the settings a flag overrides,
 # and the renderers of delcheck.reporters.
-_PARAMETER_OF = {"constrained": "constrained", "conforming": "conforming", "merge-duplicates": "merge_duplicates", "tolerance": "tolerance_deg",
-                 "min-angle": "min_angle_deg", "max-radius-edge-ratio": "max_radius_edge_ratio"}
+_PARAMETER_OF = {
+    "constrained": "constrained",
+    "conforming": "conforming",
+    "merge-duplicates": "merge_duplicates",
+    "tolerance": "tolerance_deg",
+    "min-angle": "min_angle_deg",
+    "max-radius-edge-ratio": "max_radius_edge_ratio",
+}
 _NOT_GIVEN = (click.core.ParameterSource.DEFAULT, click.core.ParameterSource.DEFAULT_MAP, None)
 
 
@@ -404,15 +553,21 @@ def _preload_kernels(paths, repair: bool = False) -> None:
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.argument("vertex", type=int)
 @click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
-@click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
-              help="paper: also the seed paper's run at VERTEX (S', r, what each step removed).")
+@click.option(
+    "--method",
+    type=click.Choice(["exact", "paper"]),
+    default="exact",
+    show_default=True,
+    help="paper: also the seed paper's run at VERTEX (S', r, what each step removed).",
+)
 @_paper_options
 @_FORMAT
 @_COLOR
 @_INPUT_FORMAT
 @_DEBUG
-def star(file, vertex, merge_duplicates, method, paper_radius, paper_step2, paper_hull, output_format,
-         input_format, debug):
+def star(
+    file, vertex, merge_duplicates, method, paper_radius, paper_step2, paper_hull, output_format, input_format, debug
+):
     """Show the star of VERTEX (0-based) in FILE: its link and the verdict on each edge.
 
     Exit codes as for verify: 0 when every edge of the star is Delaunay,
@@ -427,8 +582,9 @@ def star(file, vertex, merge_duplicates, method, paper_radius, paper_step2, pape
         if method == "paper":
             from .paper import inspect_paper_star_file
 
-            return inspect_paper_star_file(file, vertex, merge_duplicates=merge_duplicates,
-                                           file_format=input_format, **readings)
+            return inspect_paper_star_file(
+                file, vertex, merge_duplicates=merge_duplicates, file_format=input_format, **readings
+            )
         mesh, findings = load_mesh(file, merge_duplicates=merge_duplicates, file_format=input_format)
         if mesh is None:
             return None, findings
@@ -458,28 +614,78 @@ def star(file, vertex, merge_duplicates, method, paper_radius, paper_step2, pape
 @main.command()
 @click.argument("file", type=click.Path(dir_okay=False))
 @click.argument("out", type=click.Path(dir_okay=False))
-@click.option("--star", "star_vertex", type=int, default=None, metavar="V",
-              help="Highlight the star of vertex V (0-based), like the paper's Figure 2.")
+@click.option(
+    "--star",
+    "star_vertex",
+    type=int,
+    default=None,
+    metavar="V",
+    help="Highlight the star of vertex V (0-based), like the paper's Figure 2.",
+)
 @click.option("--repaired", is_flag=True, help="The input and its repair side by side, like Figure 4.")
 @click.option("--zoom", is_flag=True, help="Zoom to the non-Delaunay edges.")
-@click.option("--window", default=None, metavar="X0,Y0,X1,Y1", callback=lambda c, p, v: _numbers(v, 4, float, p),
-              help="Draw only this region, in full detail.")
-@click.option("--edge", default=None, metavar="I,J", callback=lambda c, p, v: _numbers(v, 2, int, p),
-              help="Centre on edge (I, J): its two triangles, the violated circumcircle, the angle excess.")
-@click.option("--aggregate/--no-aggregate", default=None,
-              help="Counts per cell instead of edges (default: when edges are too dense to tell apart).")
-@click.option("--method", type=click.Choice(["exact", "paper"]), default="exact", show_default=True,
-              help="Which check marks the edges in red.")
+@click.option(
+    "--window",
+    default=None,
+    metavar="X0,Y0,X1,Y1",
+    callback=lambda c, p, v: _numbers(v, 4, float, p),
+    help="Draw only this region, in full detail.",
+)
+@click.option(
+    "--edge",
+    default=None,
+    metavar="I,J",
+    callback=lambda c, p, v: _numbers(v, 2, int, p),
+    help="Centre on edge (I, J): its two triangles, the violated circumcircle, the angle excess.",
+)
+@click.option(
+    "--aggregate/--no-aggregate",
+    default=None,
+    help="Counts per cell instead of edges (default: when edges are too dense to tell apart).",
+)
+@click.option(
+    "--method",
+    type=click.Choice(["exact", "paper"]),
+    default="exact",
+    show_default=True,
+    help="Which check marks the edges in red.",
+)
 @click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
 @click.option("--title", default=None, help="A title for the figure.")
-@click.option("--min-angle", "min_angle_deg", type=click.FloatRange(0.0, 60.0, min_open=True), default=None,
-              metavar="DEG", help="Fill the triangles with an angle below DEG degrees in orange.")
-@click.option("--max-radius-edge-ratio", type=click.FloatRange(min=0.5, min_open=True), default=None,
-              metavar="R", help="Fill the triangles whose circumradius / shortest edge exceeds R in orange.")
+@click.option(
+    "--min-angle",
+    "min_angle_deg",
+    type=click.FloatRange(0.0, 60.0, min_open=True),
+    default=None,
+    metavar="DEG",
+    help="Fill the triangles with an angle below DEG degrees in orange.",
+)
+@click.option(
+    "--max-radius-edge-ratio",
+    type=click.FloatRange(min=0.5, min_open=True),
+    default=None,
+    metavar="R",
+    help="Fill the triangles whose circumradius / shortest edge exceeds R in orange.",
+)
 @_INPUT_FORMAT
 @_DEBUG
-def plot(file, out, star_vertex, repaired, zoom, window, edge, aggregate, method, merge_duplicates, title,
-         min_angle_deg, max_radius_edge_ratio, input_format, debug):
+def plot(
+    file,
+    out,
+    star_vertex,
+    repaired,
+    zoom,
+    window,
+    edge,
+    aggregate,
+    method,
+    merge_duplicates,
+    title,
+    min_angle_deg,
+    max_radius_edge_ratio,
+    input_format,
+    debug,
+):
     """Draw FILE to OUT (.png, .svg or .pdf) with its non-Delaunay edges in red.
 
     OUT ending in .html is an interactive report instead: one self-contained
@@ -493,10 +699,23 @@ def plot(file, out, star_vertex, repaired, zoom, window, edge, aggregate, method
     def job():
         from .plot import plot_file
 
-        return plot_file(file, out, star_vertex=star_vertex, repaired=repaired, zoom=zoom, method=method,
-                         merge_duplicates=merge_duplicates, file_format=input_format, title=title, window=window,
-                         edge=edge, aggregate=aggregate, rows=False, min_angle_deg=min_angle_deg,
-                         max_radius_edge_ratio=max_radius_edge_ratio)
+        return plot_file(
+            file,
+            out,
+            star_vertex=star_vertex,
+            repaired=repaired,
+            zoom=zoom,
+            method=method,
+            merge_duplicates=merge_duplicates,
+            file_format=input_format,
+            title=title,
+            window=window,
+            edge=edge,
+            aggregate=aggregate,
+            rows=False,
+            min_angle_deg=min_angle_deg,
+            max_radius_edge_ratio=max_radius_edge_ratio,
+        )
 
     result, code, _ = _run(file, debug, job)
     if result is None:
@@ -533,21 +752,39 @@ def _same_file(a, b) -> bool:
 @main.command()
 @click.argument("input_file", metavar="IN", type=click.Path(dir_okay=False))
 @click.argument("output_file", metavar="OUT", required=False, type=click.Path(dir_okay=False))
-@click.option("--constrained", is_flag=True,
-              help="Keep boundary edges and line cells: the constrained Delaunay triangulation of the domain.")
-@click.option("--rebuild", is_flag=True,
-              help="Ignore the connectivity and build the Delaunay triangulation from the points alone.")
+@click.option(
+    "--constrained",
+    is_flag=True,
+    help="Keep boundary edges and line cells: the constrained Delaunay triangulation of the domain.",
+)
+@click.option(
+    "--rebuild",
+    is_flag=True,
+    help="Ignore the connectivity and build the Delaunay triangulation from the points alone.",
+)
 @click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
 @click.option("--in-place", is_flag=True, help="Allow OUT to be IN (or omit OUT) and replace it atomically.")
 @click.option("--dry-run", is_flag=True, help="Repair and report, but write nothing.")
-@click.option("--mesh-format", metavar="FMT", default=None,
-              help="meshio format of OUT, instead of guessing from its extension.")
+@click.option(
+    "--mesh-format", metavar="FMT", default=None, help="meshio format of OUT, instead of guessing from its extension."
+)
 @_FORMAT
 @_COLOR
 @_INPUT_FORMAT
 @_DEBUG
-def repair(input_file, output_file, constrained, rebuild, merge_duplicates, in_place, dry_run, mesh_format,
-           output_format, input_format, debug):
+def repair(
+    input_file,
+    output_file,
+    constrained,
+    rebuild,
+    merge_duplicates,
+    in_place,
+    dry_run,
+    mesh_format,
+    output_format,
+    input_format,
+    debug,
+):
     """Flip IN to the exact Delaunay triangulation of its points and write it to OUT.
 
     Every vertex is kept in its order with its coordinates (z included) and
@@ -575,10 +812,15 @@ def repair(input_file, output_file, constrained, rebuild, merge_duplicates, in_p
         from .repair import repair_file
 
         with _progress(f"repairing {input_file}"), _readable(input_file, input_format, repair=True) as readable:
-            summary = repair_file(readable, None if dry_run else output_file,
-                                  mode="constrained" if constrained else "delaunay", rebuild=rebuild,
-                                  merge_duplicates=merge_duplicates, input_format=input_format,
-                                  output_format=mesh_format)
+            summary = repair_file(
+                readable,
+                None if dry_run else output_file,
+                mode="constrained" if constrained else "delaunay",
+                rebuild=rebuild,
+                merge_duplicates=merge_duplicates,
+                input_format=input_format,
+                output_format=mesh_format,
+            )
         summary["file"] = str(input_file)
         return summary
 

@@ -46,9 +46,7 @@ if sys.version_info >= (3, 11):
 else:  # Python 3.10 has no tomllib; tomli is the same parser (a dependency there only)
     import tomli as tomllib
 
-__all__ = ["Config", "ConfigError", "find_config", "load_config", "KEYS",
-           "filter_findings"]
-
+__all__ = ["Config", "ConfigError", "find_config", "load_config", "KEYS", "filter_findings"]
 
 
 class ConfigError(UsageError):
@@ -71,6 +69,7 @@ def _number(low: float, high: float | None = None, *, low_open: bool = False):
             bounds = f"{'>' if low_open else '>='} {low:g}" + ("" if high is None else f" and <= {high:g}")
             raise ValueError(f"must be a number {bounds}")
         return value
+
     return check
 
 
@@ -141,8 +140,10 @@ def _validated(table: dict, where: str, path: Path, *, allow_per_file: bool) -> 
         if key == "per-file" and allow_per_file:
             continue
         if key not in KEYS:
-            raise ConfigError(f"{path}: {where} unknown key {key!r} (known: {', '.join(KEYS)}"
-                              + (", per-file)" if allow_per_file else ")"))
+            raise ConfigError(
+                f"{path}: {where} unknown key {key!r} (known: {', '.join(KEYS)}"
+                + (", per-file)" if allow_per_file else ")")
+            )
         try:
             out[key] = KEYS[key](value)
         except ValueError as exc:
@@ -225,5 +226,4 @@ def filter_findings(report, *, select=None, ignore=()) -> None:
     Only what is reported changes: ``report.valid`` and ``report.delaunay``,
     hence the exit code, stay as the checks decided.
     """
-    report.findings = [f for f in report.findings
-                       if (select is None or f.code in select) and f.code not in ignore]
+    report.findings = [f for f in report.findings if (select is None or f.code in select) and f.code not in ignore]

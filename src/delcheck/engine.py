@@ -161,6 +161,9 @@ def engine_versions() -> list[str]:
         state = "compiled (the C extension delcheck._core)"
     lines = [f"numpy {version('numpy')}", f"engine: {state}"]
     numba = version("numba")
-    lines.append(f"numba {numba} (repair's kernels on the numpy engine)" if numba
-                 else "numba not installed (repair on the numpy engine needs it: pip install 'delcheck[numba]')")
+    lines.append(
+        f"numba {numba} (repair's kernels on the numpy engine)"
+        if numba
+        else "numba not installed (repair on the numpy engine needs it: pip install 'delcheck[numba]')"
+    )
     return lines

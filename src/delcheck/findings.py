@@ -56,7 +56,7 @@ class Finding:
     count: int = 0
 
     @classmethod
-    def make(cls, code: str, severity: str, message: str, *, vertices=(), triangles=(), count=None) -> "Finding":
+    def make(cls, code: str, severity: str, message: str, *, vertices=(), triangles=(), count=None) -> Finding:
         """Build a finding from any integer arrays of ids.
 
         >>> Finding.make("unused_points", "warning", "2 points unused", vertices=[4, 7]).count

@@ -57,8 +57,7 @@ def _boundary_edges(triangles: np.ndarray, n: int) -> np.ndarray:
     return rows
 
 
-def report_payload(points, triangles, report, *, lines=None, repaired_triangles=None, title=None,
-                   method="exact"):
+def report_payload(points, triangles, report, *, lines=None, repaired_triangles=None, title=None, method="exact"):
     """What the page needs: a JSON-able description and named little-endian arrays.
 
     Parameters
@@ -116,8 +115,11 @@ def report_payload(points, triangles, report, *, lines=None, repaired_triangles=
     # About one point per cell (a million points: 1000 x 1000 cells), so that far out a cell is a pixel or so.
     shape = grid_shape(bounds, int(np.clip(np.sqrt(n), 64, DENSITY_CELLS)))
     mesh_density = cell_counts(xy, bounds, shape)
-    bad_density = cell_counts(edge_midpoints(xy, bad[:, 0], bad[:, 1]), bounds, shape) if len(bad) else \
-        np.zeros(shape, dtype=np.int64)
+    bad_density = (
+        cell_counts(edge_midpoints(xy, bad[:, 0], bad[:, 1]), bounds, shape)
+        if len(bad)
+        else np.zeros(shape, dtype=np.int64)
+    )
 
     blobs = {
         "points": xy.reshape(-1),
@@ -127,14 +129,25 @@ def report_payload(points, triangles, report, *, lines=None, repaired_triangles=
         "boundary": _u32(_boundary_edges(tris, n)) if len(tris) else _u32([]),
         "constraints": _u32(_in_range(lines, n)),
         "unused": _u32(report.unused_points),
-        "repaired": _u32(_new_edges(tris, np.asarray(repaired_triangles, dtype=np.int64).reshape(-1, 3), n)
-                         if repaired_triangles is not None else []),
+        "repaired": _u32(
+            _new_edges(tris, np.asarray(repaired_triangles, dtype=np.int64).reshape(-1, 3), n)
+            if repaired_triangles is not None
+            else []
+        ),
         "density_mesh": np.minimum(mesh_density, 65535).astype("<u2").reshape(-1),
         "density_bad": np.minimum(bad_density, 65535).astype("<u2").reshape(-1),
     }
-    findings = [{"code": f.code, "severity": f.severity, "message": f.message, "count": f.count,
-                 "vertices": f.vertices[:_FINDING_IDS], "triangles": f.triangles[:_FINDING_IDS]}
-                for f in report.findings]
+    findings = [
+        {
+            "code": f.code,
+            "severity": f.severity,
+            "message": f.message,
+            "count": f.count,
+            "vertices": f.vertices[:_FINDING_IDS],
+            "triangles": f.triangles[:_FINDING_IDS],
+        }
+        for f in report.findings
+    ]
     if not report.valid:
         verdict = "not a valid triangulation"
     elif report.delaunay:
@@ -170,15 +183,17 @@ def render_report(meta: dict, blobs: dict) -> bytes:
     parts = []
     for name, array in blobs.items():
         data = base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
-        parts.append(f'<script type="application/octet-stream" id="blob-{name}" '
-                     f'data-dtype="{array.dtype.str}">{data}</script>')
+        parts.append(
+            f'<script type="application/octet-stream" id="blob-{name}" data-dtype="{array.dtype.str}">{data}</script>'
+        )
     head, rest = page.split("/*DELCHECK_META*/", 1)
     middle, tail = rest.split("<!--DELCHECK_BLOBS-->", 1)
     return (head + meta_json + middle + "\n".join(parts) + tail).encode("utf-8")
 
 
-def write_report(out_path, points, triangles, report, *, lines=None, repaired_triangles=None, title=None,
-                 method="exact") -> Path:
+def write_report(
+    out_path, points, triangles, report, *, lines=None, repaired_triangles=None, title=None, method="exact"
+) -> Path:
     """Write the interactive report of a checked mesh to one HTML file, atomically.
 
     Parameters
@@ -206,6 +221,9 @@ def write_report(out_path, points, triangles, report, *, lines=None, repaired_tr
     out = Path(out_path)
     if out.suffix.lower() not in (".html", ".htm"):
         raise UsageError(f"an HTML report needs a .html name, not {str(out)!r}")
-    page = render_report(*report_payload(points, triangles, report, lines=lines,
-                                         repaired_triangles=repaired_triangles, title=title, method=method))
+    page = render_report(
+        *report_payload(
+            points, triangles, report, lines=lines, repaired_triangles=repaired_triangles, title=title, method=method
+        )
+    )
     return write_atomic(out, lambda handle: handle.write(page))

@@ -44,9 +44,10 @@ import sys
 import tempfile
 import threading
 import warnings
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, BinaryIO, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
@@ -57,8 +58,16 @@ from delcheck.formats import gmsh as _gmsh
 if TYPE_CHECKING:  # pragma: no cover
     import meshio
 
-__all__ = ["MeshData", "Projection", "read_mesh", "write_mesh", "StagedWrite", "project_to_plane", "STDIN",
-           "stdin_file"]
+__all__ = [
+    "MeshData",
+    "Projection",
+    "read_mesh",
+    "write_mesh",
+    "StagedWrite",
+    "project_to_plane",
+    "STDIN",
+    "stdin_file",
+]
 
 #: The FILE argument that means standard input.
 STDIN = "-"
@@ -305,9 +314,16 @@ class _GuardedText(_EofCounter, io.TextIOWrapper):
         return data if size == 0 else self._count(data)
 
 
-def _guarded_open(file: Any, mode: str = "r", buffering: int = -1, encoding: str | None = None,
-                  errors: str | None = None, newline: str | None = None, closefd: bool = True,
-                  opener: Any = None) -> Any:
+def _guarded_open(
+    file: Any,
+    mode: str = "r",
+    buffering: int = -1,
+    encoding: str | None = None,
+    errors: str | None = None,
+    newline: str | None = None,
+    closefd: bool = True,
+    opener: Any = None,
+) -> Any:
     """:func:`open` for meshio's readers: read-only opens of paths get guarded files."""
     if any(c in mode for c in "wax+") or isinstance(file, int):
         return builtins.open(file, mode, buffering, encoding, errors, newline, closefd, opener)
@@ -340,7 +356,9 @@ _MISSING = object()
 
 
 def _meshio_modules() -> list[Any]:
-    return [m for name, m in list(sys.modules.items()) if m is not None and (name == "meshio" or name.startswith("meshio."))]
+    return [
+        m for name, m in list(sys.modules.items()) if m is not None and (name == "meshio" or name.startswith("meshio."))
+    ]
 
 
 @contextlib.contextmanager
@@ -633,8 +651,10 @@ def stdin_file(stream: BinaryIO, file_format: str) -> Iterator[Path]:
         a stream that is a terminal, or a copy that fails (disk full).
     """
     if file_format == _TRIANGLE:
-        raise ReadError("Triangle's format is several files (.node, .ele, .poly) and cannot come on one stream: "
-                        "give the .ele's path")
+        raise ReadError(
+            "Triangle's format is several files (.node, .ele, .poly) and cannot come on one stream: "
+            "give the .ele's path"
+        )
     with contextlib.suppress(AttributeError, ValueError, OSError):
         if stream.isatty():
             raise ReadError("standard input is a terminal: pipe a mesh into it (cat mesh.ply | delcheck ...)")
@@ -672,7 +692,9 @@ def _write_format(path: Path, file_format: str | None) -> str:
         ext, found = _extension_formats(path)
         found = [f for f in found if f in writers]
         if not found:
-            raise WriteError(f"unknown output format for extension {ext!r}" if ext else "no file extension to tell the output format")
+            raise WriteError(
+                f"unknown output format for extension {ext!r}" if ext else "no file extension to tell the output format"
+            )
         fmt = found[0]
     if fmt not in writers:
         raise WriteError(f"unknown output format {fmt!r}")
@@ -738,8 +760,13 @@ def _check_written(tmp: Path, fmt: str, points: np.ndarray, triangles: np.ndarra
     d = points.shape[1]
     got, want = back.points, points
     if fmt in _EXACT_READBACK and not (fmt == "vtu" and not binary):
-        same = (got.shape[0] == len(want) and got.shape[1] >= d and _same_floats(got[:, :d], want)
-                and not got[:, d:].any() and np.array_equal(back.triangles, triangles))
+        same = (
+            got.shape[0] == len(want)
+            and got.shape[1] >= d
+            and _same_floats(got[:, :d], want)
+            and not got[:, d:].any()
+            and np.array_equal(back.triangles, triangles)
+        )
     else:
         same = len(back.triangles) == len(triangles)
         if same and back.triangles.size and int(back.triangles.max()) < len(got) and back.triangles.min() >= 0:
@@ -747,12 +774,21 @@ def _check_written(tmp: Path, fmt: str, points: np.ndarray, triangles: np.ndarra
             with np.errstate(all="ignore"):
                 same = bool(np.allclose(a, b, rtol=1e-6, atol=0.0, equal_nan=True))
     if not same:
-        raise InternalError(f"the {fmt} file written does not read back as the mesh meant "
-                            f"({len(back.points)} points, {len(back.triangles)} triangles read back)")
+        raise InternalError(
+            f"the {fmt} file written does not read back as the mesh meant "
+            f"({len(back.points)} points, {len(back.triangles)} triangles read back)"
+        )
 
 
-def _write_fast(tmp: Path, fmt: str, pts: np.ndarray, blocks: list[tuple[str, np.ndarray]],
-                pdata: dict[str, np.ndarray], cell_data: dict[str, list[np.ndarray]], binary: bool) -> bool:
+def _write_fast(
+    tmp: Path,
+    fmt: str,
+    pts: np.ndarray,
+    blocks: list[tuple[str, np.ndarray]],
+    pdata: dict[str, np.ndarray],
+    cell_data: dict[str, list[np.ndarray]],
+    binary: bool,
+) -> bool:
     """Write with :func:`delcheck.formats.write` (OBJ, OFF, PLY) if it takes this data; False: use meshio.
 
     The fast writers produce meshio's bytes (but for the comment line), which
@@ -932,15 +968,26 @@ def write_mesh(
     return None
 
 
-def _write_triangle(target: Path, pts: np.ndarray, tris: np.ndarray, pdata: dict, cdata: dict,
-                    lines: np.ndarray | None, line_data: Mapping[str, np.ndarray] | None,
-                    commit: bool) -> StagedWrite | None:
+def _write_triangle(
+    target: Path,
+    pts: np.ndarray,
+    tris: np.ndarray,
+    pdata: dict,
+    cdata: dict,
+    lines: np.ndarray | None,
+    line_data: Mapping[str, np.ndarray] | None,
+    commit: bool,
+) -> StagedWrite | None:
     """Triangle's ``.node``, ``.ele`` (and ``.poly``) under temporary names beside the targets, then renamed."""
     from delcheck.formats import triangle
 
     segments = np.zeros((0, 2), dtype=np.int64) if lines is None else np.asarray(lines).reshape(-1, 2)
     ldata = {str(k): np.asarray(v) for k, v in (line_data or {}).items()}
-    targets = {".node": triangle.companion(target, ".node"), ".ele": target, ".poly": triangle.companion(target, ".poly")}
+    targets = {
+        ".node": triangle.companion(target, ".node"),
+        ".ele": target,
+        ".poly": triangle.companion(target, ".poly"),
+    }
     if not len(segments) and not targets[".poly"].exists():
         del targets[".poly"]
     for path in targets.values():
@@ -969,8 +1016,9 @@ def _write_triangle(target: Path, pts: np.ndarray, tris: np.ndarray, pdata: dict
         except (Exception, SystemExit) as exc:
             raise WriteError(f"cannot write triangle: {_one_line(exc)}") from None
         # The .ele goes last: it names the others, so a reader never finds a new .ele with old companions.
-        staged = StagedWrite(temps[".ele"], targets[".ele"],
-                             others=[(temps[ext], targets[ext]) for ext in temps if ext != ".ele"])
+        staged = StagedWrite(
+            temps[".ele"], targets[".ele"], others=[(temps[ext], targets[ext]) for ext in temps if ext != ".ele"]
+        )
     except BaseException:
         for tmp in temps.values():
             with contextlib.suppress(OSError):

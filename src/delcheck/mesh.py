@@ -18,22 +18,80 @@ array([1, 2, 0, 4, 5, 3])
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import overload
 
 import numpy as np
 
-__all__ = ["Mesh", "HalfedgePairing", "next_halfedge", "prev_halfedge", "pair_halfedges", "edge_endpoints"]
+__all__ = [
+    "Mesh",
+    "HalfedgePairing",
+    "next_halfedge",
+    "prev_halfedge",
+    "pair_halfedges",
+    "edge_endpoints",
+    "duplicate_groups",
+]
 
 
-def next_halfedge(e: np.ndarray | int) -> np.ndarray:
-    """The next half-edge inside the same triangle (counter-clockwise)."""
+@overload
+def next_halfedge(e: int) -> int: ...
+@overload
+def next_halfedge(e: np.ndarray) -> np.ndarray: ...
+def next_halfedge(e):
+    """The next half-edge inside the same triangle (counter-clockwise): an int for an int.
+
+    >>> next_halfedge(5), prev_halfedge(3)
+    (3, 5)
+    """
+    if isinstance(e, (int, np.integer)):
+        return e - 2 if e % 3 == 2 else e + 1
     e = np.asarray(e)
     return np.where(e % 3 == 2, e - 2, e + 1)
 
 
-def prev_halfedge(e: np.ndarray | int) -> np.ndarray:
-    """The previous half-edge inside the same triangle."""
+@overload
+def prev_halfedge(e: int) -> int: ...
+@overload
+def prev_halfedge(e: np.ndarray) -> np.ndarray: ...
+def prev_halfedge(e):
+    """The previous half-edge inside the same triangle: an int for an int."""
+    if isinstance(e, (int, np.integer)):
+        return e + 2 if e % 3 == 0 else e - 1
     e = np.asarray(e)
     return np.where(e % 3 == 0, e + 2, e - 1)
+
+
+def duplicate_groups(points: np.ndarray) -> np.ndarray:
+    """Map each vertex to the lowest-numbered vertex with identical coordinates.
+
+    Coordinates are compared with ``==``: ``-0.0`` equals ``0.0``, and a NaN
+    equals nothing, so a vertex with a NaN coordinate is its own group.
+
+    >>> duplicate_groups(np.array([[0.0, 1.0], [2.0, 3.0], [0.0, 1.0]]))
+    array([0, 1, 0])
+    """
+    n = len(points)
+    # Most point sets have distinct x coordinates: one float sort proves it.
+    xs = np.sort(points[:, 0])
+    if not (xs[1:] == xs[:-1]).any():
+        return np.arange(n)
+    # Grids repeat x but not (x, y): one sort of a 64-bit mix of both proves
+    # that (distinct mixes are distinct points; -0.0 counts as 0.0, as in ==).
+    # Equal mixes, duplicates or a collision, take the exact path below.
+    with np.errstate(over="ignore"):
+        bx = (points[:, 0] + 0.0).view(np.uint64)
+        by = (points[:, 1] + 0.0).view(np.uint64)
+        mix = np.sort(bx * np.uint64(0x9E3779B97F4A7C15) ^ (by * np.uint64(0xC2B2AE3D27D4EB4F) >> np.uint64(7)) ^ by)
+    if not (mix[1:] == mix[:-1]).any():
+        return np.arange(n)
+    order = np.lexsort((np.arange(n), points[:, 1], points[:, 0]))
+    sp = points[order]
+    new_group = np.r_[True, (sp[1:] != sp[:-1]).any(axis=1)]
+    group_id = np.cumsum(new_group) - 1
+    representative = order[np.flatnonzero(new_group)][group_id]
+    vertex_map = np.empty(n, dtype=np.int64)
+    vertex_map[order] = representative
+    return vertex_map
 
 
 def edge_endpoints(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -130,7 +188,7 @@ class Mesh:
     halfedges: np.ndarray
 
     @classmethod
-    def from_triangles(cls, points: np.ndarray, triangles: np.ndarray) -> "Mesh":
+    def from_triangles(cls, points: np.ndarray, triangles: np.ndarray) -> Mesh:
         """Build the half-edge twins of counter-clockwise, manifold ``triangles``."""
         points = np.asarray(points, dtype=np.float64)
         triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)

@@ -113,20 +113,33 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cmp_to_key
 
 import numpy as np
 
+from .check import edge_midpoints, record_coverage
 from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import next_halfedge, prev_halfedge
 from .predicates import compare_lengths, indiametral, indiametral_scalar, orient2d, orient2d_scalar
 from .report import Report
-from .check import edge_midpoints, record_coverage
 from .validity import convex_hull, validate
 
-__all__ = ["verify_paper", "verify_paper_file", "paper_star", "paper_stars", "neighbour_step", "inspect_paper_star",
-           "inspect_paper_star_file", "PaperStar", "NeighbourStep", "METHOD_CODE", "RADII", "STEP2", "HULL"]
+__all__ = [
+    "verify_paper",
+    "verify_paper_file",
+    "paper_star",
+    "paper_stars",
+    "neighbour_step",
+    "inspect_paper_star",
+    "inspect_paper_star_file",
+    "PaperStar",
+    "NeighbourStep",
+    "METHOD_CODE",
+    "RADII",
+    "STEP2",
+    "HULL",
+]
 
 METHOD_CODE = "method_paper"
 
@@ -251,8 +264,9 @@ class _Context:
         # Steps 1-2: the extreme points of least and greatest y (lowest id on a tie).
         self.ymin, self.ymax = int(self.active[np.argmin(y)]), int(self.active[np.argmax(y)])
         self.radius, self.step2, self.hull = radius, step2, hull
-        self.hull_mask = (_hull_points(self.pts, self.active) if hull == "excluded"
-                          else np.zeros(len(self.pts), dtype=bool))
+        self.hull_mask = (
+            _hull_points(self.pts, self.active) if hull == "excluded" else np.zeros(len(self.pts), dtype=bool)
+        )
 
 
 def _star(ctx: _Context, p: int) -> PaperStar:
@@ -310,8 +324,15 @@ def _star(ctx: _Context, p: int) -> PaperStar:
     return PaperStar(int(p), radius, np.sort(cand).astype(np.int64), kept, after3, star, ctx.step2, hull_point)
 
 
-def paper_star(points: np.ndarray, vertex: int, *, active: np.ndarray | None = None,
-               radius: str = "printed", step2: str = "gabriel", hull: str = "tested") -> PaperStar:
+def paper_star(
+    points: np.ndarray,
+    vertex: int,
+    *,
+    active: np.ndarray | None = None,
+    radius: str = "printed",
+    step2: str = "gabriel",
+    hull: str = "tested",
+) -> PaperStar:
     """Run Algorithms 1 and 2 of the paper for one vertex ``S_p``.
 
     Parameters
@@ -359,8 +380,15 @@ def paper_star(points: np.ndarray, vertex: int, *, active: np.ndarray | None = N
     return _star(_Context(points, active, radius, step2, hull), int(vertex))
 
 
-def paper_stars(points: np.ndarray, vertices=None, *, active: np.ndarray | None = None,
-                radius: str = "printed", step2: str = "gabriel", hull: str = "tested") -> dict[int, PaperStar]:
+def paper_stars(
+    points: np.ndarray,
+    vertices=None,
+    *,
+    active: np.ndarray | None = None,
+    radius: str = "printed",
+    step2: str = "gabriel",
+    hull: str = "tested",
+) -> dict[int, PaperStar]:
     """:func:`paper_star` of many vertices (default: all of ``active``), by vertex id."""
     ctx = _Context(points, active, radius, step2, hull)
     vertices = ctx.active if vertices is None else np.asarray(vertices, dtype=np.int64)
@@ -396,8 +424,16 @@ class NeighbourStep:
     corrected: list
 
 
-def neighbour_step(points: np.ndarray, triangles: np.ndarray, vertex: int, *, active: np.ndarray | None = None,
-                   radius: str = "printed", step2: str = "gabriel", hull: str = "tested") -> NeighbourStep:
+def neighbour_step(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    vertex: int,
+    *,
+    active: np.ndarray | None = None,
+    radius: str = "printed",
+    step2: str = "gabriel",
+    hull: str = "tested",
+) -> NeighbourStep:
     """Section 4's neighbour step: Algorithm 1 at the neighbours of ``S_p``'s Delaunay edges.
 
     The paper: "Figure 3 shows the result of verifying Delaunay edge
@@ -552,13 +588,17 @@ def verify_paper(
     n = len(points)
     report = Report(file=file, points=n, triangles=len(triangles), mode="delaunay", projection=projection)
     if projection == "height_field":
-        report.findings.append(Finding.make(
-            "height_field", INFO, "3D height field (terrain): checked in its xy projection"))
+        report.findings.append(
+            Finding.make("height_field", INFO, "3D height field (terrain): checked in its xy projection")
+        )
     validation = validate(points, triangles, merge_duplicates=merge_duplicates)
     report.findings.extend(validation.findings)
-    marker = Finding.make(METHOD_CODE, INFO,
-                          f"checked with the seed paper's Algorithms 1 and 2 (radius {radius!r}, step 2 {step2!r}, "
-                          f"hull {hull!r}; not the exact empty-circle test): see docs/paper.md")
+    marker = Finding.make(
+        METHOD_CODE,
+        INFO,
+        f"checked with the seed paper's Algorithms 1 and 2 (radius {radius!r}, step 2 {step2!r}, "
+        f"hull {hull!r}; not the exact empty-circle test): see docs/paper.md",
+    )
     mesh = validation.mesh
     if mesh is None or any(f.severity == ERROR for f in report.findings):
         report.findings.append(marker)
@@ -596,37 +636,58 @@ def verify_paper(
     locations = edge_midpoints(pts, lo[idx], hi[idx]).tolist()
     for k, x, loc in zip(idx.tolist(), excess.tolist(), locations):
         opp = sorted((int(c[k]), int(d[k]))) if interior[k] else [int(c[k])]
-        rows.append({"edge": [int(lo[k]), int(hi[k])], "opposite": opp, "angle_excess_deg": float(x),
-                     "location": loc})
+        rows.append({"edge": [int(lo[k]), int(hi[k])], "opposite": opp, "angle_excess_deg": float(x), "location": loc})
     report.non_delaunay_edges = rows
 
     boundary_flagged = int(np.count_nonzero(flagged & ~interior))
     if boundary_flagged:
-        report.findings.append(Finding.make(
-            "paper_boundary_edges", INFO,
-            f"{boundary_flagged} of the flagged edges are boundary edges (the exact test never rejects one)",
-            count=boundary_flagged))
+        report.findings.append(
+            Finding.make(
+                "paper_boundary_edges",
+                INFO,
+                f"{boundary_flagged} of the flagged edges are boundary edges (the exact test never rejects one)",
+                count=boundary_flagged,
+            )
+        )
     if hull == "excluded":
         n_untested = int(np.count_nonzero(untested))
-        report.findings.append(Finding.make(
-            "paper_hull_rule", INFO,
-            f"{n_untested} edges touch a point of the convex hull and were not tested (the abstract's hull rule: "
-            f"{int(np.count_nonzero(untested & interior))} interior, {int(np.count_nonzero(untested & ~interior))} "
-            "boundary)", vertices=np.flatnonzero(ctx.hull_mask), count=n_untested))
+        report.findings.append(
+            Finding.make(
+                "paper_hull_rule",
+                INFO,
+                f"{n_untested} edges touch a point of the convex hull and were not tested (the abstract's hull rule: "
+                f"{int(np.count_nonzero(untested & interior))} interior, {int(np.count_nonzero(untested & ~interior))} "
+                "boundary)",
+                vertices=np.flatnonzero(ctx.hull_mask),
+                count=n_untested,
+            )
+        )
     missing = sorted(returned - mesh_keys)
     if missing:
-        report.findings.append(Finding.make(
-            "paper_missing_edges", INFO,
-            f"{len(missing)} edges returned by getStar are not edges of the mesh",
-            vertices=np.unique(np.array(missing, dtype=np.int64)), count=len(missing)))
+        report.findings.append(
+            Finding.make(
+                "paper_missing_edges",
+                INFO,
+                f"{len(missing)} edges returned by getStar are not edges of the mesh",
+                vertices=np.unique(np.array(missing, dtype=np.int64)),
+                count=len(missing),
+            )
+        )
     report.findings.append(marker)
     report.delaunay = not rows and not report.unused_points and report.boundary_is_convex_hull
     report.seconds = time.perf_counter() - started
     return report
 
 
-def verify_paper_file(path, *, merge_duplicates: bool = False, file_format: str | None = None,
-                      radius: str = "printed", step2: str = "gabriel", hull: str = "tested") -> Report:
+def verify_paper_file(
+    path,
+    *,
+    merge_duplicates: bool = False,
+    file_format: str | None = None,
+    radius: str = "printed",
+    step2: str = "gabriel",
+    hull: str = "tested",
+) -> Report:
     """Read a mesh file and check it with :func:`verify_paper`.
 
     The counterpart of :func:`delcheck.check.verify_file` (``--method paper``
@@ -644,13 +705,27 @@ def verify_paper_file(path, *, merge_duplicates: bool = False, file_format: str 
 
     data = read_mesh(path, file_format=file_format)
     projection = project_to_plane(data.points)
-    report = verify_paper(projection.xy, data.triangles, file=str(path), projection=projection.kind,
-                          merge_duplicates=merge_duplicates, radius=radius, step2=step2, hull=hull)
+    report = verify_paper(
+        projection.xy,
+        data.triangles,
+        file=str(path),
+        projection=projection.kind,
+        merge_duplicates=merge_duplicates,
+        radius=radius,
+        step2=step2,
+        hull=hull,
+    )
     if data.ignored_cells:
         kinds = ", ".join(f"{count} {kind}" for kind, count in sorted(data.ignored_cells.items()))
-        report.findings.insert(0, Finding.make(
-            "ignored_cells", WARNING, f"cells other than triangles and lines were ignored: {kinds}",
-            count=sum(data.ignored_cells.values())))
+        report.findings.insert(
+            0,
+            Finding.make(
+                "ignored_cells",
+                WARNING,
+                f"cells other than triangles and lines were ignored: {kinds}",
+                count=sum(data.ignored_cells.values()),
+            ),
+        )
     return report
 
 
@@ -671,8 +746,16 @@ def _fate(s: PaperStar, w: int) -> str:
     return "hull rule"
 
 
-def inspect_paper_star(points: np.ndarray, triangles: np.ndarray, vertex: int, *, merge_duplicates: bool = False,
-                       radius: str = "printed", step2: str = "gabriel", hull: str = "tested"):
+def inspect_paper_star(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    vertex: int,
+    *,
+    merge_duplicates: bool = False,
+    radius: str = "printed",
+    step2: str = "gabriel",
+    hull: str = "tested",
+):
     """One vertex's run of Algorithms 1 and 2 beside the exact verdicts on its star.
 
     Parameters
@@ -727,14 +810,20 @@ def inspect_paper_star(points: np.ndarray, triangles: np.ndarray, vertex: int, *
     own = _star(ctx, p)
     cand = set(own.candidates.tolist())
     info.update(
-        method="paper", radius_reading=radius, step2=step2, hull=hull,
+        method="paper",
+        radius_reading=radius,
+        step2=step2,
+        hull=hull,
         radius=own.radius if math.isfinite(own.radius) else None,
-        candidates=own.candidates.tolist(), outside_radius=int(len(active) - 1 - len(cand)),
+        candidates=own.candidates.tolist(),
+        outside_radius=int(len(active) - 1 - len(cand)),
         removed_by_radius=[w for w in info["link"] if w not in cand],
         removed_by_step2=sorted(cand - set(own.after_step2.tolist())),
         removed_by_step3=sorted(set(own.after_step2.tolist()) - set(own.after_step3.tolist())),
         removed_by_hull_rule=sorted(set(own.after_step3.tolist()) - set(own.star.tolist())),
-        star=own.star.tolist(), hull_point=own.hull_point)
+        star=own.star.tolist(),
+        hull_point=own.hull_point,
+    )
     for e in info["edges"]:
         w = e["edge"][1]
         there = _star(ctx, w)
@@ -745,8 +834,16 @@ def inspect_paper_star(points: np.ndarray, triangles: np.ndarray, vertex: int, *
     return info, validation.findings
 
 
-def inspect_paper_star_file(path, vertex: int, *, merge_duplicates: bool = False, file_format: str | None = None,
-                            radius: str = "printed", step2: str = "gabriel", hull: str = "tested"):
+def inspect_paper_star_file(
+    path,
+    vertex: int,
+    *,
+    merge_duplicates: bool = False,
+    file_format: str | None = None,
+    radius: str = "printed",
+    step2: str = "gabriel",
+    hull: str = "tested",
+):
     """Read a mesh file and run :func:`inspect_paper_star` on it (xy projection).
 
     Raises
@@ -759,5 +856,12 @@ def inspect_paper_star_file(path, vertex: int, *, merge_duplicates: bool = False
     from .io import project_to_plane, read_mesh
 
     data = read_mesh(path, file_format=file_format)
-    return inspect_paper_star(project_to_plane(data.points).xy, data.triangles, vertex,
-                              merge_duplicates=merge_duplicates, radius=radius, step2=step2, hull=hull)
+    return inspect_paper_star(
+        project_to_plane(data.points).xy,
+        data.triangles,
+        vertex,
+        merge_duplicates=merge_duplicates,
+        radius=radius,
+        step2=step2,
+        hull=hull,
+    )

@@ -153,19 +153,34 @@ def _draw_panel(ax, xy, tris, *, bad, star_vertex, new_edges, lw, rasterize, par
     Figure, LineCollection, PolyCollection, Line2D, Patch = _matplotlib()
     edges = _edges(tris)
     if highlight is not None and len(highlight):  # vertex rows of the triangles to fill
-        ax.add_collection(PolyCollection(xy[highlight], facecolors=_ORANGE, edgecolors="none", zorder=1,
-                                         rasterized=len(highlight) > _RASTERIZE_ABOVE))
+        ax.add_collection(
+            PolyCollection(
+                xy[highlight],
+                facecolors=_ORANGE,
+                edgecolors="none",
+                zorder=1,
+                rasterized=len(highlight) > _RASTERIZE_ABOVE,
+            )
+        )
         parts["highlight"] = True
     if star_vertex is not None:
         star = tris[(tris == star_vertex).any(axis=1)]
         if len(star):
             ax.add_collection(PolyCollection(xy[star], facecolors="#cfe0f7", edgecolors="none", zorder=1))
             parts["star"] = True
-    ax.add_collection(LineCollection(xy[edges], colors=_GREY, linewidths=lw, zorder=2, rasterized=rasterize,
-                                     capstyle="round"))
+    ax.add_collection(
+        LineCollection(xy[edges], colors=_GREY, linewidths=lw, zorder=2, rasterized=rasterize, capstyle="round")
+    )
     if new_edges is not None and len(new_edges):
-        ax.add_collection(LineCollection(xy[new_edges], colors=_GREEN, linewidths=max(2.0 * lw, 0.9), zorder=3,
-                                         rasterized=len(new_edges) > _RASTERIZE_ABOVE))
+        ax.add_collection(
+            LineCollection(
+                xy[new_edges],
+                colors=_GREEN,
+                linewidths=max(2.0 * lw, 0.9),
+                zorder=3,
+                rasterized=len(new_edges) > _RASTERIZE_ABOVE,
+            )
+        )
         parts["new"] = True
     if star_vertex is not None:
         star = tris[(tris == star_vertex).any(axis=1)]
@@ -174,17 +189,28 @@ def _draw_panel(ax, xy, tris, *, bad, star_vertex, new_edges, lw, rasterize, par
             rolled = [np.roll(t, -int(np.flatnonzero(t == star_vertex)[0])) for t in star]
             link = np.array([[t[1], t[2]] for t in rolled], dtype=np.int64)
             spokes = np.unique(np.array([[star_vertex, w] for t in rolled for w in t[1:]], dtype=np.int64), axis=0)
-            ax.add_collection(LineCollection(xy[spokes], colors=_BLUE, linewidths=max(lw, 0.6), zorder=4,
-                                             linestyles="dotted"))
+            ax.add_collection(
+                LineCollection(xy[spokes], colors=_BLUE, linewidths=max(lw, 0.6), zorder=4, linestyles="dotted")
+            )
             ax.add_collection(LineCollection(xy[link], colors=_BLUE, linewidths=max(2.5 * lw, 1.2), zorder=4))
             parts["link"] = True
     if len(bad):
-        ax.add_collection(LineCollection(xy[bad], colors=_RED, linewidths=max(2.5 * lw, 1.2), zorder=5,
-                                         rasterized=len(bad) > _RASTERIZE_ABOVE))
+        ax.add_collection(
+            LineCollection(
+                xy[bad], colors=_RED, linewidths=max(2.5 * lw, 1.2), zorder=5, rasterized=len(bad) > _RASTERIZE_ABOVE
+            )
+        )
         parts["bad"] = True
     if star_vertex is not None:
-        ax.plot([xy[star_vertex, 0]], [xy[star_vertex, 1]], "o", color="black", markersize=6,
-                markerfacecolor="#ffd500", zorder=6)
+        ax.plot(
+            [xy[star_vertex, 0]],
+            [xy[star_vertex, 1]],
+            "o",
+            color="black",
+            markersize=6,
+            markerfacecolor="#ffd500",
+            zorder=6,
+        )
         parts["vertex"] = True
     if len(xy) <= 500:
         used = np.unique(tris) if len(tris) else np.zeros(0, dtype=np.int64)
@@ -224,9 +250,22 @@ def _finding_vertices(findings, n: int) -> np.ndarray:
     return ids[(ids >= 0) & (ids < n)]
 
 
-def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_triangles=None, zoom=False,
-           title=None, window=None, edge=None, findings=None, aggregate=None, highlight_triangles=None,
-           highlight_label="below the quality gate"):
+def figure(
+    points,
+    triangles,
+    *,
+    bad_edges=None,
+    star_vertex=None,
+    repaired_triangles=None,
+    zoom=False,
+    title=None,
+    window=None,
+    edge=None,
+    findings=None,
+    aggregate=None,
+    highlight_triangles=None,
+    highlight_label="below the quality gate",
+):
     """The picture :func:`plot` saves, as a matplotlib Figure (to adjust before saving).
 
     Parameters are those of :func:`plot`, without the output path.
@@ -332,12 +371,31 @@ def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_tria
     for k, (name, t, b, new) in enumerate(shown_panels):
         ax = fig.add_subplot(1, len(panels), k + 1)
         if aggregate:
-            _draw_aggregated(fig, ax, xy, t, b if new is None else new, marked, view, scale,
-                             what="edge new in the repair" if new is not None else "non-Delaunay edge",
-                             parts=parts)
+            _draw_aggregated(
+                fig,
+                ax,
+                xy,
+                t,
+                b if new is None else new,
+                marked,
+                view,
+                scale,
+                what="edge new in the repair" if new is not None else "non-Delaunay edge",
+                parts=parts,
+            )
         else:
-            _draw_panel(ax, xy, t, bad=b, star_vertex=star_vertex, new_edges=new, lw=lw, rasterize=rasterize,
-                        parts=parts, highlight=highlight_rows if k == 0 else None)
+            _draw_panel(
+                ax,
+                xy,
+                t,
+                bad=b,
+                star_vertex=star_vertex,
+                new_edges=new,
+                lw=lw,
+                rasterize=rasterize,
+                parts=parts,
+                highlight=highlight_rows if k == 0 else None,
+            )
             if len(marked) and k == 0:
                 ax.plot(xy[marked, 0], xy[marked, 1], "s", color=_BLUE, markersize=3, zorder=6)
                 parts["marked"] = True
@@ -365,8 +423,17 @@ def figure(points, triangles, *, bad_edges=None, star_vertex=None, repaired_tria
     if parts.get("new") and not aggregate:
         handles.append(Line2D([], [], color=_GREEN, linewidth=2.0, label="edge new in the repair"))
     if parts.get("marked"):
-        handles.append(Line2D([], [], color=_BLUE, marker="s", linestyle="none", markersize=4,
-                              label=f"vertex named by a finding ({len(marked)})"))
+        handles.append(
+            Line2D(
+                [],
+                [],
+                color=_BLUE,
+                marker="s",
+                linestyle="none",
+                markersize=4,
+                label=f"vertex named by a finding ({len(marked)})",
+            )
+        )
     if parts.get("clusters"):
         handles.append(Patch(facecolor="none", edgecolor="black", label="worst clusters, numbered"))
     if parts.get("circle"):
@@ -392,34 +459,65 @@ def _draw_aggregated(fig, ax, xy, tris, highlight, marked, view, scale, *, what,
     top = float(np.percentile(density[density > 0], 99)) if (density > 0).any() else 1.0
     density[density == 0] = np.nan  # NaN is drawn transparent
     # Light: the densest cells reach only a light grey, so the colours above stay readable.
-    ax.imshow(density, origin="lower", extent=extent, cmap="Greys", vmin=0, vmax=3.0 * top,
-              interpolation="nearest", zorder=1, aspect="auto")
+    ax.imshow(
+        density,
+        origin="lower",
+        extent=extent,
+        cmap="Greys",
+        vmin=0,
+        vmax=3.0 * top,
+        interpolation="nearest",
+        zorder=1,
+        aspect="auto",
+    )
     cw, ch = (view[2] - view[0]) / shape[1], (view[3] - view[1]) / shape[0]
-    unit = 2.0 ** -scale
+    unit = 2.0**-scale
     if len(highlight):
         counts = agg.cell_counts(edge_midpoints(xy, highlight[:, 0], highlight[:, 1]), view, shape)
         shown = counts.astype(np.float64)
         shown[counts == 0] = np.nan
-        image = ax.imshow(shown, origin="lower", extent=extent, cmap="plasma_r",
-                          norm=LogNorm(vmin=1, vmax=max(2, counts.max())), interpolation="nearest", zorder=2,
-                          aspect="auto")
+        image = ax.imshow(
+            shown,
+            origin="lower",
+            extent=extent,
+            cmap="plasma_r",
+            norm=LogNorm(vmin=1, vmax=max(2, counts.max())),
+            interpolation="nearest",
+            zorder=2,
+            aspect="auto",
+        )
         bar = fig.colorbar(image, ax=ax, shrink=0.8, pad=0.01)
         bar.set_label(f"{what}s per cell ({_fmt(cw * unit)} × {_fmt(ch * unit)})", fontsize=9)
         parts["bad" if what == "non-Delaunay edge" else "new"] = True
         lines = []
         for rank, c in enumerate(agg.worst_clusters(counts, view, k=5), start=1):
             x0, y0, x1, y1 = c.bounds
-            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor="black", linewidth=1.0,
-                                   zorder=4))
-            ax.annotate(str(rank), (x1, y1), xytext=(2, 2), textcoords="offset points", fontsize=9,
-                        fontweight="bold", zorder=5,
-                        bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.8})
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, edgecolor="black", linewidth=1.0, zorder=4))
+            ax.annotate(
+                str(rank),
+                (x1, y1),
+                xytext=(2, 2),
+                textcoords="offset points",
+                fontsize=9,
+                fontweight="bold",
+                zorder=5,
+                bbox={"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none", "alpha": 0.8},
+            )
             lines.append(f"{rank}: {c.count} at ({_fmt(c.x * unit)}, {_fmt(c.y * unit)})")
             parts["clusters"] = True
         if lines:
-            ax.text(0.01, 0.99, f"densest {what}s\n" + "\n".join(lines), transform=ax.transAxes, va="top",
-                    ha="left", fontsize=8, family="monospace", zorder=6,
-                    bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.7", "alpha": 0.9})
+            ax.text(
+                0.01,
+                0.99,
+                f"densest {what}s\n" + "\n".join(lines),
+                transform=ax.transAxes,
+                va="top",
+                ha="left",
+                fontsize=8,
+                family="monospace",
+                zorder=6,
+                bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.7", "alpha": 0.9},
+            )
     if len(marked):
         inside = marked[agg.in_view(xy, marked[:, None], view)]
         ax.plot(xy[inside, 0], xy[inside, 1], "s", color=_BLUE, markersize=2, zorder=3, rasterized=True)
@@ -441,8 +539,7 @@ def _draw_edge_detail(ax, xy, tris, detail, scale, parts):
     from matplotlib.patches import Circle
 
     i, j = detail.edge
-    ax.add_collection(PolyCollection(xy[tris[detail.triangles]], facecolors="#fde3c8", edgecolors="none",
-                                     zorder=1.5))
+    ax.add_collection(PolyCollection(xy[tris[detail.triangles]], facecolors="#fde3c8", edgecolors="none", zorder=1.5))
     ax.plot(xy[[i, j], 0], xy[[i, j], 1], color=_RED if not detail.delaunay else _GREEN, linewidth=3, zorder=7)
     cx, cy, r = (np.ldexp(v, scale) for v in detail.circle)
     if np.isfinite(r) and not detail.boundary:
@@ -457,16 +554,39 @@ def _draw_edge_detail(ax, xy, tris, detail, scale, parts):
     elif detail.delaunay:
         verdict = f"Delaunay: angle excess {detail.angle_excess_deg:.4g}°"
     else:
-        verdict = (f"not Delaunay: angle excess {detail.angle_excess_deg:.4g}°; vertex {detail.opposite[1]} is "
-                   f"inside the circle through {i}, {j}, {detail.opposite[0]}")
-    ax.text(0.01, 0.01, f"edge ({i}, {j}), triangles {tri_ids}\n{verdict}", transform=ax.transAxes, va="bottom",
-            ha="left", fontsize=9, zorder=9,
-            bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.7", "alpha": 0.9})
+        verdict = (
+            f"not Delaunay: angle excess {detail.angle_excess_deg:.4g}°; vertex {detail.opposite[1]} is "
+            f"inside the circle through {i}, {j}, {detail.opposite[0]}"
+        )
+    ax.text(
+        0.01,
+        0.01,
+        f"edge ({i}, {j}), triangles {tri_ids}\n{verdict}",
+        transform=ax.transAxes,
+        va="bottom",
+        ha="left",
+        fontsize=9,
+        zorder=9,
+        bbox={"boxstyle": "round", "facecolor": "white", "edgecolor": "0.7", "alpha": 0.9},
+    )
 
 
-def plot(points, triangles, out_path, *, bad_edges=None, star_vertex=None, repaired_triangles=None,
-         zoom=False, title=None, window=None, edge=None, findings=None, aggregate=None,
-         highlight_triangles=None) -> Path:
+def plot(
+    points,
+    triangles,
+    out_path,
+    *,
+    bad_edges=None,
+    star_vertex=None,
+    repaired_triangles=None,
+    zoom=False,
+    title=None,
+    window=None,
+    edge=None,
+    findings=None,
+    aggregate=None,
+    highlight_triangles=None,
+) -> Path:
     """Draw a triangulation to a PNG, SVG or PDF file.
 
     Parameters
@@ -529,13 +649,23 @@ def plot(points, triangles, out_path, *, bad_edges=None, star_vertex=None, repai
     fmt = out.suffix.lower().lstrip(".")
     if fmt not in FORMATS:
         raise UsageError(f"cannot tell the picture format from {str(out)!r}: use a .png, .svg or .pdf name")
-    fig = figure(points, triangles, bad_edges=bad_edges, star_vertex=star_vertex,
-                 repaired_triangles=repaired_triangles, zoom=zoom, title=title, window=window, edge=edge,
-                 findings=findings, aggregate=aggregate, highlight_triangles=highlight_triangles)
+    fig = figure(
+        points,
+        triangles,
+        bad_edges=bad_edges,
+        star_vertex=star_vertex,
+        repaired_triangles=repaired_triangles,
+        zoom=zoom,
+        title=title,
+        window=window,
+        edge=edge,
+        findings=findings,
+        aggregate=aggregate,
+        highlight_triangles=highlight_triangles,
+    )
     # zlib level 3 instead of 6: a tenth of a second less on a big picture, a few percent larger.
     extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
-    return write_atomic(out, lambda handle: fig.savefig(handle, format=fmt, dpi=_DPI, metadata=_metadata(fmt),
-                                                        **extra))
+    return write_atomic(out, lambda handle: fig.savefig(handle, format=fmt, dpi=_DPI, metadata=_metadata(fmt), **extra))
 
 
 def write_atomic(out: Path, write) -> Path:
@@ -569,9 +699,24 @@ def write_atomic(out: Path, write) -> Path:
     return out
 
 
-def plot_file(path, out_path, *, star_vertex=None, repaired=False, zoom=False, method="exact",
-              merge_duplicates=False, file_format=None, title=None, window=None, edge=None, aggregate=None,
-              rows=True, min_angle_deg=None, max_radius_edge_ratio=None):
+def plot_file(
+    path,
+    out_path,
+    *,
+    star_vertex=None,
+    repaired=False,
+    zoom=False,
+    method="exact",
+    merge_duplicates=False,
+    file_format=None,
+    title=None,
+    window=None,
+    edge=None,
+    aggregate=None,
+    rows=True,
+    min_angle_deg=None,
+    max_radius_edge_ratio=None,
+):
     """Read a mesh file, check it, and :func:`plot` it, or write an HTML report (``delcheck plot``).
 
     Parameters
@@ -639,8 +784,10 @@ def plot_file(path, out_path, *, star_vertex=None, repaired=False, zoom=False, m
     if not html and fmt not in FORMATS:
         raise UsageError(f"cannot tell the picture format from {str(out)!r}: use a .png, .svg, .pdf or .html name")
     if html and (zoom or window is not None or edge is not None or aggregate is not None or star_vertex is not None):
-        raise UsageError("--zoom, --window, --edge, --star and --aggregate are for pictures; the HTML report pans, "
-                         "zooms and searches")
+        raise UsageError(
+            "--zoom, --window, --edge, --star and --aggregate are for pictures; the HTML report pans, "
+            "zooms and searches"
+        )
     if not html:
         _matplotlib_module()  # fail before reading and checking when matplotlib is missing
         # matplotlib's own modules load (about 0.4 s, pure Python) while the mesh is read and checked.
@@ -660,22 +807,25 @@ def plot_file(path, out_path, *, star_vertex=None, repaired=False, zoom=False, m
     elif not rows and not html:
         from .plot_aggregate import picture_check
 
-        check = picture_check(xy, data.triangles, merge_duplicates=merge_duplicates, file=str(path),
-                              projection=projection.kind)
+        check = picture_check(
+            xy, data.triangles, merge_duplicates=merge_duplicates, file=str(path), projection=projection.kind
+        )
         report = check.report
     else:
         from .check import verify
 
-        report = verify(xy, data.triangles, file=str(path), merge_duplicates=merge_duplicates,
-                        projection=projection.kind)
+        report = verify(
+            xy, data.triangles, file=str(path), merge_duplicates=merge_duplicates, projection=projection.kind
+        )
     bad = check.non_delaunay_edges if check is not None else report
     n_bad = len(check.non_delaunay_edges) if check is not None else len(report.non_delaunay_edges)
     highlight = None
     if report.valid and (min_angle_deg is not None or max_radius_edge_ratio is not None):
         from .quality import assess
 
-        report.quality = assess(xy, data.triangles, min_angle_deg=min_angle_deg,
-                                max_radius_edge_ratio=max_radius_edge_ratio)
+        report.quality = assess(
+            xy, data.triangles, min_angle_deg=min_angle_deg, max_radius_edge_ratio=max_radius_edge_ratio
+        )
         highlight = report.quality.failing_ids
     repaired_triangles = None
     if repaired:
@@ -691,18 +841,36 @@ def plot_file(path, out_path, *, star_vertex=None, repaired=False, zoom=False, m
         elif report.delaunay:
             title = f"{name}: Delaunay"
         else:
-            title = f"{name}: {n_bad} non-Delaunay edges" + (
-                " (paper's method)" if method == "paper" else "")
+            title = f"{name}: {n_bad} non-Delaunay edges" + (" (paper's method)" if method == "paper" else "")
     if html:
         from .html_report import write_report
 
-        written = write_report(out, xy, data.triangles, report, lines=data.lines,
-                               repaired_triangles=repaired_triangles, title=title, method=method)
+        written = write_report(
+            out,
+            xy,
+            data.triangles,
+            report,
+            lines=data.lines,
+            repaired_triangles=repaired_triangles,
+            title=title,
+            method=method,
+        )
         return written, report
-    written = plot(xy, data.triangles, out, bad_edges=bad if report.valid else None, star_vertex=star_vertex,
-                   repaired_triangles=repaired_triangles, zoom=zoom, title=title, window=window, edge=edge,
-                   findings=report.findings, aggregate=aggregate,
-                   highlight_triangles=highlight)
+    written = plot(
+        xy,
+        data.triangles,
+        out,
+        bad_edges=bad if report.valid else None,
+        star_vertex=star_vertex,
+        repaired_triangles=repaired_triangles,
+        zoom=zoom,
+        title=title,
+        window=window,
+        edge=edge,
+        findings=report.findings,
+        aggregate=aggregate,
+        highlight_triangles=highlight,
+    )
     return written, (check if check is not None else report)
 
 

@@ -25,8 +25,20 @@ import numpy as np
 
 from .errors import UsageError
 
-__all__ = ["PictureCheck", "picture_check", "Bounds", "cell_counts", "grid_shape", "in_view", "Cluster",
-           "worst_clusters", "EdgeDetail", "edge_detail", "circumcircle", "AGGREGATE_ABOVE"]
+__all__ = [
+    "PictureCheck",
+    "picture_check",
+    "Bounds",
+    "cell_counts",
+    "grid_shape",
+    "in_view",
+    "Cluster",
+    "worst_clusters",
+    "EdgeDetail",
+    "edge_detail",
+    "circumcircle",
+    "AGGREGATE_ABOVE",
+]
 
 #: Bounds are ``(x0, y0, x1, y1)`` with ``x0 < x1`` and ``y0 < y1``.
 Bounds = tuple
@@ -158,15 +170,25 @@ def worst_clusters(counts: np.ndarray, bounds: Bounds, k: int = 5, block: int = 
             break
         if blocked[r, c]:
             continue
-        blocked[max(r - 1, 0): r + 2, max(c - 1, 0): c + 2] = True
-        cells = padded[r * block:(r + 1) * block, c * block:(c + 1) * block]
+        blocked[max(r - 1, 0) : r + 2, max(c - 1, 0) : c + 2] = True
+        cells = padded[r * block : (r + 1) * block, c * block : (c + 1) * block]
         yy, xx = np.nonzero(cells)
         w = cells[yy, xx]
         cx = x0 + (c * block + (xx + 0.5)) * cw
         cy = y0 + (r * block + (yy + 0.5)) * ch
-        taken.append(Cluster(int(round(w.sum())), float((cx * w).sum() / w.sum()), float((cy * w).sum() / w.sum()),
-                             (x0 + c * block * cw, y0 + r * block * ch,
-                              x0 + min((c + 1) * block, cols) * cw, y0 + min((r + 1) * block, rows) * ch)))
+        taken.append(
+            Cluster(
+                int(round(w.sum())),
+                float((cx * w).sum() / w.sum()),
+                float((cy * w).sum() / w.sum()),
+                (
+                    x0 + c * block * cw,
+                    y0 + r * block * ch,
+                    x0 + min((c + 1) * block, cols) * cw,
+                    y0 + min((r + 1) * block, rows) * ch,
+                ),
+            )
+        )
     return taken
 
 
@@ -258,8 +280,15 @@ def edge_detail(mesh, triangles: np.ndarray, i: int, j: int) -> EdgeDetail:
         raise UsageError(f"({i}, {j}) is not an edge of the mesh's star of {i}")
     opposite = [int(next(v for v in mesh.triangles[t] if v not in (i, j))) for t in tris]
     circle = circumcircle(mesh.points[i], mesh.points[j], mesh.points[opposite[0]])
-    return EdgeDetail((min(i, j), max(i, j)), tris.tolist(), opposite, bool(entry["delaunay"]),
-                      bool(entry["boundary"]), entry["angle_excess_deg"], circle)
+    return EdgeDetail(
+        (min(i, j), max(i, j)),
+        tris.tolist(),
+        opposite,
+        bool(entry["delaunay"]),
+        bool(entry["boundary"]),
+        entry["angle_excess_deg"],
+        circle,
+    )
 
 
 @dataclass
@@ -291,8 +320,14 @@ class PictureCheck:
         return self.report.delaunay
 
 
-def picture_check(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False,
-                  file: str | None = None, projection: str = "2d") -> PictureCheck:
+def picture_check(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    *,
+    merge_duplicates: bool = False,
+    file: str | None = None,
+    projection: str = "2d",
+) -> PictureCheck:
     """Check a mesh as :func:`delcheck.check.verify` does (Delaunay mode, exact), for a picture.
 
     The same steps: :func:`~delcheck.validity.validate`,
@@ -313,8 +348,9 @@ def picture_check(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates
     triangles = np.asarray(triangles).reshape(-1, 3)
     report = Report(file=file, points=len(points), triangles=len(triangles), projection=projection)
     if projection == "height_field":
-        report.findings.append(Finding.make(
-            "height_field", INFO, "3D height field (terrain): checked in its xy projection"))
+        report.findings.append(
+            Finding.make("height_field", INFO, "3D height field (terrain): checked in its xy projection")
+        )
     none = np.zeros((0, 2), dtype=np.int64)
     validation = validate(points, triangles, merge_duplicates=merge_duplicates, copy=False)
     report.findings.extend(validation.findings)

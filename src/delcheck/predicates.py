@@ -30,9 +30,20 @@ from fractions import Fraction
 
 import numpy as np
 
-__all__ = ["orient2d", "incircle", "indiametral", "orient2d_scalar", "orient2d_exact", "incircle_exact",
-           "indiametral_exact", "angle_below", "indiametral_scalar", "compare_lengths",
-           "compare_lengths_exact", "filter_stats"]
+__all__ = [
+    "orient2d",
+    "incircle",
+    "indiametral",
+    "orient2d_scalar",
+    "orient2d_exact",
+    "incircle_exact",
+    "indiametral_exact",
+    "angle_below",
+    "indiametral_scalar",
+    "compare_lengths",
+    "compare_lengths_exact",
+    "filter_stats",
+]
 
 _EPS = 2.0**-53
 # Shewchuk, "Adaptive Precision Floating-Point Arithmetic and Fast Robust
@@ -471,6 +482,8 @@ def _angle_below_exact(apex: np.ndarray, b: np.ndarray, c: np.ndarray, cos2: Fra
     p, q = cos2.numerator, cos2.denominator
     below = [bool(d > 0 and q * d * d > p * n) for d, n in zip(dot.tolist(), lengths.tolist())]
     return np.array(below, dtype=bool)
+
+
 def indiametral_scalar(ax: float, ay: float, bx: float, by: float, cx: float, cy: float) -> int:
     """:func:`indiametral` for one triple of points, without numpy overhead.
 
@@ -496,8 +509,9 @@ def _check_weight(weight: float) -> int:
     return int(k)
 
 
-def compare_lengths_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray,
-                          weight: float = 1.0) -> np.ndarray:
+def compare_lengths_exact(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, weight: float = 1.0
+) -> np.ndarray:
     """Exact :func:`compare_lengths` of rows of points, in integer arithmetic only.
 
     Parameters
@@ -521,8 +535,7 @@ def compare_lengths_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.nda
     return _sign(first * (1 << k) - second) if k >= 0 else _sign(first - second * (1 << -k))
 
 
-def compare_lengths(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray,
-                    weight: float = 1.0) -> np.ndarray:
+def compare_lengths(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray, weight: float = 1.0) -> np.ndarray:
     """Compare the squared lengths of the segments ``a b`` and ``c d``.
 
     Contract: the sign of ``weight * |a - b|^2 - |c - d|^2``: ``+1`` when

@@ -202,13 +202,21 @@ def _below(points: np.ndarray, triangles: np.ndarray, cos2: Fraction) -> np.ndar
 def _named(points, triangles, ids, min_angles, ratios) -> list[dict[str, Any]]:
     order = ids[np.lexsort((ids, min_angles[ids]))][:WORST_NAMED]
     centroids = points[triangles[order]].mean(axis=1)
-    return [{"triangle": int(t), "vertices": triangles[t].tolist(), "min_angle_deg": float(min_angles[t]),
-             "radius_edge_ratio": float(ratios[t]), "location": c}
-            for t, c in zip(order.tolist(), centroids.tolist())]
+    return [
+        {
+            "triangle": int(t),
+            "vertices": triangles[t].tolist(),
+            "min_angle_deg": float(min_angles[t]),
+            "radius_edge_ratio": float(ratios[t]),
+            "location": c,
+        }
+        for t, c in zip(order.tolist(), centroids.tolist())
+    ]
 
 
-def assess(points, triangles, *, min_angle_deg: float | None = None,
-           max_radius_edge_ratio: float | None = None) -> Quality:
+def assess(
+    points, triangles, *, min_angle_deg: float | None = None, max_radius_edge_ratio: float | None = None
+) -> Quality:
     """Measure the angles of a valid triangulation and apply the quality gates exactly.
 
     Parameters
@@ -229,9 +237,10 @@ def assess(points, triangles, *, min_angle_deg: float | None = None,
     """
     points = np.asarray(points, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64).reshape(-1, 3)
-    quality = Quality(min_angle_gate_deg=None if min_angle_deg is None else float(min_angle_deg),
-                      max_radius_edge_ratio_gate=None if max_radius_edge_ratio is None
-                      else float(max_radius_edge_ratio))
+    quality = Quality(
+        min_angle_gate_deg=None if min_angle_deg is None else float(min_angle_deg),
+        max_radius_edge_ratio_gate=None if max_radius_edge_ratio is None else float(max_radius_edge_ratio),
+    )
     failing = np.zeros(len(triangles), dtype=bool)
     if min_angle_deg is not None:
         cos2, quality.threshold_error_deg = min_angle_threshold(min_angle_deg)

@@ -67,19 +67,59 @@ from .errors import InternalError, InvalidMeshError, UsageError
 from .findings import ERROR
 from .predicates import incircle, orient2d, orient2d_scalar
 
-
 # The kernels (and their constants) that delcheck._core has: every one repair
 # calls. On the compiled engine they come from there; on the numpy engine from
 # delcheck._repair_kernels (numba), the same code statement for statement
 # (tests/test_core_repair.py compares them array for array).
-_COMPILED_KERNELS = frozenset({
-    "lawson", "lawson_region", "seed_deferred", "edge_flags", "flip_stats", "check_flipped",
-    "SP", "FLIPS", "NREMOVED", "SEED", "M3", "LIMIT", "SP0", "STATUS", "LOWWATER", "PROBE", "TRACK", "CTL_SIZE",
-    "SEED_NONE", "SEED_ALL", "SEED_SIGNS", "DONE", "OVER_LIMIT", "CHECK_OK", "CHECK_WRONG", "CHECK_UNSURE",
-    "insertion_order", "rebuild", "finish", "reconcile", "rebuild_stats", "input_edge_keys", "sorted_difference",
-    "shared_candidates", "count_common", "BUILD_OK", "BUILD_UNDECIDED", "BUILD_COLLINEAR", "BUILD_STUCK",
-    "BUILD_DUPLICATE", "BUILD_CANCELLED", "_push", "walk", "sweep", "stats_in_place",
-})
+_COMPILED_KERNELS = frozenset(
+    {
+        "lawson",
+        "lawson_region",
+        "seed_deferred",
+        "edge_flags",
+        "flip_stats",
+        "check_flipped",
+        "SP",
+        "FLIPS",
+        "NREMOVED",
+        "SEED",
+        "M3",
+        "LIMIT",
+        "SP0",
+        "STATUS",
+        "LOWWATER",
+        "PROBE",
+        "TRACK",
+        "CTL_SIZE",
+        "SEED_NONE",
+        "SEED_ALL",
+        "SEED_SIGNS",
+        "DONE",
+        "OVER_LIMIT",
+        "CHECK_OK",
+        "CHECK_WRONG",
+        "CHECK_UNSURE",
+        "insertion_order",
+        "rebuild",
+        "finish",
+        "reconcile",
+        "rebuild_stats",
+        "input_edge_keys",
+        "sorted_difference",
+        "shared_candidates",
+        "count_common",
+        "BUILD_OK",
+        "BUILD_UNDECIDED",
+        "BUILD_COLLINEAR",
+        "BUILD_STUCK",
+        "BUILD_DUPLICATE",
+        "BUILD_CANCELLED",
+        "_push",
+        "walk",
+        "sweep",
+        "stats_in_place",
+    }
+)
 
 
 class _Kernels:
@@ -99,8 +139,10 @@ class _Kernels:
         try:
             from . import _repair_kernels
         except ImportError as exc:  # numba: an optional extra since the extension has every kernel
-            raise UsageError("repair needs the C extension delcheck._core (not built here, or DELCHECK_ENGINE=numpy) "
-                             f"or numba for its kernels: pip install 'delcheck[numba]' ({exc})") from None
+            raise UsageError(
+                "repair needs the C extension delcheck._core (not built here, or DELCHECK_ENGINE=numpy) "
+                f"or numba for its kernels: pip install 'delcheck[numba]' ({exc})"
+            ) from None
         return getattr(_repair_kernels, name)  # (not cached: tests patch the module)
 
 
@@ -219,8 +261,14 @@ class _Work:
 
     PENDING = 4096
 
-    def __init__(self, points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray | None, capacity: int,
-                 adopt: bool = False):
+    def __init__(
+        self,
+        points: np.ndarray,
+        triangles: np.ndarray,
+        halfedges: np.ndarray | None,
+        capacity: int,
+        adopt: bool = False,
+    ):
         """``adopt``: use ``triangles`` and ``halfedges`` (int64, C-contiguous) as the
         working arrays themselves, without copying (they are modified); needs
         ``capacity <= len(triangles)``."""
@@ -230,8 +278,15 @@ class _Work:
         self.px = np.ascontiguousarray(points[:, 0], dtype=np.float64)
         self.py = np.ascontiguousarray(points[:, 1], dtype=np.float64)
         self.xy = np.ascontiguousarray(points, dtype=np.float64)
-        if adopt and cap == m and triangles.dtype == np.int64 and triangles.flags.c_contiguous \
-                and halfedges is not None and halfedges.dtype == np.int64 and halfedges.flags.c_contiguous:
+        if (
+            adopt
+            and cap == m
+            and triangles.dtype == np.int64
+            and triangles.flags.c_contiguous
+            and halfedges is not None
+            and halfedges.dtype == np.int64
+            and halfedges.flags.c_contiguous
+        ):
             self.T = triangles.reshape(-1)
             self.H = halfedges
         else:
@@ -351,21 +406,39 @@ class _Work:
         cuts = [m * k // parts for k in range(parts + 1)]
         deferred = np.empty(3 * m, dtype=np.int64)
         outs = [np.zeros(4, dtype=np.int64) for _ in range(parts)]
-        removed = [np.empty(3 * (cuts[k + 1] - cuts[k]) + 16 if self.tracking else 0, dtype=np.int64)
-                   for k in range(parts)]
+        removed = [
+            np.empty(3 * (cuts[k + 1] - cuts[k]) + 16 if self.tracking else 0, dtype=np.int64) for k in range(parts)
+        ]
         errors: list[BaseException] = []
 
         def run(k: int) -> None:
             try:
                 share = -1 if limit < 0 else limit * (cuts[k + 1] - cuts[k]) // max(m, 1)
-                _rk.lawson_region(self.T, self.H, self.fixed, self.made, self.xy, self.stack, self.instack,
-                                  self.signs, removed[k], deferred, cuts[k], cuts[k + 1], int(self.tracking),
-                                  share, outs[k])
+                _rk.lawson_region(
+                    self.T,
+                    self.H,
+                    self.fixed,
+                    self.made,
+                    self.xy,
+                    self.stack,
+                    self.instack,
+                    self.signs,
+                    removed[k],
+                    deferred,
+                    cuts[k],
+                    cuts[k + 1],
+                    int(self.tracking),
+                    share,
+                    outs[k],
+                )
             except BaseException as exc:  # noqa: BLE001 - re-raised in the calling thread
                 errors.append(exc)
 
-        workers = [threading.Thread(target=run, args=(k,), name=f"delcheck-flips-{k}")
-                   for k in range(1, parts)] if threaded else []
+        workers = (
+            [threading.Thread(target=run, args=(k,), name=f"delcheck-flips-{k}") for k in range(1, parts)]
+            if threaded
+            else []
+        )
         for worker in workers:
             worker.start()
         for k in range(1 if threaded else parts):
@@ -378,11 +451,16 @@ class _Work:
         nrem = int(ctl[_rk.NREMOVED])
         for k in range(parts):
             got = int(outs[k][2])
-            self.removed[nrem: nrem + got] = removed[k][:got]
+            self.removed[nrem : nrem + got] = removed[k][:got]
             nrem += got
         ctl[_rk.NREMOVED] = nrem
-        _rk.seed_deferred(self.stack, self.instack, ctl, deferred,
-                          np.array([[3 * cuts[k], outs[k][1]] for k in range(parts)], dtype=np.int64))
+        _rk.seed_deferred(
+            self.stack,
+            self.instack,
+            ctl,
+            deferred,
+            np.array([[3 * cuts[k], outs[k][1]] for k in range(parts)], dtype=np.int64),
+        )
         if any(int(out[3]) == _rk.OVER_LIMIT for out in outs):
             ctl[_rk.STATUS] = _rk.OVER_LIMIT
             return False
@@ -403,9 +481,25 @@ class _Work:
         res_e, res_quad, res_sign = self._resolved
         while True:
             ctl[_rk.M3] = 3 * self.m
-            npend = int(_rk.lawson(self.T, self.H, self.fixed, self.made, self.xy, self.stack,
-                                   self.instack, ctl, self.signs, self.removed, res_e, res_quad, res_sign,
-                                   self.pend_e, self.pend_quad))
+            npend = int(
+                _rk.lawson(
+                    self.T,
+                    self.H,
+                    self.fixed,
+                    self.made,
+                    self.xy,
+                    self.stack,
+                    self.instack,
+                    ctl,
+                    self.signs,
+                    self.removed,
+                    res_e,
+                    res_quad,
+                    res_sign,
+                    self.pend_e,
+                    self.pend_quad,
+                )
+            )
             if npend:
                 self.exact_fallbacks += npend
                 res_e = self.pend_e[:npend].copy()
@@ -414,8 +508,11 @@ class _Work:
                 P = self.points
                 res_sign = incircle(P[c], P[a], P[b], P[d]).astype(np.int8)
             else:
-                res_e, res_quad, res_sign = (np.zeros(0, dtype=np.int64), np.zeros((0, 4), dtype=np.int64),
-                                             np.zeros(0, dtype=np.int8))
+                res_e, res_quad, res_sign = (
+                    np.zeros(0, dtype=np.int64),
+                    np.zeros((0, 4), dtype=np.int64),
+                    np.zeros(0, dtype=np.int8),
+                )
             if ctl[_rk.STATUS] == _rk.OVER_LIMIT:
                 self._resolved = (res_e, res_quad, res_sign)
                 return False
@@ -537,8 +634,11 @@ def _lawson_reference(points, triangles, halfedges=None, fixed=None):
 
     points = np.asarray(points, dtype=np.float64)
     T = np.asarray(triangles, dtype=np.int64).reshape(-1).copy()
-    H = (pair_halfedges(T.reshape(-1, 3), len(points)).halfedges if halfedges is None
-         else np.asarray(halfedges, dtype=np.int64)).copy()
+    H = (
+        pair_halfedges(T.reshape(-1, 3), len(points)).halfedges
+        if halfedges is None
+        else np.asarray(halfedges, dtype=np.int64)
+    ).copy()
     F = np.zeros(len(T), dtype=np.uint8) if fixed is None else np.asarray(fixed, dtype=np.uint8).copy()
     T, H, F = T.tolist(), H.tolist(), F.tolist()
     instack = [0] * len(T)
@@ -767,8 +867,14 @@ def _locate_brute(w: _Work, v: int):
     P = w.points
     tris = w.T[: 3 * w.m].reshape(-1, 3)
     q = P[v]
-    o = np.stack([orient2d(P[tris[:, 0]], P[tris[:, 1]], q), orient2d(P[tris[:, 1]], P[tris[:, 2]], q),
-                  orient2d(P[tris[:, 2]], P[tris[:, 0]], q)], axis=1)
+    o = np.stack(
+        [
+            orient2d(P[tris[:, 0]], P[tris[:, 1]], q),
+            orient2d(P[tris[:, 1]], P[tris[:, 2]], q),
+            orient2d(P[tris[:, 2]], P[tris[:, 0]], q),
+        ],
+        axis=1,
+    )
     hit = np.flatnonzero((o >= 0).all(axis=1))
     if len(hit) == 0:
         return 2, -1
@@ -813,7 +919,7 @@ def _extend_hull(w: _Work, e0: int, v: int) -> list[int]:
             H[b + 1] = -1
         H[b + 2] = -1
         prev_spoke = b + 2
-        w.fixed[b:b + 3] = 0
+        w.fixed[b : b + 3] = 0
         w.outside[t] = False
         out.extend((b, b + 1, b + 2))
     return out
@@ -845,7 +951,7 @@ def _sweep_py(order: list[int], px, py) -> list[tuple[int, int, int]]:
     s = o(order[0], order[1], apex)
     tris = [((chain[i], chain[i + 1], apex) if s > 0 else (chain[i + 1], chain[i], apex)) for i in range(k - 1)]
     hull = chain + [apex] if s > 0 else chain[::-1] + [apex]
-    for p in order[k + 1:]:
+    for p in order[k + 1 :]:
         h = len(hull)
         vis = [o(hull[i], hull[(i + 1) % h], p) < 0 for i in range(h)]
         start = next(i for i in range(h) if vis[i] and not vis[i - 1])
@@ -956,7 +1062,7 @@ def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
     first = np.minimum.reduceat(order, np.flatnonzero(new))  # the smallest row index of each group
     rows = np.empty(len(allr), dtype=np.int64)
     rows[order] = first[np.cumsum(new) - 1]
-    r = rows[len(inp):]
+    r = rows[len(inp) :]
     hit = r < len(inp)
     src[hit] = r[hit]
     return src
@@ -964,8 +1070,9 @@ def _source_map(out: np.ndarray, inp: np.ndarray) -> np.ndarray:
 
 def _stats_in_place(w: _Work, keep: np.ndarray, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
     """``source_triangles`` and ``edges_changed`` when input triangles kept their slots."""
-    src, changed = _rk.stats_in_place(w.T, w.H, np.ascontiguousarray(keep), np.ascontiguousarray(tris_in, np.int64),
-                                 np.int64(max(n, 1)))
+    src, changed = _rk.stats_in_place(
+        w.T, w.H, np.ascontiguousarray(keep), np.ascontiguousarray(tris_in, np.int64), np.int64(max(n, 1))
+    )
     return src, int(changed)
 
 
@@ -1046,15 +1153,19 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
         raise UsageError("triangles must have shape (m, 3)")
     tris_in = tris_in.reshape(-1, 3).astype(np.int64, copy=False)  # never modified
     constrained = mode == "constrained"
-    lines_in = (np.zeros((0, 2), dtype=np.int64) if (lines is None or not constrained)
-                else np.asarray(lines, dtype=np.int64).reshape(-1, 2))
+    lines_in = (
+        np.zeros((0, 2), dtype=np.int64)
+        if (lines is None or not constrained)
+        else np.asarray(lines, dtype=np.int64).reshape(-1, 2)
+    )
     if len(lines_in):
         bad = ((lines_in < 0) | (lines_in >= n)).any(axis=1) | (lines_in[:, 0] == lines_in[:, 1])
         if bad.any():
             raise InvalidMeshError(f"{int(bad.sum())} line cells use vertex ids outside [0, {n}) or repeat one")
 
-    result = RepairResult(points=points, triangles=np.zeros((0, 3), dtype=np.int64),
-                          lines=np.zeros((0, 2), dtype=np.int64), mode=mode)
+    result = RepairResult(
+        points=points, triangles=np.zeros((0, 3), dtype=np.int64), lines=np.zeros((0, 2), dtype=np.int64), mode=mode
+    )
     expected_unused: np.ndarray | None = None
     flipped = None  # see _Outcome.flipped
     hull_keys = None  # the input's boundary half-edges, when they are its convex hull
@@ -1075,34 +1186,56 @@ def _repair(points, triangles, lines, *, mode, rebuild, merge_duplicates, meanwh
         from .engine import fast_kernels
         from .validity import validate
 
-        far_hint = (len(tris_in) >= FAR_MIN_TRIANGLES and mode == "delaunay" and not merge_duplicates
-                    and fast_kernels(len(tris_in)) is not None and _looks_far(points, tris_in))
+        far_hint = (
+            len(tris_in) >= FAR_MIN_TRIANGLES
+            and mode == "delaunay"
+            and not merge_duplicates
+            and fast_kernels(len(tris_in)) is not None
+            and _looks_far(points, tris_in)
+        )
         second = _Speculation.available()
         speculation = _Speculation(points) if far_hint and second else None
         try:
             # A far input's in-circle signs are computed later, if at all (see _repair_in_place).
             # The check's two threads only on a free core (not the speculation's): split over
             # one busy core, a step waits for its slower half.
-            validation = validate(points, tris_in, merge_duplicates=merge_duplicates, signs=not far_hint,
-                                  parts=2 if second and speculation is None else 1)
+            validation = validate(
+                points,
+                tris_in,
+                merge_duplicates=merge_duplicates,
+                signs=not far_hint,
+                parts=2 if second and speculation is None else 1,
+            )
             lap("validate")
             errors = [f for f in validation.findings if f.severity == ERROR]
             if errors or validation.mesh is None:
                 first = errors[0] if errors else None
-                raise InvalidMeshError(f"{first.code}: {first.message}" if first
-                                       else "the input is not a valid mesh")
+                raise InvalidMeshError(f"{first.code}: {first.message}" if first else "the input is not a valid mesh")
             result.findings = list(validation.findings)
             vertex_map = validation.vertex_map
             mesh = validation.mesh
-            if mode == "delaunay" and validation.boundary_is_convex_hull and (
-                    not merge_duplicates or bool((vertex_map == np.arange(n)).all())):
+            if (
+                mode == "delaunay"
+                and validation.boundary_is_convex_hull
+                and (not merge_duplicates or bool((vertex_map == np.arange(n)).all()))
+            ):
                 # (taken before the flips, which may work in the mesh's own arrays)
                 hull_keys = _boundary_keys(mesh.triangles, mesh.halfedges, n)
             # The validated triangles are the input's unless vertices were merged or triangles reoriented.
             same = (not merge_duplicates or bool((vertex_map == np.arange(n)).all())) and not any(
-                f.code == "reoriented_triangles" for f in validation.findings)
-            repaired = _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation,
-                                        original=tris_in if same else None, far_hint=far_hint)
+                f.code == "reoriented_triangles" for f in validation.findings
+            )
+            repaired = _repair_in_place(
+                points,
+                mesh,
+                validation,
+                lines_in,
+                vertex_map,
+                constrained,
+                speculation,
+                original=tris_in if same else None,
+                far_hint=far_hint,
+            )
         finally:
             if speculation is not None:
                 speculation.stop()
@@ -1236,8 +1369,10 @@ def _rebuild(points, tris_in, lines_in, stand_in=None):
     Qhull and Triangle leave them). Returns the work and the vertex map.
     """
     if len(lines_in):
-        raise UsageError("a rebuild from the points cannot keep constraint segments (lines); "
-                         "repair the connectivity or drop the lines")
+        raise UsageError(
+            "a rebuild from the points cannot keep constraint segments (lines); "
+            "repair the connectivity or drop the lines"
+        )
     if not np.isfinite(points).all():
         bad = int(np.count_nonzero(~np.isfinite(points).all(axis=1)))
         raise InvalidMeshError(f"{bad} vertices have NaN or infinite coordinates")
@@ -1312,8 +1447,9 @@ def _looks_far(points: np.ndarray, triangles: np.ndarray) -> bool:
     return bool(np.count_nonzero(obtuse) > FAR_OBTUSE_FRACTION * len(t))
 
 
-def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained, speculation=None,
-                     original=None, far_hint=False):
+def _repair_in_place(
+    points, mesh, validation, lines_in, vertex_map, constrained, speculation=None, original=None, far_hint=False
+):
     """Steps 1-3 on a valid mesh. Returns an :class:`_Outcome`, or a rebuild reason.
 
     When the mesh only needs flips (it covers the convex hull and uses every
@@ -1343,11 +1479,17 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
 
         fast = fast_kernels(m)
         if fast is not None:
+
             def exact_signs():
                 return fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
 
-            if (far_hint and not constrained and not len(unused) and validation.boundary_is_convex_hull
-                    and _sample_failing(points, tris, mesh.halfedges) >= FAR_FAILING_FRACTION):
+            if (
+                far_hint
+                and not constrained
+                and not len(unused)
+                and validation.boundary_is_convex_hull
+                and _sample_failing(points, tris, mesh.halfedges) >= FAR_FAILING_FRACTION
+            ):
                 # Skipped by the validation (far_hint): the rebuild needs no signs unless it met
                 # cocircular points; the flips, if it fails, get them then.
                 signs = np.full(3 * m, -1, dtype=np.int8)
@@ -1378,7 +1520,8 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
             i, j = int(missing[0] // n), int(missing[0] % n)
             raise InvalidMeshError(
                 f"{len(missing)} constraint segments are not edges of the triangulation, e.g. ({i}, {j}); "
-                "repair does not insert segments")
+                "repair does not insert segments"
+            )
         w.fixed[: 3 * m] = _member(he_keys, keys).astype(np.uint8)
         line_set = {(int(k // n), int(k % n)) for k in keys}
 
@@ -1409,8 +1552,15 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     if only_flips:
         w.start_tracking()
         if sampled:
-            placed = _place_rebuilt(points, tris, flags, vertex_map, w, speculation,
-                                    exact_flags=lambda: _rk.edge_flags(mesh.halfedges, exact_signs()))
+            placed = _place_rebuilt(
+                points,
+                tris,
+                flags,
+                vertex_map,
+                w,
+                speculation,
+                exact_flags=lambda: _rk.edge_flags(mesh.halfedges, exact_signs()),
+            )
             if placed is not None:
                 return placed
             signs = exact_signs()  # the flips after all, from the failing edges
@@ -1418,8 +1568,9 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
         elif plain and flags is not None:
             w.split_first_pass(threaded=speculation is None and _Speculation.available())
             failing = np.count_nonzero(signs == 1)
-            if (far_hint and failing >= FAR_FAILING_FRACTION * 1.5 * m) or \
-                    not w.lawson(limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)):
+            if (far_hint and failing >= FAR_FAILING_FRACTION * 1.5 * m) or not w.lawson(
+                limit=int(FAR_FLIPS_PER_VERTEX * (m + 2) // 2)
+            ):
                 placed = _place_rebuilt(points, tris, flags, vertex_map, w, speculation)
                 if placed is not None:
                     return placed
@@ -1427,10 +1578,17 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
             speculation.stop()
         w.lawson()
         T = w.T[: 3 * w.m]
-        out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines)
+        out_lines = np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines
         return _Outcome(
-            T.reshape(-1, 3), out_lines, np.zeros(0, dtype=np.int64), w.flips, w.exact_fallbacks, True,
-            lambda: _flip_stats(w, tris, n), flipped=(w.H[: 3 * w.m], (tris, signs)) if plain else None)
+            T.reshape(-1, 3),
+            out_lines,
+            np.zeros(0, dtype=np.int64),
+            w.flips,
+            w.exact_fallbacks,
+            True,
+            lambda: _flip_stats(w, tris, n),
+            flipped=(w.H[: 3 * w.m], (tris, signs)) if plain else None,
+        )
 
     if speculation is not None:
         speculation.stop()
@@ -1438,19 +1596,36 @@ def _repair_in_place(points, mesh, validation, lines_in, vertex_map, constrained
     outside_points = []
     if len(unused):
         outside_points = _insert(w, _hilbert_order(points, unused), constrained, convex_fill, line_set)
-    out_lines = (np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines)
+    out_lines = np.array(sorted(line_set), dtype=np.int64).reshape(-1, 2) if constrained else no_lines
     keep = ~w.outside[: w.m]
     out = w.triangles() if keep.all() else w.T[: 3 * w.m].reshape(-1, 3)[keep]
-    return _Outcome(out, out_lines, np.array(sorted(outside_points), dtype=np.int64), w.flips, w.exact_fallbacks,
-                    False, lambda: _stats_in_place(w, keep, tris, n))
+    return _Outcome(
+        out,
+        out_lines,
+        np.array(sorted(outside_points), dtype=np.int64),
+        w.flips,
+        w.exact_fallbacks,
+        False,
+        lambda: _stats_in_place(w, keep, tris, n),
+    )
 
 
 def _flip_stats(w: _Work, tris_in: np.ndarray, n: int) -> tuple[np.ndarray, int]:
     # The flip loop is done: its queue flags (all 0 again) and its stack are free to hold the results
     # (fresh arrays of this size cost page faults).
     src = w.stack[: w.m]
-    changed = _rk.flip_stats(w.T, w.H, w.made, w.m, np.ascontiguousarray(tris_in, dtype=np.int64), w.removed,
-                             w.ctl[_rk.NREMOVED], np.int64(max(n, 1)), w.instack[: 3 * w.m], src)
+    changed = _rk.flip_stats(
+        w.T,
+        w.H,
+        w.made,
+        w.m,
+        np.ascontiguousarray(tris_in, dtype=np.int64),
+        w.removed,
+        w.ctl[_rk.NREMOVED],
+        np.int64(max(n, 1)),
+        w.instack[: 3 * w.m],
+        src,
+    )
     return src, int(changed)
 
 
@@ -1577,8 +1752,7 @@ def _rebuild_raw(px, py, ids, cancel=None):
     return _rk.rebuild(px, py, ids, np.zeros(1, dtype=np.int64) if cancel is None else cancel, index)
 
 
-def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None,
-                   exact_flags=None) -> _Outcome | None:
+def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=None, exact_flags=None) -> _Outcome | None:
     """The far path of :func:`_repair_in_place`; None when the flips must go on instead.
 
     When the build met cocircular points, the Delaunay triangulation is not
@@ -1631,8 +1805,15 @@ def _place_rebuilt(points, tris_in, flags, vertex_map, w: _Work, speculation=Non
         a, b = np.sort(rebuilt_keys[:na]), np.sort(input_keys[:nb])
         return src, total - int(_rk.count_common(a, b))
 
-    return _Outcome(out, np.zeros((0, 2), dtype=np.int64), np.zeros(0, dtype=np.int64), w.flips + int(flips),
-                    w.exact_fallbacks, True, stats)
+    return _Outcome(
+        out,
+        np.zeros((0, 2), dtype=np.int64),
+        np.zeros(0, dtype=np.int64),
+        w.flips + int(flips),
+        w.exact_fallbacks,
+        True,
+        stats,
+    )
 
 
 def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, line_set) -> list[int]:
@@ -1663,7 +1844,7 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
             if w.outside[tri]:
                 skipped.append(v)
                 continue
-            a, b, c = (int(x) for x in w.T[3 * tri: 3 * tri + 3])
+            a, b, c = (int(x) for x in w.T[3 * tri : 3 * tri + 3])
             new = w.replace([tri], [(a, b, v), (b, c, v), (c, a, v)], outside_flags=[False] * 3)
         else:
             tw = int(w.H[e])
@@ -1676,9 +1857,12 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
                 if w.outside[t1]:
                     skipped.append(v)
                     continue
-                new = w.replace([t1], [(a, v, c), (v, b, c)], inner_fixed={(min(a, v), max(a, v)): f,
-                                                                           (min(v, b), max(v, b)): f},
-                                outside_flags=[False, False])
+                new = w.replace(
+                    [t1],
+                    [(a, v, c), (v, b, c)],
+                    inner_fixed={(min(a, v), max(a, v)): f, (min(v, b), max(v, b)): f},
+                    outside_flags=[False, False],
+                )
             else:
                 t2 = tw // 3
                 o1, o2 = bool(w.outside[t1]), bool(w.outside[t2])
@@ -1686,9 +1870,12 @@ def _insert(w: _Work, order: np.ndarray, constrained: bool, convex_fill: bool, l
                     skipped.append(v)
                     continue
                 d = int(w.T[_pv_py(tw)])
-                new = w.replace([t1, t2], [(a, v, c), (v, b, c), (b, v, d), (v, a, d)],
-                                inner_fixed={(min(a, v), max(a, v)): f, (min(v, b), max(v, b)): f},
-                                outside_flags=[o1, o1, o2, o2])
+                new = w.replace(
+                    [t1, t2],
+                    [(a, v, c), (v, b, c), (b, v, d), (v, a, d)],
+                    inner_fixed={(min(a, v), max(a, v)): f, (min(v, b), max(v, b)): f},
+                    outside_flags=[o1, o1, o2, o2],
+                )
             if key in line_set:
                 line_set.discard(key)
                 line_set.add((min(a, v), max(a, v)))
@@ -1763,12 +1950,19 @@ def _check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndar
     used[tris.reshape(-1)] = True
     if not used.all() or not np.array_equal(_boundary_keys(tris, halfedges, n), hull_keys):
         return None
-    return Report(points=n, triangles=m, mode="delaunay", delaunay=True, valid=True, boundary_is_convex_hull=True,
-                  interior_edges=(3 * m - len(hull_keys)) // 2, cocircular_edges=int(np.count_nonzero(signs == 0)))
+    return Report(
+        points=n,
+        triangles=m,
+        mode="delaunay",
+        delaunay=True,
+        valid=True,
+        boundary_is_convex_hull=True,
+        interior_edges=(3 * m - len(hull_keys)) // 2,
+        cocircular_edges=int(np.count_nonzero(signs == 0)),
+    )
 
 
-def _check_flips(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, reference,
-                 hull_keys: np.ndarray):
+def _check_flips(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, reference, hull_keys: np.ndarray):
     """The exact self-check of a result flips alone made from a validated input; None when unsure.
 
     The same facts as :func:`_check_on_hull`, recomputed where the result
@@ -1814,19 +2008,33 @@ def _check_flips(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarra
         return None
     flat = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1)
     status, boundary, cocircular = _rk.check_flipped(
-        np.ascontiguousarray(points), flat, np.ascontiguousarray(halfedges, dtype=np.int64),
-        np.ascontiguousarray(ref_tris, dtype=np.int64).reshape(-1), np.ascontiguousarray(ref_signs, dtype=np.int8),
-        np.zeros(n, dtype=np.uint8), np.empty(m, dtype=np.uint8))
+        np.ascontiguousarray(points),
+        flat,
+        np.ascontiguousarray(halfedges, dtype=np.int64),
+        np.ascontiguousarray(ref_tris, dtype=np.int64).reshape(-1),
+        np.ascontiguousarray(ref_signs, dtype=np.int8),
+        np.zeros(n, dtype=np.uint8),
+        np.empty(m, dtype=np.uint8),
+    )
     if status != _rk.CHECK_OK or boundary != len(hull_keys):
         return None
     if not np.array_equal(_boundary_keys(flat, halfedges, n), hull_keys):
         return None
-    return Report(points=n, triangles=m, mode="delaunay", delaunay=True, valid=True, boundary_is_convex_hull=True,
-                  interior_edges=(3 * m - boundary) // 2, cocircular_edges=int(cocircular))
+    return Report(
+        points=n,
+        triangles=m,
+        mode="delaunay",
+        delaunay=True,
+        valid=True,
+        boundary_is_convex_hull=True,
+        interior_edges=(3 * m - boundary) // 2,
+        cocircular_edges=int(cocircular),
+    )
 
 
-def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None,
-                parts: int = 1, flipped=None) -> None:
+def _self_check(
+    result: RepairResult, merge_duplicates: bool, expected_unused, hull_keys=None, parts: int = 1, flipped=None
+) -> None:
     """Re-verify the result exactly; raise InternalError rather than return a wrong one.
 
     ``hull_keys``: the input's boundary half-edges when the input covered
@@ -1849,8 +2057,13 @@ def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, h
             report.seconds = time.perf_counter() - t
             result.check = report
             return
-    report = verify(result.points, result.triangles, result.lines if len(result.lines) else None,
-                    mode=result.mode, merge_duplicates=merge_duplicates)
+    report = verify(
+        result.points,
+        result.triangles,
+        result.lines if len(result.lines) else None,
+        mode=result.mode,
+        merge_duplicates=merge_duplicates,
+    )
     result.check = report
     if not report.valid:
         errs = [f"{f.code}: {f.message}" for f in report.findings if f.severity == ERROR]
@@ -1862,7 +2075,8 @@ def _self_check(result: RepairResult, merge_duplicates: bool, expected_unused, h
             raise InternalError(
                 f"repair result is not Delaunay ({len(report.non_delaunay_edges)} non-Delaunay edges, "
                 f"{len(report.unused_points)} unused points, convex hull boundary: "
-                f"{report.boundary_is_convex_hull})")
+                f"{report.boundary_is_convex_hull})"
+            )
         return
     problems = []
     if report.non_delaunay_edges:
@@ -1991,8 +2205,16 @@ def _gmsh_major_version(path) -> int | None:
         return None
 
 
-def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False, merge_duplicates: bool = False,
-                input_format: str | None = None, output_format: str | None = None) -> dict:
+def repair_file(
+    path,
+    out=None,
+    *,
+    mode: str = "delaunay",
+    rebuild: bool = False,
+    merge_duplicates: bool = False,
+    input_format: str | None = None,
+    output_format: str | None = None,
+) -> dict:
     """Read a mesh, :func:`repair` it, and write the result (``delcheck repair``).
 
     Every vertex is written in its original order with its stored coordinates
@@ -2035,16 +2257,34 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
 
     def write(result, commit=True):
         file_format = output_format
-        if (output_format is None and data.file_format == "gmsh" and str(out).lower().endswith(".msh")
-                and _gmsh_major_version(path) == 2):
+        if (
+            output_format is None
+            and data.file_format == "gmsh"
+            and str(out).lower().endswith(".msh")
+            and _gmsh_major_version(path) == 2
+        ):
             file_format = "gmsh22"  # keep the input's variant: meshio's 4.1 writer drops gmsh:physical
         lines = result.lines if mode == "constrained" else data.lines
         carried = _carry_cell_data(data.triangle_data, result.source_triangles)
         carried = _gmsh_tags_for_new_triangles(carried, data.triangle_data, result.source_triangles)
-        line_data = data.line_data if mode != "constrained" else _carry_cell_data(
-            data.line_data, _line_sources(data.lines, result.lines, result.vertex_map)) if data.line_data else {}
-        return write_mesh(out, data.points, result.triangles, point_data=data.point_data, triangle_data=carried,
-                          file_format=file_format, lines=lines, commit=commit, line_data=line_data)
+        line_data = (
+            data.line_data
+            if mode != "constrained"
+            else _carry_cell_data(data.line_data, _line_sources(data.lines, result.lines, result.vertex_map))
+            if data.line_data
+            else {}
+        )
+        return write_mesh(
+            out,
+            data.points,
+            result.triangles,
+            point_data=data.point_data,
+            triangle_data=carried,
+            file_format=file_format,
+            lines=lines,
+            commit=commit,
+            line_data=line_data,
+        )
 
     # Written under a temporary name while the self-check runs (io's staged write), renamed
     # over ``out`` once it passed. A write that fails is reported only then, as if written after.
@@ -2057,9 +2297,15 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
             failed.append(exc)
 
     try:
-        result = _repair(projection.xy, data.triangles, data.lines if mode == "constrained" else None, mode=mode,
-                         rebuild=rebuild, merge_duplicates=merge_duplicates,
-                         meanwhile=None if out is None else write_staged)
+        result = _repair(
+            projection.xy,
+            data.triangles,
+            data.lines if mode == "constrained" else None,
+            mode=mode,
+            rebuild=rebuild,
+            merge_duplicates=merge_duplicates,
+            meanwhile=None if out is None else write_staged,
+        )
         if failed:
             raise failed[0]
         if staged:
@@ -2070,8 +2316,12 @@ def repair_file(path, out=None, *, mode: str = "delaunay", rebuild: bool = False
     report = result.check
     # repair() raised InternalError had the result not passed; in constrained mode
     # unused points outside the domain are allowed (they cannot be inserted).
-    delaunay = bool(report.valid and not report.non_delaunay_edges and not report.missing_constraints
-                    and (mode == "constrained" or report.delaunay))
+    delaunay = bool(
+        report.valid
+        and not report.non_delaunay_edges
+        and not report.missing_constraints
+        and (mode == "constrained" or report.delaunay)
+    )
     return {
         "file": str(path),
         "points": int(len(data.points)),

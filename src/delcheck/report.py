@@ -165,8 +165,7 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
         verdict.append(", QUALITY GATE FAILED", style="bold red")
     mode = {"constrained": "constrained Delaunay", "conforming": "conforming Delaunay"}.get(report.mode, "Delaunay")
     header = Text.assemble((name, "bold"), ": ", verdict)
-    header.append(f"  ({mode} check, {report.points} points, {report.triangles} triangles, "
-                  f"engine: {report.engine})")
+    header.append(f"  ({mode} check, {report.points} points, {report.triangles} triangles, engine: {report.engine})")
     console.print(header)
     if quiet:
         return
@@ -197,22 +196,31 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
             lines.append(f"constrained edges (fixed): {report.constrained_edges}")
         if report.mode == "conforming":
             lines.append(f"constraint edges (checked too): {report.constrained_edges}")
-            lines.append(f"non-Gabriel boundary edges: {len(report.non_gabriel_boundary_edges)} "
-                         f"of {report.boundary_edges} boundary edges")
+            lines.append(
+                f"non-Gabriel boundary edges: {len(report.non_gabriel_boundary_edges)} "
+                f"of {report.boundary_edges} boundary edges"
+            )
         for line in lines:
             console.print("  " + line)
     for f in report.findings:
-        console.print(Text.assemble("  ", (f"{f.severity}", _SEVERITY_STYLE.get(f.severity, "")),
-                                    f" [{f.code}] {f.message}"))
+        console.print(
+            Text.assemble("  ", (f"{f.severity}", _SEVERITY_STYLE.get(f.severity, "")), f" [{f.code}] {f.message}")
+        )
     if report.non_delaunay_edges:
-        table = Table(title="Non-Delaunay edges (flagged by the paper's method)" if paper else "Non-Delaunay edges",
-                      title_justify="left")
+        table = Table(
+            title="Non-Delaunay edges (flagged by the paper's method)" if paper else "Non-Delaunay edges",
+            title_justify="left",
+        )
         for column in ("edge", "opposite", "angle excess (deg)", "location (x, y)"):
             table.add_column(column, justify="right")
         for row in report.non_delaunay_edges[:max_rows]:
             x, y = row["location"]
-            table.add_row(f"{row['edge'][0]}-{row['edge'][1]}", ", ".join(map(str, row["opposite"])),
-                          f"{row['angle_excess_deg']:.6g}", f"{x:.6g}, {y:.6g}")
+            table.add_row(
+                f"{row['edge'][0]}-{row['edge'][1]}",
+                ", ".join(map(str, row["opposite"])),
+                f"{row['angle_excess_deg']:.6g}",
+                f"{x:.6g}, {y:.6g}",
+            )
         console.print(table)
         rest = len(report.non_delaunay_edges) - max_rows
         if rest > 0:
@@ -245,26 +253,37 @@ def _render_quality(quality, console) -> None:
     from rich.table import Table
     from rich.text import Text
 
-    console.print(f"  quality: angles {quality.min_angle_deg:.6g} to {quality.max_angle_deg:.6g} deg, "
-                  f"worst radius-edge ratio {quality.max_radius_edge_ratio:.6g}")
+    console.print(
+        f"  quality: angles {quality.min_angle_deg:.6g} to {quality.max_angle_deg:.6g} deg, "
+        f"worst radius-edge ratio {quality.max_radius_edge_ratio:.6g}"
+    )
     bins = quality.to_dict()["min_angle_histogram"]["edges_deg"]
-    console.print("  minimum angles: " + ", ".join(
-        f"{lo}-{hi} deg: {n}" for lo, hi, n in zip(bins, bins[1:], quality.histogram)))
+    console.print(
+        "  minimum angles: " + ", ".join(f"{lo}-{hi} deg: {n}" for lo, hi, n in zip(bins, bins[1:], quality.histogram))
+    )
     gates = quality_gate_text(quality)
     if not gates:
         return
     if quality.passed:
         console.print(Text.assemble("  quality gate (", gates, "): ", ("passed", "bold green")))
         return
-    console.print(Text.assemble("  quality gate (", gates, "): ", ("failed", "bold red"),
-                                f" by {quality.failing_count} triangles"))
+    console.print(
+        Text.assemble(
+            "  quality gate (", gates, "): ", ("failed", "bold red"), f" by {quality.failing_count} triangles"
+        )
+    )
     table = Table(title="Worst triangles below the gate", title_justify="left")
     for column in ("triangle", "vertices", "min angle (deg)", "radius-edge ratio", "location (x, y)"):
         table.add_column(column, justify="right")
     for row in quality.failing:
         x, y = row["location"]
-        table.add_row(str(row["triangle"]), ", ".join(map(str, row["vertices"])), f"{row['min_angle_deg']:.6g}",
-                      f"{row['radius_edge_ratio']:.6g}", f"{x:.6g}, {y:.6g}")
+        table.add_row(
+            str(row["triangle"]),
+            ", ".join(map(str, row["vertices"])),
+            f"{row['min_angle_deg']:.6g}",
+            f"{row['radius_edge_ratio']:.6g}",
+            f"{x:.6g}, {y:.6g}",
+        )
     console.print(table)
     rest = quality.failing_count - len(quality.failing)
     if rest > 0:
@@ -276,8 +295,7 @@ def render_star(info: dict, console) -> None:
     from rich.table import Table
 
     kind = "interior" if info["closed"] else "boundary"
-    console.print(f"vertex {info['vertex']} ({kind}), link counter-clockwise: "
-                  + " ".join(map(str, info["link"])))
+    console.print(f"vertex {info['vertex']} ({kind}), link counter-clockwise: " + " ".join(map(str, info["link"])))
     table = Table()
     for column in ("edge", "verdict", "opposite", "angle excess (deg)"):
         table.add_column(column, justify="right")
@@ -285,8 +303,9 @@ def render_star(info: dict, console) -> None:
         if e["boundary"]:
             verdict = "boundary"
         else:
-            verdict = ("[red]not Delaunay[/red]" if not e["delaunay"]
-                       else "cocircular" if e["cocircular"] else "Delaunay")
+            verdict = (
+                "[red]not Delaunay[/red]" if not e["delaunay"] else "cocircular" if e["cocircular"] else "Delaunay"
+            )
         excess = "" if e["angle_excess_deg"] is None else f"{e['angle_excess_deg']:.6g}"
         table.add_row(f"{e['edge'][0]}-{e['edge'][1]}", verdict, ", ".join(map(str, e["opposite"])), excess)
     console.print(table)
@@ -303,8 +322,10 @@ def render_paper_star(info: dict, console) -> None:
     kind = "interior" if info["closed"] else "boundary"
     console.print(f"vertex {info['vertex']} ({kind}), link counter-clockwise: " + ids(info["link"]))
     radius = "none (S' = S)" if info["radius"] is None else f"{info['radius']:.6g}"
-    console.print(f"  paper's method: radius {info['radius_reading']}, step 2 {info['step2']}, hull {info['hull']}"
-                  + (" (this vertex is on the convex hull: not selected)" if info["hull_point"] else ""))
+    console.print(
+        f"  paper's method: radius {info['radius_reading']}, step 2 {info['step2']}, hull {info['hull']}"
+        + (" (this vertex is on the convex hull: not selected)" if info["hull_point"] else "")
+    )
     for line in (
         f"Algorithm 1: r = {radius}; S' = {ids(info['candidates'])} ({info['outside_radius']} points outside r)",
         f"removed by the radius (link vertices outside r): {ids(info['removed_by_radius'])}",
@@ -321,10 +342,14 @@ def render_paper_star(info: dict, console) -> None:
         if e["boundary"]:
             exact = "boundary"
         else:
-            exact = ("[red]not Delaunay[/red]" if not e["delaunay"]
-                     else "cocircular" if e["cocircular"] else "Delaunay")
-        paper = ("not tested (hull rule)" if e["paper_untested"]
-                 else "[red]flagged[/red]" if e["paper_flagged"] else "accepted")
+            exact = "[red]not Delaunay[/red]" if not e["delaunay"] else "cocircular" if e["cocircular"] else "Delaunay"
+        paper = (
+            "not tested (hull rule)"
+            if e["paper_untested"]
+            else "[red]flagged[/red]"
+            if e["paper_flagged"]
+            else "accepted"
+        )
         table.add_row(f"{e['edge'][0]}-{e['edge'][1]}", exact, e["paper_here"], e["paper_there"], paper)
     console.print(table)
 
@@ -338,11 +363,18 @@ def render_repair(summary: dict, console) -> None:
     console.print(Text.assemble((summary["file"], "bold"), ": repaired, output is ", verdict, f"; {target}"))
     if summary.get("rebuilt"):
         console.print(f"  rebuilt from the points alone: {summary.get('rebuild_reason')}")
-    for label, key in (("flips", "flips"), ("points inserted", "inserted_points"),
-                       ("triangles added", "triangles_added"), ("edges changed", "edges_changed"),
-                       ("triangles unchanged", "unchanged_triangles")):
+    for label, key in (
+        ("flips", "flips"),
+        ("points inserted", "inserted_points"),
+        ("triangles added", "triangles_added"),
+        ("edges changed", "edges_changed"),
+        ("triangles unchanged", "unchanged_triangles"),
+    ):
         console.print(f"  {label}: {summary[key]}")
     console.print(f"  time: {summary['seconds']:.3f} s (engine: {summary.get('engine', 'numpy')})")
     for f in summary.get("findings", []):
-        console.print(Text.assemble("  ", (f["severity"], _SEVERITY_STYLE.get(f["severity"], "")),
-                                    f" [{f['code']}] {f['message']}"))
+        console.print(
+            Text.assemble(
+                "  ", (f["severity"], _SEVERITY_STYLE.get(f["severity"], "")), f" [{f['code']}] {f['message']}"
+            )
+        )

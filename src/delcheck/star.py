@@ -252,12 +252,15 @@ def inspect_star(mesh: Mesh, vertex: int) -> dict:
         entry = {"edge": [int(vertex), int(w)], "boundary": not inner}
         if inner:
             sign = int(tested.sign[k])
-            entry.update(delaunay=sign <= 0, cocircular=sign == 0, opposite=tested.opposite[k].tolist(),
-                         angle_excess_deg=float(excess[k]))
+            entry.update(
+                delaunay=sign <= 0,
+                cocircular=sign == 0,
+                opposite=tested.opposite[k].tolist(),
+                angle_excess_deg=float(excess[k]),
+            )
             k += 1
         else:
             # A boundary edge has one triangle: nothing lies across it to test.
-            entry.update(delaunay=True, cocircular=False, opposite=[int(flat[prev_halfedge(h)])],
-                         angle_excess_deg=None)
+            entry.update(delaunay=True, cocircular=False, opposite=[int(flat[prev_halfedge(h)])], angle_excess_deg=None)
         edges.append(entry)
     return {"vertex": int(vertex), "link": s.link, "closed": s.closed, "edges": edges}

@@ -115,13 +115,14 @@ def repeated_points(*, min_distinct: int = 3, max_distinct: int = 30, max_copies
     SearchStrategy of ndarray, shape (n, 2)
         At least one point occurs twice or more.
     """
+
     @st.composite
     def build(draw):
-        base = draw(st.lists(st.tuples(_unit_floats, _unit_floats), min_size=min_distinct, max_size=max_distinct,
-                             unique=True))
+        base = draw(
+            st.lists(st.tuples(_unit_floats, _unit_floats), min_size=min_distinct, max_size=max_distinct, unique=True)
+        )
         base = np.array(base, dtype=np.float64) + 0.0  # -0.0 and 0.0 are one point
-        repeated = draw(st.lists(st.integers(0, len(base) - 1), min_size=1, max_size=min(len(base), 10),
-                                 unique=True))
+        repeated = draw(st.lists(st.integers(0, len(base) - 1), min_size=1, max_size=min(len(base), 10), unique=True))
         copies = [base[i] for i in repeated for _ in range(draw(st.integers(1, max_copies)))]
         return np.concatenate([base, np.array(copies)])
 
@@ -153,8 +154,9 @@ def collinear_runs(*, max_runs: int = 3, max_run_length: int = 12, max_coordinat
     def run(draw):
         start = np.array([draw(coordinate), draw(coordinate)])
         direction = draw(st.tuples(step, step).filter(lambda d: d != (0, 0)))
-        ts = draw(st.lists(st.integers(-max_run_length, max_run_length), min_size=3, max_size=max_run_length,
-                           unique=True))
+        ts = draw(
+            st.lists(st.integers(-max_run_length, max_run_length), min_size=3, max_size=max_run_length, unique=True)
+        )
         return start + np.outer(ts, direction)
 
     @st.composite
@@ -167,11 +169,14 @@ def collinear_runs(*, max_runs: int = 3, max_run_length: int = 12, max_coordinat
     return _finish(build())
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _lattice_circle(radius: int) -> np.ndarray:
     """Every integer point on x^2 + y^2 = radius^2, counter-clockwise from (radius, 0)."""
-    quarter = [(x, math.isqrt(radius * radius - x * x)) for x in range(radius + 1)
-               if math.isqrt(radius * radius - x * x) ** 2 == radius * radius - x * x]
+    quarter = [
+        (x, math.isqrt(radius * radius - x * x))
+        for x in range(radius + 1)
+        if math.isqrt(radius * radius - x * x) ** 2 == radius * radius - x * x
+    ]
     points = {(sx * x, sy * y) for x, y in quarter for sx in (1, -1) for sy in (1, -1)}
     return np.array(sorted(points, key=lambda p: math.atan2(p[1], p[0]) % (2 * math.pi)), dtype=np.int64)
 
@@ -198,15 +203,23 @@ def cocircular_rings(*, max_rings: int = 3, centre=None, with_centre=None, max_p
     SearchStrategy of ndarray, shape (n, 2)
         Integer-valued coordinates.
     """
+
     @st.composite
     def build(draw):
-        c = centre if centre is not None else draw(st.tuples(st.integers(-10**6, 10**6), st.integers(-10**6, 10**6)))
+        c = (
+            centre
+            if centre is not None
+            else draw(st.tuples(st.integers(-(10**6), 10**6), st.integers(-(10**6), 10**6)))
+        )
         radii = draw(st.lists(st.sampled_from(RING_RADII), min_size=1, max_size=max_rings, unique=True))
         parts = []
         for r in radii:
             circle = _lattice_circle(r)
-            chosen = draw(st.lists(st.integers(0, len(circle) - 1), min_size=4,
-                                   max_size=min(max_per_ring, len(circle)), unique=True))
+            chosen = draw(
+                st.lists(
+                    st.integers(0, len(circle) - 1), min_size=4, max_size=min(max_per_ring, len(circle)), unique=True
+                )
+            )
             parts.append(circle[chosen])
         centre_is_a_point = draw(st.booleans()) if with_centre is None else with_centre
         if centre_is_a_point:
@@ -224,10 +237,11 @@ def integer_grids(*, max_side: int = 8):
     SearchStrategy of ndarray, shape (n, 2)
         Integer-valued coordinates, at least 2 by 2 lattice points.
     """
+
     @st.composite
     def build(draw):
         kx, ky = draw(st.integers(2, max_side)), draw(st.integers(2, max_side))
-        offset = np.array(draw(st.tuples(st.integers(-10**6, 10**6), st.integers(-10**6, 10**6))))
+        offset = np.array(draw(st.tuples(st.integers(-(10**6), 10**6), st.integers(-(10**6), 10**6))))
         grid = np.stack(np.meshgrid(np.arange(kx), np.arange(ky), indexing="ij"), axis=-1).reshape(-1, 2)
         dropped = draw(st.lists(st.integers(0, len(grid) - 1), max_size=len(grid) // 2, unique=True))
         return (np.delete(grid, dropped, axis=0) + offset).astype(np.float64)
@@ -253,6 +267,7 @@ def snapped_grids(*, denominators=(3, 10, 50, 100, 1000), max_size: int = _MAX_P
         Every coordinate is ``float(i) / q`` for an integer ``0 <= i <= q``
         and one ``q`` per set.
     """
+
     @st.composite
     def build(draw):
         q = draw(st.sampled_from(tuple(denominators)))
@@ -287,6 +302,7 @@ def tiny_coordinates(points=None, *, min_exponent: int = -1000):
     -------
     SearchStrategy of ndarray, shape (n, 2)
     """
+
     @st.composite
     def build(draw):
         p = draw(_base(points))
@@ -320,6 +336,7 @@ def huge_coordinates(points=None, *, max_exponent: int = 1020):
     -------
     SearchStrategy of ndarray, shape (n, 2)
     """
+
     @st.composite
     def build(draw):
         p = draw(_base(points))

@@ -57,8 +57,7 @@ def assert_delaunay(obj, triangles=None, *, constrained: bool = False, conformin
     >>> rng = np.random.default_rng(0)
     >>> assert_delaunay(Delaunay(rng.uniform(size=(50, 2))))
     """
-    report, given = _verify(obj, triangles, mode="constrained" if constrained else "delaunay",
-                            conforming=conforming)
+    report, given = _verify(obj, triangles, mode="constrained" if constrained else "delaunay", conforming=conforming)
     if not report.valid:
         raise AssertionError(_invalid_message(report, given))
     if report.delaunay:
@@ -70,16 +69,20 @@ def assert_delaunay(obj, triangles=None, *, constrained: bool = False, conformin
         lines.append(f"{len(edges)} of {report.interior_edges} interior edges fail the empty-circle test")
     for row in edges[:SHOWN]:
         (i, j), (k, l) = row["edge"], row["opposite"]
-        lines.append(f"  edge {i}-{j}: {_vertex(given, i)}, {_vertex(given, j)}; "
-                     f"opposite {_vertex(given, k)}, {_vertex(given, l)}; "
-                     f"angle excess {_degrees(row['angle_excess_deg'])}")
+        lines.append(
+            f"  edge {i}-{j}: {_vertex(given, i)}, {_vertex(given, j)}; "
+            f"opposite {_vertex(given, k)}, {_vertex(given, l)}; "
+            f"angle excess {_degrees(row['angle_excess_deg'])}"
+        )
     if len(edges) > SHOWN:
         lines.append(f"  ... and {len(edges) - SHOWN} more")
     for row in report.non_gabriel_boundary_edges[:SHOWN]:
         (i, j), opposite = row["edge"], np.atleast_1d(row["opposite"]).tolist()
-        lines.append(f"  boundary edge {i}-{j} not Gabriel: {_vertex(given, i)}, {_vertex(given, j)}; "
-                     f"opposite {', '.join(_vertex(given, int(k)) for k in opposite)}; "
-                     f"angle {row['angle_deg']:.6g} deg")
+        lines.append(
+            f"  boundary edge {i}-{j} not Gabriel: {_vertex(given, i)}, {_vertex(given, j)}; "
+            f"opposite {', '.join(_vertex(given, int(k)) for k in opposite)}; "
+            f"angle {row['angle_deg']:.6g} deg"
+        )
     if report.missing_constraints:
         shown = ", ".join(f"{i}-{j}" for i, j in report.missing_constraints[:SHOWN])
         lines.append(f"  constraints that are not edges: {shown}")

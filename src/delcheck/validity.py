@@ -28,9 +28,9 @@ from fractions import Fraction
 
 import numpy as np
 
-from .findings import ERROR, INFO, WARNING, Finding
 from .engine import fast_kernels
-from .mesh import HalfedgePairing, Mesh, next_halfedge, pair_halfedges
+from .findings import ERROR, INFO, WARNING, Finding
+from .mesh import HalfedgePairing, Mesh, duplicate_groups, next_halfedge, pair_halfedges
 from .predicates import orient2d, orient2d_scalar
 
 __all__ = ["Validation", "validate", "is_valid", "is_valid_reason", "convex_hull"]
@@ -93,39 +93,13 @@ def _triangles_with_edges(triangles: np.ndarray, edges: np.ndarray) -> np.ndarra
     return np.flatnonzero(np.isin(keys, wanted).any(axis=1))
 
 
-def _duplicate_groups(points: np.ndarray) -> np.ndarray:
-    """Map each vertex to the lowest-numbered vertex with identical coordinates."""
-    n = len(points)
-    # Most point sets have distinct x coordinates: one float sort proves it.
-    xs = np.sort(points[:, 0])
-    if not (xs[1:] == xs[:-1]).any():
-        return np.arange(n)
-    # Grids repeat x but not (x, y): one sort of a 64-bit mix of both proves
-    # that (distinct mixes are distinct points; -0.0 counts as 0.0, as in ==).
-    # Equal mixes, duplicates or a collision, take the exact path below.
-    with np.errstate(over="ignore"):
-        bx = (points[:, 0] + 0.0).view(np.uint64)
-        by = (points[:, 1] + 0.0).view(np.uint64)
-        mix = np.sort(bx * np.uint64(0x9E3779B97F4A7C15) ^ (by * np.uint64(0xC2B2AE3D27D4EB4F) >> np.uint64(7)) ^ by)
-    if not (mix[1:] == mix[:-1]).any():
-        return np.arange(n)
-    order = np.lexsort((np.arange(n), points[:, 1], points[:, 0]))
-    sp = points[order]
-    new_group = np.r_[True, (sp[1:] != sp[:-1]).any(axis=1)]
-    group_id = np.cumsum(new_group) - 1
-    representative = order[np.flatnonzero(new_group)][group_id]
-    vertex_map = np.empty(n, dtype=np.int64)
-    vertex_map[order] = representative
-    return vertex_map
-
-
 def _stand_ins(groups: np.ndarray, used: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The vertex standing for each vertex when repeated coordinates are one point (S is a set).
 
     Parameters
     ----------
     groups : ndarray of int64, shape (n,)
-        :func:`_duplicate_groups`: the lowest-numbered vertex with the same coordinates.
+        :func:`delcheck.mesh.duplicate_groups`: the lowest-numbered vertex with the same coordinates.
     used : ndarray of bool, shape (n,)
         Vertices some triangle uses.
 
@@ -200,9 +174,10 @@ def _monotone_chain(points: np.ndarray, order: np.ndarray) -> np.ndarray:
     def chain(indices):
         kept: list[int] = []
         for i in indices:
-            while len(kept) >= 2 and orient2d_scalar(
-                xs[kept[-2]], ys[kept[-2]], xs[kept[-1]], ys[kept[-1]], xs[i], ys[i]
-            ) <= 0:
+            while (
+                len(kept) >= 2
+                and orient2d_scalar(xs[kept[-2]], ys[kept[-2]], xs[kept[-1]], ys[kept[-1]], xs[i], ys[i]) <= 0
+            ):
                 kept.pop()
             kept.append(i)
         return kept
@@ -333,8 +308,15 @@ def _winding_left_of(points: np.ndarray, seg: np.ndarray, e: int) -> int:
 _NO_EDGES = np.zeros((0, 2), dtype=np.int64)
 
 
-def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: bool = False,
-             copy: bool = True, signs: bool = True, parts: int | None = None) -> Validation:
+def validate(
+    points: np.ndarray,
+    triangles: np.ndarray,
+    *,
+    merge_duplicates: bool = False,
+    copy: bool = True,
+    signs: bool = True,
+    parts: int | None = None,
+) -> Validation:
     """Check that ``triangles`` triangulate a planar domain on ``points``.
 
     Parameters
@@ -378,11 +360,17 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         triangles, scan, used = triangles.astype(np.int64, copy=copy), None, None
     remapped = False  # the triangles are no longer the scanned ones
 
-    bad = (np.flatnonzero(~np.isfinite(points).all(axis=1)) if scan is None or scan & fast.NONFINITE
-           else np.zeros(0, dtype=np.int64))
+    bad = (
+        np.flatnonzero(~np.isfinite(points).all(axis=1))
+        if scan is None or scan & fast.NONFINITE
+        else np.zeros(0, dtype=np.int64)
+    )
     if len(bad):
-        findings.append(Finding.make("nonfinite_coordinates", ERROR,
-                                     f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad))
+        findings.append(
+            Finding.make(
+                "nonfinite_coordinates", ERROR, f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad
+            )
+        )
     if m == 0:
         findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
         return result
@@ -392,58 +380,81 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         in_range = not scan & fast.OUT_OF_RANGE
     out = np.zeros(0, dtype=np.int64) if in_range else np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
     if len(out):
-        findings.append(Finding.make("index_out_of_range", ERROR,
-                                     f"{len(out)} triangles use vertex ids outside [0, {n})", triangles=out))
+        findings.append(
+            Finding.make(
+                "index_out_of_range", ERROR, f"{len(out)} triangles use vertex ids outside [0, {n})", triangles=out
+            )
+        )
     if findings:
         return result
 
     if merge_duplicates:
-        vertex_map = _duplicate_groups(points)
+        vertex_map = duplicate_groups(points)
         merged = np.flatnonzero(vertex_map != np.arange(n))
         if len(merged):
-            findings.append(Finding.make("merged_duplicates", WARNING,
-                                         f"{len(merged)} vertices with repeated coordinates were merged",
-                                         vertices=merged))
+            findings.append(
+                Finding.make(
+                    "merged_duplicates",
+                    WARNING,
+                    f"{len(merged)} vertices with repeated coordinates were merged",
+                    vertices=merged,
+                )
+            )
             triangles, remapped = vertex_map[triangles], True
         result.vertex_map = vertex_map
     if scan is None or remapped or scan & fast.REPEATED:
-        repeated = np.flatnonzero((triangles[:, 0] == triangles[:, 1]) | (triangles[:, 1] == triangles[:, 2])
-                                  | (triangles[:, 0] == triangles[:, 2]))
+        repeated = np.flatnonzero(
+            (triangles[:, 0] == triangles[:, 1])
+            | (triangles[:, 1] == triangles[:, 2])
+            | (triangles[:, 0] == triangles[:, 2])
+        )
     else:
         repeated = np.zeros(0, dtype=np.int64)
     if len(repeated):
-        findings.append(Finding.make("repeated_index", ERROR,
-                                     f"{len(repeated)} triangles repeat a vertex", triangles=repeated))
+        findings.append(
+            Finding.make("repeated_index", ERROR, f"{len(repeated)} triangles repeat a vertex", triangles=repeated)
+        )
         return result
     copies = False  # some unused vertices repeat another vertex (see _stand_ins)
     if not merge_duplicates:
-        groups = _duplicate_groups(points)
+        groups = duplicate_groups(points)
         if not np.array_equal(groups, np.arange(n)):
             if used is None:
                 used = np.zeros(n, dtype=bool)
                 used[triangles.reshape(-1)] = True
             vertex_map, pinched = _stand_ins(groups, used)
             if len(pinched):
-                findings.append(Finding.make(
-                    "duplicate_points", ERROR,
-                    f"{len(pinched)} vertices used by triangles share coordinates with another used vertex "
-                    "(--merge-duplicates welds them)", vertices=pinched))
+                findings.append(
+                    Finding.make(
+                        "duplicate_points",
+                        ERROR,
+                        f"{len(pinched)} vertices used by triangles share coordinates with another used vertex "
+                        "(--merge-duplicates welds them)",
+                        vertices=pinched,
+                    )
+                )
                 return result
             copy_ids = np.flatnonzero(vertex_map != np.arange(n))
             result.vertex_map, copies = vertex_map, True
             result.duplicates = np.stack([copy_ids, vertex_map[copy_ids]], axis=1)
             shown = ", ".join(f"{int(c)} repeats {int(v)}" for c, v in result.duplicates[:3])
             more = f" and {len(copy_ids) - 3} more" if len(copy_ids) > 3 else ""
-            findings.append(Finding.make(
-                "duplicate_points", INFO,
-                f"{len(copy_ids)} unused vertices repeat the coordinates of another vertex, which stands for "
-                f"them (the point set is a set): {shown}{more}", vertices=copy_ids))
+            findings.append(
+                Finding.make(
+                    "duplicate_points",
+                    INFO,
+                    f"{len(copy_ids)} unused vertices repeat the coordinates of another vertex, which stands for "
+                    f"them (the point set is a set): {shown}{more}",
+                    vertices=copy_ids,
+                )
+            )
 
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.
         orientation, halfedges, result.halfedge_signs = fast.check_arrays(
-            points, triangles, incircle=signs, parts=parts, plain=None if scan is None else bool(scan & fast.PLAIN))
+            points, triangles, incircle=signs, parts=parts, plain=None if scan is None else bool(scan & fast.PLAIN)
+        )
         undecided = np.flatnonzero(orientation == fast.UNDECIDED)
         if len(undecided):
             t = triangles[undecided]
@@ -452,36 +463,59 @@ def validate(points: np.ndarray, triangles: np.ndarray, *, merge_duplicates: boo
         orientation = orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
     flat = np.flatnonzero(orientation == 0)
     if len(flat):
-        findings.append(Finding.make("zero_area_triangles", ERROR,
-                                     f"{len(flat)} triangles have zero area (collinear vertices)", triangles=flat))
+        findings.append(
+            Finding.make(
+                "zero_area_triangles",
+                ERROR,
+                f"{len(flat)} triangles have zero area (collinear vertices)",
+                triangles=flat,
+            )
+        )
         return result
     clockwise = np.flatnonzero(orientation < 0)
     if len(clockwise):
         if not (copy or remapped):  # else they are this call's own copy already
             triangles = triangles.copy()
         triangles[clockwise, 1], triangles[clockwise, 2] = triangles[clockwise, 2], triangles[clockwise, 1].copy()
-        findings.append(Finding.make("reoriented_triangles", WARNING,
-                                     f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
-                                     triangles=clockwise))
+        findings.append(
+            Finding.make(
+                "reoriented_triangles",
+                WARNING,
+                f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
+                triangles=clockwise,
+            )
+        )
 
     if halfedges is None and fast is not None:
         halfedges = fast.pair_halfedges_fast(triangles, n, parts=parts)
     # The numpy path also explains a failure (non-manifold or folded edges).
-    pairing = HalfedgePairing(halfedges, _NO_EDGES, _NO_EDGES) if halfedges is not None else pair_halfedges(triangles, n)
+    pairing = (
+        HalfedgePairing(halfedges, _NO_EDGES, _NO_EDGES) if halfedges is not None else pair_halfedges(triangles, n)
+    )
     if len(pairing.non_manifold):
-        findings.append(Finding.make(
-            "non_manifold_edges", ERROR,
-            f"{len(pairing.non_manifold)} edges are used by more than two triangles: "
-            + _edges_text(pairing.non_manifold),
-            vertices=np.unique(pairing.non_manifold),
-            triangles=_triangles_with_edges(triangles, pairing.non_manifold), count=len(pairing.non_manifold)))
+        findings.append(
+            Finding.make(
+                "non_manifold_edges",
+                ERROR,
+                f"{len(pairing.non_manifold)} edges are used by more than two triangles: "
+                + _edges_text(pairing.non_manifold),
+                vertices=np.unique(pairing.non_manifold),
+                triangles=_triangles_with_edges(triangles, pairing.non_manifold),
+                count=len(pairing.non_manifold),
+            )
+        )
     if len(pairing.same_side):
-        findings.append(Finding.make(
-            "folded_edges", ERROR,
-            f"{len(pairing.same_side)} edges have both their triangles on the same side (folds or overlaps): "
-            + _edges_text(pairing.same_side),
-            vertices=np.unique(pairing.same_side),
-            triangles=_triangles_with_edges(triangles, pairing.same_side), count=len(pairing.same_side)))
+        findings.append(
+            Finding.make(
+                "folded_edges",
+                ERROR,
+                f"{len(pairing.same_side)} edges have both their triangles on the same side (folds or overlaps): "
+                + _edges_text(pairing.same_side),
+                vertices=np.unique(pairing.same_side),
+                triangles=_triangles_with_edges(triangles, pairing.same_side),
+                count=len(pairing.same_side),
+            )
+        )
     if findings and findings[-1].severity == ERROR:
         return result
 
@@ -559,11 +593,14 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = F
     if len(touching):
         edges = np.sort(seg[touching.reshape(-1)], axis=1)
         return Finding.make(
-            "overlapping_triangles", ERROR,
+            "overlapping_triangles",
+            ERROR,
             f"{len(touching)} pairs of boundary edges cross or touch (the triangles overlap): "
             + _edges_text(edges[::2]),
-            vertices=np.unique(edges), triangles=np.unique(boundary[touching.reshape(-1)] // 3),
-            count=len(touching)), False
+            vertices=np.unique(edges),
+            triangles=np.unique(boundary[touching.reshape(-1)] // 3),
+            count=len(touching),
+        ), False
     # The winding number is constant along the left side of a chain of boundary
     # edges, up to a vertex where several boundary loops (or passes of one loop)
     # meet: there loops may cross. So test one edge of each loop, and every edge
@@ -575,10 +612,13 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = F
         if w != 1:
             members = np.flatnonzero(labels == labels[e])
             return Finding.make(
-                "overlapping_triangles", ERROR,
+                "overlapping_triangles",
+                ERROR,
                 f"the triangles left of boundary edge ({int(seg[e, 0])}, {int(seg[e, 1])}) are covered "
                 f"{w} times: the triangles overlap",
-                vertices=np.unique(seg[members]), triangles=np.unique(boundary[members] // 3)), False
+                vertices=np.unique(seg[members]),
+                triangles=np.unique(boundary[members] // 3),
+            ), False
     return None, False
 
 

@@ -50,7 +50,8 @@ import importlib
 import itertools
 import os
 import warnings
-from typing import TYPE_CHECKING, Any, BinaryIO, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
@@ -146,7 +147,13 @@ def write(
     if file_format not in FAST_WRITE_FORMATS:
         return False
     module = importlib.import_module(f"delcheck.formats.{file_format}")
-    writer = module.write_binary if file_format == "ply" and binary else module.write_ascii if file_format == "ply" else module.write
+    writer = (
+        module.write_binary
+        if file_format == "ply" and binary
+        else module.write_ascii
+        if file_format == "ply"
+        else module.write
+    )
     try:
         writer(path, points, triangles, point_data or {})
     except _Unsupported:
@@ -389,8 +396,9 @@ def tokens_per_segment(a: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
     if compiled is None:
         return count_per_segment(token_positions(a), seg_starts)
     out = np.empty(len(seg_starts), dtype=np.int64)
-    compiled.count_tokens(np.ascontiguousarray(a, dtype=np.uint8), np.ascontiguousarray(seg_starts, dtype=np.int64),
-                          out)
+    compiled.count_tokens(
+        np.ascontiguousarray(a, dtype=np.uint8), np.ascontiguousarray(seg_starts, dtype=np.int64), out
+    )
     return out
 
 
@@ -441,7 +449,9 @@ def split_lines(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return starts, ends
 
 
-def gather_lines(buf: bytes | bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray) -> tuple[bytes, np.ndarray]:
+def gather_lines(
+    buf: bytes | bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray
+) -> tuple[bytes, np.ndarray]:
     """Concatenate some lines of a buffer (each with its newline).
 
     Parameters

@@ -44,8 +44,8 @@ import mmap
 import os
 import tempfile
 import warnings
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import numpy as np
 
@@ -185,9 +185,9 @@ def _ascii_tags(version: str, body) -> tuple[np.ndarray, int]:
             raise _Malformed()  # meshio does not read parametric nodes
         i += 4
         if version == "4.1":  # n tags, then n coordinate triples
-            tags.append(values[i:i + n])
+            tags.append(values[i : i + n])
         else:  # 4.0: n lines "tag x y z"
-            tags.append(values[i:i + 4 * n:4])
+            tags.append(values[i : i + 4 * n : 4])
         i += 4 * n
         if i > len(values):
             raise _Malformed()
@@ -267,7 +267,7 @@ def _rewrite_22(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
     missing = unique + 1  # a reference to no node: beyond the renumbered tags, so meshio still fails on it
     out = [first.rstrip(b"\r\n") + b"\n"]
     for k in range(n):
-        x, y, z = tokens[4 * k + 1: 4 * k + 4]
+        x, y, z = tokens[4 * k + 1 : 4 * k + 4]
         out.append(b"%d %s %s %s\n" % (new[tags[k]], x, y, z))
     new_nodes = b"".join(out)
 
@@ -283,7 +283,7 @@ def _rewrite_22(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
         if k is None or len(words) < 3 + k:
             out.append(line)  # meshio's error, unchanged
             continue
-        refs = [b"%d" % new.get(t, missing) for t in _exact_ints(words[len(words) - k:])]
+        refs = [b"%d" % new.get(t, missing) for t in _exact_ints(words[len(words) - k :])]
         out.append(b" ".join(words[: len(words) - k] + refs) + b"\n")
     out.append(elements[pos:])
     return new_nodes, b"".join(out)
@@ -294,11 +294,11 @@ def _rewrite_41(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
     blocks = int(tokens[0])
     i, layout, tags = 4, [], []
     for _ in range(blocks):
-        head = tokens[i:i + 4]
+        head = tokens[i : i + 4]
         n = int(head[3])
         if n < 0:
             raise ValueError("negative node count")
-        tags.extend(_exact_ints(tokens[i + 4:i + 4 + n]))
+        tags.extend(_exact_ints(tokens[i + 4 : i + 4 + n]))
         layout.append((head, i + 4 + n, n))
         i += 4 + 4 * n
     new, unique = _renumber(tags)
@@ -308,7 +308,7 @@ def _rewrite_41(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
     for head, coords, n in layout:
         out.append(b" ".join(head) + b"\n")
         out.extend(b"%d\n" % new[tags[t + k]] for k in range(n))
-        out.extend(b" ".join(tokens[coords + 3 * k: coords + 3 * k + 3]) + b"\n" for k in range(n))
+        out.extend(b" ".join(tokens[coords + 3 * k : coords + 3 * k + 3]) + b"\n" for k in range(n))
         t += n
     new_nodes = b"".join(out)
 
@@ -317,14 +317,14 @@ def _rewrite_41(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
     out = [b" ".join(tokens[:4]) + b"\n"]
     i = 4
     for _ in range(blocks):
-        head = tokens[i:i + 4]
+        head = tokens[i : i + 4]
         k, n = _cell_nodes(int(head[2])), int(head[3])
         if k is None or len(head) < 4:
             raise GmshRefused("an element type meshio does not read")
         out.append(b" ".join(head) + b"\n")
         i += 4
         for _ in range(n):
-            row = tokens[i:i + 1 + k]
+            row = tokens[i : i + 1 + k]
             refs = [b"%d" % new.get(v, missing) for v in _exact_ints(row[1:])]
             out.append(b" ".join([row[0]] + refs) + b"\n")
             i += 1 + k
@@ -396,8 +396,7 @@ def _sparse_copy(buf) -> bytes | None:
         if version == "2.2" and binary:
             continue  # meshio requires the tags 1..n in binary Gmsh 2.2
         try:
-            tags, n = (_binary_tags(version, size_t, buf, start, end) if binary
-                       else _ascii_tags(version, buf[start:end]))
+            tags, n = _binary_tags(version, size_t, buf, start, end) if binary else _ascii_tags(version, buf[start:end])
         except _Malformed:
             break  # meshio stops at this section
         if n > len(tags) and not (version == "4.0" and binary):
@@ -410,15 +409,19 @@ def _sparse_copy(buf) -> bytes | None:
     if worst is None:
         return None
     largest, n = worst
-    what = f"Gmsh {version} {'binary' if binary else 'ASCII'} file with sparse node tags " \
-           f"(largest {largest:.0f} for {n} nodes)"
+    what = (
+        f"Gmsh {version} {'binary' if binary else 'ASCII'} file with sparse node tags "
+        f"(largest {largest:.0f} for {n} nodes)"
+    )
     if binary or version == "4.0":
-        raise GmshRefused(f"{what}: not supported, only ASCII Gmsh 2.2 and 4.1 are renumbered "
-                             "(renumber the nodes 1..n, or save the mesh as ASCII)")
+        raise GmshRefused(
+            f"{what}: not supported, only ASCII Gmsh 2.2 and 4.1 are renumbered "
+            "(renumber the nodes 1..n, or save the mesh as ASCII)"
+        )
     if names.count(b"Nodes") != 1 or names.count(b"Elements") != 1 or names.index(b"Nodes") > first_elements:
         raise GmshRefused(f"{what}: not supported with several $Nodes or $Elements sections")
-    (_, n0, n1, _), = [s for s in sections if s[0] == b"Nodes"]
-    (_, e0, e1, _), = [s for s in sections if s[0] == b"Elements"]
+    ((_, n0, n1, _),) = [s for s in sections if s[0] == b"Nodes"]
+    ((_, e0, e1, _),) = [s for s in sections if s[0] == b"Elements"]
     rewrite = _rewrite_22 if version == "2.2" else _rewrite_41
     try:
         nodes, elements = rewrite(bytes(buf[n0:n1]), bytes(buf[e0:e1]))
@@ -497,9 +500,15 @@ def writable_tags(file_format: str, point_data: dict, triangle_data: dict) -> tu
     dim_tags = pdata.get(_DIM_TAGS)
     if dim_tags is not None:
         d = np.asarray(dim_tags)
-        keep = (len(tags) == 2 and d.ndim == 2 and d.shape[1] == 2 and d.dtype.kind in "iu" and len(d)
-                and bool(((d[:, 0] >= 0) & (d[:, 0] <= 3)).all())
-                and bool(((d[:, 0] == 2) & (d[:, 1] == tags[_GEOMETRICAL])).any()))
+        keep = (
+            len(tags) == 2
+            and d.ndim == 2
+            and d.shape[1] == 2
+            and d.dtype.kind in "iu"
+            and len(d)
+            and bool(((d[:, 0] >= 0) & (d[:, 0] <= 3)).all())
+            and bool(((d[:, 0] == 2) & (d[:, 1] == tags[_GEOMETRICAL])).any())
+        )
         if not keep:
             del pdata[_DIM_TAGS]
     return pdata, tdata

@@ -72,10 +72,11 @@ from __future__ import annotations
 import locale
 import os
 import re
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
+from delcheck.errors import ReadError
 from delcheck.formats import (
     _Unsupported,
     check_text_points,
@@ -88,7 +89,6 @@ from delcheck.formats import (
     tokens_per_segment,
     write_rows,
 )
-from delcheck.errors import ReadError
 from delcheck.io import MeshData
 
 __all__ = ["read", "write", "polyline_segments", "read_polylines"]
@@ -151,8 +151,10 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         raise _Unsupported("no vertices")
     if len(rows_l):  # read before the keywords are blanked; few lines, so a Python loop
         v_before = np.cumsum(is_v, dtype=np.int64)[rows_l]
-        records = [(bytes(buf[s:e]).decode("ascii").split()[1:], int(n))
-                   for s, e, n in zip(starts[rows_l].tolist(), ends[rows_l].tolist(), v_before.tolist())]
+        records = [
+            (bytes(buf[s:e]).decode("ascii").split()[1:], int(n))
+            for s, e, n in zip(starts[rows_l].tolist(), ends[rows_l].tolist(), v_before.tolist())
+        ]
         try:
             lines = polyline_segments(records)
         except ReadError as exc:
@@ -328,8 +330,9 @@ def _normalized(path: str | os.PathLike[str]) -> tuple[bytearray, np.ndarray, np
     return data, a, starts, ends
 
 
-def _check_non_ascii(buf: bytearray, a: np.ndarray, starts: np.ndarray, ends: np.ndarray, data_line: np.ndarray,
-                     safe_line: np.ndarray) -> None:
+def _check_non_ascii(
+    buf: bytearray, a: np.ndarray, starts: np.ndarray, ends: np.ndarray, data_line: np.ndarray, safe_line: np.ndarray
+) -> None:
     """Accept non-ASCII text only where meshio ignores it, in a file it can decode.
 
     Comment and ``g`` lines may hold any text. Another line may if its keyword
@@ -353,8 +356,9 @@ def _check_non_ascii(buf: bytearray, a: np.ndarray, starts: np.ndarray, ends: np
             raise _Unsupported("a non-ASCII character in a line's keyword")
 
 
-def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, counts: np.ndarray,
-                 what: str) -> np.ndarray:
+def _value_block(
+    buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, counts: np.ndarray, what: str
+) -> np.ndarray:
     """The numbers of the given (keyword-blanked) lines, `counts` per line, as float64 (r, k); k must not vary."""
     width = int(counts[0])
     if np.any(counts != width):
@@ -363,8 +367,9 @@ def _value_block(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.
     return parse_floats(text, width * len(rows)).reshape(len(rows), width)
 
 
-def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray,
-           sizes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _faces(
+    buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarray, sizes: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """The first number of every item of the given (keyword-blanked) ``f`` lines, int64 (sizes.sum(),)."""
     if len(rows) == 0:
         return sizes, np.zeros(0, np.int64)
@@ -380,7 +385,11 @@ def _faces(buf: bytearray, starts: np.ndarray, ends: np.ndarray, rows: np.ndarra
     numbers = token_positions(np.frombuffer(unslashed, np.uint8))
     values = parse_ints(unslashed, len(numbers))
     first = np.searchsorted(numbers, items)
-    if len(items) != total or np.any(first >= len(numbers)) or np.any(numbers[np.minimum(first, len(numbers) - 1)] != items):
+    if (
+        len(items) != total
+        or np.any(first >= len(numbers))
+        or np.any(numbers[np.minimum(first, len(numbers) - 1)] != items)
+    ):
         raise _Unsupported("an f item that starts with '/'")
     return sizes, values[first]
 

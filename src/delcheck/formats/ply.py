@@ -48,8 +48,9 @@ from __future__ import annotations
 import os
 import re
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import BinaryIO, Mapping
+from typing import BinaryIO
 
 import numpy as np
 
@@ -70,22 +71,52 @@ __all__ = ["read", "write_ascii", "write_binary"]
 
 # meshio's ASCII type table (ply_to_numpy_dtype) ...
 _ASCII_TYPES = {
-    "char": "i1", "uchar": "u1", "short": "i2", "ushort": "u2", "int": "i4", "int8": "i1",
-    "int32": "i4", "int64": "i8", "uint": "u4", "uint8": "u1", "uint16": "u2", "uint32": "u4",
-    "uint64": "u8", "float": "f4", "float32": "f4", "float64": "f8", "double": "f8",
+    "char": "i1",
+    "uchar": "u1",
+    "short": "i2",
+    "ushort": "u2",
+    "int": "i4",
+    "int8": "i1",
+    "int32": "i4",
+    "int64": "i8",
+    "uint": "u4",
+    "uint8": "u1",
+    "uint16": "u2",
+    "uint32": "u4",
+    "uint64": "u8",
+    "float": "f4",
+    "float32": "f4",
+    "float64": "f8",
+    "double": "f8",
 }
 # ... and its binary one (ply_to_numpy_dtype_string): no char/short/ushort/int16/float64,
 # and "uchar" is signed.
 _BINARY_TYPES = {
-    "uchar": "i1", "uint": "u4", "uint8": "u1", "uint16": "u2", "uint32": "u4", "uint64": "u8",
-    "int": "i4", "int8": "i1", "int32": "i4", "int64": "i8", "float": "f4", "float32": "f4",
+    "uchar": "i1",
+    "uint": "u4",
+    "uint8": "u1",
+    "uint16": "u2",
+    "uint32": "u4",
+    "uint64": "u8",
+    "int": "i4",
+    "int8": "i1",
+    "int32": "i4",
+    "int64": "i8",
+    "float": "f4",
+    "float32": "f4",
     "double": "f8",
 }
 # Type names meshio's writer uses.
 _WRITE_TYPES = {
-    np.dtype(np.int8): "int8", np.dtype(np.int16): "int16", np.dtype(np.int32): "int32",
-    np.dtype(np.int64): "int64", np.dtype(np.uint8): "uint8", np.dtype(np.uint16): "uint16",
-    np.dtype(np.uint32): "uint32", np.dtype(np.uint64): "uint64", np.dtype(np.float32): "float",
+    np.dtype(np.int8): "int8",
+    np.dtype(np.int16): "int16",
+    np.dtype(np.int32): "int32",
+    np.dtype(np.int64): "int64",
+    np.dtype(np.uint8): "uint8",
+    np.dtype(np.uint16): "uint16",
+    np.dtype(np.uint32): "uint32",
+    np.dtype(np.uint64): "uint64",
+    np.dtype(np.float32): "float",
     np.dtype(np.float64): "double",
 }
 _CELL_TYPES = {1: "vertex", 2: "line", 3: "triangle", 4: "quad"}
@@ -198,7 +229,11 @@ def _parse_header(f: BinaryIO) -> _Header:
     if lines.next_raw() != "ply":
         raise _Unsupported("not a PLY file")
     fmt = lines.next()
-    encodings = {"format ascii 1.0": "ascii", "format binary_big_endian 1.0": ">", "format binary_little_endian 1.0": "<"}
+    encodings = {
+        "format ascii 1.0": "ascii",
+        "format binary_big_endian 1.0": ">",
+        "format binary_little_endian 1.0": "<",
+    }
     if fmt not in encodings:
         raise _Unsupported("unknown format line")
     header = _Header(encodings[fmt])
@@ -247,7 +282,11 @@ def _parse_header(f: BinaryIO) -> _Header:
     if len(set(names)) != len(names):
         raise _Unsupported("repeated vertex property names")
     if "face" in seen:
-        if len(header.face_props) != 1 or header.face_props[0][1] != "vertex_indices" or not isinstance(header.face_props[0][0], tuple):
+        if (
+            len(header.face_props) != 1
+            or header.face_props[0][1] != "vertex_indices"
+            or not isinstance(header.face_props[0][0], tuple)
+        ):
             raise _Unsupported("face properties other than one vertex_indices list")
     return header
 
@@ -269,8 +308,9 @@ def _face_types(header: _Header, table: dict[str, str], order: str) -> tuple[np.
 # Binary
 
 
-def _read_binary(f: BinaryIO, available: int,
-                 header: _Header) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
+def _read_binary(
+    f: BinaryIO, available: int, header: _Header
+) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
     """Vertices and faces from `f`, positioned at the data, with `available` bytes left.
 
     The vertex records are read straight into one structured array, which is
@@ -309,8 +349,9 @@ def _read_binary(f: BinaryIO, available: int,
     return points, point_data, counts, flat
 
 
-def _binary_lists(data: bytes | np.ndarray, start: int, n: int, ct: np.dtype,
-                  it: np.dtype) -> tuple[np.ndarray, np.ndarray]:
+def _binary_lists(
+    data: bytes | np.ndarray, start: int, n: int, ct: np.dtype, it: np.dtype
+) -> tuple[np.ndarray, np.ndarray]:
     """Sizes (n,) int64 and all indices (sum,) int64 of `n` binary lists at `start`.
 
     Counts are read unsigned, as meshio's ``int.from_bytes`` walk reads them.
@@ -343,7 +384,12 @@ def _binary_lists(data: bytes | np.ndarray, start: int, n: int, ct: np.dtype,
 
 
 def _as_int64(values: np.ndarray) -> np.ndarray:
-    if values.dtype.kind == "u" and values.dtype.itemsize == 8 and len(values) and int(values.max()) > np.iinfo(np.int64).max:
+    if (
+        values.dtype.kind == "u"
+        and values.dtype.itemsize == 8
+        and len(values)
+        and int(values.max()) > np.iinfo(np.int64).max
+    ):
         raise _Unsupported("indices beyond int64 (meshio raises)")
     return values.astype(np.int64)
 
@@ -570,7 +616,9 @@ def write_binary(
         raise _Unsupported("int16 point data: meshio writes it as a type its binary reader does not know")
     header = _header("binary_little_endian", len(pts), props, len(tris))
 
-    vertex_dtype = np.dtype([(axis, "<f8") for axis in "xyz"] + [(key, arr.dtype.newbyteorder("<")) for key, arr in props])
+    vertex_dtype = np.dtype(
+        [(axis, "<f8") for axis in "xyz"] + [(key, arr.dtype.newbyteorder("<")) for key, arr in props]
+    )
     face_dtype = np.dtype([("n", "u1"), ("v", "<i4", (3,))])
     with open(path, "wb") as f:
         f.write(header)
@@ -581,9 +629,9 @@ def write_binary(
             for start in range(0, len(pts), _WRITE_ROWS):
                 rows = buffer[: min(_WRITE_ROWS, len(pts) - start)]
                 for i, axis in enumerate("xyz"):
-                    rows[axis] = pts[start: start + len(rows), i]
+                    rows[axis] = pts[start : start + len(rows), i]
                 for key, arr in props:
-                    rows[key] = arr[start: start + len(rows)]
+                    rows[key] = arr[start : start + len(rows)]
                 f.write(memoryview(rows).cast("B"))
         # In blocks through one small buffer: no file-sized temporaries (their page faults cost more
         # than the copy).
@@ -591,7 +639,7 @@ def write_binary(
         buffer["n"] = 3
         for start in range(0, len(tris), _WRITE_ROWS):
             rows = buffer[: min(_WRITE_ROWS, len(tris) - start)]
-            rows["v"] = tris[start: start + len(rows)]
+            rows["v"] = tris[start : start + len(rows)]
             f.write(memoryview(rows).cast("B"))
 
 

@@ -54,8 +54,8 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 
@@ -132,7 +132,7 @@ class _File:
         return ReadError(f"{head}: {message}" if head else message)
 
     def line(self, row: int) -> bytes:
-        return bytes(self.buf[self.starts[row]: self.ends[row]])
+        return bytes(self.buf[self.starts[row] : self.ends[row]])
 
     def header(self, what: str, fields: list[str], defaults: list[int]) -> tuple[list[int], int]:
         """The next line as the header of a section: at most ``len(fields)`` integers, the
@@ -143,14 +143,15 @@ class _File:
         self.cursor += 1
         tokens = self.line(row).split()
         if len(tokens) > len(fields):
-            raise self.error(row, f"{len(tokens)} numbers where the {what} line has at most {len(fields)} "
-                                  f"({', '.join(fields)})")
+            raise self.error(
+                row, f"{len(tokens)} numbers where the {what} line has at most {len(fields)} ({', '.join(fields)})"
+            )
         values = []
         for token in tokens:
             if not _INTEGER.match(token):
                 raise self.error(row, f"{_show(token)} in the {what} line is not an integer")
             values.append(int(token))
-        values += defaults[len(values):]
+        values += defaults[len(values) :]
         for name, value in zip(fields, values):
             if value < 0:
                 raise self.error(row, f"{name} must not be negative, not {value}")
@@ -160,7 +161,7 @@ class _File:
 
     def records(self, count: int, width: int, what: str, layout: str) -> tuple[np.ndarray, np.ndarray]:
         """The next ``count`` lines, each exactly ``width`` numbers: (values (count, width), line rows)."""
-        rows = self.rows[self.cursor: self.cursor + count]
+        rows = self.rows[self.cursor : self.cursor + count]
         if len(rows) < count:
             raise self.error(None, f"{count} {what} declared, {len(rows)} found (truncated file?)")
         bad = np.flatnonzero(self.counts[rows] != width)
@@ -211,20 +212,24 @@ class _File:
         bad = np.flatnonzero(ids != first + np.arange(len(ids)))
         if len(bad):
             i = int(bad[0])
-            raise self.error(int(rows[i]), f"{what} number {int(ids[i])} where {first + i} was expected "
-                                           "(numbered consecutively)")
+            raise self.error(
+                int(rows[i]), f"{what} number {int(ids[i])} where {first + i} was expected (numbered consecutively)"
+            )
         return first
 
     def vertices(self) -> tuple[np.ndarray, int, dict[str, np.ndarray], int]:
         """A vertex section (.node, or the first of a .poly): (points (n, 2), first number, point data, n)."""
         (n, dim, n_attr, n_markers), row = self.header(
-            "vertex count", ["vertices", "dimension", "attributes", "boundary markers"], [0, 2, 0, 0])
+            "vertex count", ["vertices", "dimension", "attributes", "boundary markers"], [0, 2, 0, 0]
+        )
         if dim != 2:
             raise self.error(row, f"dimension {dim}: Triangle's files hold 2D vertices only")
         if n_markers not in (0, 1):
             raise self.error(row, f"{n_markers} boundary markers per vertex, expected 0 or 1")
         width = 3 + n_attr + n_markers
-        layout = "vertex number, x, y" + (f", {n_attr} attributes" if n_attr else "") + (", marker" if n_markers else "")
+        layout = (
+            "vertex number, x, y" + (f", {n_attr} attributes" if n_attr else "") + (", marker" if n_markers else "")
+        )
         values, rows = self.records(n, width, "vertices", layout)
         first = self.numbering(self.integers(values[:, 0], rows, "vertex number"), rows, "vertex")
         data = {f"{ATTRIBUTE}{i}": np.ascontiguousarray(values[:, 3 + i]) for i in range(n_attr if n else 0)}
@@ -272,11 +277,15 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     if n == 0:
         raise node.error(None, "no vertices")
 
-    (m, corners, n_attr), row = ele.header("triangle count", ["triangles", "nodes per triangle", "attributes"],
-                                           [0, 3, 0])
+    (m, corners, n_attr), row = ele.header(
+        "triangle count", ["triangles", "nodes per triangle", "attributes"], [0, 3, 0]
+    )
     if corners == 6:
-        raise ele.error(row, "6 nodes per triangle (quadratic elements, triangle -o2): only 3-node triangles "
-                             "are read (the midside nodes would be unused points)")
+        raise ele.error(
+            row,
+            "6 nodes per triangle (quadratic elements, triangle -o2): only 3-node triangles "
+            "are read (the midside nodes would be unused points)",
+        )
     if corners != 3:
         raise ele.error(row, f"{corners} nodes per triangle, expected 3")
     layout = "triangle number, 3 corners" + (f", {n_attr} attributes" if n_attr else "")
@@ -290,9 +299,16 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     if poly_path.exists():
         lines, line_data = _segments(_File(poly_path, named=False), points, first)
 
-    return MeshData(path=str(ele_path), points=points, triangles=triangles.astype(np.int64, copy=False),
-                    lines=lines, point_data=point_data, triangle_data=triangle_data, line_data=line_data,
-                    file_format="triangle")
+    return MeshData(
+        path=str(ele_path),
+        points=points,
+        triangles=triangles.astype(np.int64, copy=False),
+        lines=lines,
+        point_data=point_data,
+        triangle_data=triangle_data,
+        line_data=line_data,
+        file_format="triangle",
+    )
 
 
 def _segments(poly: _File, node_points: np.ndarray, node_first: int) -> tuple[np.ndarray, dict[str, np.ndarray]]:
@@ -301,13 +317,17 @@ def _segments(poly: _File, node_points: np.ndarray, node_first: int) -> tuple[np
     if n == 0:
         first = node_first
     elif points.shape != node_points.shape or points.view(np.uint64).tobytes() != node_points.view(np.uint64).tobytes():
-        raise poly.error(None, f"lists {n} vertices that are not the .node's {len(node_points)}: "
-                               "its segments cannot be matched to the mesh (a .poly written by Triangle lists 0)")
+        raise poly.error(
+            None,
+            f"lists {n} vertices that are not the .node's {len(node_points)}: "
+            "its segments cannot be matched to the mesh (a .poly written by Triangle lists 0)",
+        )
     (k, n_markers), row = poly.header("segment count", ["segments", "boundary markers"], [0, 0])
     if n_markers not in (0, 1):
         raise poly.error(row, f"{n_markers} boundary markers per segment, expected 0 or 1")
-    values, rows = poly.records(k, 3 + n_markers, "segments",
-                                "segment number, endpoint, endpoint" + (", marker" if n_markers else ""))
+    values, rows = poly.records(
+        k, 3 + n_markers, "segments", "segment number, endpoint, endpoint" + (", marker" if n_markers else "")
+    )
     poly.numbering(poly.integers(values[:, 0], rows, "segment number"), rows, "segment")
     lines = np.stack([poly.integers(values[:, 1 + j], rows, "endpoint") for j in range(2)], axis=1) - first
     data = {MARKER: poly.integers(values[:, 3], rows, "boundary marker")} if n_markers else {}
@@ -325,10 +345,10 @@ def _columns(data: Mapping[str, np.ndarray], length: int) -> list[np.ndarray]:
     """The ``triangle:attribute_i`` arrays of `data`, in order of i, as float64 columns."""
     found = []
     for key, value in data.items():
-        if key.startswith(ATTRIBUTE) and key[len(ATTRIBUTE):].isdigit():
+        if key.startswith(ATTRIBUTE) and key[len(ATTRIBUTE) :].isdigit():
             arr = np.asarray(value)
             if arr.shape == (length,) and arr.dtype.kind in "fiub":
-                found.append((int(key[len(ATTRIBUTE):]), arr.astype(np.float64)))
+                found.append((int(key[len(ATTRIBUTE) :]), arr.astype(np.float64)))
     return [arr for _, arr in sorted(found, key=lambda item: item[0])]
 
 
@@ -349,9 +369,15 @@ def _write_table(path: Path, header: str, ids: int, columns: list[np.ndarray], k
         f.write(b"# written by delcheck\n")
 
 
-def write(paths: Mapping[str, Path], points: np.ndarray, triangles: np.ndarray,
-          point_data: Mapping[str, np.ndarray] | None = None, triangle_data: Mapping[str, np.ndarray] | None = None,
-          lines: np.ndarray | None = None, line_data: Mapping[str, np.ndarray] | None = None) -> None:
+def write(
+    paths: Mapping[str, Path],
+    points: np.ndarray,
+    triangles: np.ndarray,
+    point_data: Mapping[str, np.ndarray] | None = None,
+    triangle_data: Mapping[str, np.ndarray] | None = None,
+    lines: np.ndarray | None = None,
+    line_data: Mapping[str, np.ndarray] | None = None,
+) -> None:
     """Write a mesh as Triangle's files, numbered from 1 as Triangle numbers them.
 
     Parameters
@@ -391,12 +417,22 @@ def write(paths: Mapping[str, Path], points: np.ndarray, triangles: np.ndarray,
     attributes = _columns(point_data, n)
     marker = _marker(point_data, n)
     columns = [x, y, *attributes] + ([marker] if marker is not None else [])
-    _write_table(paths[".node"], f"{n} 2 {len(attributes)} {int(marker is not None)}\n", 1, columns,
-                 "rr" + "r" * len(attributes) + ("d" if marker is not None else ""))
+    _write_table(
+        paths[".node"],
+        f"{n} 2 {len(attributes)} {int(marker is not None)}\n",
+        1,
+        columns,
+        "rr" + "r" * len(attributes) + ("d" if marker is not None else ""),
+    )
 
     attributes = _columns(triangle_data, len(tris))
-    _write_table(paths[".ele"], f"{len(tris)} 3 {len(attributes)}\n", 1,
-                 [tris[:, 0] + 1, tris[:, 1] + 1, tris[:, 2] + 1, *attributes], "ddd" + "r" * len(attributes))
+    _write_table(
+        paths[".ele"],
+        f"{len(tris)} 3 {len(attributes)}\n",
+        1,
+        [tris[:, 0] + 1, tris[:, 1] + 1, tris[:, 2] + 1, *attributes],
+        "ddd" + "r" * len(attributes),
+    )
 
     if ".poly" in paths:
         segs = np.zeros((0, 2), dtype=np.int64) if lines is None else np.asarray(lines, dtype=np.int64).reshape(-1, 2)
@@ -405,6 +441,9 @@ def write(paths: Mapping[str, Path], points: np.ndarray, triangles: np.ndarray,
         with open(paths[".poly"], "wb") as f:
             f.write(f"0 2 0 0\n{len(segs)} {int(marker is not None)}\n".encode("ascii"))
             if len(segs):
-                write_rows(f, "%d %d %d" + (" %d" if marker is not None else "") + "\n",
-                           [np.arange(1, len(segs) + 1, dtype=np.int64), *columns])
+                write_rows(
+                    f,
+                    "%d %d %d" + (" %d" if marker is not None else "") + "\n",
+                    [np.arange(1, len(segs) + 1, dtype=np.int64), *columns],
+                )
             f.write(b"0\n# written by delcheck\n")

@@ -38,16 +38,20 @@ def edge_text(edge: dict) -> str:
     """One sentence on a non-Delaunay edge of a report: its ids, location and angle excess."""
     (i, j), opposite = edge["edge"], " and ".join(map(str, edge["opposite"]))
     x, y = edge["location"]
-    return (f"edge {i}-{j} is not Delaunay: opposite vertices {opposite}, angles exceed 180 deg by "
-            f"{edge['angle_excess_deg']:.6g} deg, at ({x:.9g}, {y:.9g})")
+    return (
+        f"edge {i}-{j} is not Delaunay: opposite vertices {opposite}, angles exceed 180 deg by "
+        f"{edge['angle_excess_deg']:.6g} deg, at ({x:.9g}, {y:.9g})"
+    )
 
 
 def failing_triangle_text(row: dict, gates: str) -> str:
     """One sentence on a triangle below a quality gate (a row of ``Quality.failing``)."""
     x, y = row["location"]
-    return (f"triangle {row['triangle']} (vertices {', '.join(map(str, row['vertices']))}) fails the quality gate "
-            f"({gates}): min angle {row['min_angle_deg']:.6g} deg, radius-edge ratio "
-            f"{row['radius_edge_ratio']:.6g}, at ({x:.9g}, {y:.9g})")
+    return (
+        f"triangle {row['triangle']} (vertices {', '.join(map(str, row['vertices']))}) fails the quality gate "
+        f"({gates}): min angle {row['min_angle_deg']:.6g} deg, radius-edge ratio "
+        f"{row['radius_edge_ratio']:.6g}, at ({x:.9g}, {y:.9g})"
+    )
 
 
 def verdict_text(report) -> str:

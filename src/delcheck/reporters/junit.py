@@ -51,20 +51,26 @@ def render(outcomes, *, max_rows: int = 100) -> str:
     for outcome in outcomes:
         seconds = 0.0 if isinstance(outcome, FileError) else outcome.seconds
         total_time += seconds
-        case = ET.SubElement(suite, "testcase", classname="delcheck.verify", name=outcome.file or "<mesh>",
-                             time=f"{seconds:.6f}")
+        case = ET.SubElement(
+            suite, "testcase", classname="delcheck.verify", name=outcome.file or "<mesh>", time=f"{seconds:.6f}"
+        )
         if isinstance(outcome, FileError):
             errors += 1
-            error = ET.SubElement(case, "error", message=outcome.message,
-                                  type="unreadable" if outcome.exit_code == 2 else "internal")
+            error = ET.SubElement(
+                case, "error", message=outcome.message, type="unreadable" if outcome.exit_code == 2 else "internal"
+            )
             error.text = outcome.message
         elif outcome.exit_code != 0:
             failures += 1
             kind = "invalid" if not outcome.valid else "quality_gate" if outcome.delaunay else "not_delaunay"
             failure = ET.SubElement(case, "failure", message=verdict_text(outcome), type=kind)
             failure.text = _details(outcome, max_rows)
-    counts = {"tests": str(len(outcomes)), "failures": str(failures), "errors": str(errors),
-              "time": f"{total_time:.6f}"}
+    counts = {
+        "tests": str(len(outcomes)),
+        "failures": str(failures),
+        "errors": str(errors),
+        "time": f"{total_time:.6f}",
+    }
     suite.attrib.update(counts)
     root = ET.Element("testsuites", name="delcheck", **counts)
     root.append(suite)

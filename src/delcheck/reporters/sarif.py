@@ -21,10 +21,14 @@ _LEVEL = {"error": "error", "warning": "warning", "info": "note"}
 
 # Rules of the failures that are not findings.
 RULES = {
-    "non_delaunay_edge": ("error", "an interior edge whose opposite vertex lies strictly inside the circumcircle "
-                                   "across it"),
-    "quality_gate": ("error", "a triangle with an angle below --min-angle or a radius-edge ratio above "
-                              "--max-radius-edge-ratio"),
+    "non_delaunay_edge": (
+        "error",
+        "an interior edge whose opposite vertex lies strictly inside the circumcircle across it",
+    ),
+    "quality_gate": (
+        "error",
+        "a triangle with an angle below --min-angle or a radius-edge ratio above --max-radius-edge-ratio",
+    ),
     "unreadable_file": ("error", "a file that could not be read or checked"),
 }
 
@@ -34,8 +38,14 @@ def _rules() -> list[dict]:
 
     rules = []
     for code, (severity, text) in {**FINDING_CODES, **RULES}.items():
-        rules.append({"id": code, "name": code, "shortDescription": {"text": text},
-                      "defaultConfiguration": {"level": _LEVEL.get(severity, severity)}})
+        rules.append(
+            {
+                "id": code,
+                "name": code,
+                "shortDescription": {"text": text},
+                "defaultConfiguration": {"level": _LEVEL.get(severity, severity)},
+            }
+        )
     return rules
 
 
@@ -46,15 +56,21 @@ def _uri(path: str) -> str:
     return quote(PurePath(path).as_posix())
 
 
-def _result(rule_index: dict, rule: str, level: str, text: str, file: str, logical: list[dict],
-            properties: dict | None = None) -> dict:
+def _result(
+    rule_index: dict, rule: str, level: str, text: str, file: str, logical: list[dict], properties: dict | None = None
+) -> dict:
     if rule not in rule_index:  # a finding code newer than the catalogue
         rule_index[rule] = len(rule_index)
     location = {"physicalLocation": {"artifactLocation": {"uri": _uri(file)}}}
     if logical:
         location["logicalLocations"] = logical
-    result = {"ruleId": rule, "ruleIndex": rule_index[rule], "level": level, "message": {"text": text},
-              "locations": [location]}
+    result = {
+        "ruleId": rule,
+        "ruleIndex": rule_index[rule],
+        "level": level,
+        "message": {"text": text},
+        "locations": [location],
+    }
     if properties:
         result["properties"] = properties
     return result
@@ -91,17 +107,41 @@ def render(outcomes, *, tool_version: str, exit_code: int) -> str:
             continue
         report = outcome
         for f in report.findings:
-            logical = ([_element("element", f"vertex {v}", file) for v in f.vertices[:20]]
-                       + [_element("element", f"triangle {t}", file) for t in f.triangles[:20]])
-            results.append(_result(rule_index, f.code, _LEVEL.get(f.severity, "note"), f.message, file, logical,
-                                   {"count": f.count, "vertices": f.vertices, "triangles": f.triangles}))
+            logical = [_element("element", f"vertex {v}", file) for v in f.vertices[:20]] + [
+                _element("element", f"triangle {t}", file) for t in f.triangles[:20]
+            ]
+            results.append(
+                _result(
+                    rule_index,
+                    f.code,
+                    _LEVEL.get(f.severity, "note"),
+                    f.message,
+                    file,
+                    logical,
+                    {"count": f.count, "vertices": f.vertices, "triangles": f.triangles},
+                )
+            )
         for edge in report.non_delaunay_edges:
             i, j = edge["edge"]
             logical = [_element("element", f"edge {i}-{j}", file)] + [
-                _element("element", f"vertex {v}", file) for v in [i, j, *edge["opposite"]]]
-            results.append(_result(rule_index, "non_delaunay_edge", "error", edge_text(edge), file, logical, {
-                "edge": edge["edge"], "opposite": edge["opposite"], "angle_excess_deg": edge["angle_excess_deg"],
-                "location": edge["location"]}))
+                _element("element", f"vertex {v}", file) for v in [i, j, *edge["opposite"]]
+            ]
+            results.append(
+                _result(
+                    rule_index,
+                    "non_delaunay_edge",
+                    "error",
+                    edge_text(edge),
+                    file,
+                    logical,
+                    {
+                        "edge": edge["edge"],
+                        "opposite": edge["opposite"],
+                        "angle_excess_deg": edge["angle_excess_deg"],
+                        "location": edge["location"],
+                    },
+                )
+            )
         quality = report.quality
         if quality is not None and not quality.passed:
             from ..report import quality_gate_text
@@ -109,24 +149,41 @@ def render(outcomes, *, tool_version: str, exit_code: int) -> str:
             gates = quality_gate_text(quality)
             for row in quality.failing:
                 logical = [_element("element", f"triangle {row['triangle']}", file)] + [
-                    _element("element", f"vertex {v}", file) for v in row["vertices"]]
-                results.append(_result(rule_index, "quality_gate", "error", failing_triangle_text(row, gates),
-                                       file, logical, dict(row)))
-    for code in list(rule_index)[len(rules):]:
+                    _element("element", f"vertex {v}", file) for v in row["vertices"]
+                ]
+                results.append(
+                    _result(
+                        rule_index, "quality_gate", "error", failing_triangle_text(row, gates), file, logical, dict(row)
+                    )
+                )
+    for code in list(rule_index)[len(rules) :]:
         rules.append({"id": code, "name": code, "shortDescription": {"text": code}})
-    summaries = [f"{o.file}: {o.message}" if isinstance(o, FileError) else f"{o.file}: {verdict_text(o)}"
-                 for o in outcomes]
+    summaries = [
+        f"{o.file}: {o.message}" if isinstance(o, FileError) else f"{o.file}: {verdict_text(o)}" for o in outcomes
+    ]
     log = {
         "$schema": SCHEMA_URI,
         "version": "2.1.0",
-        "runs": [{
-            "tool": {"driver": {"name": "delcheck", "version": tool_version, "semanticVersion": tool_version,
-                                "rules": rules}},
-            "invocations": [{"executionSuccessful": exit_code in (0, 1, 3), "exitCode": exit_code,
-                             "toolExecutionNotifications": [{"message": {"text": s}, "level": "note"}
-                                                            for s in summaries]}],
-            "artifacts": artifacts,
-            "results": results,
-        }],
+        "runs": [
+            {
+                "tool": {
+                    "driver": {
+                        "name": "delcheck",
+                        "version": tool_version,
+                        "semanticVersion": tool_version,
+                        "rules": rules,
+                    }
+                },
+                "invocations": [
+                    {
+                        "executionSuccessful": exit_code in (0, 1, 3),
+                        "exitCode": exit_code,
+                        "toolExecutionNotifications": [{"message": {"text": s}, "level": "note"} for s in summaries],
+                    }
+                ],
+                "artifacts": artifacts,
+                "results": results,
+            }
+        ],
     }
     return json.dumps(log, indent=2, allow_nan=False)
