@@ -28,7 +28,8 @@ from hypothesis import strategies as st
 
 from delcheck import formats
 from delcheck.errors import ReadError
-from delcheck.io import MeshData, read_mesh, write_mesh
+from delcheck.io import read_mesh, write_mesh
+from delcheck.meshdata import MeshData
 
 FIXTURES = Path(__file__).parent / "fixtures" / "formats"
 

@@ -83,7 +83,8 @@ from hypothesis import strategies as st
 from delcheck import formats
 from delcheck.cli import main
 from delcheck.errors import ReadError
-from delcheck.io import MeshData, read_mesh, write_mesh
+from delcheck.io import read_mesh, write_mesh
+from delcheck.meshdata import MeshData
 
 ROOT = Path(__file__).resolve().parent.parent
 FIXTURES = Path(__file__).resolve().parent / "fixtures"

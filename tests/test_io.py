@@ -18,7 +18,8 @@ import pytest
 
 import delcheck.io as dio
 from delcheck.errors import ReadError, WriteError
-from delcheck.io import MeshData, Projection, project_to_plane, read_mesh, write_mesh
+from delcheck.io import read_mesh, write_mesh
+from delcheck.meshdata import MeshData, Projection, project_to_plane
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 

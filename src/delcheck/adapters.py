@@ -29,7 +29,7 @@ pyvista ``UnstructuredGrid``           ``.points``; ``.cells_dict`` triangles
 =====================================  ========================================
 
 3-D points (meshio, trimesh, pyvista) are checked in their xy projection, as
-for files (:func:`delcheck.io.project_to_plane`). Cells other than triangles
+for files (:func:`delcheck.meshdata.project_to_plane`). Cells other than triangles
 and lines are counted and reported, as for files.
 
 >>> import numpy as np
@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 
 from .errors import ReadError, UsageError
+from .meshdata import project_to_plane
 
 __all__ = ["Triangulation", "as_triangulation"]
 
@@ -162,8 +163,6 @@ def as_triangulation(obj, triangles=None, lines=None) -> Triangulation:
         raise UsageError(f"{source}: {exc}") from None
     if own_lines is not None and len(own_lines) and lines is not None:
         raise UsageError(f"lines given twice: the {source} has its own constraint segments")
-    from .io import project_to_plane
-
     points = np.asarray(points)
     if points.ndim != 2 or points.shape[1] not in (2, 3) or points.dtype.kind not in "fiu":
         raise UsageError(

@@ -19,8 +19,10 @@ import time
 import numpy as np
 
 from .adapters import as_triangulation
+from .errors import UsageError
 from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import next_halfedge, prev_halfedge
+from .meshdata import points_array, triangles_array
 from .predicates import indiametral
 from .report import Report
 from .star import _angle_at, angle_excess_deg, edge_test
@@ -34,6 +36,23 @@ MODES = ("delaunay", "constrained", "conforming")
 def _constraint_keys(lines: np.ndarray, vertex_map: np.ndarray, n: int) -> np.ndarray:
     a, b = vertex_map[lines[:, 0]], vertex_map[lines[:, 1]]
     return np.unique(np.minimum(a, b) * n + np.maximum(a, b))
+
+
+def _lines_array(lines) -> np.ndarray:
+    """Constraint segments as int64 of shape (k, 2) (flat (2k,) reshaped); UsageError otherwise."""
+    segments = np.asarray(lines)
+    if segments.size == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    if (
+        segments.dtype.kind not in "iu"
+        or segments.size % 2
+        or segments.ndim > 2
+        or (segments.ndim == 2 and segments.shape[1] != 2)
+    ):
+        raise UsageError(
+            f"lines must be integer vertex ids of shape (k, 2), not {segments.dtype} of shape {segments.shape}"
+        )
+    return segments.astype(np.int64, copy=False).reshape(-1, 2)
 
 
 def edge_midpoints(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -212,7 +231,8 @@ def verify(
     Raises
     ------
     delcheck.errors.UsageError
-        For an object it cannot read a triangulation from.
+        For an object it cannot read a triangulation from, arrays of the wrong
+        shape or type, or a bad `mode` or `tolerance_deg`.
 
     Examples
     --------
@@ -229,15 +249,13 @@ def verify(
     points, triangles, lines = given.points, given.triangles, given.lines
     projection = given.projection or projection
     if mode not in MODES:
-        raise ValueError(f"mode must be one of {MODES}, not {mode!r}")
+        raise UsageError(f"mode must be one of {MODES}, not {mode!r}")
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg >= 0):
-        raise ValueError("tolerance_deg must be a finite number >= 0")
+        raise UsageError("tolerance_deg must be a finite number >= 0")
     started = time.perf_counter()
-    points = np.asarray(points, dtype=np.float64)
-    if points.ndim != 2 or points.shape[1] != 2:
-        raise ValueError("points must have shape (n, 2)")
-    triangles = np.asarray(triangles).reshape(-1, 3)
-    lines = np.zeros((0, 2), dtype=np.int64) if lines is None else np.asarray(lines, dtype=np.int64).reshape(-1, 2)
+    points = points_array(points)
+    triangles = triangles_array(triangles)
+    lines = np.zeros((0, 2), dtype=np.int64) if lines is None else _lines_array(lines)
     n = len(points)
 
     report = Report(

@@ -23,8 +23,7 @@ from contextlib import contextmanager
 import click
 
 from . import __version__
-
-EXIT_OK, EXIT_FINDINGS, EXIT_USAGE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3, 4
+from .errors import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_INVALID
 
 
 def _error_line(path, message: str) -> str:
@@ -117,7 +116,7 @@ def _print_version(ctx, param, value):
     click.echo(f"delcheck {__version__}")
     for line in engine_versions():
         click.echo(line)
-    ctx.exit(EXIT_OK)
+    ctx.exit(EXIT_CLEAN)
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"]})
@@ -462,7 +461,7 @@ def verify(
         if not report.valid:
             errors = [f.message for f in report.findings if f.severity == "error"]
             _error_line(path, "not a valid triangulation: " + (errors[0] if errors else "see the report"))
-    exit_code = max((o.exit_code for o in outcomes), default=EXIT_OK)
+    exit_code = max((o.exit_code for o in outcomes), default=EXIT_CLEAN)
     if output_format in ("sarif", "junit"):
         click.echo(_render_ci(output_format, outcomes, max_rows=max_rows, exit_code=exit_code))
     sys.exit(exit_code)
@@ -503,7 +502,7 @@ def _file_error(path, message, code):
     return FileError(str(path), message, code)
 
 
-def _render_ci(output_format, outcomes, *, max_rows, quiet=0, exit_code=EXIT_OK) -> str:
+def _render_ci(output_format, outcomes, *, max_rows, quiet=0, exit_code=EXIT_CLEAN) -> str:
     if output_format == "github":
         from .reporters import github
 
@@ -601,7 +600,7 @@ def star(
         _error_line(file, "not a valid triangulation: " + (errors[0] if errors else "see verify"))
         sys.exit(EXIT_INVALID)
     verdicts = [not e["paper_flagged"] if method == "paper" else e["delaunay"] for e in info["edges"]]
-    code = EXIT_OK if all(verdicts) else EXIT_FINDINGS
+    code = EXIT_CLEAN if all(verdicts) else EXIT_FINDINGS
     if output_format == "json":
         click.echo(json.dumps({"file": str(file), **info, "exit_code": code}))
     else:
@@ -724,7 +723,7 @@ def plot(
     quality = getattr(check, "report", check).quality
     below = "" if quality is None else f", {quality.failing_count} triangles below the gate in orange"
     click.echo(f"wrote {written}: {len(check.non_delaunay_edges)} non-Delaunay edges in red{below}", err=True)
-    sys.exit(EXIT_OK)
+    sys.exit(EXIT_CLEAN)
 
 
 def _numbers(value, count: int, kind, param):
@@ -835,7 +834,7 @@ def repair(
         from .report import render_repair
 
         render_repair(summary, _console())
-    sys.exit(EXIT_OK)
+    sys.exit(EXIT_CLEAN)
 
 
 @contextmanager
@@ -849,9 +848,6 @@ def _progress(description: str):
         return
     with console.status(description):
         yield
-
-
-EXIT_INTERRUPTED = 130
 
 
 def _skip_blas_probe() -> None:
@@ -886,9 +882,10 @@ def entry() -> None:
         try:
             main.main(prog_name="delcheck", standalone_mode=False)
         except SystemExit as done:
-            code = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+            # A SystemExit with a message leaves with status 1, as Python's own does.
+            code = done.code if isinstance(done.code, int) else (EXIT_CLEAN if done.code is None else 1)
         else:
-            code = EXIT_OK
+            code = EXIT_CLEAN
         # Leave without interpreter finalization: a signal landing there could
         # otherwise turn a finished run into a crash (numba's teardown) or exit 1.
         signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -45,15 +45,15 @@ import tempfile
 import threading
 import warnings
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, BinaryIO
 
 import numpy as np
 
 from delcheck import formats as _fast
-from delcheck.errors import InternalError, ReadError, WriteError
+from delcheck.errors import InternalError, ReadError, UsageError, WriteError
 from delcheck.formats import gmsh as _gmsh
+from delcheck.meshdata import MeshData, Projection, points_array, project_to_plane
 
 if TYPE_CHECKING:  # pragma: no cover
     import meshio
@@ -125,108 +125,6 @@ _MAX_MESSAGE = 200
 # Formats that store line cells beside triangles (OBJ and OFF cannot; Gmsh
 # needs entity tags for a second cell block).
 _LINE_FORMATS = frozenset({"ply", "vtk", "vtu"})
-
-
-@dataclass
-class MeshData:
-    """A mesh as read from a file: flat arrays, nothing validated.
-
-    Attributes
-    ----------
-    path : str or None
-        The path it was read from.
-    points : ndarray of float64, shape (n, d), d = 2 or 3
-        The file's vertex coordinates, exactly, in file order. Non-finite values
-        are kept.
-    triangles : ndarray of int64, shape (m, 3)
-        All ``triangle`` cells, concatenated in file order; indices as stored
-        (0-based after meshio's conversion), not checked against ``n``.
-    lines : ndarray of int64, shape (k, 2)
-        All ``line`` cells (constraint segments), concatenated in file order.
-    ignored_cells : dict of str to int
-        Number of cells of every other type present (``quad``, ``polygon``,
-        ``vertex``, ``tetra``, ...); these are not used.
-    point_data : dict of str to ndarray
-        Per-vertex arrays, each of length n.
-    triangle_data : dict of str to ndarray
-        Per-triangle arrays aligned with `triangles`; only the cell data that
-        exists, with a matching length, for every triangle block.
-    line_data : dict of str to ndarray
-        Per-line arrays aligned with `lines` (Triangle's segment markers).
-    file_format : str or None
-        The meshio format name the file was read as.
-    """
-
-    path: str | None
-    points: np.ndarray
-    triangles: np.ndarray
-    lines: np.ndarray
-    ignored_cells: dict[str, int] = field(default_factory=dict)
-    point_data: dict[str, np.ndarray] = field(default_factory=dict)
-    triangle_data: dict[str, np.ndarray] = field(default_factory=dict)
-    file_format: str | None = None
-    line_data: dict[str, np.ndarray] = field(default_factory=dict)
-
-
-@dataclass(frozen=True, eq=False)
-class Projection:
-    """The plane coordinates a Delaunay check runs on.
-
-    Attributes
-    ----------
-    xy : ndarray of float64, shape (n, 2)
-        A C-contiguous copy of the first two coordinates.
-    kind : str
-        ``"2d"`` if the points had two coordinates, ``"planar"`` if they had
-        three with every z equal (so the projection loses nothing),
-        ``"height_field"`` if z varies (a terrain: checked in the xy projection).
-    """
-
-    xy: np.ndarray
-    kind: str
-
-
-def project_to_plane(points: np.ndarray) -> Projection:
-    """Project points to the xy plane and say what the projection means.
-
-    Parameters
-    ----------
-    points : array_like of float, shape (n, 2) or (n, 3)
-
-    Returns
-    -------
-    Projection
-
-    Raises
-    ------
-    ValueError
-        If `points` is not of shape (n, 2) or (n, 3).
-
-    Notes
-    -----
-    z values are compared exactly; a NaN z makes the points a height field
-    (non-finite coordinates are reported by validation, not here).
-
-    Examples
-    --------
-    >>> project_to_plane(np.array([[0.0, 1.0], [2.0, 3.0]])).kind
-    '2d'
-    >>> project_to_plane(np.array([[0.0, 1.0, 5.0], [2.0, 3.0, 5.0]])).kind
-    'planar'
-    >>> p = project_to_plane(np.array([[0.0, 1.0, 5.0], [2.0, 3.0, 7.0]]))
-    >>> p.kind, p.xy.tolist()
-    ('height_field', [[0.0, 1.0], [2.0, 3.0]])
-    """
-    pts = np.asarray(points)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise ValueError(f"points must have shape (n, 2) or (n, 3), not {pts.shape}")
-    xy = np.array(pts[:, :2], dtype=np.float64, order="C", copy=True)
-    if pts.shape[1] == 2:
-        kind = "2d"
-    else:
-        z = pts[:, 2]
-        kind = "planar" if len(z) == 0 or bool(np.all(z == z[0])) else "height_field"
-    return Projection(xy=xy, kind=kind)
 
 
 # ---------------------------------------------------------------------------
@@ -863,8 +761,8 @@ def write_mesh(
     InternalError
         If the file meshio wrote does not read back with the points and
         triangles meant (checked before the rename: nothing is written).
-    ValueError
-        If the arrays do not have the shapes above.
+    UsageError
+        If the arrays do not have the shapes above (a ``ValueError`` too).
 
     Notes
     -----
@@ -884,25 +782,23 @@ def write_mesh(
     not through ASCII VTU (12 digits), Nastran (fixed width), STL and
     neuroglancer (float32); STL and WKT also do not keep shared vertices.
     """
-    pts = np.asarray(points, dtype=np.float64)
-    if pts.ndim != 2 or pts.shape[1] not in (2, 3):
-        raise ValueError(f"points must have shape (n, 2) or (n, 3), not {pts.shape}")
+    pts = points_array(points, dims=(2, 3))
     tris = np.asarray(triangles)
     if tris.size == 0:
         tris = np.zeros((0, 3), dtype=np.int64)
     if tris.ndim != 2 or tris.shape[1] != 3:
-        raise ValueError(f"triangles must have shape (m, 3), not {tris.shape}")
+        raise UsageError(f"triangles must have shape (m, 3), not {tris.shape}")
     if tris.dtype.kind not in "iu":
-        raise ValueError(f"triangles must be integers, not {tris.dtype}")
+        raise UsageError(f"triangles must be integers, not {tris.dtype}")
     tris = tris.astype(np.int64, copy=False)
     pdata = {str(k): np.asarray(v) for k, v in (point_data or {}).items()}
     for key, value in pdata.items():
         if value.ndim == 0 or len(value) != len(pts):
-            raise ValueError(f"point_data[{key!r}] has length {value.shape[:1]}, expected {len(pts)}")
+            raise UsageError(f"point_data[{key!r}] has length {value.shape[:1]}, expected {len(pts)}")
     cdata = {str(k): np.asarray(v) for k, v in (triangle_data or {}).items()}
     for key, value in cdata.items():
         if value.ndim == 0 or len(value) != len(tris):
-            raise ValueError(f"triangle_data[{key!r}] has length {value.shape[:1]}, expected {len(tris)}")
+            raise UsageError(f"triangle_data[{key!r}] has length {value.shape[:1]}, expected {len(tris)}")
 
     target = Path(os.fspath(path))
     if target.is_symlink():

@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InvalidMeshError, UsageError, WriteError
+from .meshdata import points_array, triangles_array
 
 __all__ = ["plot", "plot_file", "figure", "FORMATS"]
 
@@ -96,11 +97,7 @@ def _as_pairs(bad_edges, n: int) -> np.ndarray:
 
 
 def _as_triangles(triangles, n: int, what: str) -> np.ndarray:
-    tris = np.asarray(triangles, dtype=np.int64)
-    if tris.size == 0:
-        return np.zeros((0, 3), dtype=np.int64)
-    if tris.ndim != 2 or tris.shape[1] != 3:
-        raise UsageError(f"{what} must have shape (m, 3)")
+    tris = triangles_array(triangles, what=what).astype(np.int64, copy=False)
     if ((tris < 0) | (tris >= n)).any():
         raise InvalidMeshError(f"{what} use vertex ids outside [0, {n})")
     return tris
@@ -282,9 +279,7 @@ def figure(
     from . import plot_aggregate as agg
 
     Figure, LineCollection, PolyCollection, Line2D, Patch = _matplotlib()
-    xy = np.asarray(points, dtype=np.float64)
-    if xy.ndim != 2 or xy.shape[1] < 2:
-        raise UsageError("points must have shape (n, 2) or (n, 3)")
+    xy = points_array(points, dims=(2, 3))
     xy = np.ascontiguousarray(xy[:, :2])
     n = len(xy)
     tris = _as_triangles(triangles, n, "triangles")

@@ -39,6 +39,7 @@ from typing import Any
 
 import numpy as np
 
+from .errors import UsageError
 from .predicates import angle_below
 
 __all__ = ["Quality", "assess", "min_angle_threshold", "radius_edge_threshold", "HISTOGRAM_EDGES_DEG"]
@@ -79,7 +80,7 @@ def min_angle_threshold(min_angle_deg: float) -> tuple[Fraction, float]:
     """
     t = float(min_angle_deg)
     if not 0 < t <= 60:
-        raise ValueError("min_angle_deg must lie in (0, 60]")
+        raise UsageError("min_angle_deg must lie in (0, 60]")
     if t in _EXACT_COS2:
         return _EXACT_COS2[t], 0.0
     radians = math.radians(t)
@@ -105,7 +106,7 @@ def radius_edge_threshold(max_ratio: float) -> Fraction:
     """
     r = Fraction(max_ratio)
     if not r > Fraction(1, 2):
-        raise ValueError("max_ratio must be above 0.5")
+        raise UsageError("max_ratio must be above 0.5")
     return 1 - 1 / (4 * r * r)
 
 

@@ -11,12 +11,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from .engine import engine as _engine
+from .errors import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INVALID
 from .findings import ERROR, Finding
 
 __all__ = ["Report", "render_json", "render_text", "render_star", "render_paper_star", "exit_code_of"]
-
-# The exit-code contract (README "Exit codes").
-EXIT_DELAUNAY, EXIT_NOT_DELAUNAY, EXIT_USAGE, EXIT_INVALID, EXIT_INTERNAL = 0, 1, 2, 3, 4
 
 
 @dataclass
@@ -124,8 +122,8 @@ def exit_code_of(report: Report) -> int:
     if not report.valid or any(f.severity == ERROR for f in report.findings):
         return EXIT_INVALID
     if report.quality is not None and not report.quality.passed:
-        return EXIT_NOT_DELAUNAY  # a failed quality gate is a finding too
-    return EXIT_DELAUNAY if report.delaunay else EXIT_NOT_DELAUNAY
+        return EXIT_FINDINGS  # a failed quality gate is a finding too
+    return EXIT_CLEAN if report.delaunay else EXIT_FINDINGS
 
 
 def render_json(report: Report) -> str:
@@ -152,7 +150,7 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
     from rich.table import Table
     from rich.text import Text
 
-    if quiet >= 2 and report.exit_code == EXIT_DELAUNAY:
+    if quiet >= 2 and report.exit_code == EXIT_CLEAN:
         return
     name = report.file or "<mesh>"
     if not report.valid:

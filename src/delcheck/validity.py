@@ -31,6 +31,7 @@ import numpy as np
 from .engine import fast_kernels
 from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import HalfedgePairing, Mesh, duplicate_groups, next_halfedge, pair_halfedges
+from .meshdata import points_array, triangles_array
 from .predicates import orient2d, orient2d_scalar
 
 __all__ = ["Validation", "validate", "is_valid", "is_valid_reason", "convex_hull"]
@@ -345,8 +346,8 @@ def validate(
     Validation
         ``mesh`` is None when an error finding makes the input unusable.
     """
-    points = np.asarray(points, dtype=np.float64)
-    triangles = np.asarray(triangles).reshape(-1, 3)
+    points = points_array(points)
+    triangles = triangles_array(triangles)
     n, m = len(points), len(triangles)
     findings: list[Finding] = []
     result = Validation(mesh=None, findings=findings, vertex_map=np.arange(n))

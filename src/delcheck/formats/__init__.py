@@ -2,7 +2,7 @@
 
 One module per format (:mod:`~delcheck.formats.obj`, :mod:`~delcheck.formats.off`,
 :mod:`~delcheck.formats.ply`), each with a ``read(path)`` that parses the whole
-file with numpy and returns exactly the :class:`~delcheck.io.MeshData` that
+file with numpy and returns exactly the :class:`~delcheck.meshdata.MeshData` that
 :func:`delcheck.io.read_mesh` builds from meshio's reader for that format: the
 same point coordinates (bit for bit: text is parsed by the very function
 Python's ``float()`` uses), triangles, lines, ignored cell counts, point data
@@ -58,7 +58,7 @@ import numpy as np
 from delcheck.errors import ReadError
 
 if TYPE_CHECKING:  # pragma: no cover
-    from delcheck.io import MeshData
+    from delcheck.meshdata import MeshData
 
 __all__ = ["FAST_READ_FORMATS", "FAST_WRITE_FORMATS", "read", "write"]
 

@@ -89,7 +89,7 @@ from delcheck.formats import (
     tokens_per_segment,
     write_rows,
 )
-from delcheck.io import MeshData
+from delcheck.meshdata import MeshData
 
 __all__ = ["read", "write", "polyline_segments", "read_polylines"]
 

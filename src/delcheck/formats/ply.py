@@ -65,7 +65,7 @@ from delcheck.formats import (
     token_positions,
     write_rows,
 )
-from delcheck.io import MeshData
+from delcheck.meshdata import MeshData
 
 __all__ = ["read", "write_ascii", "write_binary"]
 

@@ -61,7 +61,7 @@ import numpy as np
 
 from delcheck.errors import ReadError, WriteError
 from delcheck.formats import _Unsupported, gather_lines, parse_floats, split_lines, tokens_per_segment, write_rows
-from delcheck.io import MeshData
+from delcheck.meshdata import MeshData
 
 __all__ = ["read", "write", "companion", "MARKER", "ATTRIBUTE"]
 

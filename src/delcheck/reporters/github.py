@@ -12,6 +12,7 @@ m.obj: DELAUNAY: 0 non-Delaunay edges of 3 interior edges
 
 from __future__ import annotations
 
+from ..errors import EXIT_CLEAN
 from . import FileError, edge_text, failing_triangle_text, verdict_text
 
 __all__ = ["render", "escape_data", "escape_property"]
@@ -54,7 +55,7 @@ def render(outcome, *, max_rows: int = 20, quiet: int = 0) -> str:
         return _command("error", outcome.file, "delcheck: cannot check the file", outcome.message)
     report = outcome
     name = report.file or "<mesh>"
-    if quiet >= 2 and report.exit_code == 0:
+    if quiet >= 2 and report.exit_code == EXIT_CLEAN:
         return ""
     lines = []
     if not quiet:

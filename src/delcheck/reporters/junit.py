@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
+from ..errors import EXIT_CLEAN, EXIT_USAGE
 from . import FileError, edge_text, failing_triangle_text, verdict_text
 
 __all__ = ["render"]
@@ -57,10 +58,13 @@ def render(outcomes, *, max_rows: int = 100) -> str:
         if isinstance(outcome, FileError):
             errors += 1
             error = ET.SubElement(
-                case, "error", message=outcome.message, type="unreadable" if outcome.exit_code == 2 else "internal"
+                case,
+                "error",
+                message=outcome.message,
+                type="unreadable" if outcome.exit_code == EXIT_USAGE else "internal",
             )
             error.text = outcome.message
-        elif outcome.exit_code != 0:
+        elif outcome.exit_code != EXIT_CLEAN:
             failures += 1
             kind = "invalid" if not outcome.valid else "quality_gate" if outcome.delaunay else "not_delaunay"
             failure = ET.SubElement(case, "failure", message=verdict_text(outcome), type=kind)

@@ -12,6 +12,7 @@ import os
 from pathlib import PurePath
 from urllib.parse import quote
 
+from ..errors import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INVALID
 from . import FileError, edge_text, failing_triangle_text, verdict_text
 
 __all__ = ["render", "RULES", "SCHEMA_URI"]
@@ -176,7 +177,7 @@ def render(outcomes, *, tool_version: str, exit_code: int) -> str:
                 },
                 "invocations": [
                     {
-                        "executionSuccessful": exit_code in (0, 1, 3),
+                        "executionSuccessful": exit_code in (EXIT_CLEAN, EXIT_FINDINGS, EXIT_INVALID),
                         "exitCode": exit_code,
                         "toolExecutionNotifications": [{"message": {"text": s}, "level": "note"} for s in summaries],
                     }
