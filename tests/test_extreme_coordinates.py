@@ -157,15 +157,14 @@ def strict_json(text):
 @pytest.mark.parametrize("name, mesh, code", [("square", SQUARE, 0), ("spindle", SPINDLE, 1)])
 @pytest.mark.parametrize("vertex", range(4))
 def test_star_beyond_the_float_range(tmp_path, name, mesh, code, vertex):
-    from delcheck.mesh import Mesh
-    from delcheck.star import inspect_star
+    import delcheck
 
     points, tris = mesh
     path = write_obj(tmp_path / f"{name}.obj", points, tris)
     status, out, err = run("star", "--format", "json", path, vertex)
     doc = strict_json(out)
     # The verdicts of the same mesh at a harmless scale (the exact predicates are scale-invariant).
-    small = inspect_star(Mesh.from_triangles(points / 2**1000, tris), vertex)
+    small = delcheck.star(points / 2**1000, tris, vertex=vertex).to_dict()
     interior = vertex in (0, 2)  # the diagonal 0-2 is in the stars of 0 and 2 only
     assert (status, err) == ((code if interior else 0), ""), out
     assert doc["exit_code"] == status and doc["link"] == small["link"]
@@ -186,14 +185,13 @@ def test_star_beyond_the_float_range(tmp_path, name, mesh, code, vertex):
 
 
 def test_star_angle_excess_at_the_largest_float():
-    from delcheck.mesh import Mesh
-    from delcheck.star import inspect_star
+    import delcheck
 
-    (row,) = [e for e in inspect_star(Mesh.from_triangles(*SPINDLE), 0)["edges"] if not e["boundary"]]
+    (row,) = [e for e in delcheck.star(*SPINDLE, vertex=0).edges if not e.boundary]
     # both angles opposite the diagonal are those between (-1.9, -0.1) and (0.1, 1.9)
     angle = math.degrees(math.atan2(1.9 * 1.9 - 0.1 * 0.1, -0.19 - 0.19))
-    assert row["edge"] == [0, 2] and not row["delaunay"]
-    assert row["angle_excess_deg"] == pytest.approx(2 * angle - 180)
+    assert row.edge == [0, 2] and not row.delaunay
+    assert row.angle_excess_deg == pytest.approx(2 * angle - 180)
 
 
 @pytest.mark.parametrize(

@@ -129,8 +129,9 @@ def test_threaded_steps_give_the_arrays_of_one_thread(name, pts, tris):
     assert all(np.array_equal(o, orientation[0]) for o in orientation)
 
 
-def test_default_split_is_one_or_two_threads():
-    assert fast._default_parts() in (1, 2) and fast._default_parts(10) == 1
+def test_default_split_is_the_engines_thread_policy():
+    assert dispatch.fast_kernels(1) is fast and fast.default_parts is dispatch.threads
+    assert fast.default_parts(dispatch.THREADS_MIN_TRIANGLES) in (1, 2) and fast.default_parts(10) == 1
 
 
 def test_preload_only_for_repair_on_the_numpy_engine(monkeypatch):

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-__all__ = ["__version__", "verify", "verify_file", "Report", "testing", "strategies"]
+__all__ = ["__version__", "verify", "verify_file", "Report", "star", "StarReport", "testing", "strategies"]
 
 
 def __getattr__(name: str):
@@ -16,6 +16,10 @@ def __getattr__(name: str):
         from . import check
 
         return getattr(check, name)
+    if name in ("star", "StarReport"):
+        from . import _star
+
+        return getattr(_star, name)
     if name in ("testing", "strategies"):  # strategies raises ImportError without hypothesis
         import importlib
 

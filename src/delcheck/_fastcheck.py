@@ -1,7 +1,7 @@
 """The check of a mesh on the compiled engine: one pass per step, no temporaries.
 
 The numpy paths in :mod:`delcheck.mesh`, :mod:`delcheck.validity` and
-:mod:`delcheck.star` are the reference; the loops of the C extension
+:mod:`delcheck._star` are the reference; the loops of the C extension
 :mod:`delcheck._core` compute the same arrays in O(m). Each predicate call
 there is the exact filtered predicate of ``_core``; a call it cannot decide
 (coordinates spanning extreme exponent ranges) is marked ``UNDECIDED`` here
@@ -21,16 +21,21 @@ will make a few dozen iterations ahead (a prefetch hint, no effect on results).
 
 Importing this module without the extension raises ImportError
 (:func:`delcheck.engine.fast_kernels` never does).
+
+How many threads a call without ``parts`` uses is the engine's policy
+(:func:`delcheck.engine.threads`), which :func:`delcheck.engine.fast_kernels`
+installs as :data:`default_parts` when it hands this module out: a kernel
+module does not import the policy module above it.
 """
 
 from __future__ import annotations
 
 import threading
+from collections.abc import Callable
 
 import numpy as np
 
 from . import _core
-from .engine import threads as _default_parts
 
 __all__ = [
     "scan_arrays",
@@ -46,6 +51,14 @@ __all__ = [
     "REPEATED",
     "PLAIN",
 ]
+
+
+def _one_part(n_triangles: int) -> int:
+    return 1
+
+
+#: Threads of a call that names no ``parts``, by number of triangles (see the module docstring).
+default_parts: Callable[[int], int] = _one_part
 
 UNDECIDED = _core.UNDECIDED
 # Flags of :func:`scan_arrays`: what the numpy passes of the validation must
@@ -242,7 +255,7 @@ def check_arrays(
     orientation = np.empty(len(triangles), dtype=np.int8)
     halfedges = np.empty(3 * len(triangles), dtype=np.int64)  # all written when pairing succeeds
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
-    parts = _default_parts(len(triangles)) if parts is None else parts
+    parts = default_parts(len(triangles)) if parts is None else parts
     if _check_steps(
         points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True, incircle=incircle, plain=plain
     ):
@@ -271,7 +284,7 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | No
     halfedges = np.empty(triangles.size, dtype=np.int64)  # all written when pairing succeeds
     points = np.empty((int(n_points), 2))  # only its length is read
     unused = np.empty(0, dtype=np.int8)
-    parts = _default_parts(len(triangles)) if parts is None else parts
+    parts = default_parts(len(triangles)) if parts is None else parts
     status = _check_steps(points, triangles, unused, halfedges, unused, parts, orient=False, pair=True, incircle=False)
     return halfedges if status == 0 else None
 
@@ -306,7 +319,7 @@ def incircle_halfedges_fast(
         half-edges and the larger twin); may hold ``UNDECIDED``.
     """
     out = np.empty(len(halfedges), dtype=np.int8)
-    parts = _default_parts(len(triangles)) if parts is None else parts
+    parts = default_parts(len(triangles)) if parts is None else parts
     _check_steps(
         np.ascontiguousarray(points),
         np.ascontiguousarray(triangles, dtype=np.int64),

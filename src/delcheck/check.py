@@ -13,11 +13,11 @@
 
 from __future__ import annotations
 
-import dataclasses
 import time
 
 import numpy as np
 
+from ._star import _angle_at, angle_excess_deg, edge_test
 from .adapters import as_triangulation
 from .errors import UsageError
 from .findings import ERROR, INFO, WARNING, Finding
@@ -25,7 +25,6 @@ from .mesh import next_halfedge, prev_halfedge
 from .meshdata import points_array, triangles_array
 from .predicates import indiametral
 from .report import Report
-from .star import _angle_at, angle_excess_deg, edge_test
 from .validity import validate
 
 __all__ = ["verify", "verify_file", "load_mesh", "Report", "MODES"]
@@ -72,19 +71,6 @@ def edge_midpoints(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarr
     if bad.any():
         mid[bad] = p[bad] / 2 + q[bad] / 2
     return mid
-
-
-def _angle_excess(mesh, halfedges: np.ndarray) -> np.ndarray:
-    """:func:`~delcheck.star.angle_excess_deg`, finite at every scale: a coordinate
-    difference beyond the float range makes it NaN, and angles do not change when
-    every point is halved (exact, bar subnormals: a float measure anyway)."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        excess = angle_excess_deg(mesh, halfedges)
-    bad = ~np.isfinite(excess)
-    if bad.any():
-        half = dataclasses.replace(mesh, points=mesh.points / 2)
-        excess[bad] = angle_excess_deg(half, halfedges[bad])
-    return excess
 
 
 def _angle_deg(points: np.ndarray, at: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -317,7 +303,7 @@ def verify(
     report.cocircular_edges = int(np.count_nonzero(checked & (test.sign == 0)))
 
     failing = np.flatnonzero(checked & (test.sign > 0))
-    excess = _angle_excess(mesh, test.halfedge[failing])
+    excess = angle_excess_deg(mesh, test.halfedge[failing])
     if tolerance_deg is not None:
         tolerated = excess <= tolerance_deg
         report.tolerated_edges = int(np.count_nonzero(tolerated))

@@ -572,8 +572,8 @@ def star(
     Exit codes as for verify: 0 when every edge of the star is Delaunay,
     1 when one is not (with --method paper: when the paper's method flags one).
     """
+    from ._star import inspect_star
     from .check import load_mesh
-    from .star import inspect_star
 
     readings = _paper_readings(method, paper_radius, paper_step2, paper_hull)
 
@@ -599,14 +599,21 @@ def star(
         errors = [f.message for f in findings if f.severity == "error"]
         _error_line(file, "not a valid triangulation: " + (errors[0] if errors else "see verify"))
         sys.exit(EXIT_INVALID)
-    verdicts = [not e["paper_flagged"] if method == "paper" else e["delaunay"] for e in info["edges"]]
-    code = EXIT_CLEAN if all(verdicts) else EXIT_FINDINGS
-    if output_format == "json":
-        click.echo(json.dumps({"file": str(file), **info, "exit_code": code}))
+    if method == "paper":
+        doc, delaunay = info, all(not e["paper_flagged"] for e in info["edges"])
     else:
-        from .report import render_paper_star, render_star
+        doc, delaunay = info.to_dict(), info.delaunay
+    code = EXIT_CLEAN if delaunay else EXIT_FINDINGS
+    if output_format == "json":
+        click.echo(json.dumps({"file": str(file), **doc, "exit_code": code}))
+    elif method == "paper":
+        from .report import render_paper_star
 
-        (render_paper_star if method == "paper" else render_star)(info, _console())
+        render_paper_star(info, _console())
+    else:
+        from .report import render_star
+
+        render_star(info, _console())
     sys.exit(code)
 
 

@@ -87,8 +87,7 @@ def report_payload(points, triangles, report, *, lines=None, repaired_triangles=
         Triangles use vertex ids outside the points.
     """
     from .check import edge_midpoints
-    from .plot import _new_edges, report_column
-    from .plot_aggregate import cell_counts, grid_shape
+    from .plot_aggregate import cell_counts, grid_shape, new_edges, report_column
 
     xy = np.ascontiguousarray(np.asarray(points, dtype=np.float64)[:, :2], dtype="<f8")
     n = len(xy)
@@ -130,7 +129,7 @@ def report_payload(points, triangles, report, *, lines=None, repaired_triangles=
         "constraints": _u32(_in_range(lines, n)),
         "unused": _u32(report.unused_points),
         "repaired": _u32(
-            _new_edges(tris, np.asarray(repaired_triangles, dtype=np.int64).reshape(-1, 3), n)
+            new_edges(tris, np.asarray(repaired_triangles, dtype=np.int64).reshape(-1, 3), n)
             if repaired_triangles is not None
             else []
         ),
@@ -216,7 +215,7 @@ def write_report(
     delcheck.errors.WriteError
         The file cannot be written.
     """
-    from .plot import write_atomic
+    from .io import write_atomic
 
     out = Path(out_path)
     if out.suffix.lower() not in (".html", ".htm"):

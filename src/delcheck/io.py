@@ -993,3 +993,34 @@ class StagedWrite:
 
     def __exit__(self, *exc) -> None:
         self.discard()
+
+
+def write_atomic(out: Path, write) -> Path:
+    """Call ``write(handle)`` on a temporary file beside ``out``, then rename it to ``out``.
+
+    The file gets the mode of the file it replaces, or 0644; on any failure
+    nothing is left behind and :class:`~delcheck.errors.WriteError` is raised.
+    """
+    out = Path(out)
+    directory = out.parent if str(out.parent) else Path(".")
+    if not directory.is_dir():
+        raise WriteError(f"cannot write {str(out)!r}: no directory {str(directory)!r}")
+    fd, tmp = None, None
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=directory)
+        with os.fdopen(fd, "wb") as handle:
+            fd = None
+            write(handle)
+        # mkstemp makes the file private (0600): give it the mode of the file it
+        # replaces, or the usual 0644.
+        os.chmod(tmp, out.stat().st_mode & 0o777 if out.exists() else 0o644)
+        os.replace(tmp, out)
+        tmp = None
+    except OSError as exc:
+        raise WriteError(f"cannot write {str(out)!r}: {exc.strerror or exc}") from exc
+    finally:
+        if fd is not None:
+            os.close(fd)
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+    return out

@@ -771,7 +771,7 @@ def inspect_paper_star(
     -------
     info : dict or None
         None when the input is not a valid triangulation. Otherwise the dict of
-        :func:`delcheck.star.inspect_star` (link and exact verdict of every
+        :func:`delcheck._star.inspect_star` (link and exact verdict of every
         edge) with the paper's run: ``radius`` (None without one),
         ``candidates`` (``S'``), ``outside_radius`` (how many points of S
         are not in ``S'``), ``removed_by_radius`` (link vertices not in
@@ -790,8 +790,8 @@ def inspect_paper_star(
     delcheck.errors.UsageError
         When ``vertex`` is not a vertex id.
     """
+    from ._star import inspect_star
     from .errors import UsageError
-    from .star import inspect_star
 
     for name, value, allowed in (("radius", radius, RADII), ("step2", step2, STEP2), ("hull", hull, HULL)):
         _choice(name, value, allowed)
@@ -802,7 +802,7 @@ def inspect_paper_star(
     mesh = validation.mesh
     if not 0 <= int(vertex) < mesh.n_points:
         raise UsageError(f"vertex {vertex} is not a vertex id in [0, {mesh.n_points})")
-    info = inspect_star(mesh, int(vertex))
+    info = inspect_star(mesh, int(vertex)).to_dict()
     n = len(mesh.points)
     active = np.flatnonzero(validation.vertex_map == np.arange(n))
     ctx = _Context(mesh.points, active, radius, step2, hull)

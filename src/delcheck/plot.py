@@ -16,17 +16,14 @@ number of edges, and big meshes are rasterized inside SVG and PDF files so a
 from __future__ import annotations
 
 import importlib.util
-import os
-import tempfile
 import threading
-from itertools import chain
-from operator import itemgetter
 from pathlib import Path
 
 import numpy as np
 
-from .errors import InvalidMeshError, UsageError, WriteError
+from .errors import InvalidMeshError, UsageError
 from .meshdata import points_array, triangles_array
+from .plot_aggregate import new_edges, report_column, unique_edges
 
 __all__ = ["plot", "plot_file", "figure", "FORMATS"]
 
@@ -60,24 +57,6 @@ def _matplotlib():
     except ImportError as exc:
         raise UsageError("matplotlib is not installed: pip install 'delcheck[plot]'") from exc
     return Figure, LineCollection, PolyCollection, Line2D, Patch
-
-
-def _edges(triangles: np.ndarray) -> np.ndarray:
-    """Every undirected edge once, ``(i, j)`` with ``i < j``."""
-    if len(triangles) == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
-    return np.unique(np.sort(e, axis=1), axis=0)
-
-
-def report_column(rows: list, key: str, width: int = 2) -> np.ndarray:
-    """One list-valued field of report rows (``"edge"``, ``"opposite"``) as an int64 array, shape (len(rows), width).
-
-    >>> report_column([{"edge": [0, 2]}, {"edge": [1, 3]}], "edge").tolist()
-    [[0, 2], [1, 3]]
-    """
-    flat = np.fromiter(chain.from_iterable(map(itemgetter(key), rows)), dtype=np.int64, count=width * len(rows))
-    return flat.reshape(-1, width)
 
 
 def _as_pairs(bad_edges, n: int) -> np.ndarray:
@@ -148,7 +127,7 @@ def _padded(box, margin_of, extent) -> tuple[float, float, float, float]:
 
 def _draw_panel(ax, xy, tris, *, bad, star_vertex, new_edges, lw, rasterize, parts, highlight=None):
     Figure, LineCollection, PolyCollection, Line2D, Patch = _matplotlib()
-    edges = _edges(tris)
+    edges = unique_edges(tris)
     if highlight is not None and len(highlight):  # vertex rows of the triangles to fill
         ax.add_collection(
             PolyCollection(
@@ -229,14 +208,6 @@ def _parse_limits(window, what="window"):
     return x0, x1, y0, y1
 
 
-def _new_edges(old_tris: np.ndarray, new_tris: np.ndarray, n: int) -> np.ndarray:
-    """Edges of ``new_tris`` that are not edges of ``old_tris``, as ``(i, j)``, ``i < j``."""
-    new = _edges(new_tris)
-    old = _edges(old_tris)
-    keep = ~np.isin(new[:, 0] * np.int64(n) + new[:, 1], old[:, 0] * np.int64(n) + old[:, 1])
-    return new[keep]
-
-
 def _finding_vertices(findings, n: int) -> np.ndarray:
     """Vertices named by warning and error findings (unused points, overlaps, ...): where a finding is."""
     ids = []
@@ -309,7 +280,7 @@ def figure(
     panels = [("input" if repaired_triangles is not None else None, tris, bad, None)]
     if repaired_triangles is not None:
         rep = _as_triangles(repaired_triangles, n, "repaired_triangles")
-        panels.append(("repaired (Delaunay)", rep, np.zeros((0, 2), dtype=np.int64), _new_edges(tris, rep, n)))
+        panels.append(("repaired (Delaunay)", rep, np.zeros((0, 2), dtype=np.int64), new_edges(tris, rep, n)))
 
     finite = np.isfinite(xy).all(axis=1)
     shown = xy[finite] if finite.any() else np.zeros((1, 2))
@@ -358,7 +329,7 @@ def figure(
     side = 6.0 if estimated_edges < 20000 else 9.0
     if aggregate is None:
         aggregate = detail is None and estimated_edges > agg.AGGREGATE_ABOVE * (side * _DPI) ** 2
-    n_edges = 0 if aggregate else max(len(_edges(t)) for _, t, _, _ in shown_panels)
+    n_edges = 0 if aggregate else max(len(unique_edges(t)) for _, t, _, _ in shown_panels)
     lw = _line_width(n_edges)
     rasterize = n_edges > _RASTERIZE_ABOVE
     fig = Figure(figsize=(side * len(panels) + (1.0 if aggregate else 0.0), side + 0.6), layout="constrained")
@@ -660,38 +631,9 @@ def plot(
     )
     # zlib level 3 instead of 6: a tenth of a second less on a big picture, a few percent larger.
     extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
+    from .io import write_atomic
+
     return write_atomic(out, lambda handle: fig.savefig(handle, format=fmt, dpi=_DPI, metadata=_metadata(fmt), **extra))
-
-
-def write_atomic(out: Path, write) -> Path:
-    """Call ``write(handle)`` on a temporary file beside ``out``, then rename it to ``out``.
-
-    The file gets the mode of the file it replaces, or 0644; on any failure
-    nothing is left behind and :class:`~delcheck.errors.WriteError` is raised.
-    """
-    out = Path(out)
-    directory = out.parent if str(out.parent) else Path(".")
-    if not directory.is_dir():
-        raise WriteError(f"cannot write {str(out)!r}: no directory {str(directory)!r}")
-    fd, tmp = None, None
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{out.name}.", suffix=out.suffix, dir=directory)
-        with os.fdopen(fd, "wb") as handle:
-            fd = None
-            write(handle)
-        # mkstemp makes the file private (0600): give it the mode of the file it
-        # replaces, or the usual 0644.
-        os.chmod(tmp, out.stat().st_mode & 0o777 if out.exists() else 0o644)
-        os.replace(tmp, out)
-        tmp = None
-    except OSError as exc:
-        raise WriteError(f"cannot write {str(out)!r}: {exc.strerror or exc}") from exc
-    finally:
-        if fd is not None:
-            os.close(fd)
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
-    return out
 
 
 def plot_file(

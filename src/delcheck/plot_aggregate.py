@@ -9,7 +9,7 @@ edge: its two triangles, the circumcircle the opposite vertex violates (for
 drawing) and the exact verdict.
 
 Everything here only places things in a picture: the verdicts come from the
-exact predicates (:func:`delcheck.star.inspect_star`).
+exact predicates (:func:`delcheck._star.inspect_star`).
 
 >>> import numpy as np
 >>> grid = cell_counts(np.array([[0.1, 0.1], [0.9, 0.9], [0.8, 0.9], [2.0, 0.0]]), (0, 0, 1, 1), (2, 2))
@@ -20,6 +20,8 @@ exact predicates (:func:`delcheck.star.inspect_star`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from itertools import chain
+from operator import itemgetter
 
 import numpy as np
 
@@ -263,7 +265,7 @@ def edge_detail(mesh, triangles: np.ndarray, i: int, j: int) -> EdgeDetail:
     delcheck.errors.UsageError
         ``(i, j)`` is not an edge of the mesh.
     """
-    from .star import inspect_star
+    from ._star import inspect_star
 
     i, j = int(i), int(j)
     n = mesh.n_points
@@ -275,7 +277,7 @@ def edge_detail(mesh, triangles: np.ndarray, i: int, j: int) -> EdgeDetail:
     if i == j or len(tris) == 0:
         raise UsageError(f"({i}, {j}) is not an edge of the mesh")
     info = inspect_star(mesh, i)
-    entry = next((e for e in info["edges"] if e["edge"][1] == j), None)
+    entry = next((e for e in info.edges if e.edge[1] == j), None)
     if entry is None:  # a non-manifold fan: the validated mesh has no such star edge
         raise UsageError(f"({i}, {j}) is not an edge of the mesh's star of {i}")
     opposite = [int(next(v for v in mesh.triangles[t] if v not in (i, j))) for t in tris]
@@ -284,9 +286,9 @@ def edge_detail(mesh, triangles: np.ndarray, i: int, j: int) -> EdgeDetail:
         (min(i, j), max(i, j)),
         tris.tolist(),
         opposite,
-        bool(entry["delaunay"]),
-        bool(entry["boundary"]),
-        entry["angle_excess_deg"],
+        entry.delaunay,
+        entry.boundary,
+        entry.angle_excess_deg,
         circle,
     )
 
@@ -332,16 +334,16 @@ def picture_check(
 
     The same steps: :func:`~delcheck.validity.validate`,
     :func:`~delcheck.check.record_coverage` and the exact
-    :func:`~delcheck.star.edge_test`; only the per-edge rows are not built.
+    :func:`~delcheck._star.edge_test`; only the per-edge rows are not built.
 
     Returns
     -------
     PictureCheck
     """
+    from ._star import edge_test
     from .check import record_coverage
     from .findings import ERROR, INFO, Finding
     from .report import Report
-    from .star import edge_test
     from .validity import validate
 
     points = np.asarray(points, dtype=np.float64)
@@ -364,3 +366,29 @@ def picture_check(
     bad = bad[np.lexsort((bad[:, 1], bad[:, 0]))]
     report.delaunay = not len(bad) and not report.unused_points and report.boundary_is_convex_hull
     return PictureCheck(report, bad)
+
+
+def unique_edges(triangles: np.ndarray) -> np.ndarray:
+    """Every undirected edge once, ``(i, j)`` with ``i < j``."""
+    if len(triangles) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
+    return np.unique(np.sort(e, axis=1), axis=0)
+
+
+def new_edges(old_tris: np.ndarray, new_tris: np.ndarray, n: int) -> np.ndarray:
+    """Edges of ``new_tris`` that are not edges of ``old_tris``, as ``(i, j)``, ``i < j``."""
+    new = unique_edges(new_tris)
+    old = unique_edges(old_tris)
+    keep = ~np.isin(new[:, 0] * np.int64(n) + new[:, 1], old[:, 0] * np.int64(n) + old[:, 1])
+    return new[keep]
+
+
+def report_column(rows: list, key: str, width: int = 2) -> np.ndarray:
+    """One list-valued field of report rows (``"edge"``, ``"opposite"``) as an int64 array, shape (len(rows), width).
+
+    >>> report_column([{"edge": [0, 2]}, {"edge": [1, 3]}], "edge").tolist()
+    [[0, 2], [1, 3]]
+    """
+    flat = np.fromiter(chain.from_iterable(map(itemgetter(key), rows)), dtype=np.int64, count=width * len(rows))
+    return flat.reshape(-1, width)

@@ -8,11 +8,14 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .engine import engine as _engine
 from .errors import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INVALID
 from .findings import ERROR, Finding
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ._star import StarReport
 
 __all__ = ["Report", "render_json", "render_text", "render_star", "render_paper_star", "exit_code_of"]
 
@@ -288,24 +291,22 @@ def _render_quality(quality, console) -> None:
         console.print(f"  ... and {rest} more triangles below the gate")
 
 
-def render_star(info: dict, console) -> None:
-    """Print one vertex's star (from :func:`delcheck.star.inspect_star`) as a table."""
+def render_star(star: StarReport, console) -> None:
+    """Print one vertex's star (a :class:`delcheck.StarReport`) as a table."""
     from rich.table import Table
 
-    kind = "interior" if info["closed"] else "boundary"
-    console.print(f"vertex {info['vertex']} ({kind}), link counter-clockwise: " + " ".join(map(str, info["link"])))
+    kind = "interior" if star.closed else "boundary"
+    console.print(f"vertex {star.vertex} ({kind}), link counter-clockwise: " + " ".join(map(str, star.link)))
     table = Table()
     for column in ("edge", "verdict", "opposite", "angle excess (deg)"):
         table.add_column(column, justify="right")
-    for e in info["edges"]:
-        if e["boundary"]:
+    for e in star.edges:
+        if e.boundary:
             verdict = "boundary"
         else:
-            verdict = (
-                "[red]not Delaunay[/red]" if not e["delaunay"] else "cocircular" if e["cocircular"] else "Delaunay"
-            )
-        excess = "" if e["angle_excess_deg"] is None else f"{e['angle_excess_deg']:.6g}"
-        table.add_row(f"{e['edge'][0]}-{e['edge'][1]}", verdict, ", ".join(map(str, e["opposite"])), excess)
+            verdict = "[red]not Delaunay[/red]" if not e.delaunay else "cocircular" if e.cocircular else "Delaunay"
+        excess = "" if e.angle_excess_deg is None else f"{e.angle_excess_deg:.6g}"
+        table.add_row(f"{e.edge[0]}-{e.edge[1]}", verdict, ", ".join(map(str, e.opposite)), excess)
     console.print(table)
 
 

@@ -63,7 +63,7 @@ class Validation:
         lowest-numbered one).
     halfedge_signs : ndarray of int8, shape (3m,) or None
         In-circle signs per half-edge when the compiled pass computed them
-        (see :func:`delcheck._fastcheck.check_arrays`), for :func:`delcheck.star.edge_test`.
+        (see :func:`delcheck._fastcheck.check_arrays`), for :func:`delcheck._star.edge_test`.
     """
 
     mesh: Mesh | None

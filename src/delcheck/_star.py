@@ -1,5 +1,9 @@
 """Stars, links, and the empty-circle edge test.
 
+The implementation behind :func:`delcheck.star` (public: this module's
+:func:`star` and :class:`StarReport`, exported at the top level) and the edge
+test :func:`delcheck.check.verify` runs on every interior edge.
+
 The star of a vertex ``v`` is the set of triangles around it; its link is the
 ring of their far vertices. In the half-edge layout the star of ``v`` is the
 set of half-edges leaving ``v``, so testing every star at once is testing
@@ -16,21 +20,39 @@ opposite in its twin's is locally Delaunay iff ``incircle(a, b, c, d) <= 0``:
 >>> test = edge_test(square)
 >>> test.edges.tolist(), test.opposite.tolist(), test.sign.tolist()
 ([[0, 2]], [[1, 3]], [0])
->>> star(square, 0)
+>>> star_link(square, 0)
 StarLink(vertex=0, link=[1, 2, 3], outgoing=[0, 3], closed=False)
+>>> star([[0, 0], [1, 0], [1, 1], [0, 1.0]], [[0, 1, 2], [0, 2, 3]], vertex=0).delaunay
+True
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 
+from .adapters import as_triangulation
 from .engine import fast_kernels
+from .errors import InvalidMeshError, UsageError
+from .findings import ERROR
 from .mesh import Mesh, next_halfedge, prev_halfedge
+from .meshdata import points_array, triangles_array
 from .predicates import incircle
+from .validity import validate
 
-__all__ = ["EdgeTest", "edge_test", "angle_excess_deg", "StarLink", "star", "inspect_star"]
+__all__ = [
+    "EdgeTest",
+    "edge_test",
+    "angle_excess_deg",
+    "StarLink",
+    "star_link",
+    "StarEdge",
+    "StarReport",
+    "star",
+    "inspect_star",
+]
 
 
 @dataclass(frozen=True)
@@ -72,7 +94,7 @@ class EdgeTest:
         return self.opposites()
 
 
-def _quad(mesh: Mesh, e: np.ndarray):
+def _quad(mesh: Mesh, e: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     flat = mesh.triangles.reshape(-1)
     a, b = flat[e], flat[next_halfedge(e)]
     c = flat[prev_halfedge(e)]
@@ -130,10 +152,10 @@ def angle_excess_deg(mesh: Mesh, halfedges: np.ndarray) -> np.ndarray:
 
     Positive for non-Delaunay edges. Computed in floating point: it measures
     how bad an edge is and serves ``--tolerance``; the verdict itself comes
-    from the exact :func:`edge_test`. A coordinate difference beyond the
-    float range (coordinates beyond half the largest float) makes it NaN, with
-    numpy's overflow warning; :func:`inspect_star` and
-    :func:`delcheck.check.verify` measure those angles on halved points.
+    from the exact :func:`edge_test`. Finite at every scale: where a
+    coordinate difference is beyond the float range (coordinates beyond half
+    the largest float) the angles are measured on halved points, which leaves
+    them unchanged (exactly, bar subnormals: a float measure anyway).
 
     Parameters
     ----------
@@ -144,8 +166,17 @@ def angle_excess_deg(mesh: Mesh, halfedges: np.ndarray) -> np.ndarray:
     -------
     ndarray of float64, shape (k,)
     """
-    a, b, c, d = _quad(mesh, np.asarray(halfedges, dtype=np.int64))
-    pts = mesh.points
+    halfedges = np.asarray(halfedges, dtype=np.int64)
+    with np.errstate(over="ignore", invalid="ignore"):
+        excess = _angle_excess_raw(mesh.points, halfedges, mesh)
+    bad = ~np.isfinite(excess)
+    if bad.any():
+        excess[bad] = _angle_excess_raw(mesh.points / 2, halfedges[bad], mesh)
+    return excess
+
+
+def _angle_excess_raw(pts: np.ndarray, halfedges: np.ndarray, mesh: Mesh) -> np.ndarray:
+    a, b, c, d = _quad(mesh, halfedges)
     total = _angle_at(pts[c], pts[a], pts[b]) + _angle_at(pts[d], pts[a], pts[b])
     return np.degrees(total) - 180.0
 
@@ -174,7 +205,7 @@ class StarLink:
     closed: bool
 
 
-def star(mesh: Mesh, vertex: int) -> StarLink:
+def star_link(mesh: Mesh, vertex: int) -> StarLink:
     """The star and ordered link of ``vertex``.
 
     Rotating counter-clockwise around ``v``, the half-edge after ``v -> w``
@@ -197,7 +228,8 @@ def star(mesh: Mesh, vertex: int) -> StarLink:
     # A boundary vertex's rotation starts at its outgoing boundary half-edge.
     first = leaving[mesh.halfedges[leaving] < 0]
     start = int(first[0]) if len(first) else int(leaving[0])
-    link, outgoing = [], []
+    link: list[int] = []
+    outgoing: list[int] = []
     e = start
     while True:
         outgoing.append(e)
@@ -212,8 +244,120 @@ def star(mesh: Mesh, vertex: int) -> StarLink:
             return StarLink(int(vertex), link, outgoing, True)
 
 
-def inspect_star(mesh: Mesh, vertex: int) -> dict:
-    """The star of ``vertex`` with the verdict on every edge from it.
+@dataclass(frozen=True)
+class StarEdge:
+    """The verdict on one edge ``v - w`` of a star.
+
+    Attributes
+    ----------
+    edge : list of int
+        ``[v, w]``: the star's vertex, then the link vertex.
+    boundary : bool
+        A boundary edge: one triangle, nothing across it to test.
+    delaunay : bool
+        Exactly locally Delaunay (always True on the boundary).
+    cocircular : bool
+        The four vertices of its quadrilateral lie on one circle.
+    opposite : list of int
+        The vertices across it, ascending (one for a boundary edge).
+    angle_excess_deg : float or None
+        How far the two opposite angles sum past 180 degrees (a float
+        measure, :func:`angle_excess_deg`); None on the boundary.
+    """
+
+    edge: list[int]
+    boundary: bool
+    delaunay: bool
+    cocircular: bool
+    opposite: list[int]
+    angle_excess_deg: float | None
+
+
+@dataclass(frozen=True)
+class StarReport:
+    """One vertex's star: its link and the exact verdict on every edge from it.
+
+    Attributes
+    ----------
+    vertex : int
+    link : list of int
+        The link vertices counter-clockwise around `vertex`; for a boundary
+        vertex it starts and ends on the boundary.
+    closed : bool
+        True for an interior vertex, whose link is a cycle.
+    edges : list of StarEdge
+        One per link vertex, in the link's order.
+    """
+
+    vertex: int
+    link: list[int]
+    closed: bool
+    edges: list[StarEdge]
+
+    @property
+    def delaunay(self) -> bool:
+        """True when every edge of the star is locally Delaunay."""
+        return all(e.delaunay for e in self.edges)
+
+    def to_dict(self) -> dict:
+        """The report as plain JSON types, as ``delcheck star --format json`` prints it (without ``file``)."""
+        return {
+            "vertex": self.vertex,
+            "link": list(self.link),
+            "closed": self.closed,
+            "edges": [dataclasses.asdict(e) for e in self.edges],
+        }
+
+
+def star(points, triangles=None, *, vertex: int, merge_duplicates: bool = False) -> StarReport:
+    """The star of ``vertex``: its link and the exact verdict on every edge from it.
+
+    Parameters
+    ----------
+    points : array_like of float64, shape (n, 2), or a triangulation object
+        As for :func:`delcheck.verify`: coordinate arrays with `triangles`,
+        or alone any object :func:`delcheck.adapters.as_triangulation` reads.
+    triangles : array_like of int, shape (m, 3) or (3m,), optional
+        Vertex ids, either orientation; required with coordinate arrays.
+    vertex : int
+        The vertex id (0-based).
+    merge_duplicates : bool
+        Weld vertices with identical coordinates first.
+
+    Returns
+    -------
+    StarReport
+
+    Raises
+    ------
+    delcheck.errors.UsageError
+        Arrays of the wrong shape or type, an object it cannot read, or
+        `vertex` not a vertex id.
+    delcheck.errors.InvalidMeshError
+        When the input is not a valid triangulation (the first error finding).
+
+    Examples
+    --------
+    >>> kite = [[0, 0], [4, -1], [8, 0], [4, 1.0]]
+    >>> report = star(kite, [[0, 1, 2], [0, 2, 3]], vertex=0)
+    >>> report.link, [(e.edge, e.delaunay) for e in report.edges]
+    ([1, 2, 3], [([0, 1], True), ([0, 2], False), ([0, 3], True)])
+    """
+    given = as_triangulation(points, triangles)
+    validation = validate(
+        points_array(given.points), triangles_array(given.triangles), merge_duplicates=merge_duplicates
+    )
+    mesh = validation.mesh
+    if not validation.valid or mesh is None:
+        errors = [f"{f.code}: {f.message}" for f in validation.findings if f.severity == ERROR]
+        raise InvalidMeshError("not a valid triangulation: " + (errors[0] if errors else "see delcheck.verify"))
+    if isinstance(vertex, bool) or not isinstance(vertex, (int, np.integer)) or not 0 <= vertex < mesh.n_points:
+        raise UsageError(f"vertex {vertex!r} is not a vertex id in [0, {mesh.n_points})")
+    return inspect_star(mesh, int(vertex))
+
+
+def inspect_star(mesh: Mesh, vertex: int) -> StarReport:
+    """The star of ``vertex`` of a validated mesh, with the verdict on every edge from it.
 
     Parameters
     ----------
@@ -222,45 +366,38 @@ def inspect_star(mesh: Mesh, vertex: int) -> dict:
 
     Returns
     -------
-    dict
-        ``{"vertex": v, "link": [...], "closed": bool, "edges": [...]}``, the
-        link counter-clockwise, and for each edge ``[v, w]`` to the link:
-        ``delaunay`` (exact), ``boundary``, ``cocircular``, ``opposite`` (the
-        vertices across it, ascending) and ``angle_excess_deg``.
+    StarReport
+        The link counter-clockwise, and for each edge ``[v, w]`` to the link
+        its :class:`StarEdge`.
 
     Examples
     --------
     >>> kite = Mesh.from_triangles([[0, 0], [4, -1], [8, 0], [4, 1.0]], [[0, 1, 2], [0, 2, 3]])
-    >>> [(e["edge"], e["delaunay"]) for e in inspect_star(kite, 0)["edges"]]
+    >>> [(e.edge, e.delaunay) for e in inspect_star(kite, 0).edges]
     [([0, 1], True), ([0, 2], False), ([0, 3], True)]
     """
-    s = star(mesh, vertex)
+    s = star_link(mesh, vertex)
     flat = mesh.triangles.reshape(-1)
     # Every edge v-w of the star as a half-edge: leaving v, or (for the last
     # link vertex of a boundary vertex) entering v.
-    halfedges = list(s.outgoing)
+    listed = list(s.outgoing)
     if not s.closed and s.link:
-        halfedges.append(int(prev_halfedge(s.outgoing[-1])))
-    halfedges = np.array(halfedges, dtype=np.int64)
+        listed.append(int(prev_halfedge(s.outgoing[-1])))
+    halfedges = np.array(listed, dtype=np.int64)
     interior = mesh.halfedges[halfedges] >= 0
-    from .check import _angle_excess  # finite at every scale; check imports this module
-
-    tested = edge_test(mesh, halfedges[interior]) if interior.any() else None
-    excess = _angle_excess(mesh, halfedges[interior]) if interior.any() else np.zeros(0)
+    inner_halfedges = halfedges[interior]
+    tested = edge_test(mesh, inner_halfedges)
+    excess = angle_excess_deg(mesh, inner_halfedges)
+    opposite = tested.opposites()
     edges, k = [], 0
     for h, w, inner in zip(halfedges.tolist(), s.link, interior.tolist()):
-        entry = {"edge": [int(vertex), int(w)], "boundary": not inner}
         if inner:
             sign = int(tested.sign[k])
-            entry.update(
-                delaunay=sign <= 0,
-                cocircular=sign == 0,
-                opposite=tested.opposite[k].tolist(),
-                angle_excess_deg=float(excess[k]),
+            edges.append(
+                StarEdge([int(vertex), int(w)], False, sign <= 0, sign == 0, opposite[k].tolist(), float(excess[k]))
             )
             k += 1
         else:
             # A boundary edge has one triangle: nothing lies across it to test.
-            entry.update(delaunay=True, cocircular=False, opposite=[int(flat[prev_halfedge(h)])], angle_excess_deg=None)
-        edges.append(entry)
-    return {"vertex": int(vertex), "link": s.link, "closed": s.closed, "edges": edges}
+            edges.append(StarEdge([int(vertex), int(w)], True, True, False, [int(flat[prev_halfedge(h)])], None))
+    return StarReport(int(vertex), s.link, s.closed, edges)
