@@ -177,15 +177,17 @@ def as_triangulation(obj, triangles=None, lines=None) -> Triangulation:
 
 def _from_arrays(points, triangles, lines) -> Triangulation:
     """Plain arrays, as given (no copy), but Delaunator's flat coordinates reshaped."""
-    points = np.asarray(points)
+    try:
+        points, triangles = np.asarray(points), np.asarray(triangles)
+    except (TypeError, ValueError) as exc:  # ragged rows
+        raise UsageError(f"points and triangles must be arrays: {exc}") from None
     source = "arrays"
     if points.ndim == 1:
         if len(points) % 2:
             raise UsageError(f"flat coordinates have odd length {len(points)}: expected [x0, y0, x1, y1, ...]")
         points, source = points.reshape(-1, 2), "flat coordinate and index arrays"
-    triangles = np.asarray(triangles)
     if triangles.ndim == 1 and triangles.size % 3:
-        raise UsageError(f"flat triangle indices have length {triangles.size}, not a multiple of 3")
+        raise UsageError(f"flat triangles have length {triangles.size}, not a multiple of 3")
     if triangles.ndim == 1:
         triangles = triangles.reshape(-1, 3)
     return Triangulation(points, triangles, lines, None, {}, source)
