@@ -329,7 +329,7 @@ MUTATIONS: tuple[Mutation, ...] = (
         (
             Edit(
                 "check.py",
-                "        bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))",
+                "        bad = np.flatnonzero(((segments < 0) | (segments >= n)).any(axis=1) | (segments[:, 0] == segments[:, 1]))",
                 "        bad = np.zeros(0, dtype=np.int64)",
             ),
         ),

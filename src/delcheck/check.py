@@ -38,8 +38,8 @@ def _constraint_keys(lines: np.ndarray, vertex_map: np.ndarray, n: int) -> np.nd
 
 
 def _lines_array(lines) -> np.ndarray:
-    """Constraint segments as int64 of shape (k, 2) (flat (2k,) reshaped); UsageError otherwise."""
-    segments = np.asarray(lines)
+    """Constraint segments (None: none) as int64 of shape (k, 2), flat (2k,) reshaped; UsageError otherwise."""
+    segments = np.asarray([] if lines is None else lines)
     if segments.size == 0:
         return np.zeros((0, 2), dtype=np.int64)
     if (
@@ -241,7 +241,7 @@ def verify(
     started = time.perf_counter()
     points = points_array(points)
     triangles = triangles_array(triangles)
-    lines = np.zeros((0, 2), dtype=np.int64) if lines is None else _lines_array(lines)
+    segments = _lines_array(lines)
     n = len(points)
 
     report = Report(
@@ -256,8 +256,8 @@ def verify(
 
     validation = validate(points, triangles, merge_duplicates=merge_duplicates, copy=False)  # only read
     report.findings.extend(validation.findings)
-    if mode != "delaunay" and len(lines):
-        bad = np.flatnonzero(((lines < 0) | (lines >= n)).any(axis=1) | (lines[:, 0] == lines[:, 1]))
+    if mode != "delaunay" and len(segments):
+        bad = np.flatnonzero(((segments < 0) | (segments >= n)).any(axis=1) | (segments[:, 0] == segments[:, 1]))
         if len(bad):
             report.findings.append(
                 Finding.make(
@@ -277,8 +277,8 @@ def verify(
 
     test = edge_test(mesh, signs=validation.halfedge_signs)
     checked = np.ones(len(test.halfedge), dtype=bool)
-    if mode != "delaunay" and len(lines):
-        keys = _constraint_keys(lines, validation.vertex_map, n)
+    if mode != "delaunay" and len(segments):
+        keys = _constraint_keys(segments, validation.vertex_map, n)
         edge_keys = test.edges[:, 0] * n + test.edges[:, 1]
         constraint = np.isin(edge_keys, keys)
         checked = ~constraint if mode == "constrained" else checked  # conforming: constraints tested too

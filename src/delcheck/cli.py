@@ -41,7 +41,7 @@ def _run(path, debug: bool, job):
         with _deferred_interrupts():
             return job(), None, None
     except DelcheckError as exc:
-        return None, exc.exit_code, _error_line(path, exc)
+        return None, exc.exit_code, _error_line(path, str(exc))
     except (KeyboardInterrupt, click.exceptions.Exit, click.ClickException):
         raise
     except (Exception, SystemExit) as exc:  # noqa: BLE001 - the contract: never a traceback for users
@@ -84,11 +84,12 @@ def _deferred_interrupts():
 def _caused_by_interrupt(exc: BaseException) -> bool:
     """Ctrl-C inside compiled code surfaces as another error (numba: SystemError) chained to it."""
     seen = set()
-    while exc is not None and id(exc) not in seen:
-        if isinstance(exc, KeyboardInterrupt):
+    link: BaseException | None = exc
+    while link is not None and id(link) not in seen:
+        if isinstance(link, KeyboardInterrupt):
             return True
-        seen.add(id(exc))
-        exc = exc.__cause__ or exc.__context__
+        seen.add(id(link))
+        link = link.__cause__ or link.__context__
     return False
 
 
@@ -173,9 +174,13 @@ def _readable(path, input_format, repair: bool = False):
     if path != "-":
         yield path
         return
+    from typing import BinaryIO, cast
+
     from .io import stdin_file
 
-    with stdin_file(getattr(sys.stdin, "buffer", sys.stdin), input_format) as copy:
+    # sys.stdin's bytes; a caller (click's test runner) may have put a binary stream there itself.
+    stream = cast(BinaryIO, getattr(sys.stdin, "buffer", sys.stdin))
+    with stdin_file(stream, input_format) as copy:
         _preload_kernels([copy], repair=repair)
         yield copy
 

@@ -122,7 +122,8 @@ class Config:
             return merged
         name = Path(str(file))
         try:
-            relative = Path(os.path.relpath(name.resolve(), self.path.parent.resolve()))
+            base = self.path.parent if self.path is not None else Path(".")  # globs: relative to the file's directory
+            relative = Path(os.path.relpath(name.resolve(), base.resolve()))
             if relative.parts[:1] == ("..",):
                 relative = name
         except ValueError:  # another drive (Windows)

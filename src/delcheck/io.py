@@ -231,7 +231,7 @@ def _guarded_open(
         binary = _GuardedBinary(raw, buffer_size=size)
         if "b" in mode:
             return binary
-        return _GuardedText(binary, encoding=io.text_encoding(encoding), errors=errors, newline=newline)
+        return _GuardedText(binary, encoding=encoding, errors=errors, newline=newline)
     except BaseException:
         raw.close()
         raise
@@ -581,7 +581,7 @@ def _write_format(path: Path, file_format: str | None) -> str:
     fmt = file_format if file_format is not None else _FAST_EXTENSIONS.get(path.suffix.lower())
     if fmt == _TRIANGLE or (file_format is None and path.suffix.lower() == _TRIANGLE_EXTENSION):
         return _TRIANGLE
-    if fmt in _FAST_EXTENSIONS.values():
+    if fmt is not None and fmt in _FAST_EXTENSIONS.values():
         return fmt  # meshio writes these (a test checks): no need to import it to tell
     writers = _meshio_tables()[1] or {}
     if file_format is not None:

@@ -797,9 +797,9 @@ def inspect_paper_star(
         _choice(name, value, allowed)
     points = np.asarray(points, dtype=np.float64)
     validation = validate(points, triangles, merge_duplicates=merge_duplicates)
-    if not validation.valid:
-        return None, validation.findings
     mesh = validation.mesh
+    if not validation.valid or mesh is None:
+        return None, validation.findings
     if not 0 <= int(vertex) < mesh.n_points:
         raise UsageError(f"vertex {vertex} is not a vertex id in [0, {mesh.n_points})")
     info = inspect_star(mesh, int(vertex)).to_dict()

@@ -65,11 +65,11 @@ def _as_pairs(bad_edges, n: int) -> np.ndarray:
     if hasattr(bad_edges, "non_delaunay_edges"):  # a Report
         bad_edges = bad_edges.non_delaunay_edges
     if isinstance(bad_edges, list) and bad_edges and isinstance(bad_edges[0], dict):
-        # Report rows: read the pairs straight into an array (300k rows in a tenth of a second).
-        rows = report_column(bad_edges, "edge")
+        # Report rows: read the pairs straight into an array, without a Python list per row.
+        pairs = report_column(bad_edges, "edge")
     else:
         rows = [e["edge"] if isinstance(e, dict) else e for e in bad_edges]
-    pairs = np.asarray(rows, dtype=np.int64).reshape(-1, 2) if len(rows) else np.zeros((0, 2), dtype=np.int64)
+        pairs = np.asarray(rows, dtype=np.int64).reshape(-1, 2) if len(rows) else np.zeros((0, 2), dtype=np.int64)
     if len(pairs) and ((pairs < 0) | (pairs >= n)).any():
         raise UsageError(f"bad_edges use vertex ids outside [0, {n})")
     return pairs
@@ -210,11 +210,11 @@ def _parse_limits(window, what="window"):
 
 def _finding_vertices(findings, n: int) -> np.ndarray:
     """Vertices named by warning and error findings (unused points, overlaps, ...): where a finding is."""
-    ids = []
+    named: list[int] = []
     for f in findings or ():
         if getattr(f, "severity", None) in ("warning", "error"):
-            ids.extend(f.vertices)
-    ids = np.unique(np.asarray(ids, dtype=np.int64))
+            named.extend(f.vertices)
+    ids = np.unique(np.asarray(named, dtype=np.int64))
     return ids[(ids >= 0) & (ids < n)]
 
 

@@ -22,10 +22,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from itertools import chain
 from operator import itemgetter
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import UsageError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .report import Report
 
 __all__ = [
     "PictureCheck",
@@ -310,7 +314,7 @@ class PictureCheck:
         ``(i, j)``, ``i < j``, sorted: the edges of verify's rows.
     """
 
-    report: object
+    report: Report
     non_delaunay_edges: np.ndarray
 
     @property

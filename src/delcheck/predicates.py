@@ -184,7 +184,9 @@ def _exact_rows(name: str, *rows: np.ndarray) -> np.ndarray:
 
     compiled = core() if len(rows[0]) >= COMPILED_EXACT_MIN_ROWS and name in ("orient2d", "incircle") else None
     if compiled is None:
-        return {"orient2d": orient2d_exact, "incircle": incircle_exact, "indiametral": indiametral_exact}[name](*rows)
+        if name == "orient2d":
+            return orient2d_exact(*rows)
+        return incircle_exact(*rows) if name == "incircle" else indiametral_exact(*rows)
     return _batch(compiled, name, rows)
 
 

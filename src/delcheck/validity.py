@@ -68,7 +68,7 @@ class Validation:
 
     mesh: Mesh | None
     findings: list[Finding] = field(default_factory=list)
-    vertex_map: np.ndarray | None = None
+    vertex_map: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     unused_points: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     boundary_is_convex_hull: bool = False
     halfedge_signs: np.ndarray | None = None
@@ -353,17 +353,18 @@ def validate(
     result = Validation(mesh=None, findings=findings, vertex_map=np.arange(n))
 
     fast = fast_kernels(m)
-    if fast is not None and points.ndim == 2:
+    if fast is not None:
         # One compiled pass copies the triangles and flags what the numpy passes
         # below test (they run only to explain a flag), and marks used vertices.
         triangles, scan, used = fast.scan_arrays(points, triangles, copy=copy)
     else:
         triangles, scan, used = triangles.astype(np.int64, copy=copy), None, None
     remapped = False  # the triangles are no longer the scanned ones
+    # Below, `fast is None` means "not scanned": every numpy pass runs.
 
     bad = (
         np.flatnonzero(~np.isfinite(points).all(axis=1))
-        if scan is None or scan & fast.NONFINITE
+        if fast is None or scan & fast.NONFINITE
         else np.zeros(0, dtype=np.int64)
     )
     if len(bad):
@@ -375,7 +376,7 @@ def validate(
     if m == 0:
         findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
         return result
-    if scan is None:
+    if fast is None:
         in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
     else:
         in_range = not scan & fast.OUT_OF_RANGE
@@ -403,7 +404,7 @@ def validate(
             )
             triangles, remapped = vertex_map[triangles], True
         result.vertex_map = vertex_map
-    if scan is None or remapped or scan & fast.REPEATED:
+    if fast is None or remapped or scan & fast.REPEATED:
         repeated = np.flatnonzero(
             (triangles[:, 0] == triangles[:, 1])
             | (triangles[:, 1] == triangles[:, 2])

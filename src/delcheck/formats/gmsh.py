@@ -279,12 +279,12 @@ def _rewrite_22(nodes: bytes, elements: bytes) -> tuple[bytes, bytes]:
         words = line.split()
         if not words:
             raise ValueError("fewer elements than declared")  # meshio fails here too
-        k = _cell_nodes(int(words[1])) if len(words) > 3 else None
-        if k is None or len(words) < 3 + k:
+        width = _cell_nodes(int(words[1])) if len(words) > 3 else None
+        if width is None or len(words) < 3 + width:
             out.append(line)  # meshio's error, unchanged
             continue
-        refs = [b"%d" % new.get(t, missing) for t in _exact_ints(words[len(words) - k :])]
-        out.append(b" ".join(words[: len(words) - k] + refs) + b"\n")
+        refs = [b"%d" % new.get(t, missing) for t in _exact_ints(words[len(words) - width :])]
+        out.append(b" ".join(words[: len(words) - width] + refs) + b"\n")
     out.append(elements[pos:])
     return new_nodes, b"".join(out)
 

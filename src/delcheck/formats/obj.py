@@ -243,7 +243,7 @@ def polyline_segments(records: list[tuple[list[str], int]]) -> np.ndarray:
     >>> polyline_segments([(["1", "2/5", "3"], 3), (["-1", "-3"], 4)]).tolist()
     [[0, 1], [1, 2], [3, 1]]
     """
-    segments: list[list[int]] = []
+    segments: list[tuple[int, int]] = []
     for items, v_before in records:
         if len(items) < 2:
             raise ReadError("an l line with fewer than 2 vertices")

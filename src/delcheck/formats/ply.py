@@ -45,6 +45,7 @@ write ``comment written by delcheck`` where meshio writes its version and time.
 
 from __future__ import annotations
 
+import io
 import os
 import re
 import sys
@@ -295,7 +296,10 @@ def _face_types(header: _Header, table: dict[str, str], order: str) -> tuple[np.
     """(count dtype, index dtype) of the vertex_indices list, None if there are no faces."""
     if not header.face_props:
         return None
-    count_type, index_type = header.face_props[0][0]  # type: ignore[misc]
+    list_types = header.face_props[0][0]
+    if not isinstance(list_types, tuple) or len(list_types) != 2:
+        raise _Unsupported("face property that is not a list")
+    count_type, index_type = list_types
     if count_type not in table or index_type not in table:
         raise _Unsupported("unknown list types")
     ct, it = np.dtype(order + table[count_type]), np.dtype(order + table[index_type])
@@ -309,7 +313,7 @@ def _face_types(header: _Header, table: dict[str, str], order: str) -> tuple[np.
 
 
 def _read_binary(
-    f: BinaryIO, available: int, header: _Header
+    f: io.BufferedIOBase, available: int, header: _Header
 ) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray, np.ndarray]:
     """Vertices and faces from `f`, positioned at the data, with `available` bytes left.
 
@@ -329,7 +333,7 @@ def _read_binary(
         found = available // vdtype.itemsize
         raise ReadError(f"header declares {header.n_verts} vertices, found {found} (truncated file?)")
     vertices = np.empty(header.n_verts, dtype=vdtype)
-    if f.readinto(vertices.view(np.uint8)) != vertices.nbytes:
+    if f.readinto(vertices.view(np.uint8).data) != vertices.nbytes:
         raise ReadError("the file ended while it was read (truncated?)")
     if names == ["x", "y", "z"] and all(vdtype[axis] == np.float64 for axis in names):
         points = vertices.view(np.float64).reshape(-1, 3)
@@ -343,7 +347,7 @@ def _read_binary(
     if types is None or header.n_faces == 0:
         return points, point_data, np.zeros(0, np.int64), np.zeros(0, np.int64)
     rest = np.empty(available - vertices.nbytes, dtype=np.uint8)
-    if f.readinto(rest) != len(rest):
+    if f.readinto(rest.data) != len(rest):
         raise ReadError("the file ended while it was read (truncated?)")
     counts, flat = _binary_lists(rest, 0, header.n_faces, *types)
     return points, point_data, counts, flat
@@ -398,7 +402,7 @@ def _as_int64(values: np.ndarray) -> np.ndarray:
 _COMPILED_WALK_FROM = 100_000
 
 
-def _walk(data: bytes, start: int, n: int, cs: int, big: bool, isz: int) -> tuple[np.ndarray, np.ndarray]:
+def _walk(data: bytes | np.ndarray, start: int, n: int, cs: int, big: bool, isz: int) -> tuple[np.ndarray, np.ndarray]:
     """Row offsets and counts of `n` variable-length binary lists.
 
     A sequential walk (each row's length is in the row): a compiled loop for
@@ -623,7 +627,7 @@ def write_binary(
     with open(path, "wb") as f:
         f.write(header)
         if not props and pts.dtype == vertex_dtype["x"] and pts.flags.c_contiguous:
-            f.write(memoryview(pts).cast("B"))  # already the file's layout
+            f.write(pts.data.cast("B"))  # already the file's layout
         else:
             buffer = np.empty(min(len(pts), _WRITE_ROWS), dtype=vertex_dtype)
             for start in range(0, len(pts), _WRITE_ROWS):
@@ -632,7 +636,7 @@ def write_binary(
                     rows[axis] = pts[start : start + len(rows), i]
                 for key, arr in props:
                     rows[key] = arr[start : start + len(rows)]
-                f.write(memoryview(rows).cast("B"))
+                f.write(rows.data.cast("B"))
         # In blocks through one small buffer: no file-sized temporaries (their page faults cost more
         # than the copy).
         buffer = np.empty(min(len(tris), _WRITE_ROWS), dtype=face_dtype)
@@ -640,7 +644,7 @@ def write_binary(
         for start in range(0, len(tris), _WRITE_ROWS):
             rows = buffer[: min(_WRITE_ROWS, len(tris) - start)]
             rows["v"] = tris[start : start + len(rows)]
-            f.write(memoryview(rows).cast("B"))
+            f.write(rows.data.cast("B"))
 
 
 def _vertex_properties(point_data: Mapping[str, np.ndarray], n: int) -> list[tuple[str, np.ndarray]]:

@@ -294,7 +294,8 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     triangles = np.stack([ele.integers(values[:, 1 + j], rows, "vertex number") for j in range(3)], axis=1) - first
     triangle_data = {f"{ATTRIBUTE}{i}": np.ascontiguousarray(values[:, 4 + i]) for i in range(n_attr if m else 0)}
 
-    lines, line_data = np.zeros((0, 2), dtype=np.int64), {}
+    lines = np.zeros((0, 2), dtype=np.int64)
+    line_data: dict[str, np.ndarray] = {}
     poly_path = companion(ele_path, ".poly")
     if poly_path.exists():
         lines, line_data = _segments(_File(poly_path, named=False), points, first)

@@ -76,7 +76,7 @@ def render(outcomes, *, max_rows: int = 100) -> str:
         "time": f"{total_time:.6f}",
     }
     suite.attrib.update(counts)
-    root = ET.Element("testsuites", name="delcheck", **counts)
+    root = ET.Element("testsuites", {"name": "delcheck", **counts})
     root.append(suite)
     ET.indent(root)
     return ET.tostring(root, encoding="unicode", xml_declaration=True)

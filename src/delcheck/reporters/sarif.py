@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import PurePath
+from typing import Any
 from urllib.parse import quote
 
 from ..errors import EXIT_CLEAN, EXIT_FINDINGS, EXIT_INVALID
@@ -62,7 +63,7 @@ def _result(
 ) -> dict:
     if rule not in rule_index:  # a finding code newer than the catalogue
         rule_index[rule] = len(rule_index)
-    location = {"physicalLocation": {"artifactLocation": {"uri": _uri(file)}}}
+    location: dict[str, Any] = {"physicalLocation": {"artifactLocation": {"uri": _uri(file)}}}
     if logical:
         location["logicalLocations"] = logical
     result = {
