@@ -24,12 +24,12 @@ def test_the_compiled_engine_is_there(monkeypatch):
     from delcheck import _core, predicates
 
     # Nearly collinear rows the float filter cannot decide, enough of them for the extension's share.
-    rows = [np.full((predicates.COMPILED_EXACT_MIN_ROWS, 2), v) for v in (0.1, 0.2, 0.3)]
+    rows = [np.full((dispatch.COMPILED_EXACT_MIN_ROWS, 2), v) for v in (0.1, 0.2, 0.3)]
     calls = []
     real = _core.orient2d_rows
     monkeypatch.setattr(_core, "orient2d_rows", lambda *a: calls.append(len(a[0])) or real(*a))
     predicates.orient2d(*rows)
-    assert calls == [predicates.COMPILED_EXACT_MIN_ROWS]
+    assert calls == [dispatch.COMPILED_EXACT_MIN_ROWS]
 
 
 def both_paths(monkeypatch, fn):

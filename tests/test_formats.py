@@ -26,7 +26,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from delcheck import formats
+from delcheck import engine, formats
 from delcheck.errors import ReadError
 from delcheck.io import read_mesh, write_mesh
 from delcheck.meshdata import MeshData
@@ -189,10 +189,9 @@ def test_obj_corpus_equals_meshio(tmp_path, name):
 
 @pytest.mark.parametrize("name", sorted(OBJ_CORPUS))
 def test_obj_corpus_equals_meshio_with_compiled_token_counts(tmp_path, name, monkeypatch):
-    import delcheck.formats as formats
 
     engines.compiled_module("delcheck._core")
-    monkeypatch.setattr(formats, "_COMPILED_TOKENS_FROM", 0)
+    monkeypatch.setattr(engine, "COMPILED_TOKENS_MIN_BYTES", 0)
     check_equal(write(tmp_path, f"{name}.obj", OBJ_CORPUS[name]), "obj", OBJ_CORPUS_LINES.get(name, ()))
 
 
@@ -444,10 +443,9 @@ def test_ply_details(tmp_path):
 @pytest.mark.parametrize("order", ["<", ">"])
 def test_ply_many_mixed_faces_compiled_walk(tmp_path, order):
     """Enough mixed-size binary faces for the compiled walk; cut inside them: ReadError."""
-    from delcheck.formats import ply
 
     rng = np.random.default_rng(5)
-    n_faces = ply._COMPILED_WALK_FROM + 1000
+    n_faces = engine.COMPILED_PLY_WALK_MIN_FACES + 1000
     sizes = rng.choice([3, 4, 3, 5, 2], n_faces)
     pts = rng.standard_normal((500, 3))
     head = (

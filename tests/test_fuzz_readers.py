@@ -80,7 +80,7 @@ from click.testing import CliRunner
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
-from delcheck import formats
+from delcheck import engine, formats
 from delcheck.cli import main
 from delcheck.errors import ReadError
 from delcheck.io import read_mesh, write_mesh
@@ -493,18 +493,16 @@ def check_differential(path: Path, data: MeshData | None) -> None:
 @contextlib.contextmanager
 def compiled_paths(on: bool):
     """With ``on``, every compiled path runs however small the input: the fast check
-    (see delcheck.engine), the compiled PLY face walk (from 100k faces) and the
-    compiled exact predicates (from predicates.COMPILED_EXACT_MIN_ROWS undecided rows)."""
+    (see delcheck.engine), the compiled PLY face walk (from engine.COMPILED_PLY_WALK_MIN_FACES faces) and the
+    compiled exact predicates (from engine.COMPILED_EXACT_MIN_ROWS undecided rows)."""
     if not on:
         yield
         return
-    from delcheck import engine, predicates
-    from delcheck.formats import ply
 
     with (
         mock.patch.object(engine, "COMPILED_MIN_TRIANGLES", 0),
-        mock.patch.object(ply, "_COMPILED_WALK_FROM", 0),
-        mock.patch.object(predicates, "COMPILED_EXACT_MIN_ROWS", 0),
+        mock.patch.object(engine, "COMPILED_PLY_WALK_MIN_FACES", 0),
+        mock.patch.object(engine, "COMPILED_EXACT_MIN_ROWS", 0),
     ):
         yield
 

@@ -5,7 +5,7 @@ Three implementations of ``orient2d`` and ``incircle`` are compared row by row:
 * :func:`delcheck.predicates.orient2d` / :func:`~delcheck.predicates.incircle`:
   the numpy float filter and, for the rows it cannot decide, the exact
   Python-integer path (or, on the compiled engine, for
-  ``COMPILED_EXACT_MIN_ROWS`` undecided rows and more, the C extension: so
+  ``engine.COMPILED_EXACT_MIN_ROWS`` undecided rows and more, the C extension: so
   every check also runs the integer path on a subsample of at most
   ``integer`` rows);
 * :func:`delcheck.predicates.orient2d_batch` / :func:`~delcheck.predicates.incircle_batch`:
@@ -47,6 +47,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from delcheck import engine
 from delcheck import predicates as P
 
 try:
@@ -620,7 +621,7 @@ def test_compiled_dispatch_of_many_undecided_rows(monkeypatch, rng):
     pts = [np.tile(q, (reps, 1)) * 2.0 ** np.repeat(rng.integers(-900, 900, reps), len(q))[:, None] for q in base]
     ref_o, ref_i = P.orient2d_exact(*pts[:3]), P.incircle_exact(*pts)
     for threshold in (1000, 1 << 62):
-        monkeypatch.setattr(P, "COMPILED_EXACT_MIN_ROWS", threshold)
+        monkeypatch.setattr(engine, "COMPILED_EXACT_MIN_ROWS", threshold)
         np.testing.assert_array_equal(P.orient2d(*pts[:3]), ref_o)
         np.testing.assert_array_equal(P.incircle(*pts), ref_i)
         assert P.filter_stats["incircle_exact"] >= 1000

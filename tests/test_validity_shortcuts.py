@@ -13,6 +13,7 @@ import pytest
 
 import delcheck.engine as dispatch
 import delcheck.validity as validity
+from delcheck.errors import UsageError
 from delcheck.validity import validate
 
 SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
@@ -193,10 +194,10 @@ def test_scan_gives_the_numpy_findings(monkeypatch, name, pts, tris, kw):
 
 @pytest.mark.parametrize("fast", [False, True], ids=["numpy", "compiled"])
 def test_points_with_a_third_column_are_refused(monkeypatch, fast):
-    # Outside validate's contract ((n, 2) points): a ValueError on either path, not a verdict.
+    # Outside validate's contract ((n, 2) points): a UsageError (a ValueError) on either path, not a verdict.
     pts, tris = meshgen.random_delaunay(300, seed=7)
     monkeypatch.setattr(dispatch, "COMPILED_MIN_TRIANGLES", 0 if fast else 10**12)
-    with pytest.raises(ValueError, match="length 2"):
+    with pytest.raises(UsageError, match=r"shape \(n, 2\), not \(300, 3\)"):
         validate(np.column_stack([pts, np.zeros(300)]), tris)
 
 

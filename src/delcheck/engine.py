@@ -44,6 +44,24 @@ COMPILED_MIN_TRIANGLES = 0
 # and 10k triangles took about 5 and 10 times longer with two threads).
 THREADS_MIN_TRIANGLES = 100_000
 
+# At least this many rows left undecided by a float filter (degenerate input:
+# grids, cocircular sets) go to the compiled expansion arithmetic; fewer to
+# Python integers, whose per-call set-up is smaller (delcheck.predicates).
+COMPILED_EXACT_MIN_ROWS = 64
+
+# Text buffers of at least this many bytes count their tokens with the
+# compiled loop; below, numpy's set-up is as cheap (delcheck.formats).
+COMPILED_TOKENS_MIN_BYTES = 8_000_000
+
+# Binary PLY files with at least this many faces of varying size walk their
+# rows in the compiled loop; fewer, in Python (delcheck.formats.ply).
+COMPILED_PLY_WALK_MIN_FACES = 100_000
+
+# The segment-crossing test of the validation decides its candidate pairs in
+# blocks of this many, so its memory stays bounded whatever the mesh
+# (delcheck.validity).
+SEGMENT_PAIRS_PER_BLOCK = 2_000_000
+
 _core: ModuleType | None = None
 _core_missing = False
 

@@ -171,18 +171,12 @@ def incircle_exact(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -
     return _sign(det)
 
 
-# At least this many rows left undecided by the filter (degenerate input:
-# grids, cocircular sets) go to the compiled expansion arithmetic of
-# delcheck._core on the compiled engine; fewer to Python integers, whose
-# per-call set-up is smaller.
-COMPILED_EXACT_MIN_ROWS = 64
-
-
 def _exact_rows(name: str, *rows: np.ndarray) -> np.ndarray:
     """The exact path for rows the filter left undecided: compiled when many (and built), else integers."""
-    from .engine import core
+    from . import engine
 
-    compiled = core() if len(rows[0]) >= COMPILED_EXACT_MIN_ROWS and name in ("orient2d", "incircle") else None
+    many = len(rows[0]) >= engine.COMPILED_EXACT_MIN_ROWS
+    compiled = engine.core() if many and name in ("orient2d", "incircle") else None
     if compiled is None:
         if name == "orient2d":
             return orient2d_exact(*rows)

@@ -28,7 +28,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .engine import fast_kernels
+from .engine import SEGMENT_PAIRS_PER_BLOCK, fast_kernels
 from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import HalfedgePairing, Mesh, duplicate_groups, next_halfedge, pair_halfedges
 from .meshdata import points_array, triangles_array
@@ -229,7 +229,7 @@ def _segments_touching(points: np.ndarray, seg: np.ndarray) -> np.ndarray:
     reach = np.searchsorted(sorted_xmin, xmax[order], side="right")
     counts = reach - np.arange(len(order)) - 1
     found = []
-    chunk = 2_000_000
+    chunk = SEGMENT_PAIRS_PER_BLOCK
     starts = np.r_[0, np.cumsum(counts)]
     # Process in chunks of candidate pairs to bound memory.
     row = 0

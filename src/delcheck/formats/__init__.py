@@ -362,11 +362,6 @@ def token_positions(a: np.ndarray) -> np.ndarray:
     return starts
 
 
-# Buffers at least this long count their tokens with the compiled loop (on
-# the compiled engine); below, numpy's set-up is as cheap.
-_COMPILED_TOKENS_FROM = 8_000_000
-
-
 def tokens_per_segment(a: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
     """How many tokens begin in each segment of a buffer: the counts of
     ``count_per_segment(token_positions(a), seg_starts)``, without the positions.
@@ -383,16 +378,16 @@ def tokens_per_segment(a: np.ndarray, seg_starts: np.ndarray) -> np.ndarray:
 
     Notes
     -----
-    Large buffers take one compiled pass (no array of token positions, ten
-    times faster); the others, and every buffer on the numpy engine, the
-    numpy functions.
+    Large buffers (:data:`delcheck.engine.COMPILED_TOKENS_MIN_BYTES`) take
+    one compiled pass, with no array of token positions; the others, and
+    every buffer on the numpy engine, the numpy functions.
 
     >>> tokens_per_segment(np.frombuffer(b"v 1 2\\nf 3\\n\\n", np.uint8), np.array([0, 6, 10])).tolist()
     [3, 2, 0]
     """
-    from ..engine import core
+    from .. import engine
 
-    compiled = core() if len(a) >= _COMPILED_TOKENS_FROM else None
+    compiled = engine.core() if len(a) >= engine.COMPILED_TOKENS_MIN_BYTES else None
     if compiled is None:
         return count_per_segment(token_positions(a), seg_starts)
     out = np.empty(len(seg_starts), dtype=np.int64)

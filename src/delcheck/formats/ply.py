@@ -398,21 +398,18 @@ def _as_int64(values: np.ndarray) -> np.ndarray:
     return values.astype(np.int64)
 
 
-# Below this many faces the walk runs in Python (on the numpy engine, always).
-_COMPILED_WALK_FROM = 100_000
-
-
 def _walk(data: bytes | np.ndarray, start: int, n: int, cs: int, big: bool, isz: int) -> tuple[np.ndarray, np.ndarray]:
     """Row offsets and counts of `n` variable-length binary lists.
 
-    A sequential walk (each row's length is in the row): a compiled loop for
-    large `n`, a Python one (meshio's) for small `n`.
+    A sequential walk (each row's length is in the row): a compiled loop from
+    :data:`delcheck.engine.COMPILED_PLY_WALK_MIN_FACES` rows, a Python one
+    (meshio's) below and on the numpy engine.
     """
     offsets = np.empty(n, dtype=np.int64)
     counts = np.empty(n, dtype=np.int64)
-    from ..engine import core
+    from .. import engine
 
-    compiled = core() if n >= _COMPILED_WALK_FROM else None
+    compiled = engine.core() if n >= engine.COMPILED_PLY_WALK_MIN_FACES else None
     walk = compiled.ply_walk if compiled is not None else _python_walk
     done = walk(np.frombuffer(data, np.uint8), start, n, cs, big, isz, offsets, counts)
     if done < n:
