@@ -21,7 +21,7 @@ from ._star import _angle_at, angle_excess_deg, edge_test
 from .adapters import as_triangulation
 from .errors import UsageError
 from .findings import ERROR, INFO, WARNING, Finding
-from .mesh import next_halfedge, prev_halfedge
+from .mesh import edge_endpoints, next_halfedge, prev_halfedge
 from .meshdata import points_array, triangles_array
 from .predicates import indiametral
 from .report import Report
@@ -283,8 +283,7 @@ def verify(
         constraint = np.isin(edge_keys, keys)
         checked = ~constraint if mode == "constrained" else checked  # conforming: constraints tested too
         # A constraint must be an edge of the mesh (interior or boundary).
-        flat = mesh.triangles.reshape(-1)
-        start, end = flat, mesh.triangles[:, [1, 2, 0]].reshape(-1)
+        start, end = edge_endpoints(mesh.triangles)
         all_keys = np.unique(np.minimum(start, end) * n + np.maximum(start, end))
         missing = keys[~np.isin(keys, all_keys)]
         report.constrained_edges = int(np.count_nonzero(constraint))

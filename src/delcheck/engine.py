@@ -17,7 +17,7 @@ The environment is read here, and only here:
   and no second thread anywhere (repair's included: see
   :meth:`delcheck.repair._Speculation.available`).
 
-The variables are read at every call, so a test may set them for one call.
+The variables are read at every call, so a change takes effect at the next one.
 Repair's kernels are in the extension too; on the numpy engine repair still
 takes them from :mod:`delcheck._repair_kernels` (numba), which has no numpy
 twin yet (see ``delcheck.repair._COMPILED_KERNELS``).
@@ -33,15 +33,13 @@ __all__ = ["engine", "core", "fast_kernels", "threads", "threads_setting", "engi
 
 ENGINES = ("compiled", "numpy")
 
-# Meshes with at least this many triangles take the compiled check. The
-# extension imports in about 0.9 ms (delcheck included; numpy loaded before),
-# and the compiled check was faster at every size measured (1k triangles:
-# 0.8 ms against numpy's 1.7 ms).
+# Meshes with at least this many triangles take the compiled check: all of
+# them, since the compiled check is the faster one at every size (the
+# extension's import is cheap next to numpy's).
 COMPILED_MIN_TRIANGLES = 0
 
 # Below this many triangles the compiled check runs in one thread: starting
-# and joining a second thread per step cost more than it saved (measured: 1k
-# and 10k triangles took about 5 and 10 times longer with two threads).
+# and joining a second thread per step costs more than it saves on small meshes.
 THREADS_MIN_TRIANGLES = 100_000
 
 # At least this many rows left undecided by a float filter (degenerate input:

@@ -65,19 +65,15 @@ __all__ = [
     "write_mesh",
     "StagedWrite",
     "project_to_plane",
-    "STDIN",
     "stdin_file",
 ]
-
-#: The FILE argument that means standard input.
-STDIN = "-"
 
 
 def _meshio() -> Any:
     """The meshio module, imported on first use.
 
     Reading OBJ, OFF and PLY files through the fast readers never needs it
-    (importing meshio costs about 0.1 s, as much as reading a small mesh).
+    (importing meshio costs as much as reading a small mesh).
     """
     import meshio
 
@@ -445,9 +441,9 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
     (OFF, VTK, Gmsh, ...) return (n, 3) even for a flat mesh: see
     :func:`project_to_plane`.
 
-    OBJ, OFF and PLY files are parsed by :mod:`delcheck.formats` (numpy, many
-    times faster), which gives the same MeshData as meshio and hands every
-    variant it does not reproduce exactly back to meshio.
+    OBJ, OFF and PLY files are parsed by :mod:`delcheck.formats` (numpy, with
+    no Python loop per row), which gives the same MeshData as meshio and hands
+    every variant it does not reproduce exactly back to meshio.
 
     An ``.ele`` path (or ``file_format="triangle"``) is Triangle's format,
     read by :mod:`delcheck.formats.triangle` with the ``.node`` and ``.poly``
@@ -645,8 +641,8 @@ def _same_floats(a: np.ndarray, b: np.ndarray) -> bool:
 
 def _check_written(tmp: Path, fmt: str, points: np.ndarray, triangles: np.ndarray, binary: bool) -> None:
     """Read back the file meshio wrote; :class:`~delcheck.errors.InternalError` unless it holds
-    ``points`` and ``triangles`` (meshio's writers are not all trusted: Gmsh 4.1 once wrote
-    files its own reader rejects)."""
+    ``points`` and ``triangles`` (a meshio writer may write a file its own reader rejects or
+    reads differently, so nothing is renamed into place unread)."""
     reader = _READ_AS.get(fmt, fmt)
     readers = _meshio_tables()[0]
     if readers is not None and reader not in readers:

@@ -29,6 +29,7 @@ __all__ = [
     "prev_halfedge",
     "pair_halfedges",
     "edge_endpoints",
+    "unique_edges",
     "duplicate_groups",
 ]
 
@@ -108,6 +109,18 @@ def edge_endpoints(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     start = triangles.reshape(-1)
     end = triangles[:, [1, 2, 0]].reshape(-1)
     return start, end
+
+
+def unique_edges(triangles: np.ndarray) -> np.ndarray:
+    """Every undirected edge once, as ``(i, j)`` rows with ``i < j``, sorted.
+
+    >>> unique_edges(np.array([[0, 1, 2], [0, 2, 3]])).tolist()
+    [[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]
+    """
+    if len(triangles) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    start, end = edge_endpoints(triangles)
+    return np.unique(np.stack([np.minimum(start, end), np.maximum(start, end)], axis=1), axis=0)
 
 
 @dataclass(frozen=True)

@@ -22,8 +22,9 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InvalidMeshError, UsageError
+from .mesh import unique_edges
 from .meshdata import points_array, triangles_array
-from .plot_aggregate import new_edges, report_column, unique_edges
+from .plot_aggregate import new_edges, report_column
 
 __all__ = ["plot", "plot_file", "figure", "FORMATS"]
 
@@ -629,7 +630,7 @@ def plot(
         aggregate=aggregate,
         highlight_triangles=highlight_triangles,
     )
-    # zlib level 3 instead of 6: a tenth of a second less on a big picture, a few percent larger.
+    # zlib level 3 instead of 6: a big picture is written faster, for a slightly larger file.
     extra = {"pil_kwargs": {"compress_level": 3}} if fmt == "png" else {}
     from .io import write_atomic
 
@@ -727,7 +728,7 @@ def plot_file(
         )
     if not html:
         _matplotlib_module()  # fail before reading and checking when matplotlib is missing
-        # matplotlib's own modules load (about 0.4 s, pure Python) while the mesh is read and checked.
+        # matplotlib's own modules load (pure Python, slow to import) while the mesh is read and checked.
         threading.Thread(target=_load_matplotlib, name="delcheck-matplotlib", daemon=True).start()
     if window is not None:
         _parse_limits(window)  # before the mesh is read

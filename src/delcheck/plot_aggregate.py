@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .errors import UsageError
+from .mesh import unique_edges
 
 if TYPE_CHECKING:  # pragma: no cover
     from .report import Report
@@ -370,14 +371,6 @@ def picture_check(
     bad = bad[np.lexsort((bad[:, 1], bad[:, 0]))]
     report.delaunay = not len(bad) and not report.unused_points and report.boundary_is_convex_hull
     return PictureCheck(report, bad)
-
-
-def unique_edges(triangles: np.ndarray) -> np.ndarray:
-    """Every undirected edge once, ``(i, j)`` with ``i < j``."""
-    if len(triangles) == 0:
-        return np.zeros((0, 2), dtype=np.int64)
-    e = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
-    return np.unique(np.sort(e, axis=1), axis=0)
 
 
 def new_edges(old_tris: np.ndarray, new_tris: np.ndarray, n: int) -> np.ndarray:

@@ -28,7 +28,7 @@ identically. Floats are written as meshio writes them, ``format(x, "")`` of a
 numpy float, which numpy hands to Python's ``float.__format__``: the shortest
 round-trip ``repr``, which ``%r`` of ``tolist()`` values gives too.
 :func:`delcheck.io.write_mesh` uses it for triangles and plain point data with
-finite coordinates only, which spares importing meshio (about 0.1 s) and its
+finite coordinates only, which spares importing meshio and its
 per-row Python loops; meshio writes everything else.
 
 >>> import os, tempfile
