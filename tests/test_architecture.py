@@ -3,6 +3,8 @@
 * No import cycles in ``src/delcheck``: module-level and function-level
   imports alike (a function-level import only defers a cycle, it does not
   remove it).
+* Every module has a layer, and imports only from its own layer or below
+  (imports under ``if TYPE_CHECKING:`` excepted: annotations only).
 * Exit codes are defined once, in ``errors.py``: no literal exit status in
   ``sys.exit(...)``, ``ctx.exit(...)``, ``os._exit(...)``, ``exit_code=...``
   or ``exit_code = ...`` anywhere else.
@@ -18,9 +20,23 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "src" / "delcheck"
 
-# repair.py is being split into a private package by another change (issue 13);
-# until that lands, cycles through it are left to it. Drop this at the merge.
-REPAIR_IN_PROGRESS = ("delcheck.repair", "delcheck._repair")
+# repair.py is being split into a private package, and numba's kernels removed,
+# by other changes (issue 13); until they land, their cycles and upward imports
+# are left to them. Drop this at the merge.
+REPAIR_IN_PROGRESS = ("delcheck.repair", "delcheck._repair", "delcheck._kernels")
+
+# The layers of docs/architecture.md, bottom up; a module name, or a package and everything in it.
+LAYERS = (
+    ("leaves", ("errors", "findings", "mesh", "meshdata")),
+    ("kernels and the engine policy", ("_core", "_fastcheck", "engine", "_kernels", "_repair_kernels")),
+    ("predicates", ("predicates", "quality")),
+    ("input and output", ("io", "formats")),
+    ("results", ("report", "reporters", "config")),
+    ("algorithms", ("validity", "adapters", "_star", "check", "paper", "repair", "_repair", "files")),
+    ("pictures", ("plot", "plot_aggregate", "html_report")),
+    ("for other test suites", ("testing", "strategies")),
+    ("command line and the package's face", ("cli", "__main__", "")),
+)
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:
@@ -34,8 +50,20 @@ def _modules() -> dict[str, tuple[Path, bool]]:
     return found
 
 
-def import_graph() -> dict[str, set[str]]:
-    """Module -> the delcheck modules it imports anywhere in its source (TYPE_CHECKING blocks included)."""
+def _type_checking_only(tree: ast.AST) -> set[int]:
+    """ids of the import nodes inside ``if TYPE_CHECKING:`` blocks."""
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and getattr(node.test, "id", getattr(node.test, "attr", None)) == "TYPE_CHECKING":
+            found.update(id(n) for stmt in node.body for n in ast.walk(stmt))
+    return found
+
+
+def import_graph(*, runtime_only: bool = False) -> dict[str, set[str]]:
+    """Module -> the delcheck modules it imports anywhere in its source.
+
+    ``runtime_only`` leaves out the imports under ``if TYPE_CHECKING:``.
+    """
     modules = _modules()
     graph: dict[str, set[str]] = {}
     for name, (path, is_package) in modules.items():
@@ -44,7 +72,11 @@ def import_graph() -> dict[str, set[str]]:
         if path.suffix != ".py":
             graph[name] = set()
             continue
-        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        skip = _type_checking_only(tree) if runtime_only else set()
+        for node in ast.walk(tree):
+            if id(node) in skip:
+                continue
             if isinstance(node, ast.Import):
                 targets.update(a.name for a in node.names)
             elif isinstance(node, ast.ImportFrom):
@@ -118,6 +150,36 @@ def test_no_import_cycles():
         if not name.startswith(REPAIR_IN_PROGRESS)
     }
     assert cycles(outside_repair) == []
+
+
+def layer_of(module: str) -> int | None:
+    name = module.removeprefix("delcheck").removeprefix(".")
+    for level, (_, members) in enumerate(LAYERS):
+        if any(name == m or (m and name.startswith(m + ".")) for m in members):
+            return level
+    return None
+
+
+def test_every_module_has_a_layer():
+    unplaced = [m for m in import_graph() if layer_of(m) is None]
+    assert unplaced == [], "add them to LAYERS here and to docs/architecture.md"
+
+
+def test_imports_go_down_the_layers():
+    upward = [
+        f"{name} ({LAYERS[layer_of(name)][0]}) imports {target} ({LAYERS[layer_of(target)][0]})"
+        for name, targets in import_graph(runtime_only=True).items()
+        for target in sorted(targets)
+        if not name.startswith(REPAIR_IN_PROGRESS)
+        and not target.startswith(REPAIR_IN_PROGRESS)
+        and (layer_of(target) or 0) > (layer_of(name) or 0)
+    ]
+    assert upward == []
+
+
+def test_type_checking_imports_are_seen_and_set_apart():
+    assert "delcheck._star" in import_graph()["delcheck.report"]  # StarReport, in an annotation
+    assert "delcheck._star" not in import_graph(runtime_only=True)["delcheck.report"]
 
 
 def _literal_int(node: ast.AST | None) -> bool:
