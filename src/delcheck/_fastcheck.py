@@ -85,6 +85,9 @@ _INCIRCLE = _core.STEP_INCIRCLE
 
 _check_part = _core.check_part
 
+# What _check_steps did: every step asked for, or where it stopped.
+_STEPS_DONE, _NOT_COUNTER_CLOCKWISE, _NOT_PAIRED = 0, 1, 2
+
 
 def plain_range(xy: np.ndarray) -> bool:
     """Are all coordinates of ``xy`` (float64, (n, 2)) 0 or of magnitude within [2**-197, 2**248]?
@@ -177,9 +180,10 @@ def _check_steps(
 ) -> int:
     """Orientation, pairing and in-circle signs, each step split over ``parts`` threads.
 
-    Stops after the orientation (returns 1) when some triangle is not strictly
-    counter-clockwise, and after the pairing (returns 2) when it fails;
-    returns 0 when every step asked for ran. The arrays are the same for
+    Stops after the orientation (returns :data:`_NOT_COUNTER_CLOCKWISE`) when
+    some triangle is not strictly counter-clockwise, and after the pairing
+    (returns :data:`_NOT_PAIRED`) when it fails; returns :data:`_STEPS_DONE`
+    when every step asked for ran. The arrays are the same for
     every ``parts``. ``plain``: :func:`plain_range` of
     ``points``, when the caller knows it (else computed here, once).
     """
@@ -192,15 +196,15 @@ def _check_steps(
     args = (points, triangles, orientation, halfedges, signs, counts, bucket, bool(plain))
     first = _ORIENT_COUNT if orient and pair else (_ORIENT if orient else _COUNT)
     if (orient or pair) and any(_in_parts(first, parts, *args)):
-        return 1
+        return _NOT_COUNTER_CLOCKWISE
     if pair:
         if len(points) > _MAX_PACKED_VERTEX or len(halfedges) > _MAX_PACKED_HALFEDGE:
-            return 2  # beyond the packed bucket words: the numpy path pairs them
+            return _NOT_PAIRED  # beyond the packed bucket words: the numpy path pairs them
         if _check_part(_OFFSETS, 0, parts, *args) != 0:
-            return 2
+            return _NOT_PAIRED
         _in_parts(_SCATTER, parts, *args)
         if any(_in_parts(_MATCH, parts, *args)):
-            return 2
+            return _NOT_PAIRED
         del args, bucket  # its memory is free again for the signs' step and the caller
     if incircle:
         _in_parts(
@@ -215,7 +219,7 @@ def _check_steps(
             np.empty(0, dtype=np.int64),
             bool(plain),
         )
-    return 0
+    return _STEPS_DONE
 
 
 def check_arrays(
@@ -256,9 +260,10 @@ def check_arrays(
     halfedges = np.empty(3 * len(triangles), dtype=np.int64)  # all written when pairing succeeds
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
     parts = default_parts(len(triangles)) if parts is None else parts
-    if _check_steps(
+    status = _check_steps(
         points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True, incircle=incircle, plain=plain
-    ):
+    )
+    if status != _STEPS_DONE:
         return orientation, None, None
     return orientation, halfedges, signs if incircle else None
 
@@ -286,7 +291,7 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | No
     unused = np.empty(0, dtype=np.int8)
     parts = default_parts(len(triangles)) if parts is None else parts
     status = _check_steps(points, triangles, unused, halfedges, unused, parts, orient=False, pair=True, incircle=False)
-    return halfedges if status == 0 else None
+    return halfedges if status == _STEPS_DONE else None
 
 
 def orient_triangles_fast(points: np.ndarray, triangles: np.ndarray) -> np.ndarray:
