@@ -46,6 +46,7 @@ __all__ = [
     "EdgeTest",
     "edge_test",
     "angle_excess_deg",
+    "angle_deg",
     "StarLink",
     "star_link",
     "StarEdge",
@@ -145,6 +146,24 @@ def _angle_at(p: np.ndarray, q: np.ndarray, r: np.ndarray) -> np.ndarray:
     cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
     dot = u[:, 0] * v[:, 0] + u[:, 1] * v[:, 1]
     return np.arctan2(np.abs(cross), dot)
+
+
+def angle_deg(points: np.ndarray, at: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The angle (degrees, float) at ``points[at]`` between ``points[a]`` and ``points[b]``, at every scale.
+
+    A float measure, for reports only; a coordinate difference beyond the
+    float range is measured on halved points (angles do not change).
+
+    >>> angle_deg(np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]), np.array([0]), np.array([1]), np.array([2])).tolist()
+    [90.0]
+    """
+    with np.errstate(over="ignore", invalid="ignore"):
+        angle = np.degrees(_angle_at(points[at], points[a], points[b]))
+    bad = ~np.isfinite(angle)
+    if bad.any():
+        half = points / 2
+        angle[bad] = np.degrees(_angle_at(half[at[bad]], half[a[bad]], half[b[bad]]))
+    return angle
 
 
 def angle_excess_deg(mesh: Mesh, halfedges: np.ndarray) -> np.ndarray:

@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from ._star import _angle_at, angle_excess_deg, edge_test
+from ._star import angle_deg, angle_excess_deg, edge_test
 from .adapters import as_triangulation
 from .errors import UsageError
 from .findings import ERROR, INFO, WARNING, Finding
@@ -73,21 +73,6 @@ def edge_midpoints(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarr
     return mid
 
 
-def _angle_deg(points: np.ndarray, at: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The angle (degrees, float) at ``points[at]`` between ``points[a]`` and ``points[b]``, at every scale.
-
-    A measure for reports only; a coordinate difference beyond the float range
-    is measured on halved points (angles do not change).
-    """
-    with np.errstate(over="ignore", invalid="ignore"):
-        angle = np.degrees(_angle_at(points[at], points[a], points[b]))
-    bad = ~np.isfinite(angle)
-    if bad.any():
-        half = points / 2
-        angle[bad] = np.degrees(_angle_at(half[at[bad]], half[a[bad]], half[b[bad]]))
-    return angle
-
-
 def non_gabriel_boundary_edges(mesh, tolerance_deg: float | None = None) -> tuple[list[dict], int, int]:
     """Boundary edges whose opposite vertex is strictly inside their diametral circle, exactly.
 
@@ -118,7 +103,7 @@ def non_gabriel_boundary_edges(mesh, tolerance_deg: float | None = None) -> tupl
     pts = mesh.points
     failing = np.flatnonzero(indiametral(pts[a], pts[b], pts[c]) > 0)
     a, b, c = a[failing], b[failing], c[failing]
-    angle = _angle_deg(pts, c, a, b)
+    angle = angle_deg(pts, c, a, b)
     tolerated = 0
     if tolerance_deg is not None:
         kept = angle - 90.0 > tolerance_deg

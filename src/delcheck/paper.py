@@ -118,6 +118,7 @@ from functools import cmp_to_key
 
 import numpy as np
 
+from ._star import angle_deg
 from .check import edge_midpoints, record_coverage
 from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import next_halfedge, prev_halfedge
@@ -499,35 +500,12 @@ def _mesh_edges(mesh):
     return e, np.minimum(a, b), np.maximum(a, b), c, d, interior
 
 
-def _difference(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """``p - q``, or ``p / 2 - q / 2`` in the rows where that overflows (a direction
-    for the angles: a factor of 2 does not change it)."""
-    with np.errstate(over="ignore", invalid="ignore"):
-        d = p - q
-    bad = ~np.isfinite(d).all(axis=-1)
-    if bad.any():
-        d[bad] = p[bad] / 2 - q[bad] / 2
-    return d
-
-
 def _distance(p: np.ndarray, q: np.ndarray) -> float:
     """``|p - q|`` in floating point (display only); inf if it exceeds the largest float."""
     dx, dy = float(p[0]) - float(q[0]), float(p[1]) - float(q[1])  # Python floats: inf, never a warning
     if math.isinf(dx) or math.isinf(dy):
         return 2 * math.hypot(float(p[0]) / 2 - float(q[0]) / 2, float(p[1]) / 2 - float(q[1]) / 2)
     return math.hypot(dx, dy)
-
-
-def _angle_deg(pts, apex, u, v) -> np.ndarray:
-    """The angle at ``apex`` between ``u`` and ``v``, in degrees (floating point;
-    each vector is scaled to unit size first, so huge coordinates cannot overflow)."""
-    a, b = _difference(pts[u], pts[apex]), _difference(pts[v], pts[apex])
-    with np.errstate(all="ignore"):
-        a = a / np.abs(a).max(axis=1, keepdims=True)
-        b = b / np.abs(b).max(axis=1, keepdims=True)
-        cross = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-        dot = a[:, 0] * b[:, 0] + a[:, 1] * b[:, 1]
-        return np.degrees(np.arctan2(np.abs(cross), dot))
 
 
 def verify_paper(
@@ -628,10 +606,10 @@ def verify_paper(
 
     # The sum of the angles opposite each flagged edge, minus 180 degrees (one
     # angle for a boundary edge): > 0 exactly where the exact test rejects it.
-    excess = _angle_deg(pts, c[idx], lo[idx], hi[idx]) - 180.0
+    excess = angle_deg(pts, c[idx], lo[idx], hi[idx]) - 180.0
     inner = interior[idx]
     if inner.any():
-        excess[inner] += _angle_deg(pts, d[idx[inner]], lo[idx[inner]], hi[idx[inner]])
+        excess[inner] += angle_deg(pts, d[idx[inner]], lo[idx[inner]], hi[idx[inner]])
     rows = []
     locations = edge_midpoints(pts, lo[idx], hi[idx]).tolist()
     for k, x, loc in zip(idx.tolist(), excess.tolist(), locations):
