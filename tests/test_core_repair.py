@@ -1,12 +1,14 @@
-"""The C ports of repair's kernels (:mod:`delcheck._core`) against the numba kernels they replace.
+"""Repair's C kernels (:mod:`delcheck._core`) against their Python twins (:mod:`delcheck._repair_kernels`).
 
 Each kernel runs on the same inputs in both modules and every array it
 writes (and what it returns) must be equal, element for element: flipped
 random meshes, sweep triangulations (many flips, the flip limit), cocircular
-grids (in-circle signs 0), and coordinates whose in-circle tests the kernels
-cannot decide (the pending edges the caller settles). The results of whole
-repairs on both engines are compared in tests/test_engine.py; the Fraction
-oracle judges them in tests/test_repair.py.
+grids (in-circle signs 0). Where the C kernels cannot decide a predicate
+(coordinates spanning extreme exponent ranges: they hand the edge to the
+caller) the Python ones, exact throughout, decide it: there the results are
+judged by the Fraction oracle instead, and the final triangulations compared.
+The results of whole repairs on both engines are compared here too; the
+Fraction oracle judges them in tests/test_repair.py.
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ import oracle
 import pytest
 
 C = pytest.importorskip("delcheck._core")
-numba_kernels = pytest.importorskip("delcheck._repair_kernels")  # (numba) the reference of the ports
-MODULES = (C, numba_kernels)
+from delcheck import _repair_kernels as PY  # noqa: E402 - after the extension check
+
+MODULES = (C, PY)
 
 CONSTANTS = (
     "SP",
@@ -44,8 +47,8 @@ CONSTANTS = (
 )
 
 
-def test_constants_are_the_numba_kernels():
-    assert {k: getattr(C, k) for k in CONSTANTS} == {k: getattr(numba_kernels, k) for k in CONSTANTS}
+def test_constants_are_the_python_kernels():
+    assert {k: getattr(C, k) for k in CONSTANTS} == {k: getattr(PY, k) for k in CONSTANTS}
 
 
 def _extreme(seed):
@@ -72,7 +75,8 @@ def _case(name, seed):
     return _extreme(seed)
 
 
-CASES = [(name, seed) for name in ("random", "sweep", "grid", "shuffled", "extreme") for seed in (0, 1)]
+CASES = [(name, seed) for name in ("random", "sweep", "grid", "shuffled") for seed in (0, 1)]
+EXTREME = [("extreme", 0), ("extreme", 1)]  # C leaves in-circle tests undecided there, Python does not
 
 
 def _validated(pts, tris):
@@ -177,7 +181,7 @@ def _assert_same(a: dict, b: dict, what=""):
 
 @pytest.mark.parametrize("name,seed", CASES)
 @pytest.mark.parametrize("seed_mode", ["signs", "all"])
-def test_lawson_writes_what_numba_writes(name, seed, seed_mode):
+def test_lawson_writes_what_c_writes(name, seed, seed_mode):
     xy, tris, H, signs = _validated(*_case(name, seed))
     states, logs = [], []
     for K in MODULES:
@@ -195,15 +199,32 @@ def test_lawson_writes_what_numba_writes(name, seed, seed_mode):
         assert x[0] == y[0] and all(np.array_equal(u, v) for u, v in zip(x[1:], y[1:]))
     out = states[0].T.reshape(-1, 3)
     assert not oracle.non_delaunay_edges(xy, out)
-    if name == "extreme":
-        assert any(entry[0] for entry in logs[0][1])  # the pending path was taken
     if name == "sweep":
         assert not logs[0][0]  # the limit was met
 
 
+@pytest.mark.parametrize("name,seed", EXTREME)
+def test_lawson_decides_what_c_hands_to_the_caller(name, seed):
+    """C pends in-circle tests it cannot decide; the Python loop decides them: the same Delaunay triangulation."""
+    xy, tris, H, signs = _validated(*_case(name, seed))
+    results = []
+    for K in MODULES:
+        s = _State(K, xy, tris, H, signs)
+        s.ctl[K.SEED] = K.SEED_SIGNS
+        log = []
+        assert s.lawson(log=log)
+        results.append((s, log))
+    assert any(entry[0] for entry in results[0][1])  # C took the pending path
+    assert not any(entry[0] for entry in results[1][1]) and len(results[1][1]) == 1  # Python never does
+    for s, _ in results:
+        assert not oracle.non_delaunay_edges(xy, s.T.reshape(-1, 3))
+    rows = [{tuple(sorted(t)) for t in s.T.reshape(-1, 3).tolist()} for s, _ in results]
+    assert rows[0] == rows[1]  # (no four points cocircular: one Delaunay triangulation)
+
+
 @pytest.mark.parametrize("name,seed", CASES)
 @pytest.mark.parametrize("limit", [-1, 20])
-def test_regions_and_their_seeding_write_what_numba_writes(name, seed, limit):
+def test_regions_and_their_seeding_write_what_c_writes(name, seed, limit):
     xy, tris, H, signs = _validated(*_case(name, seed))
     m = len(tris)
     fixed = np.zeros(3 * m, np.uint8)
@@ -250,11 +271,11 @@ def test_regions_and_their_seeding_write_what_numba_writes(name, seed, limit):
         got.update({f"after_{k}": v for k, v in s.arrays().items()})
         results.append(got)
     _assert_same(results[0], results[1], name)
-    assert results[0]["outs"][:, 0].sum() > 0 or name == "extreme"  # the parts flipped
+    assert results[0]["outs"][:, 0].sum() > 0  # the parts flipped
 
 
 @pytest.mark.parametrize("name,seed", CASES)
-def test_statistics_and_self_check_are_numba_s(name, seed):
+def test_statistics_and_self_check_are_c_s(name, seed):
     xy, tris, H, signs = _validated(*_case(name, seed))
     m, n = len(tris), len(xy)
     outs = []
@@ -302,15 +323,19 @@ def test_statistics_and_self_check_are_numba_s(name, seed):
     assert int(rows["changed"]) == len(edges(result) - edges(tris))
 
 
-def test_check_flipped_is_unsure_where_a_predicate_is_undecided():
-    """As the numba kernel: UNDECIDED is neither a pass nor a failure (tests/test_repair.py has the same case)."""
+def test_check_flipped_is_unsure_in_c_where_a_predicate_is_undecided_and_decides_in_python():
+    """UNDECIDED is neither a pass nor a failure in C (tests/test_repair.py has the same case); Python decides."""
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -1e-300]])
     T = np.array([0, 1, 2, 1, 0, 3], dtype=np.int64)
     H = np.array([3, -1, -1, 0, -1, -1], dtype=np.int64)
     ref = np.array([1, 2, 0, 0, 3, 1], dtype=np.int64)
-    for K in MODULES:
-        got = K.check_flipped(pts, T, H, ref, np.full(6, -1, np.int8), np.zeros(4, np.uint8), np.empty(2, np.uint8))
-        assert tuple(got) == (K.CHECK_UNSURE, 4, 0)
+    got = [
+        tuple(K.check_flipped(pts, T, H, ref, np.full(6, -1, np.int8), np.zeros(4, np.uint8), np.empty(2, np.uint8)))
+        for K in MODULES
+    ]
+    assert got[0] == (C.CHECK_UNSURE, 4, 0)
+    assert oracle.non_delaunay_edges(pts, T.reshape(-1, 3))  # (0.5, -1e-300) is inside the circle of 0, 1, 2
+    assert got[1] == (PY.CHECK_WRONG, 0, 0)
 
 
 def test_bad_arguments_raise_instead_of_reading_out_of_bounds():
@@ -388,7 +413,7 @@ def _build_inputs():
 
 @pytest.mark.parametrize("index", [np.int32, np.int64])
 @pytest.mark.parametrize("name", list(_build_inputs()))
-def test_rebuild_and_finish_are_numba_s(name, index):
+def test_rebuild_and_finish_are_c_s(name, index):
     p, ids = _build_inputs()[name]
     px, py = np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1])
     outs = []
@@ -412,12 +437,18 @@ def test_rebuild_and_finish_are_numba_s(name, index):
                 tri, keys = K.finish(T, H, m, order, np.int64(len(p)))
                 got.update({f"tri{cancel}": tri, f"keys{cancel}": keys})
         outs.append(got)
+    if name == "undecided":  # C gives up; Python builds it, exactly
+        assert np.array_equal(outs[0]["order"], outs[1]["order"])
+        assert outs[0]["status0"] == C.BUILD_UNDECIDED and outs[1]["status0"] == PY.BUILD_OK
+        assert outs[1]["status1"] == PY.BUILD_CANCELLED
+        tri = outs[1]["tri0"]
+        assert oracle.mesh_problems(p, tri) == [] and oracle.is_delaunay(p, tri)
+        return
     _assert_same(outs[0], outs[1], name)
     expected = {
         "collinear": C.BUILD_COLLINEAR,
         "two": C.BUILD_COLLINEAR,
         "duplicate": C.BUILD_DUPLICATE,
-        "undecided": C.BUILD_UNDECIDED,
     }.get(name, C.BUILD_OK)
     assert outs[0]["status0"] == expected and outs[0]["status1"] in (C.BUILD_CANCELLED, expected)
     assert str(outs[0]["dtype0"]) == np.dtype(index).name
@@ -432,7 +463,7 @@ def test_rebuild_and_finish_are_numba_s(name, index):
 
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_reconcile_and_placement_are_numba_s(seed):
+def test_reconcile_and_placement_are_c_s(seed):
     """A cocircular grid, flipped: the build is degenerate, reconcile brings in the input's Delaunay edges."""
     pts, tris = meshgen.grid(14 + seed, 10, seed=seed)
     bad = meshgen.perturbed(pts, tris, 40, seed)
@@ -496,7 +527,7 @@ def test_reconcile_and_placement_are_numba_s(seed):
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_walk_and_push_are_numba_s(seed):
+def test_walk_and_push_are_c_s(seed):
     xy, tris, H, signs = _validated(*_case("random", seed))
     rng = np.random.default_rng(seed)
     m, T = len(tris), tris.reshape(-1).copy()
@@ -530,7 +561,7 @@ def test_walk_and_push_are_numba_s(seed):
 
 
 @pytest.mark.parametrize("name", ["random", "grid", "collinear", "undecided"])
-def test_sweep_is_numba_s(name):
+def test_sweep_is_c_s(name):
     rng = np.random.default_rng(5)
     if name == "random":
         pts = meshgen.random_points(800, 4)
@@ -547,16 +578,22 @@ def test_sweep_is_numba_s(name):
         T, H = np.full(6 * len(pts), -3, np.int64), np.full(6 * len(pts), -1, np.int64)
         m = int(K.sweep(order, px, py, T, H))
         got.append((m, T, H))
-    assert got[0][0] == got[1][0] and np.array_equal(got[0][1], got[1][1]) and np.array_equal(got[0][2], got[1][2])
+    if name == "undecided":  # C gives up (the caller's Python sweep takes over); Python sweeps, exactly
+        assert got[0][0] == -1
+        got = got[1:]
+    else:
+        assert got[0][0] == got[1][0]
+        assert np.array_equal(got[0][1], got[1][1]) and np.array_equal(got[0][2], got[1][2])
     m = got[0][0]
-    assert m == {"collinear": -2, "undecided": -1}.get(name, m)
-    if m > 0:
+    assert m == {"collinear": -2}.get(name, m)
+    if name != "collinear":
+        assert m > 0
         tri = got[0][1][: 3 * m].reshape(-1, 3)
         assert oracle.mesh_problems(pts, tri) == [] and oracle.area2(pts, tri) == oracle.hull_area2(pts)
 
 
 @pytest.mark.parametrize("seed", [0, 1])
-def test_stats_in_place_is_numba_s(seed):
+def test_stats_in_place_is_c_s(seed):
     xy, tris, H, signs = _validated(*_case("random", seed))
     s = _State(C, xy, tris, H, signs)
     s.ctl[C.SEED] = C.SEED_SIGNS
@@ -572,7 +609,7 @@ def test_stats_in_place_is_numba_s(seed):
 
 
 # --------------------------------------------------------------------------
-# whole repairs: the same result from the C kernels and the numba ones
+# whole repairs: the same result from the C kernels and the Python ones
 
 
 def _repairs():
@@ -608,9 +645,13 @@ def test_whole_repairs_are_the_same_on_both_kernels(monkeypatch, name, pts, tris
     for compiled in (True, False):
         with monkeypatch.context() as mp:
             if not compiled:
-                mp.setattr(rep, "engine_core", lambda: None)  # repair's kernels from numba
+                mp.setattr(rep, "engine_core", lambda: None)  # repair's kernels from Python
             results.append(rep.repair(pts, tris, mode=mode))
     a, b = results
+    if name == "extreme":  # C's undecided predicates take other paths: the same triangles, in other slots
+        assert {tuple(sorted(t)) for t in a.triangles.tolist()} == {tuple(sorted(t)) for t in b.triangles.tolist()}
+        assert oracle.is_delaunay(pts, b.triangles) and a.exact_fallbacks > 0 and b.exact_fallbacks == 0
+        return
     for field in ("triangles", "source_triangles", "lines"):
         assert np.array_equal(getattr(a, field), getattr(b, field)), (name, field)
     for field in ("flips", "inserted_points", "triangles_added", "edges_changed", "rebuilt", "exact_fallbacks"):

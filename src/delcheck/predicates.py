@@ -35,6 +35,7 @@ __all__ = [
     "incircle",
     "indiametral",
     "orient2d_scalar",
+    "incircle_scalar",
     "orient2d_exact",
     "incircle_exact",
     "indiametral_exact",
@@ -357,10 +358,13 @@ def incircle(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.n
         return _incircle_rows(a, b, c, d).reshape(shape)
 
 
-def _incircle_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
-    adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
-    bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
-    cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
+def _incircle_filter(adx, ady, bdx, bdy, cdx, cdy):
+    """The in-circle determinant in floats and Shewchuk's bound on its error, from the differences to ``d``.
+
+    For float64 arrays and Python floats alike (``abs`` is ``np.abs`` on
+    arrays): :func:`incircle` and :func:`incircle_scalar` share it. The bound
+    holds where every non-zero difference is in ``_INCIRCLE_RANGE``.
+    """
     bdxcdy, cdxbdy = bdx * cdy, cdx * bdy
     cdxady, adxcdy = cdx * ady, adx * cdy
     adxbdy, bdxady = adx * bdy, bdx * ady
@@ -369,11 +373,16 @@ def _incircle_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -
     clift = cdx * cdx + cdy * cdy
     det = alift * (bdxcdy - cdxbdy) + blift * (cdxady - adxcdy) + clift * (adxbdy - bdxady)
     permanent = (
-        (np.abs(bdxcdy) + np.abs(cdxbdy)) * alift
-        + (np.abs(cdxady) + np.abs(adxcdy)) * blift
-        + (np.abs(adxbdy) + np.abs(bdxady)) * clift
+        (abs(bdxcdy) + abs(cdxbdy)) * alift + (abs(cdxady) + abs(adxcdy)) * blift + (abs(adxbdy) + abs(bdxady)) * clift
     )
-    errbound = _ICC_ERRBOUND_A * permanent
+    return det, _ICC_ERRBOUND_A * permanent
+
+
+def _incircle_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> np.ndarray:
+    adx, ady = a[:, 0] - d[:, 0], a[:, 1] - d[:, 1]
+    bdx, bdy = b[:, 0] - d[:, 0], b[:, 1] - d[:, 1]
+    cdx, cdy = c[:, 0] - d[:, 0], c[:, 1] - d[:, 1]
+    det, errbound = _incircle_filter(adx, ady, bdx, bdy, cdx, cdy)
     decided = (np.abs(det) > errbound) & _in_range([adx, ady, bdx, bdy, cdx, cdy], _INCIRCLE_RANGE)
     result = np.where(decided, np.sign(det), 0).astype(np.int8)
     undecided = np.flatnonzero(~decided)
@@ -396,21 +405,65 @@ def orient2d_scalar(ax: float, ay: float, bx: float, by: float, cx: float, cy: f
     sign = _two_products_sign_scalar(acx * bcy, acy * bcx, (acx, acy, bcx, bcy))
     if sign is not None:
         return sign
-    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]
-    exact = (fa[0] - fa[4]) * (fa[3] - fa[5]) - (fa[1] - fa[5]) * (fa[2] - fa[4])
+    ia = _scalar_integers((ax, ay, bx, by, cx, cy))
+    exact = (ia[0] - ia[4]) * (ia[3] - ia[5]) - (ia[1] - ia[5]) * (ia[2] - ia[4])
     return (exact > 0) - (exact < 0)
+
+
+def _scalar_integers(values: tuple[float, ...]) -> list[int]:
+    """:func:`_as_row_integers` for one row: the floats times one power of two that makes them all integers.
+
+    Raises ``ValueError`` / ``OverflowError`` for NaN / infinity, as ``Fraction`` does.
+    """
+    ratios = [v.as_integer_ratio() for v in values]
+    scale = max(d for _, d in ratios)  # every denominator is a power of two
+    return [n * (scale // d) for n, d in ratios]
 
 
 def _two_products_sign_scalar(left: float, right: float, diffs: tuple[float, ...]) -> int | None:
     """:func:`_two_products_sign` for one row: the sign of ``left - right``, or None where not proven."""
     lo, hi = _ORIENT_RANGE
-    if all(d == 0.0 or lo <= abs(d) <= hi for d in diffs):
-        det = left - right
-        if abs(det) > _CCW_ERRBOUND_A * (abs(left) + abs(right)):
-            return 1 if det > 0 else -1
-        if left == 0.0 and right == 0.0:
-            return 0
+    for d in diffs:
+        if not (lo <= abs(d) <= hi or d == 0.0):
+            return None
+    det = left - right
+    if abs(det) > _CCW_ERRBOUND_A * (abs(left) + abs(right)):
+        return 1 if det > 0 else -1
+    if left == 0.0 and right == 0.0:
+        return 0
     return None
+
+
+def incircle_scalar(ax: float, ay: float, bx: float, by: float, cx: float, cy: float, dx: float, dy: float) -> int:
+    """:func:`incircle` for one quadruple of points, without numpy overhead.
+
+    Same contract and the same filter as :func:`incircle`; what the filter
+    cannot prove is evaluated in fractions.
+
+    >>> incircle_scalar(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0)
+    0
+    >>> incircle_scalar(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.5, 0.5 + 1e-300)
+    1
+    """
+    adx, ady = ax - dx, ay - dy
+    bdx, bdy = bx - dx, by - dy
+    cdx, cdy = cx - dx, cy - dy
+    lo, hi = _INCIRCLE_RANGE
+    for d in (adx, ady, bdx, bdy, cdx, cdy):
+        if not (lo <= abs(d) <= hi or d == 0.0):
+            break
+    else:
+        det, errbound = _incircle_filter(adx, ady, bdx, bdy, cdx, cdy)
+        if abs(det) > errbound:
+            return 1 if det > 0 else -1
+    ia = _scalar_integers((ax, ay, bx, by, cx, cy, dx, dy))
+    xa, ya, xb, yb, xc, yc = (ia[i] - ia[6 + (i & 1)] for i in range(6))
+    exact = (
+        (xa * xa + ya * ya) * (xb * yc - xc * yb)
+        + (xb * xb + yb * yb) * (xc * ya - xa * yc)
+        + (xc * xc + yc * yc) * (xa * yb - xb * ya)
+    )
+    return (exact > 0) - (exact < 0)
 
 
 # angle_below: |computed - exact| of d*d - c*P is below 21 eps P to first
