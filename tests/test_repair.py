@@ -16,8 +16,8 @@ import os
 import sys
 import time
 from contextlib import contextmanager, nullcontext
-from pathlib import Path
 
+import engines
 import meshgen
 import numpy as np
 import oracle
@@ -77,7 +77,7 @@ def flipped(points, triangles, n, seed, fixed=()):
 
 
 def patch_kernel(monkeypatch, name, fn):
-    """Replace repair's kernel ``name`` whichever module serves it (delcheck._core or the numba one)."""
+    """Replace repair's kernel ``name`` whichever module serves it (delcheck._core or the Python one)."""
     from delcheck import _repair_kernels, engine
 
     monkeypatch.setattr(_repair_kernels, name, fn)
@@ -87,7 +87,7 @@ def patch_kernel(monkeypatch, name, fn):
 
 
 def kernel_modules():
-    """The modules holding repair's kernels: delcheck._core (when built) and the numba kernels."""
+    """The modules holding repair's kernels: delcheck._core (when built) and the Python kernels."""
     from delcheck import _repair_kernels
 
     try:
@@ -1033,7 +1033,6 @@ def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, 
 
 def test_second_thread_only_when_a_core_was_idle(monkeypatch):
     """A second thread only when other processes left half a core or more free beside this one."""
-    import os
 
     import delcheck.repair as rep
 
@@ -1141,7 +1140,11 @@ def test_rebuild_kernel(rk):
     assert build(np.vstack([p, p[:1]]))[2] == rk.BUILD_DUPLICATE
     assert build(p, cancel=1)[2] == rk.BUILD_CANCELLED
     q = np.vstack([np.random.default_rng(0).uniform(-1, 1, (15, 2)) * 1e-300, [[1e300, 0], [-1e300, 1e300]]])
-    assert build(q)[2] == rk.BUILD_UNDECIDED
+    if rk.__name__ == "delcheck._core":  # the C predicates give up there; the Python ones are exact
+        assert build(q)[2] == rk.BUILD_UNDECIDED
+    else:
+        tri, _, status, _ = build(q)
+        assert status == rk.BUILD_OK and oracle.mesh_problems(q, tri) == [] and oracle.is_delaunay(q, tri)
 
 
 # --------------------------------------------------------------------------
@@ -1150,47 +1153,36 @@ def test_rebuild_kernel(rk):
 
 def _perturb_fast(points, triangles, fraction, seed):
     """Flip a random ``fraction`` of the interior edges (an independent set, strictly convex quads)."""
-    from numba import njit
-
-    from delcheck._kernels import orient2d_nb
     from delcheck._repair_kernels import _flip
     from delcheck.mesh import pair_halfedges
+    from delcheck.predicates import orient2d_scalar
 
-    @njit
-    def run(T, H, px, py, fraction, seed):
-        np.random.seed(seed)
-        ids = np.arange(T.shape[0])
-        cand = ids[H > ids]
-        np.random.shuffle(cand)
-        target = int(fraction * cand.shape[0])
-        used = np.zeros(T.shape[0] // 3, np.uint8)
-        fixed = np.zeros(T.shape[0], np.uint8)
-        stack = np.empty(T.shape[0], np.int64)
-        instack = np.ones(T.shape[0], np.uint8)  # nothing is pushed
-        made = np.zeros(T.shape[0], np.uint8)
-        removed = np.empty(0, np.int64)
-        done = 0
-        for e in cand:
-            if done >= target:
-                break
-            tw = H[e]
-            if used[e // 3] or used[tw // 3]:
-                continue
-            a, b = T[e], T[e - 2 if e % 3 == 2 else e + 1]
-            c, d = T[e + 2 if e % 3 == 0 else e - 1], T[tw + 2 if tw % 3 == 0 else tw - 1]
-            if (
-                orient2d_nb(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
-                and orient2d_nb(px[d], py[d], px[b], py[b], px[c], py[c]) > 0
-            ):
-                _flip(T, H, fixed, made, stack, 0, instack, e, removed, 0, 1, False)
-                used[e // 3] = used[tw // 3] = 1
-                done += 1
-        return done
-
-    T = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1).copy()
-    H = pair_halfedges(triangles, len(points)).halfedges.copy()
-    done = run(T, H, points[:, 0].copy(), points[:, 1].copy(), fraction, seed)
-    return T.reshape(-1, 3), done
+    T = np.ascontiguousarray(triangles, dtype=np.int64).reshape(-1).tolist()
+    H = pair_halfedges(triangles, len(points)).halfedges.tolist()
+    px, py = points[:, 0].tolist(), points[:, 1].tolist()
+    ids = np.arange(len(T))
+    cand = ids[np.array(H) > ids]
+    np.random.default_rng(seed).shuffle(cand)
+    target = int(fraction * len(cand))
+    used = [0] * (len(T) // 3)
+    fixed, made, instack = [0] * len(T), [0] * len(T), [1] * len(T)  # (instack: nothing is pushed)
+    done = 0
+    for e in cand.tolist():
+        if done >= target:
+            break
+        tw = H[e]
+        if used[e // 3] or used[tw // 3]:
+            continue
+        a, b = T[e], T[e - 2 if e % 3 == 2 else e + 1]
+        c, d = T[e + 2 if e % 3 == 0 else e - 1], T[tw + 2 if tw % 3 == 0 else tw - 1]
+        if (
+            orient2d_scalar(px[a], py[a], px[d], py[d], px[c], py[c]) > 0
+            and orient2d_scalar(px[d], py[d], px[b], py[b], px[c], py[c]) > 0
+        ):
+            _flip(T, H, fixed, made, [], 0, instack, e, [], 0, False)
+            used[e // 3] = used[tw // 3] = 1
+            done += 1
+    return np.array(T, dtype=np.int64).reshape(-1, 3), done
 
 
 def _benchmark(n: int) -> None:
@@ -1487,27 +1479,26 @@ def test_check_flips_rejects_every_consistent_corruption():
 
 
 def test_check_flips_leaves_undecided_predicates_to_verify():
-    """The kernel's UNDECIDED (coordinates far apart in exponent) is neither a pass nor a failure."""
-    import delcheck._kernels as K
-    import delcheck._repair_kernels as rk
+    """The C kernel's UNDECIDED (coordinates far apart in exponent) is neither a pass nor a failure."""
     import delcheck.repair as rep
 
+    K = engines.compiled_module("delcheck._core")
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -1e-300]])
-    assert K.incircle_nb(*pts[[0, 1, 2, 3]].reshape(-1)) == K.UNDECIDED
+    assert K.incircle(*pts[[0, 1, 2, 3]].reshape(-1)) == K.UNDECIDED
     T = np.array([[0, 1, 2], [1, 0, 3]], dtype=np.int64)  # sharing edge 0-1
     H = np.array([3, -1, -1, 0, -1, -1], dtype=np.int64)
     ref = (np.array([[1, 2, 0], [0, 3, 1]], dtype=np.int64), np.full(6, -1, np.int8))  # every row changed
-    status, boundary, _ = rk.check_flipped(
+    status, boundary, _ = K.check_flipped(
         pts, T.reshape(-1), H, ref[0].reshape(-1), ref[1], np.zeros(4, np.uint8), np.empty(2, np.uint8)
     )
-    assert (status, boundary) == (rk.CHECK_UNSURE, 4)
+    assert (status, boundary) == (K.CHECK_UNSURE, 4)
     keys = rep._boundary_keys(T, H, 4)
     assert rep._check_flips(pts, T, H, ref, keys) is None
     # the same edge between two unchanged rows with a reused sign: no predicate runs
-    status, _, _ = rk.check_flipped(
+    status, _, _ = K.check_flipped(
         pts, T.reshape(-1), H, T.reshape(-1), ref[1], np.zeros(4, np.uint8), np.empty(2, np.uint8)
     )
-    assert status == rk.CHECK_OK and rep._check_flips(pts, T, H, (T, ref[1]), keys) is not None
+    assert status == K.CHECK_OK and rep._check_flips(pts, T, H, (T, ref[1]), keys) is not None
 
 
 # --------------------------------------------------------------------------
@@ -1620,77 +1611,3 @@ def test_regions_respect_the_flip_limit():
     w, done = _flips(pts, T0, H0, signs, regions=False, limit=100)
     assert not done and w.flips > 0  # stopped (then finished by the second lawson() call)
     assert tri_set(w.T[: 3 * w.m].reshape(-1, 3)) == tri_set(meshgen.scipy_delaunay(pts))
-
-
-def test_warm_up_loads_what_a_large_flips_only_repair_calls():
-    """The preload's repair kernels have the real calls' types: the repair itself adds no specialization.
-
-    With repair's kernels taken from numba (as without the extension); in a fresh
-    interpreter, so that no earlier test has loaded the real calls' code already.
-    """
-    import subprocess
-    import textwrap
-
-    script = textwrap.dedent("""
-        import sys
-        sys.path.insert(0, sys.argv[1])
-        from numba.core.dispatcher import Dispatcher
-        import meshgen
-        import delcheck.engine as dispatch
-        import delcheck.repair as rep
-        from delcheck import _repair_kernels as rk
-
-        rep.engine_core = lambda: None  # repair's kernels from numba (the check stays compiled)
-        rep.warm_up()
-        kernels = {name: k for name, k in vars(rk).items() if isinstance(k, Dispatcher)}
-        loaded = {name: set(k.signatures) for name, k in kernels.items()}
-        used = ["edge_flags", "lawson_region", "seed_deferred", "lawson", "flip_stats", "check_flipped"]
-        assert all(loaded[name] for name in used), [n for n in used if not loaded[n]]
-        dispatch.COMPILED_MIN_TRIANGLES = 0
-        rep.FAR_MIN_TRIANGLES = 0
-        rep._Speculation.available = staticmethod(lambda: True)
-        seen = []
-        real = rep._check_flips
-        rep._check_flips = lambda *a: seen.append(real(*a)) or seen[-1]
-        pts, tris = meshgen.random_delaunay(400, 12)
-        r = rep.repair(pts, meshgen.perturbed(pts, tris, 50, 12))
-        assert seen and seen[0] is not None and r.flips > 0
-        added = [n for n in used if set(kernels[n].signatures) != loaded[n]]
-        assert not added, added
-        print("ok")
-    """)
-    here = str(Path(__file__).parent)
-    done = subprocess.run([sys.executable, "-c", script, here], capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]
-
-
-def test_large_flips_only_repair_on_the_compiled_engine_needs_no_numba():
-    """Every kernel of that path is in delcheck._core: numba is never imported (in a fresh interpreter)."""
-    pytest.importorskip("delcheck._core")
-    import subprocess
-    import textwrap
-
-    script = textwrap.dedent("""
-        import sys
-        sys.path.insert(0, sys.argv[1])
-        import meshgen
-        import delcheck.engine as dispatch
-        import delcheck.repair as rep
-
-        dispatch.COMPILED_MIN_TRIANGLES = 0
-        rep.FAR_MIN_TRIANGLES = 0
-        rep._Speculation.available = staticmethod(lambda: False)
-        seen = []
-        real = rep._check_flips
-        rep._check_flips = lambda *a: seen.append(real(*a)) or seen[-1]
-        pts, tris = meshgen.random_delaunay(400, 12)
-        r = rep.repair(pts, meshgen.perturbed(pts, tris, 50, 12))
-        assert seen and seen[0] is not None and r.flips > 0
-        assert "numba" not in sys.modules
-        print("ok")
-    """)
-    env = {k: v for k, v in os.environ.items() if k != "DELCHECK_ENGINE"}
-    done = subprocess.run(
-        [sys.executable, "-c", script, str(Path(__file__).parent)], capture_output=True, text=True, timeout=600, env=env
-    )
-    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]
