@@ -300,24 +300,6 @@ def test_gmsh22_input_written_in_the_format_of_out(tmp_path):
         assert run("verify", out)[0] == 0
 
 
-def test_large_input_starts_the_kernel_preload(tmp_path, monkeypatch):
-    # A file large enough for the compiled kernels: they load in the background while it is read.
-    from delcheck import cli
-    from delcheck import engine as _dispatch
-
-    calls = []
-    monkeypatch.setattr(_dispatch, "preload", lambda readers=(), repair=False: calls.append((readers, repair)))
-    pts, tris = meshgen.random_delaunay(200, seed=5)
-    src = meshgen.write(tmp_path / "in.ply", pts, tris, "ply")
-    monkeypatch.setattr(cli, "_PRELOAD_BYTES", 1)
-    code, _, _ = run("repair", "--dry-run", src)
-    assert code == 0 and calls == [(("ply",), True)]  # with the flip loop's kernels
-    calls.clear()
-    monkeypatch.setattr(cli, "_PRELOAD_BYTES", src.stat().st_size + 1)
-    code, _, _ = run("repair", "--dry-run", src)
-    assert code == 0 and calls == []
-
-
 # --------------------------------------------------------------------------
 # options, one test each
 

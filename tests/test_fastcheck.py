@@ -133,25 +133,6 @@ def test_default_split_is_one_or_two_threads():
     assert fast._default_parts() in (1, 2) and fast._default_parts(10) == 1
 
 
-def test_preload_only_for_repair_on_the_numpy_engine(monkeypatch):
-    """The check's kernels are compiled ahead of time, and repair's too: only the numpy engine's
-    repair (numba) is preloaded."""
-    monkeypatch.setattr(dispatch, "_preloading", None)
-    dispatch.preload(("obj",))
-    assert dispatch._preloading is None
-    if dispatch.core() is not None:
-        dispatch.preload(("obj",), repair=True)
-        assert dispatch._preloading is None  # nothing to load
-    monkeypatch.setenv("DELCHECK_ENGINE", "numpy")
-    dispatch.preload(("obj",), repair=True)
-    thread = dispatch._preloading
-    assert thread is not None and thread.daemon
-    thread.join(timeout=300)
-    assert not thread.is_alive()
-    dispatch.preload(("obj",), repair=True)  # once per process
-    assert dispatch._preloading is thread
-
-
 def test_plain_range_bounds():
     from delcheck._fastcheck import plain_range
 

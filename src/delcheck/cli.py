@@ -57,9 +57,9 @@ def _run(path, debug: bool, job):
 def _deferred_interrupts():
     """Hold Ctrl-C and SIGTERM until ``job`` returns, then raise KeyboardInterrupt.
 
-    An interrupt raised inside numba's dispatch machinery can crash the
-    process (SIGSEGV) instead of unwinding, so the library call is never
-    interrupted half-way; files it writes are atomic either way.
+    The library call is never interrupted half-way, so what it writes is
+    completed and renamed (files are atomic either way) and nothing is left
+    to unwind from inside a kernel.
     """
     import signal
     import threading
@@ -83,7 +83,7 @@ def _deferred_interrupts():
 
 
 def _caused_by_interrupt(exc: BaseException) -> bool:
-    """Ctrl-C inside compiled code surfaces as another error (numba: SystemError) chained to it."""
+    """Ctrl-C may surface as another error chained to it (code that catches and raises anew)."""
     seen = set()
     while exc is not None and id(exc) not in seen:
         if isinstance(exc, KeyboardInterrupt):
@@ -168,16 +168,14 @@ def _stdin_usage(paths, input_format) -> None:
 
 
 @contextmanager
-def _readable(path, input_format, repair: bool = False):
-    """``path`` itself, or for ``-`` a temporary copy of standard input (see delcheck.io.stdin_file),
-    whose size decides the preloading of the compiled kernels as a file's does."""
+def _readable(path, input_format):
+    """``path`` itself, or for ``-`` a temporary copy of standard input (see delcheck.io.stdin_file)."""
     if path != "-":
         yield path
         return
     from .io import stdin_file
 
     with stdin_file(getattr(sys.stdin, "buffer", sys.stdin), input_format) as copy:
-        _preload_kernels([copy], repair=repair)
         yield copy
 
 
@@ -439,7 +437,6 @@ def verify(
         return report
 
     _stdin_usage(files, input_format)
-    _preload_kernels(files)
     outcomes: list = []
     console = None
     for path in files:
@@ -520,33 +517,6 @@ def _render_ci(output_format, outcomes, *, max_rows, quiet=0, exit_code=EXIT_OK)
 def _echo_nonempty(text: str) -> None:
     if text:
         click.echo(text)
-
-
-# Files at least this large (bytes) may hold a mesh big enough for the
-# compiled kernels (see delcheck.engine.COMPILED_MIN_TRIANGLES).
-_PRELOAD_BYTES = 4_000_000
-
-
-def _preload_kernels(paths, repair: bool = False) -> None:
-    """Start loading the compiled kernels in the background if a file is large.
-
-    Loading numba and its cached kernels takes about 0.4 s, mostly in Python;
-    the file is read meanwhile, mostly outside the GIL. ``repair``: the flip
-    loop's kernels too, loaded while the input is checked.
-    """
-    large = []
-    for path in paths:
-        if path == "-":
-            continue  # not read yet
-        try:
-            if os.path.getsize(path) >= _PRELOAD_BYTES:
-                large.append(os.path.splitext(path)[1].lower().lstrip("."))
-        except OSError:
-            continue
-    if large:
-        from .engine import preload
-
-        preload(tuple(large), repair=repair)
 
 
 @main.command()
@@ -694,8 +664,6 @@ def plot(
     is written.
     """
 
-    _preload_kernels([file])
-
     def job():
         from .plot import plot_file
 
@@ -806,12 +774,10 @@ def repair(
     if output_file is not None and not in_place and input_file != "-" and _same_file(input_file, output_file):
         raise click.UsageError(f"OUT is IN ({output_file}): refusing to overwrite the input without --in-place")
 
-    _preload_kernels([input_file], repair=True)
-
     def job():
         from .repair import repair_file
 
-        with _progress(f"repairing {input_file}"), _readable(input_file, input_format, repair=True) as readable:
+        with _progress(f"repairing {input_file}"), _readable(input_file, input_format) as readable:
             summary = repair_file(
                 readable,
                 None if dry_run else output_file,
@@ -854,19 +820,6 @@ def _progress(description: str):
 EXIT_INTERRUPTED = 130
 
 
-def _skip_blas_probe() -> None:
-    """Spare numba's probe for scipy's BLAS (about 0.1 s of every large check).
-
-    numba imports ``scipy.linalg`` when it loads, only to learn whether
-    ``np.dot`` may call BLAS; no kernel of delcheck calls it. Marking the
-    probed module missing makes the probe fail at once (numba then compiles
-    ``np.dot`` without BLAS). The command line never imports scipy.linalg
-    itself; the library leaves it alone.
-    """
-    if "scipy.linalg.cython_blas" not in sys.modules:
-        sys.modules["scipy.linalg.cython_blas"] = None  # type: ignore[assignment]
-
-
 def entry() -> None:
     """The ``delcheck`` console script: :func:`main` with interrupts mapped to exit 130.
 
@@ -881,7 +834,6 @@ def entry() -> None:
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, terminate)
-    _skip_blas_probe()
     try:
         try:
             main.main(prog_name="delcheck", standalone_mode=False)
@@ -890,7 +842,7 @@ def entry() -> None:
         else:
             code = EXIT_OK
         # Leave without interpreter finalization: a signal landing there could
-        # otherwise turn a finished run into a crash (numba's teardown) or exit 1.
+        # otherwise turn a finished run into another exit code.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         sys.stdout.flush()

@@ -18,15 +18,14 @@ The environment is read here, and only here:
   :meth:`delcheck.repair._Speculation.available`).
 
 The variables are read at every call, so a test may set them for one call.
-Repair's kernels are in the extension too; on the numpy engine repair still
-takes them from :mod:`delcheck._repair_kernels` (numba), which has no numpy
-twin yet (see ``delcheck.repair._COMPILED_KERNELS``).
+Repair's kernels are in the extension too; on the numpy engine repair takes
+their Python twins from :mod:`delcheck._repair_kernels` (see
+``delcheck.repair._COMPILED_KERNELS``).
 """
 
 from __future__ import annotations
 
 import os
-import threading
 from types import ModuleType
 
 __all__ = ["engine", "core", "fast_kernels", "threads", "threads_setting", "engine_versions", "COMPILED_MIN_TRIANGLES"]
@@ -105,39 +104,6 @@ def threads(n_triangles: int | None = None) -> int:
     return 2 if cores >= 2 else 1
 
 
-# ---------------------------------------------------------------------------
-# numba, for repair's kernels on the numpy engine, and its background load:
-# importing numba and loading its cached kernels takes about 0.4 s, which a
-# caller about to read a large mesh overlaps with the read. The compiled
-# engine has every repair kernel in the extension: nothing to load.
-
-_preloading: threading.Thread | None = None
-
-
-def preload(readers: tuple[str, ...] = (), repair: bool = False) -> None:
-    """Load repair's numba kernels in a background thread, once per process, on the numpy engine.
-
-    Only ``repair`` asks for anything, and only the numpy engine uses numba
-    (the compiled engine's kernels are all in the extension). ``readers`` is
-    accepted for the callers' sake and unused. A failure is left for the
-    first real call to meet.
-    """
-    global _preloading
-    if not repair or _preloading is not None or core() is not None:
-        return
-    _preloading = threading.Thread(target=_load_repair_kernels, name="delcheck-preload", daemon=True)
-    _preloading.start()
-
-
-def _load_repair_kernels() -> None:
-    try:
-        from . import repair as _repair
-
-        _repair.warm_up()
-    except Exception:  # noqa: BLE001 - numba missing or broken: the first real call reports it
-        pass
-
-
 def engine_versions() -> list[str]:
     """Lines naming the engine in force and the versions behind it, for ``delcheck --version``.
 
@@ -159,11 +125,4 @@ def engine_versions() -> list[str]:
         state = "numpy (the C extension delcheck._core is not built)"
     else:
         state = "compiled (the C extension delcheck._core)"
-    lines = [f"numpy {version('numpy')}", f"engine: {state}"]
-    numba = version("numba")
-    lines.append(
-        f"numba {numba} (repair's kernels on the numpy engine)"
-        if numba
-        else "numba not installed (repair on the numpy engine needs it: pip install 'delcheck[numba]')"
-    )
-    return lines
+    return [f"numpy {version('numpy')}", f"engine: {state}"]
