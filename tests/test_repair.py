@@ -349,20 +349,26 @@ def test_cocircular_grid_minimal_change():
 
 
 def test_extreme_coordinates_use_exact_fallbacks():
+    """The C kernels leave such predicates to Python (exact fallbacks); the numpy engine's kernels are exact."""
+    from delcheck.engine import core
+
+    def fell_back(r):
+        return r.exact_fallbacks > 0 if core() is not None else r.exact_fallbacks == 0
+
     rng = np.random.default_rng(0)
-    # in-circle undecided by the kernels: 1e-100 cluster with 1e100 points
+    # in-circle undecided by the C kernels: 1e-100 cluster with 1e100 points
     p = np.vstack([rng.uniform(-1, 1, (15, 2)) * 1e-100, [[1e100, 0], [-1e100, 1e100], [0, -1e100]]])
     r = repair(p, meshgen.sweep_triangulation(p))
-    assert r.exact_fallbacks > 0
+    assert fell_back(r)
     assert_delaunay(p, r)
     # orientation undecided: 1e-300 with 1e300 (Python sweep and walk)
     q = np.vstack([rng.uniform(-1, 1, (15, 2)) * 1e-300, [[1e300, 0], [-1e300, 1e300], [0, -1e300]]])
     r = repair(q)
-    assert r.exact_fallbacks > 0
+    assert fell_back(r)
     assert_delaunay(q, r)
     sweep = meshgen.sweep_triangulation(q)
     r = repair(q, sweep[: len(sweep) // 2])
-    assert r.exact_fallbacks > 0 and r.inserted_points > 0
+    assert fell_back(r) and r.inserted_points > 0
     assert_delaunay(q, r)
 
 
