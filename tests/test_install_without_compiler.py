@@ -2,7 +2,8 @@
 
 The package is built as ``pip install .`` builds it, but with ``CC=false``
 (every compile fails), from a copy of the project; the wheel has no
-extension, and the CLI run from it checks a mesh and names the numpy engine.
+extension, and the CLI run from it checks a mesh and names the numpy engine,
+and repairs a mesh into its Delaunay triangulation (repair's Python kernels).
 """
 
 from __future__ import annotations
@@ -15,8 +16,10 @@ import sys
 import zipfile
 from pathlib import Path
 
+import meshgen
 import meshio
 import numpy as np
+import oracle
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -84,3 +87,21 @@ def test_install_with_a_broken_compiler_runs_the_numpy_engine(tmp_path):
         cwd=tmp_path,
     )
     assert where.stdout.strip().startswith(str(tmp_path / "site"))  # the wheel's package ran, not another
+    # repair: a flipped mesh back to its Delaunay triangulation (no four points cocircular: the one there is)
+    pts, tris = meshgen.random_delaunay(200, seed=3)
+    bad = meshgen.write(tmp_path / "flipped.ply", pts, meshgen.perturbed(pts, tris, 30, seed=3), "ply")
+    out = tmp_path / "repaired.ply"
+    result = subprocess.run(
+        [sys.executable, "-m", "delcheck", "repair", str(bad), str(out)],
+        env=run_env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=tmp_path,
+    )
+    assert result.returncode == 0, result.stderr
+    repaired = meshio.read(out)
+    assert np.array_equal(repaired.points[:, :2], pts)
+    got = repaired.cells_dict["triangle"]
+    assert oracle.mesh_problems(pts, got) == []
+    assert {tuple(sorted(t)) for t in got.tolist()} == {tuple(sorted(t)) for t in tris.tolist()}
