@@ -27,11 +27,11 @@ C = pytest.importorskip("delcheck._core")
 
 
 class K:
-    """The extension under the names of the tests it shares with the numba kernels (tests/test_kernels.py)."""
+    """The extension under the names its tests use."""
 
     UNDECIDED = C.UNDECIDED
-    orient2d_nb = staticmethod(C.orient2d)
-    incircle_nb = staticmethod(C.incircle)
+    orient2d_raw = staticmethod(C.orient2d)
+    incircle_raw = staticmethod(C.incircle)
     orient2d_batch = staticmethod(P.orient2d_batch)
     incircle_batch = staticmethod(P.incircle_batch)
 
@@ -152,8 +152,8 @@ def test_scalar_kernels_from_python(rng):
     ref_o = P.orient2d_exact(pts[:, 0:2], pts[:, 2:4], pts[:, 4:6])
     ref_i = P.incircle_exact(pts[:, 0:2], pts[:, 2:4], pts[:, 4:6], pts[:, 6:8])
     for row, ro, ri in zip(pts, ref_o, ref_i):
-        assert K.orient2d_nb(*row[:6]) == ro
-        assert K.incircle_nb(*row) == ri
+        assert K.orient2d_raw(*row[:6]) == ro
+        assert K.incircle_raw(*row) == ri
 
 
 def test_nextafter_neighbours_against_the_fraction_oracle():
@@ -463,9 +463,9 @@ def test_property_any_finite_floats(coords, k):
 
 
 def test_documented_undecided_cases_are_resolved_by_the_batch():
-    assert K.orient2d_nb(1e-300, 0.0, 1e300, 0.0, 2e300, 1e-300) == K.UNDECIDED
-    assert K.incircle_nb(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.5, 1e-300) == K.UNDECIDED
-    assert K.incircle_nb(1e80, 0.0, 0.0, 1e80, -1e80, 0.0, 1e-80, 1e-80) == K.UNDECIDED
+    assert K.orient2d_raw(1e-300, 0.0, 1e300, 0.0, 2e300, 1e-300) == K.UNDECIDED
+    assert K.incircle_raw(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.5, 1e-300) == K.UNDECIDED
+    assert K.incircle_raw(1e80, 0.0, 0.0, 1e80, -1e80, 0.0, 1e-80, 1e-80) == K.UNDECIDED
     _, und = check_orient(np.array([[1e-300, 0.0]]), np.array([[1e300, 0.0]]), np.array([[2e300, 1e-300]]))
     assert und == 1
     _, und = check_incircle(*(np.array([p]) for p in ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (0.5, 1e-300))))
@@ -473,21 +473,21 @@ def test_documented_undecided_cases_are_resolved_by_the_batch():
 
 
 def test_wide_but_feasible_ranges_are_decided_in_c():
-    assert K.orient2d_nb(0.0, 0.0, 1.0, 0.0, 0.5, 1e-300) == 1
-    assert K.orient2d_nb(0.0, 0.0, 1.0, 0.0, 0.5, 5e-324) == 1
-    assert K.orient2d_nb(0.1, 0.0, 1e300, 0.0, 0.5, 1e-300) == 1
-    assert K.incircle_nb(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.5, 1e-140) == 1
+    assert K.orient2d_raw(0.0, 0.0, 1.0, 0.0, 0.5, 1e-300) == 1
+    assert K.orient2d_raw(0.0, 0.0, 1.0, 0.0, 0.5, 5e-324) == 1
+    assert K.orient2d_raw(0.1, 0.0, 1e300, 0.0, 0.5, 1e-300) == 1
+    assert K.incircle_raw(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.5, 1e-140) == 1
     big = 1.7e308
-    assert K.incircle_nb(big, 0.0, 0.0, big, -big, 0.0, 0.0, -big) == 0
-    assert K.orient2d_nb(-big, -big, 0.0, 0.0, big, big) == 0
+    assert K.incircle_raw(big, 0.0, 0.0, big, -big, 0.0, 0.0, -big) == 0
+    assert K.orient2d_raw(-big, -big, 0.0, 0.0, big, big) == 0
     tiny = 5e-324
-    assert K.orient2d_nb(0.0, 0.0, tiny, tiny, 3 * tiny, 3 * tiny) == 0
-    assert K.incircle_nb(tiny, 0.0, 0.0, tiny, -tiny, 0.0, 0.0, -tiny) == 0
+    assert K.orient2d_raw(0.0, 0.0, tiny, tiny, 3 * tiny, 3 * tiny) == 0
+    assert K.incircle_raw(tiny, 0.0, 0.0, tiny, -tiny, 0.0, 0.0, -tiny) == 0
 
 
 def test_non_finite_input():
-    assert K.orient2d_nb(0.0, 0.0, np.inf, 0.0, 1.0, 1.0) == K.UNDECIDED
-    assert K.incircle_nb(0.0, 0.0, 1.0, 0.0, 0.0, np.nan, 1.0, 1.0) == K.UNDECIDED
+    assert K.orient2d_raw(0.0, 0.0, np.inf, 0.0, 1.0, 1.0) == K.UNDECIDED
+    assert K.incircle_raw(0.0, 0.0, 1.0, 0.0, 0.0, np.nan, 1.0, 1.0) == K.UNDECIDED
     bad = np.array([[np.nan, 0.0]])
     one = np.array([[1.0, 0.0]])
     with pytest.raises(ValueError):
@@ -510,28 +510,3 @@ def test_shapes_and_empty_input():
     pts = np.arange(24, dtype=np.int64).reshape(3, 8)
     got = K.incircle_batch(pts[:, 0:2], pts[:, 2:4], pts[:, 4:6], pts[:, 6:8])
     np.testing.assert_array_equal(got, P.incircle(pts[:, 0:2], pts[:, 2:4], pts[:, 4:6], pts[:, 6:8]))
-
-
-def test_the_port_answers_exactly_as_the_numba_kernels(rng):
-    """Row for row, UNDECIDED included, the C kernels give what delcheck._kernels gives (while repair uses it)."""
-    K_nb = pytest.importorskip("delcheck._kernels")
-    n = 20_000
-    families = [
-        [rng.integers(-3, 4, (n, 2)) * 2.0 ** rng.integers(-1074, 1000, (n, 1)) for _ in range(4)],
-        [rng.uniform(-1, 1, (n, 2)) * 2.0 ** rng.integers(-600, 600, (n, 2)) for _ in range(4)],
-        [rng.integers(-3, 4, (n, 2)) * 2.0 ** rng.integers(-1074, 1023, (n, 2)) for _ in range(4)],
-        [rng.integers(0, 100, (n, 2)) * 0.001 for _ in range(4)],
-    ]
-    undecided = 0
-    for pts in families:
-        pts = _rows(*pts)
-        ours, theirs = np.empty(n, np.int8), np.empty(n, np.int8)
-        C.orient2d_rows(*pts[:3], ours)
-        K_nb._orient2d_rows(*pts[:3], theirs)
-        np.testing.assert_array_equal(ours, theirs)
-        undecided += int((ours == C.UNDECIDED).sum())
-        C.incircle_rows(*pts, ours)
-        K_nb._incircle_rows(*pts, theirs)
-        np.testing.assert_array_equal(ours, theirs)
-        undecided += int((ours == C.UNDECIDED).sum())
-    assert undecided > 10_000  # the exponent windows were exercised, not only the filter

@@ -11,7 +11,7 @@ Three implementations of ``orient2d`` and ``incircle`` are compared row by row:
 * :func:`delcheck.predicates.orient2d_batch` / :func:`~delcheck.predicates.incircle_batch`:
   the C extension's filter and Shewchuk's expansion arithmetic on every row
   (when the extension is built);
-* :func:`delcheck.predicates.orient2d_scalar` (on subsamples);
+* :func:`delcheck.predicates.orient2d_scalar` / :func:`~delcheck.predicates.incircle_scalar` (on subsamples);
 
 and against two independent references:
 
@@ -165,7 +165,7 @@ def check_orient(a, b, c, *, kind, expected=None, fraction=None, rng=None, scala
     return got
 
 
-def check_incircle(a, b, c, d, *, kind, expected=None, fraction=None, rng=None, integer=INTEGER_ROWS):
+def check_incircle(a, b, c, d, *, kind, expected=None, fraction=None, rng=None, scalar=200, integer=INTEGER_ROWS):
     a, b, c, d = _rows(a, b, c, d)
     rng = rng if rng is not None else np.random.default_rng(len(a))
     got = P.incircle(a, b, c, d)
@@ -191,8 +191,11 @@ def check_incircle(a, b, c, d, *, kind, expected=None, fraction=None, rng=None, 
         f"incircle{tuple(map(tuple, (a[idx][bad[0]], b[idx][bad[0]], c[idx][bad[0]], d[idx][bad[0]])))}"
         f" = {got[idx][bad[0]]}, Fraction says {ref[bad[0]]}"
     )
+    for i in idx[:scalar].tolist():  # with Python floats, as repair's Python kernels call it
+        assert P.incircle_scalar(*a[i].tolist(), *b[i].tolist(), *c[i].tolist(), *d[i].tolist()) == got[i]
     COUNTS[kind] += len(got)
     COUNTS["fraction"] += len(idx)
+    COUNTS["scalar"] += min(scalar, len(idx))
     return got
 
 
