@@ -35,7 +35,6 @@ from pathlib import Path
 
 import numpy as np
 from meshfiles import write_obj, write_ply
-from numba import njit
 
 GENERATOR_VERSION = 1
 SEED_POINTS = 20240601
@@ -90,60 +89,48 @@ def check_triangulation(points: np.ndarray, tri: np.ndarray, name: str) -> None:
 # ---------------------------------------------------------------- the sweep triangulation
 
 
-@njit(cache=True)
 def _sweep(x, y, order, errbound):
-    n = order.shape[0]
-    tri = np.empty((2 * n, 3), dtype=np.int32)
-    upper = np.empty(n, dtype=np.int64)
-    lower = np.empty(n, dtype=np.int64)
-    nu = 0
-    nl = 0
-    m = 0
+    """The monotone chains in plain Python (lists: several times faster than indexing arrays)."""
+    x, y = x.tolist(), y.tolist()
+    tri: list[tuple[int, int, int]] = []
+    upper: list[int] = []
+    lower: list[int] = []
     unsure = 0
-    for k in range(n):
-        p = order[k]
+    for p in order.tolist():
         px = x[p]
         py = y[p]
         # upper chain: pop while the last edge turns left seen from p (p above its line)
-        while nu >= 2:
-            a = upper[nu - 2]
-            b = upper[nu - 1]
+        while len(upper) >= 2:
+            a = upper[-2]
+            b = upper[-1]
             l = (x[a] - px) * (y[b] - py)
             r = (y[a] - py) * (x[b] - px)
             det = l - r
             bound = errbound * (abs(l) + abs(r))
             if det > bound:
-                tri[m, 0] = a
-                tri[m, 1] = b
-                tri[m, 2] = p
-                m += 1
-                nu -= 1
+                tri.append((a, b, p))
+                upper.pop()
             else:
                 if det >= -bound:
                     unsure += 1
                 break
-        upper[nu] = p
-        nu += 1
-        while nl >= 2:
-            a = lower[nl - 2]
-            b = lower[nl - 1]
+        upper.append(p)
+        while len(lower) >= 2:
+            a = lower[-2]
+            b = lower[-1]
             l = (x[a] - px) * (y[b] - py)
             r = (y[a] - py) * (x[b] - px)
             det = l - r
             bound = errbound * (abs(l) + abs(r))
             if det < -bound:
-                tri[m, 0] = b
-                tri[m, 1] = a
-                tri[m, 2] = p
-                m += 1
-                nl -= 1
+                tri.append((b, a, p))
+                lower.pop()
             else:
                 if det <= bound:
                     unsure += 1
                 break
-        lower[nl] = p
-        nl += 1
-    return tri[:m].copy(), unsure
+        lower.append(p)
+    return np.array(tri, dtype=np.int32).reshape(-1, 3), unsure
 
 
 def sweep_triangulation(points: np.ndarray) -> np.ndarray:
@@ -278,7 +265,7 @@ def random_cases(cache: Path, n: int, with_derived: bool = True) -> Path:
         log(f"{d.name}: flipped10 ({time.perf_counter() - t0:.1f} s)")
         t0 = time.perf_counter()
         stri = sweep_triangulation(points)
-        log(f"{d.name}: sweep kernel {time.perf_counter() - t0:.1f} s (numba compile included on first use)")
+        log(f"{d.name}: sweep {time.perf_counter() - t0:.1f} s")
         check_triangulation(points, stri, "sweep")
         _save(d, "sweep", points, stri)
         log(f"{d.name}: sweep, {len(stri)} triangles ({time.perf_counter() - t0:.1f} s)")

@@ -6,11 +6,10 @@
 Generates the inputs once into benchmarks/.cache/ (fixed seeds, see
 cases.py), then times every workload as a separate process, from start to
 exit, alternating delcheck and its peer, after one untimed warm-up run of each
-command (which also fills numba's on-disk JIT cache). Before that warm-up, the
-workloads with a cold row run delcheck once more as the first run after a
-fresh install would: with numba's on-disk cache empty (NUMBA_CACHE_DIR set to
-a new empty directory; the C extension needs no cache, and the bytecode is
-written beforehand as pip writes it). Reports the median wall
+command. Before that warm-up, the workloads with a cold row run delcheck once
+more as the first run after a fresh install would (nothing is compiled at run
+time: the C extension is built at install, and the bytecode is written
+beforehand as pip writes it). Reports the median wall
 time of --repeat runs, the ratio delcheck/peer and whether the goal is met;
 peak RSS and process time (user+sys) come from os.wait4's rusage of each
 child. See benchmarks/README.md.
@@ -100,7 +99,7 @@ class Side:
     runs: list[Run] = field(default_factory=list)
     failed: str | None = None  # why it was not timed
     unexpected: set = field(default_factory=set)  # unexpected exit codes seen
-    cold: Run | None = None  # the first run after a fresh install (no on-disk JIT cache)
+    cold: Run | None = None  # the first run after a fresh install (before any other run of the command)
 
     def median(self, attr="wall"):
         return statistics.median(getattr(r, attr) for r in self.runs) if self.runs else None
@@ -156,14 +155,13 @@ def measure(w: Workload, repeat: int, timeout: float) -> None:
             if o is not None and (s is None or s is side):
                 o.unlink(missing_ok=True)
 
-    if w.cold_goal is not None:  # the first run after a fresh install: no on-disk JIT cache yet
+    if w.cold_goal is not None:  # the first run after a fresh install: before any other run of the command
         clean(w.delcheck)
-        with tempfile.TemporaryDirectory(prefix="numba-cache-") as empty:
-            r = run_once(w.delcheck.cmd, timeout, env={"NUMBA_CACHE_DIR": empty})
+        r = run_once(w.delcheck.cmd, timeout)
         _check(w.delcheck, r)
         w.delcheck.cold = r
         print(f"  cold {_fmt_cmd(w.delcheck.cmd)}: {r.wall:.2f} s, {r.cpu:.2f} s cpu, exit {r.rc}", flush=True)
-    # warm-up: one untimed run of each command (numba JIT caches, page cache)
+    # warm-up: one untimed run of each command (page cache)
     for s in sides:
         clean(s)
         r = run_once(s.cmd, timeout)
@@ -228,7 +226,7 @@ def imports_of_help(timeout: float) -> list[str]:
         if line.startswith("import time:") and "|" in line:
             name = line.rsplit("|", 1)[1].strip()
             top = name.split(".")[0]
-            if top in ("numpy", "meshio", "numba", "scipy", "rich"):
+            if top in ("numpy", "meshio", "scipy", "rich"):
                 seen.add(top)
     return sorted(seen)
 
@@ -285,7 +283,6 @@ def machine() -> list[tuple[str, str]]:
         ("OS", platform.platform()),
         ("Python", platform.python_version()),
         ("numpy", ver("numpy")),
-        ("numba", ver("numba")),
         ("triangle", ver("triangle")),
         ("meshio", ver("meshio")),
         ("delcheck", f"{ver('delcheck')}, commit {commit}" + (" with uncommitted changes in src/" if dirty else "")),
@@ -485,13 +482,11 @@ The peers (`benchmarks/peer.py`) load the same arrays from `.npy` files:
   Triangle's rCQ check on the same 1000 points, for scale.
 
 Times are wall-clock seconds, the median of {repeat} run(s), delcheck and its peer alternating,
-after one untimed warm-up run of each command (which also fills numba's
-on-disk JIT cache, so compile time is not measured there). The cold rows are
-one run each of delcheck, made before that warm-up as the first run after a
-fresh install: numba's on-disk cache empty (`NUMBA_CACHE_DIR` pointed at a
-new empty directory), bytecode already written as `pip install` writes it,
-the C extension built at install (it needs no run-time cache); the file
-cache of the input is warm. The peer column of a cold row is the peer's
+after one untimed warm-up run of each command. The cold rows are one run
+each of delcheck, made before that warm-up as the first run after a fresh
+install: bytecode already written as `pip install` writes it, the C
+extension built at install (nothing is compiled or cached at run time); the
+file cache of the input is warm. The peer column of a cold row is the peer's
 usual median. The ratio is delcheck/peer: below 1 means delcheck is faster. "met?" also flags any
 unexpected exit code (verify of a Delaunay mesh must exit 0, repair must exit
 0) and any workload whose command failed.
@@ -526,8 +521,7 @@ def report(workloads, args, help_imports, gen_seconds) -> str:
     ]
     if help_imports is not None:
         parts += [
-            f"`delcheck --help` imports of note: {', '.join(help_imports) or 'none'} "
-            "(of numpy, meshio, numba, scipy, rich).",
+            f"`delcheck --help` imports of note: {', '.join(help_imports) or 'none'} (of numpy, meshio, scipy, rich).",
             "",
         ]
     parts += [

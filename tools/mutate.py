@@ -20,13 +20,10 @@ Each edit is a search/replace that must match *exactly once*: when the code
 it targets changes, the tool fails loudly ("stale mutation") instead of
 reporting a mutation that silently no longer applies.
 
-Compiled code. numba caches compiled kernels per source file (keyed on the
-file's path and time stamp, not on the files it calls), so a mutation of a
-file holding ``@njit`` kernels gets a fresh scratch copy at its own path and
-its own empty ``NUMBA_CACHE_DIR``; the other mutations share one copy, whose
-compiled files are never edited, and one cache. Mutations of C sources
-(``*.c``, ``*.h``) also get a fresh copy, with the project's build files,
-and the extension is rebuilt there before the tests run (:func:`rebuild`).
+Compiled code. Mutations of C sources (``*.c``, ``*.h``) get a fresh
+scratch copy, with the project's build files, and the extension is rebuilt
+there before the tests run (:func:`rebuild`); the other mutations share one
+copy, whose C files are never edited.
 To add one, add a ``Mutation`` whose ``edits`` name the C file (the path is
 relative to ``src/delcheck``); nothing else is needed unless the build
 command changes, in which case change :data:`BUILD_COMMAND`.
@@ -81,21 +78,14 @@ class Mutation:
 
     @property
     def compiled(self) -> bool:
-        """The mutation edits compiled code: it needs a fresh copy (and cache, and maybe a build)."""
-        return any(
-            e.path.endswith(COMPILED_SUFFIXES) or "@njit" in (ROOT / "src" / PACKAGE / e.path).read_text()
-            for e in self.edits
-        )
-
-    @property
-    def needs_build(self) -> bool:
+        """The mutation edits compiled code: it needs a fresh copy and a build."""
         return any(e.path.endswith(COMPILED_SUFFIXES) for e in self.edits)
 
 
 T = "tests/"
 NUDGED_GRID = T + "test_verify_oracle.py::test_nudged_grid[tenth-x-up]"  # an ulp-nudged copy of an exact grid test
 HARD_ORIENT_ROWS = T + "test_predicates_adversarial.py::test_filter_error_bound_is_needed"
-KERNELS = T + "test_kernels.py"
+CORE_REPAIR = T + "test_core_repair.py"  # repair's C kernels against the Python ones, array for array
 # The numpy engine's code runs only where the compiled one is off (verify uses the extension at every size).
 NUMPY_ENGINE = {"DELCHECK_ENGINE": "numpy"}
 
@@ -144,51 +134,69 @@ MUTATIONS: tuple[Mutation, ...] = (
     ),
     Mutation(
         "predicates-orient-scalar-fallback-off",
-        "orient2d_scalar (the hull's monotone chain): undecided triples answer 0",
+        "orient2d_scalar (the hull's monotone chain, repair's Python kernels): undecided triples answer 0",
         (
             Edit(
                 "predicates.py",
-                "    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]\n",
-                "    return 0\n    fa = [Fraction(v) for v in (ax, ay, bx, by, cx, cy)]\n",
+                "    ia = _scalar_integers((ax, ay, bx, by, cx, cy))\n",
+                "    return 0\n    ia = _scalar_integers((ax, ay, bx, by, cx, cy))\n",
             ),
         ),
         (HARD_ORIENT_ROWS,),
     ),
     Mutation(
-        "kernels-incircle-exact-off",
-        "numba engine: the expansion-arithmetic stage of incircle answers 0 (cocircular)",
+        "predicates-orient-scalar-undecided-plus-one",
+        "orient2d_scalar: undecided triples answer +1 (counter-clockwise)",
         (
             Edit(
-                "_kernels.py",
-                "def _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, p):\n",
-                "def _incircle_slow(ax, ay, bx, by, cx, cy, dx, dy, p):\n    return 0\n",
+                "predicates.py",
+                "    ia = _scalar_integers((ax, ay, bx, by, cx, cy))\n",
+                "    return 1\n    ia = _scalar_integers((ax, ay, bx, by, cx, cy))\n",
             ),
         ),
-        (KERNELS + "::test_grid_rectangles_and_quads",),
+        (HARD_ORIENT_ROWS,),
     ),
     Mutation(
-        "kernels-orient-exact-off",
-        "numba engine: the expansion-arithmetic stage of orient2d answers 0 (collinear)",
+        "predicates-incircle-scalar-fallback-off",
+        "incircle_scalar (repair's Python kernels): quadruples the filter leaves undecided answer 0 (cocircular)",
         (
             Edit(
-                "_kernels.py",
-                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n",
-                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n    return 0\n",
+                "predicates.py",
+                "    ia = _scalar_integers((ax, ay, bx, by, cx, cy, dx, dy))\n",
+                "    return 0\n    ia = _scalar_integers((ax, ay, bx, by, cx, cy, dx, dy))\n",
             ),
         ),
-        (KERNELS + "::test_near_collinear",),
+        (T + "test_predicates_adversarial.py::test_points_nudged_off_exact_circles",),
     ),
     Mutation(
-        "kernels-orient-undecided-plus-one",
-        "numba engine: the expansion-arithmetic stage of orient2d answers +1",
+        "pykernels-rebuild-cocircular-in-conflict",
+        "numpy engine's rebuild: a point on a triangle's circumcircle conflicts with it (another tie rule than C's)",
+        (Edit("_repair_kernels.py", "                if inside > 0:\n", "                if inside >= 0:\n"),),
+        (CORE_REPAIR + "::test_rebuild_and_finish_are_c_s",),
+    ),
+    Mutation(
+        "pykernels-ghost-ignores-hull-edge-interior",
+        "numpy engine's rebuild: a point inside a hull edge does not conflict with the ghost beyond it",
         (
             Edit(
-                "_kernels.py",
-                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n",
-                "def _orient2d_slow(ax, ay, bx, by, cx, cy, p):\n    return 1\n",
+                "_repair_kernels.py",
+                "        return 1 if lo < qx[p] < hi else 0\n",
+                "        return 0\n",
             ),
         ),
-        (KERNELS + "::test_near_collinear",),
+        (CORE_REPAIR + "::test_rebuild_and_finish_are_c_s",),
+    ),
+    Mutation(
+        "pykernels-lawson-ignores-the-limit",
+        "numpy engine's flip loop never stops at its flip limit (repair cannot switch to a rebuild)",
+        (
+            Edit(
+                "_repair_kernels.py",
+                "        while sp > 0:\n            if limit >= 0:\n",
+                "        while sp > 0:\n            if False:\n",
+            ),
+        ),
+        (CORE_REPAIR + "::test_lawson_writes_what_c_writes",),
     ),
     Mutation(
         "core-incircle-exact-off",
@@ -252,18 +260,6 @@ MUTATIONS: tuple[Mutation, ...] = (
         ),
         (HARD_ORIENT_ROWS,),
         env=NUMPY_ENGINE,
-    ),
-    Mutation(
-        "kernels-orient-bound-halved",
-        "numba engine: orient2d's float filter trusts determinants above half Shewchuk's bound",
-        (
-            Edit(
-                "_kernels.py",
-                "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS",
-                "_CCW_ERRBOUND_A = (3.0 + 16.0 * _EPS) * _EPS / 2",
-            ),
-        ),
-        (KERNELS + "::test_filter_error_bound_is_needed",),
     ),
     Mutation(
         "core-orient-bound-halved",
@@ -511,10 +507,9 @@ def rebuild(root: Path, env: dict) -> None:
         raise SystemExit(f"rebuild failed in {root}:\n{done.stdout[-2000:]}{done.stderr[-2000:]}")
 
 
-def environment(src: Path, cache: Path) -> dict:
+def environment(src: Path) -> dict:
     env = dict(os.environ)
     env["PYTHONPATH"] = str(src) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    env["NUMBA_CACHE_DIR"] = str(cache)
     env["PYTHONDONTWRITEBYTECODE"] = "1"  # no .pyc of a mutant can outlive it
     return env
 
@@ -576,7 +571,7 @@ def main(argv: list[str] | None = None) -> int:
         tmp = Path(tmp)
         has_c = any(p.suffix in COMPILED_SUFFIXES for p in (ROOT / "src").rglob("*"))
         shared = copy_tree(tmp / "shared", with_build_files=has_c)
-        shared_env = environment(shared, tmp / "numba-shared")
+        shared_env = environment(shared)
         if has_c:
             rebuild(tmp / "shared", shared_env)
         imports_from(shared, shared_env)
@@ -598,11 +593,10 @@ def main(argv: list[str] | None = None) -> int:
             t = time.perf_counter()
             if m.compiled:
                 root = tmp / f"m{i}"
-                src = copy_tree(root, with_build_files=m.needs_build)
-                env = environment(src, root / "numba-cache")
+                src = copy_tree(root, with_build_files=True)
+                env = environment(src)
                 apply(src, m.edits)
-                if m.needs_build:
-                    rebuild(root, env)
+                rebuild(root, env)
             else:
                 src, env = shared, shared_env
                 apply(src, m.edits)
