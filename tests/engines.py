@@ -3,9 +3,8 @@
 ``DELCHECK_EXPECT_ENGINE=compiled`` (the default: ``pip install .`` builds
 the C extension where a compiler is, and .ci/run sets it explicitly) makes
 every test of the compiled kernels import them for real (the extension
-``delcheck._core``, and numba for repair's kernels), so a broken or missing
-build fails the suite
-instead of skipping it, and :func:`test_fastcheck.test_the_compiled_engine_is_there`
+``delcheck._core``), so a broken or missing build fails the suite instead of
+skipping it, and :func:`test_fastcheck.test_the_compiled_engine_is_there`
 and :func:`test_engine.test_the_build_made_the_extension_when_ci_asks_for_it`
 check that delcheck's engine policy finds it. ``DELCHECK_EXPECT_ENGINE=numpy``
 is for an environment without it: those tests are then skipped, visibly.
@@ -24,7 +23,7 @@ if EXPECTED not in ("compiled", "numpy"):
 
 
 def compiled_module(name: str):
-    """Import ``name`` (a module of the compiled engine, or numba); skip only when the numpy engine is expected."""
+    """Import ``name`` (a module of the compiled engine); skip only when the numpy engine is expected."""
     if EXPECTED == "compiled":
         return importlib.import_module(name)
     try:

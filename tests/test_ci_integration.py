@@ -79,7 +79,7 @@ def test_hooks_entry_and_the_mesh_extensions_meshio_reads():
 def test_pre_commit_try_repo_fails_a_non_delaunay_mesh_and_passes_a_delaunay_one(tmp_path, meshes):
     """`pre-commit try-repo` against a snapshot of this repository, in a temporary git repository.
 
-    pre-commit pip-installs the snapshot (numpy, meshio, numba, ...) into an
+    pre-commit pip-installs the snapshot (numpy, meshio, ...) into an
     environment of its own once, from the package index: 18 s on an idle
     2-core machine, 160 s with load 8 on it (about 40 s of CPU). Both runs share it
     through one PRE_COMMIT_HOME. Marked ``network``: left out of a plain
@@ -94,7 +94,7 @@ def test_pre_commit_try_repo_fails_a_non_delaunay_mesh_and_passes_a_delaunay_one
         SRC / "delcheck", project / "src" / "delcheck", ignore=shutil.ignore_patterns("__pycache__", "*.pyc", "*.so")
     )
     git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-c", "commit.gpgsign=false"]
-    # PIP_NO_COMPILE: pip's byte-compiling of numpy, numba, ... is most of the install's CPU time.
+    # PIP_NO_COMPILE: pip's byte-compiling of numpy, meshio, ... is most of the install's CPU time.
     env = {
         **os.environ,
         "PRE_COMMIT_HOME": str(tmp_path / "pre-commit-home"),

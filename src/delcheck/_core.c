@@ -1852,7 +1852,7 @@ static inline int64_t triple_key(int64_t a, int64_t b, int64_t c, int64_t *lo, i
     *lo = l;
     *hi = h;
     *mid = a + b + c - l - h;
-    /* (wraps as numba's int64 arithmetic does: done in uint64, defined in C) */
+    /* (wraps modulo 2**64: done in uint64, where overflow is defined in C) */
     return (int64_t)(((uint64_t)l * 0x100000001B3ull + (uint64_t)*mid) * 0x1000193ull + (uint64_t)h);
 }
 

@@ -2,7 +2,7 @@
  * triangles (delcheck._repair_kernels.delaunay_build, finish, reconcile),
  * once per index type: _core.c includes this file with IDX int32_t / SFX _32
  * and IDX int64_t / SFX _64 (the build's triangle arrays are int32 when they fit,
- * for speed, as the numba kernels' are). */
+ * for speed). */
 
 #define CAT_(a, b) a##b
 #define CAT(a, b) CAT_(a, b)
