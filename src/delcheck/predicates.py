@@ -438,7 +438,7 @@ def incircle_scalar(ax: float, ay: float, bx: float, by: float, cx: float, cy: f
     """:func:`incircle` for one quadruple of points, without numpy overhead.
 
     Same contract and the same filter as :func:`incircle`; what the filter
-    cannot prove is evaluated in fractions.
+    cannot prove is evaluated exactly in integers.
 
     >>> incircle_scalar(0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0)
     0
