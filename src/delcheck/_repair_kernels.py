@@ -128,6 +128,7 @@ BUILD_OK, BUILD_UNDECIDED, BUILD_COLLINEAR, BUILD_STUCK, BUILD_DUPLICATE, BUILD_
 
 
 def _arrays(T, H, index, cap):
+    """The build's lists as the C kernel's arrays: ``3 * cap`` entries of ``index``'s dtype (the rest zeros)."""
     out_t = np.zeros(3 * cap, index.dtype)
     out_h = np.zeros(3 * cap, index.dtype)
     out_t[: len(T)] = T
