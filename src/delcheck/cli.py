@@ -828,8 +828,6 @@ def _progress(description: str):
         yield
 
 
-
-
 def entry() -> None:
     """The ``delcheck`` console script: :func:`main` with interrupts mapped to exit 130.
 
