@@ -13,7 +13,7 @@ Pause points (``where``):
   :func:`delcheck.io.write_mesh`, slowed: it writes the whole file, cuts it
   to half its length, pauses, and writes it whole again. "ready" holds the
   path it was writing to.
-* ``"check"``: :func:`delcheck.check.verify_file` (verify's job), before the check.
+* ``"check"``: :func:`delcheck.files.verify_file` (verify's job), before the check.
 * ``"render"``: :func:`delcheck.report.render_json`, after the job returned.
 """
 
@@ -71,8 +71,8 @@ if where == "write":
 
     wrap(dio, "_write_fast", around=slowed)
 elif where == "check":
-    import delcheck.check
-    wrap(delcheck.check, "verify_file")
+    import delcheck.files
+    wrap(delcheck.files, "verify_file")
 elif where == "render":
     import delcheck.report
     wrap(delcheck.report, "render_json")

@@ -140,15 +140,15 @@ def test_failed_self_check_exits_4_and_writes_nothing(tmp_path, monkeypatch, thr
     import dataclasses
 
     import delcheck.engine as dispatch
-    import delcheck.repair as rep
+    from delcheck._repair import driver
 
     pts, tris = meshgen.random_delaunay(200, seed=12)
     src = meshgen.write(tmp_path / "in.ply", pts, meshgen.perturbed(pts, tris, 30, seed=12), "ply")
     broken = meshgen.perturbed(pts, tris, 1, seed=5)  # Delaunay but for one edge
-    real = rep._repair_in_place
-    monkeypatch.setattr(rep, "_repair_in_place", lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
+    real = driver.repair_in_place
+    monkeypatch.setattr(driver, "repair_in_place", lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
     monkeypatch.setattr(dispatch, "COMPILED_MIN_TRIANGLES", 0)  # the large meshes' check
-    monkeypatch.setattr(rep, "FAR_MIN_TRIANGLES", 0)
+    monkeypatch.setattr(dispatch, "REPAIR_LARGE_TRIANGLES", 0)
     monkeypatch.setenv("DELCHECK_THREADS", threads)
     code, stdout, stderr = run("repair", src, tmp_path / "out.ply")
     assert code == 4 and stdout == "" and "not Delaunay" in stderr

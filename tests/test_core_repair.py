@@ -91,7 +91,7 @@ def _validated(pts, tris):
 
 
 class _State:
-    """The working arrays of a flips-only repair (as delcheck.repair._Work holds them)."""
+    """The working arrays of a flips-only repair (as delcheck._repair.work.Work holds them)."""
 
     def __init__(self, K, xy, tris, H, signs, fixed=None):
         m = len(tris)
@@ -126,7 +126,7 @@ class _State:
         )
 
     def lawson(self, limit=-1, log=None):
-        """:meth:`delcheck.repair._Work.lawson`'s loop, pending edges decided by the Python predicates."""
+        """:meth:`delcheck._repair.work.Work.lawson`'s loop, pending edges decided by the Python predicates."""
         from delcheck.predicates import incircle
 
         K, ctl = self.K, self.ctl
@@ -594,22 +594,23 @@ def _repairs():
 
 @pytest.mark.parametrize("name, pts, tris, how", list(_repairs()), ids=lambda v: v if isinstance(v, str) else "")
 def test_whole_repairs_are_the_same_on_both_kernels(monkeypatch, name, pts, tris, how):
+    import delcheck
     import delcheck.engine as dispatch
-    import delcheck.repair as rep
+    from delcheck._repair import cpu, far, kernels
 
     monkeypatch.setattr(dispatch, "COMPILED_MIN_TRIANGLES", 0)
-    monkeypatch.setattr(rep, "FAR_MIN_TRIANGLES", 0)
-    monkeypatch.setattr(rep._Speculation, "available", staticmethod(lambda: False))
+    monkeypatch.setattr(dispatch, "REPAIR_LARGE_TRIANGLES", 0)
+    monkeypatch.setattr(cpu, "second_core_idle", lambda: False)
     if "far_hint" in how:
-        monkeypatch.setattr(rep, "_looks_far", lambda *a: how["far_hint"])
-        monkeypatch.setattr(rep, "FAR_FAILING_FRACTION", 0.0)
+        monkeypatch.setattr(far, "looks_far", lambda *a: how["far_hint"])
+        monkeypatch.setattr(far, "FAR_FAILING_FRACTION", 0.0)
     mode = how.get("mode", "delaunay")
     results = []
     for compiled in (True, False):
         with monkeypatch.context() as mp:
             if not compiled:
-                mp.setattr(rep, "engine_core", lambda: None)  # repair's kernels from numba
-            results.append(rep.repair(pts, tris, mode=mode))
+                mp.setattr(kernels, "core", lambda: None)  # repair's kernels from delcheck._repair_kernels
+            results.append(delcheck.repair(pts, tris, mode=mode))
     a, b = results
     for field in ("triangles", "source_triangles", "lines"):
         assert np.array_equal(getattr(a, field), getattr(b, field)), (name, field)

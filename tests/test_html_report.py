@@ -94,7 +94,7 @@ def test_readme_states_the_size_of_the_javascript():
 
 
 def test_repaired_layer_is_the_new_edges(tmp_path):
-    pytest.importorskip("delcheck.repair")
+    pytest.importorskip("delcheck._repair")
     pts, tris = meshgen.random_delaunay(60, 3)
     flipped = meshgen.perturbed(pts, tris, 6, 3)
     path = meshgen.write(tmp_path, pts, flipped, "obj")

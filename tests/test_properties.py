@@ -38,10 +38,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from delcheck import verify
+from delcheck import repair, repair_file, verify
 from delcheck.errors import InvalidMeshError
 from delcheck.io import read_mesh
-from delcheck.repair import repair, repair_file
 
 # ---------------------------------------------------------------------------
 # point-set strategies
@@ -440,7 +439,7 @@ def test_terrain_file_repair_keeps_every_coordinate(tmp_path_factory, n, seed, f
     src = mg.write(d / f"in.{fmt}", pts, bad, fmt if fmt != "ply" else "ply_binary")
     out = d / f"out.{fmt}"
     summary = repair_file(src, out)
-    assert summary["delaunay"]
+    assert summary.delaunay
     back = read_mesh(out)
     assert np.array_equal(bits(back.points), bits(read_mesh(src).points))  # x, y and z, in order
     assert_exact_delaunay(back.points[:, :2], back.triangles)
@@ -476,7 +475,7 @@ def test_repair_file_round_trip_across_formats(tmp_path_factory, case, fmt, out_
     before = read_mesh(src)
     out = d / f"out{out_ext}"
     summary = repair_file(src, out)
-    assert summary["delaunay"]
+    assert summary.delaunay
     back = read_mesh(out)
     assert np.array_equal(bits(back.points[:, :2]), bits(before.points[:, :2]))  # every vertex, in order
     if back.points.shape[1] == 3 and before.points.shape[1] == 3:

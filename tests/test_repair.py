@@ -1,4 +1,4 @@
-"""Tests of delcheck.repair against independent references.
+"""Tests of delcheck.repair (src/delcheck/_repair) against independent references.
 
 References: scipy.spatial.Delaunay (Qhull) and Shewchuk's Triangle for the
 Delaunay / constrained Delaunay triangulation in general position (compared as
@@ -25,9 +25,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from delcheck import RepairResult, repair
 from delcheck import check as check_module
+from delcheck._repair import cpu, driver, inplace, selfcheck
+from delcheck._repair import far as far_path
+from delcheck._repair.kernels import kernels
+from delcheck._repair.reference import lawson as _lawson
+from delcheck._repair.reference import lawson_reference as _lawson_reference
 from delcheck.errors import InternalError, InvalidMeshError, UsageError
-from delcheck.repair import RepairResult, _lawson, _lawson_reference, repair
 
 # --------------------------------------------------------------------------
 # helpers
@@ -640,10 +645,9 @@ def large_paths(far_flips_per_vertex=None, speculate=None, far_hint=None):
     hint that skips the flips on or off (None: the real ones).
     """
     import delcheck.engine as dispatch
-    import delcheck.repair as rep
 
     calls = []
-    real = rep._place_rebuilt
+    real = inplace.place_rebuilt
 
     def spy(*args, **kwargs):
         out = real(*args, **kwargs)
@@ -652,14 +656,14 @@ def large_paths(far_flips_per_vertex=None, speculate=None, far_hint=None):
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(dispatch, "COMPILED_MIN_TRIANGLES", 0)
-        mp.setattr(rep, "FAR_MIN_TRIANGLES", 0)
-        mp.setattr(rep, "_place_rebuilt", spy)
+        mp.setattr(dispatch, "REPAIR_LARGE_TRIANGLES", 0)
+        mp.setattr(inplace, "place_rebuilt", spy)
         if far_flips_per_vertex is not None:
-            mp.setattr(rep, "FAR_FLIPS_PER_VERTEX", far_flips_per_vertex)
+            mp.setattr(far_path, "FAR_FLIPS_PER_VERTEX", far_flips_per_vertex)
         if speculate is not None:
-            mp.setattr(rep._Speculation, "available", staticmethod(lambda: speculate))
+            mp.setattr(cpu, "second_core_idle", lambda: speculate)
         if far_hint is not None:
-            mp.setattr(rep, "_looks_far", lambda *a: far_hint)
+            mp.setattr(far_path, "looks_far", lambda *a: far_hint)
         yield calls
 
 
@@ -724,10 +728,8 @@ def test_far_from_delaunay_rebuilds_into_the_input_slots():
 
 def test_far_path_that_fails_hands_back_to_the_flips(monkeypatch):
     """If the rebuild cannot be used (here: reconcile undecided), the paused flips go on intact."""
-    import delcheck.repair as rep
-
-    patch_kernel(monkeypatch, "reconcile", lambda *args: (rep._rk.BUILD_UNDECIDED, 0))
-    monkeypatch.setattr(rep, "FAR_FAILING_FRACTION", 0.0)
+    patch_kernel(monkeypatch, "reconcile", lambda *args: (kernels().BUILD_UNDECIDED, 0))
+    monkeypatch.setattr(far_path, "FAR_FAILING_FRACTION", 0.0)
     pts, grid_tris = meshgen.grid(12, 10, seed=1)
     bad = flipped(pts, grid_tris, 25, 1)
     for far in (True, False):  # at a glance (flips not begun), and after a paused probe
@@ -827,11 +829,9 @@ def test_speculative_rebuild_gives_the_same_result():
     assert calls == [] and tri_set(c.triangles) == tri_set(tris) and c.flips > 0
     assert_stats(pts, bad, c)
     # the hint: an input full of obtuse triangles looks far from Delaunay
-    import delcheck.repair as rep
-
-    assert rep._looks_far(pts, meshgen.sweep_triangulation(pts))
-    assert not rep._looks_far(pts, tris) and not rep._looks_far(pts, bad)
-    assert not rep._looks_far(pts, np.array([[0, 1, len(pts)]]))
+    assert far_path.looks_far(pts, meshgen.sweep_triangulation(pts))
+    assert not far_path.looks_far(pts, tris) and not far_path.looks_far(pts, bad)
+    assert not far_path.looks_far(pts, np.array([[0, 1, len(pts)]]))
     # invalid input (duplicate points): the error, and no thread left behind
     import threading
 
@@ -881,15 +881,12 @@ def corrupting(monkeypatch, bad):
     """Make repair's result ``bad`` (whatever it computed), to see the self-check catch it."""
     import dataclasses
 
-    import delcheck.repair as rep
-
-    real = rep._repair_in_place
+    real = driver.repair_in_place
 
     def wrong(*args, **kwargs):
-        outcome = real(*args, **kwargs)
-        return dataclasses.replace(outcome, triangles=bad) if isinstance(outcome, rep._Outcome) else outcome
+        return dataclasses.replace(real(*args, **kwargs), triangles=bad)
 
-    monkeypatch.setattr(rep, "_repair_in_place", wrong)
+    monkeypatch.setattr(driver, "repair_in_place", wrong)
 
 
 @pytest.mark.parametrize("speculate", [False, True])
@@ -897,15 +894,13 @@ def test_self_check_catches_a_broken_result(monkeypatch, speculate):
     """Both checks (the one on the input's hull for large meshes, verify) reject every corruption."""
     import threading
 
-    import delcheck.repair as rep
-
     pts, tris = meshgen.random_delaunay(300, 7)
     bad_in = flipped(pts, tris, 40, 7)
     for large in (False, True):
         with large_paths(speculate=speculate) if large else nullcontext():
             good = repair(pts, bad_in)
             if large:  # the check on the input's hull accepts the true result, with verify's counts
-                report = rep._check_on_hull(pts, good.triangles, rep._boundary_keys(tris, pair(tris, pts), len(pts)))
+                report = selfcheck.check_on_hull(pts, good.triangles, input_hull_keys(tris, pts))
                 full = check_module.verify(pts, good.triangles)
                 assert report is not None and full.delaunay
                 for key in (
@@ -925,9 +920,7 @@ def test_self_check_catches_a_broken_result(monkeypatch, speculate):
                     with pytest.raises(InternalError):
                         repair(pts, bad_in)
                     if large:
-                        assert (
-                            rep._check_on_hull(pts, broken, rep._boundary_keys(tris, pair(tris, pts), len(pts))) is None
-                        ), what
+                        assert selfcheck.check_on_hull(pts, broken, input_hull_keys(tris, pts)) is None, what
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
 
 
@@ -953,14 +946,14 @@ def test_repair_file_writes_during_the_check_and_renames_after(tmp_path, specula
     """The output is written under a temporary name (beside the check, with a second core) and renamed."""
     import meshio
 
-    import delcheck.repair as rep
+    from delcheck import repair_file
 
     pts, tris = meshgen.random_delaunay(300, 8)
     bad = flipped(pts, tris, 40, 8)
     src = meshgen.write(tmp_path / "in.ply", pts, bad, "ply")
     out = tmp_path / "out.ply"
     seen = []
-    real = rep._repair
+    real = driver.repair_arrays
 
     def spy(*args, **kwargs):
         r = real(*args, **kwargs)
@@ -968,23 +961,28 @@ def test_repair_file_writes_during_the_check_and_renames_after(tmp_path, specula
         return r
 
     listed = []
-    real_in_place = rep._repair_in_place
+    real_in_place = driver.repair_in_place
 
     def listing(*args, **kwargs):
         listed.append(sorted(p.name for p in tmp_path.iterdir()))
         return real_in_place(*args, **kwargs)
 
     with large_paths(speculate=speculate), pytest.MonkeyPatch.context() as mp:
-        mp.setattr(rep, "_repair", spy)
-        mp.setattr(rep, "_repair_in_place", listing)
+        mp.setattr(driver, "repair_arrays", spy)
+        mp.setattr(driver, "repair_in_place", listing)
         events = staged_events(mp, tmp_path)
-        summary = rep.repair_file(src, out)
+        summary = repair_file(src, out)
     assert listed == [["in.ply"]]  # nothing is created before there is a result to write
     # Renamed once: just before, the whole file is there under a temporary name beside OUT, and OUT is not.
     [(event, staged, names)] = events
     assert event == "commit" and staged.startswith(".out.ply.") and names == sorted(["in.ply", staged])
     r = seen[0]
-    assert summary["delaunay"] and "write" in r.timings and isinstance(r.check, type(check_module.verify(pts, tris)))
+    assert (
+        summary.delaunay
+        and summary.result is r
+        and "write" in r.timings
+        and isinstance(r.check, type(check_module.verify(pts, tris)))
+    )
     back = meshio.read(out)
     assert np.array_equal(back.points[:, :2], pts) and np.array_equal(back.cells_dict["triangle"], r.triangles)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply", "out.ply"]  # no temporary left behind
@@ -995,7 +993,7 @@ def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, 
     """A broken result: InternalError, the target untouched (absent or as it was), no temporary file."""
     import threading
 
-    import delcheck.repair as rep
+    from delcheck import repair_file
     from delcheck.errors import WriteError
 
     pts, tris = meshgen.random_delaunay(300, 9)
@@ -1008,9 +1006,9 @@ def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, 
             corrupting(mp, broken)
             events = staged_events(mp, tmp_path)
             with pytest.raises(InternalError):
-                rep.repair_file(src, tmp_path / "out.ply")
+                repair_file(src, tmp_path / "out.ply")
             with pytest.raises(InternalError):
-                rep.repair_file(src, src)  # in place: the input is left as it was
+                repair_file(src, src)  # in place: the input is left as it was
         assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"] and src.read_bytes() == before
         # With a second core the file is written while the check runs, under a temporary name only,
         # and removed; without, it is never written. Never renamed over the target either way.
@@ -1024,9 +1022,9 @@ def test_repair_file_writes_nothing_when_the_check_fails(tmp_path, monkeypatch, 
         def failing(*args, **kwargs):
             raise WriteError("disk full")
 
-        mp.setattr("delcheck.io.write_mesh", failing)
+        mp.setattr("delcheck.files.write_mesh", failing)
         with pytest.raises(WriteError, match="disk full"):
-            rep.repair_file(src, tmp_path / "out.ply")
+            repair_file(src, tmp_path / "out.ply")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["in.ply"]
     assert not any(t.name.startswith("delcheck-") for t in threading.enumerate())
 
@@ -1035,39 +1033,44 @@ def test_second_thread_only_when_a_core_was_idle(monkeypatch):
     """A second thread only when other processes left half a core or more free beside this one."""
     import os
 
-    import delcheck.repair as rep
-
     # (busy seconds of the machine, of this process) at times 1.0, 1.05, 2.0, 3.0
     samples = iter([(1.5, 1.0), (1.6, 1.05), (3.4, 1.9), (4.5, 2.8)])
     clock = iter([1.0, 1.05, 2.0, 3.0, 4.0, 5.0])
-    monkeypatch.setattr(rep, "_cpu_times", lambda: next(samples))
-    monkeypatch.setattr(rep.time, "monotonic", lambda: next(clock))
-    monkeypatch.setattr(rep, "_CPU_SAMPLE", [0.0, (0.5, 0.0), None])
+    start = cpu._CpuSample()
+    start.when, start.times = 0.0, (0.5, 0.0)
+    monkeypatch.setattr(cpu, "_last", start)
+    monkeypatch.setattr(cpu, "cpu_times", lambda: next(samples))
+    monkeypatch.setattr(cpu.time, "monotonic", lambda: next(clock))
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
     monkeypatch.delenv("DELCHECK_THREADS", raising=False)
-    assert rep._Speculation.available()  # 1.0 busy seconds in 1 s, all this process's
-    assert rep._Speculation.available()  # 0.05 s later: the same answer
-    assert not rep._Speculation.available()  # others busy 0.95 s in 0.95 s
-    assert rep._Speculation.available()  # others 0.2 s in 1 s
+    assert cpu.second_core_idle()  # 1.0 busy seconds in 1 s, all this process's
+    assert cpu.second_core_idle()  # 0.05 s later: the same answer
+    assert not cpu.second_core_idle()  # others busy 0.95 s in 0.95 s
+    assert cpu.second_core_idle()  # others 0.2 s in 1 s
     monkeypatch.setenv("DELCHECK_THREADS", "0")
-    assert not rep._Speculation.available()
+    assert not cpu.second_core_idle()
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0}, raising=False)
     monkeypatch.setenv("DELCHECK_THREADS", "2")
-    assert not rep._Speculation.available()  # one core
+    assert not cpu.second_core_idle()  # one core
     # no /proc/stat: the load average decides
     monkeypatch.delenv("DELCHECK_THREADS")
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1}, raising=False)
-    monkeypatch.setattr(rep, "_cpu_times", lambda: None)
+    monkeypatch.setattr(cpu, "cpu_times", lambda: None)
     monkeypatch.setattr(os, "getloadavg", lambda: (1.7, 1.0, 1.0))
-    assert not rep._Speculation.available()
+    assert not cpu.second_core_idle()
     monkeypatch.setattr(os, "getloadavg", lambda: (0.9, 1.0, 1.0))
-    assert rep._Speculation.available()
+    assert cpu.second_core_idle()
 
 
 def pair(triangles, points):
     from delcheck.mesh import pair_halfedges
 
     return pair_halfedges(np.asarray(triangles, dtype=np.int64), len(points)).halfedges
+
+
+def input_hull_keys(triangles, points):
+    """The boundary half-edges of a valid counter-clockwise input, as the self-check compares them."""
+    return selfcheck.boundary_keys(np.asarray(triangles), pair(triangles, points), len(points))
 
 
 @given(st.integers(0, 2**16), st.integers(0, 60), st.sampled_from([None, 0.0]))
@@ -1212,11 +1215,11 @@ def _benchmark(n: int) -> None:
     show(f"10% interior edges flipped ({k})", r, time.perf_counter() - t)
     sweep = meshgen.sweep_triangulation(pts) if n <= 20_000 else None
     if sweep is None:
-        from delcheck.repair import _rk, _Work
+        from delcheck._repair.work import Work
 
         order = np.lexsort((pts[:, 1], pts[:, 0]))
-        w = _Work(pts, np.zeros((0, 3), np.int64), np.zeros(0, np.int64), 2 * n)
-        m = _rk.sweep(order, w.px, w.py, w.T, w.H)
+        w = Work(pts, np.zeros((0, 3), np.int64), np.zeros(0, np.int64), 2 * n)
+        m = w.rk.sweep(order, w.px, w.py, w.T, w.H)
         sweep = w.T[: 3 * m].reshape(-1, 3).copy()
     t = time.perf_counter()
     r = repair(pts, sweep)
@@ -1230,7 +1233,6 @@ if __name__ == "__main__":
 
 def test_far_input_is_validated_without_its_in_circle_signs(monkeypatch):
     """Far at a glance: the validation skips the signs, a sample's decide, the rebuild needs none."""
-    import delcheck.repair as rep
     import delcheck.validity as validity
 
     asked = []
@@ -1244,8 +1246,8 @@ def test_far_input_is_validated_without_its_in_circle_signs(monkeypatch):
     pts = meshgen.random_points(3000, 12)
     sweep = meshgen.sweep_triangulation(pts)
     assert (
-        rep._sample_failing(pts, meshgen.ccw(pts, sweep), real_validate(pts, sweep).mesh.halfedges)
-        >= rep.FAR_FAILING_FRACTION
+        far_path.sample_failing(pts, meshgen.ccw(pts, sweep), real_validate(pts, sweep).mesh.halfedges)
+        >= far_path.FAR_FAILING_FRACTION
     )
     with large_paths(speculate=False) as calls:
         r = repair(pts, sweep)
@@ -1262,7 +1264,7 @@ def test_far_input_is_validated_without_its_in_circle_signs(monkeypatch):
     # near Delaunay though it looked far: the sample sends it to the flips, with the exact signs
     pts, tris = meshgen.random_delaunay(500, 2)
     bad = flipped(pts, tris, 40, 2)
-    assert rep._sample_failing(pts, bad, real_validate(pts, bad).mesh.halfedges) < rep.FAR_FAILING_FRACTION
+    assert far_path.sample_failing(pts, bad, real_validate(pts, bad).mesh.halfedges) < far_path.FAR_FAILING_FRACTION
     with large_paths(speculate=False, far_hint=True) as calls:
         c = repair(pts, bad)
     assert calls == [] and tri_set(c.triangles) == tri_set(tris) and c.flips > 0
@@ -1272,9 +1274,7 @@ def test_far_input_is_validated_without_its_in_circle_signs(monkeypatch):
 @pytest.mark.parametrize("seed", [0, 3])
 def test_far_input_without_signs_on_cocircular_points(monkeypatch, seed):
     """The sampled far path that meets cocircular points computes the signs then: input choices kept."""
-    import delcheck.repair as rep
-
-    monkeypatch.setattr(rep, "FAR_FAILING_FRACTION", 0.0)  # the sample always says far
+    monkeypatch.setattr(far_path, "FAR_FAILING_FRACTION", 0.0)  # the sample always says far
     pts, grid_tris = meshgen.grid(12, 10, seed=seed)
     for t in (flipped(pts, meshgen.sweep_triangulation(pts), 30, seed), flipped(pts, grid_tris, 25, seed)):
         with large_paths(speculate=False, far_hint=True) as calls:
@@ -1287,7 +1287,7 @@ def test_far_input_without_signs_on_cocircular_points(monkeypatch, seed):
             s = repair(pts, t)  # the signs from the validation: the same placement
         assert np.array_equal(s.triangles, r.triangles) and np.array_equal(s.source_triangles, r.source_triangles)
     # when the rebuild cannot be used, the flips go on from the exact signs
-    patch_kernel(monkeypatch, "reconcile", lambda *args: (rep._rk.BUILD_UNDECIDED, 0))
+    patch_kernel(monkeypatch, "reconcile", lambda *args: (kernels().BUILD_UNDECIDED, 0))
     bad = flipped(pts, grid_tris, 25, seed)
     with large_paths(speculate=False, far_hint=True) as calls:
         r = repair(pts, bad)
@@ -1367,12 +1367,10 @@ def _flip_consistently(T, H, e):
 
 def _flips_check_inputs(seed):
     """Points, a repaired result and what repair handed to _check_flips for it."""
-    import delcheck.repair as rep
-
     pts, tris = meshgen.random_delaunay(300, seed)
     bad = flipped(pts, tris, 40, seed)
     seen = []
-    real = rep._check_flips
+    real = selfcheck.check_flips
 
     def spy(*args):
         report = real(*args)
@@ -1380,7 +1378,7 @@ def _flips_check_inputs(seed):
         return report
 
     with large_paths(speculate=False), pytest.MonkeyPatch.context() as mp:
-        mp.setattr(rep, "_check_flips", spy)
+        mp.setattr(selfcheck, "check_flips", spy)
         r = repair(pts, bad)
     assert len(seen) == 1, "the flips-only path must use the incremental check"
     (points, triangles, halfedges, reference, hull_keys), report = seen[0]
@@ -1408,15 +1406,13 @@ def test_check_flips_accepts_the_true_result_with_verify_counts(seed):
 
 def test_check_flips_counts_cocircular_edges_like_verify():
     """On a grid every diagonal is cocircular: reused signs and recomputed ones are both counted."""
-    import delcheck.repair as rep
-
     pts, _ = meshgen.grid(12, 12, seed=3)
     tris = meshgen.scipy_delaunay(pts)
     bad = flipped(pts, tris, 30, 3)
     seen = []
-    real = rep._check_flips
+    real = selfcheck.check_flips
     with large_paths(speculate=False), pytest.MonkeyPatch.context() as mp:
-        mp.setattr(rep, "_check_flips", lambda *a: seen.append(real(*a)) or seen[-1])
+        mp.setattr(selfcheck, "check_flips", lambda *a: seen.append(real(*a)) or seen[-1])
         r = repair(pts, bad)
     full = check_module.verify(pts, r.triangles)
     assert seen and seen[0] is not None and full.cocircular_edges > 0
@@ -1425,8 +1421,6 @@ def test_check_flips_counts_cocircular_edges_like_verify():
 
 def test_check_flips_rejects_every_consistent_corruption():
     """Corruptions that keep the twins consistent, so only the geometry can tell."""
-    import delcheck.repair as rep
-
     pts, bad, r, report, (T, H, reference, hull_keys) = _flips_check_inputs(23)
     ref_tris, ref_signs = reference
     assert report is not None
@@ -1450,7 +1444,7 @@ def test_check_flips_rejects_every_consistent_corruption():
         raise AssertionError("no such edge")
 
     def check(T2, H2):
-        return rep._check_flips(pts, T2.reshape(-1, 3), H2, reference, hull_keys)
+        return selfcheck.check_flips(pts, T2.reshape(-1, 3), H2, reference, hull_keys)
 
     assert check(T.copy(), H.copy()) is not None
     for what, slots, others in (
@@ -1462,7 +1456,7 @@ def test_check_flips_rejects_every_consistent_corruption():
         assert check(T2, H2) is None, what  # the flipped edge is not Delaunay (general position)
     # the input itself, with its own twins: every row unchanged, its failing edges must not pass on reused signs
     assert (ref_signs == 1).any()
-    assert rep._check_flips(pts, ref_tris, pair(ref_tris, pts), reference, hull_keys) is None
+    assert selfcheck.check_flips(pts, ref_tris, pair(ref_tris, pts), reference, hull_keys) is None
     # twins that are not twins
     H2 = H.copy()
     e = int(np.flatnonzero(H2 >= 0)[5])
@@ -1479,18 +1473,17 @@ def test_check_flips_rejects_every_consistent_corruption():
     T2 = T.copy()
     T2[changed[1], 0] = n
     assert check(T2, H.copy()) is None
-    assert rep._check_flips(pts, T[:-1], H[:-3], reference, hull_keys) is None
-    assert rep._check_flips(pts, T, H[:-1], reference, hull_keys) is None
+    assert selfcheck.check_flips(pts, T[:-1], H[:-3], reference, hull_keys) is None
+    assert selfcheck.check_flips(pts, T, H[:-1], reference, hull_keys) is None
     # an unused point: the reference does not use it either, so nothing can cover for it
     P = np.vstack([pts, [[0.123, 0.456]]])
-    assert rep._check_flips(P, T, H, reference, hull_keys) is None
+    assert selfcheck.check_flips(P, T, H, reference, hull_keys) is None
 
 
 def test_check_flips_leaves_undecided_predicates_to_verify():
     """The kernel's UNDECIDED (coordinates far apart in exponent) is neither a pass nor a failure."""
     import delcheck._kernels as K
     import delcheck._repair_kernels as rk
-    import delcheck.repair as rep
 
     pts = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [0.5, -1e-300]])
     assert K.incircle_nb(*pts[[0, 1, 2, 3]].reshape(-1)) == K.UNDECIDED
@@ -1501,17 +1494,17 @@ def test_check_flips_leaves_undecided_predicates_to_verify():
         pts, T.reshape(-1), H, ref[0].reshape(-1), ref[1], np.zeros(4, np.uint8), np.empty(2, np.uint8)
     )
     assert (status, boundary) == (rk.CHECK_UNSURE, 4)
-    keys = rep._boundary_keys(T, H, 4)
-    assert rep._check_flips(pts, T, H, ref, keys) is None
+    keys = selfcheck.boundary_keys(T, H, 4)
+    assert selfcheck.check_flips(pts, T, H, ref, keys) is None
     # the same edge between two unchanged rows with a reused sign: no predicate runs
     status, _, _ = rk.check_flipped(
         pts, T.reshape(-1), H, T.reshape(-1), ref[1], np.zeros(4, np.uint8), np.empty(2, np.uint8)
     )
-    assert status == rk.CHECK_OK and rep._check_flips(pts, T, H, (T, ref[1]), keys) is not None
+    assert status == rk.CHECK_OK and selfcheck.check_flips(pts, T, H, (T, ref[1]), keys) is not None
 
 
 # --------------------------------------------------------------------------
-# the first pass in regions (_Work.split_first_pass, _rk.lawson_region)
+# the first pass in regions (Work.split_first_pass, the lawson_region kernel)
 
 
 def _validated(pts, tris):
@@ -1525,9 +1518,9 @@ def _validated(pts, tris):
 
 
 def _flips(pts, tris, H, signs, regions=None, limit=-1):
-    from delcheck.repair import _Work
+    from delcheck._repair.work import Work
 
-    w = _Work(pts, tris.copy(), H.copy(), len(tris), adopt=True)
+    w = Work(pts, tris.copy(), H.copy(), len(tris), adopt=True)
     w.push_failing(signs)
     w.start_tracking()
     if regions is not None:
@@ -1567,7 +1560,7 @@ def test_first_pass_in_regions_gives_the_serial_result(case):
 def test_regions_are_independent():
     """Each part reads and writes only its own slots: running them in either order gives the same arrays."""
     from delcheck import _repair_kernels as rk
-    from delcheck.repair import _Work
+    from delcheck._repair.work import Work
 
     pts, tris = meshgen.random_delaunay(2000, 5)
     bad = flipped(pts, tris, 300, 5)
@@ -1575,7 +1568,7 @@ def test_regions_are_independent():
     m = len(T0)
     results = []
     for order in ([0, 1], [1, 0]):
-        w = _Work(pts, T0.copy(), H0.copy(), m, adopt=True)
+        w = Work(pts, T0.copy(), H0.copy(), m, adopt=True)
         deferred = np.full(3 * m, -1, dtype=np.int64)
         outs = []
         for k in order:
@@ -1622,48 +1615,6 @@ def test_regions_respect_the_flip_limit():
     assert tri_set(w.T[: 3 * w.m].reshape(-1, 3)) == tri_set(meshgen.scipy_delaunay(pts))
 
 
-def test_warm_up_loads_what_a_large_flips_only_repair_calls():
-    """The preload's repair kernels have the real calls' types: the repair itself adds no specialization.
-
-    With repair's kernels taken from numba (as without the extension); in a fresh
-    interpreter, so that no earlier test has loaded the real calls' code already.
-    """
-    import subprocess
-    import textwrap
-
-    script = textwrap.dedent("""
-        import sys
-        sys.path.insert(0, sys.argv[1])
-        from numba.core.dispatcher import Dispatcher
-        import meshgen
-        import delcheck.engine as dispatch
-        import delcheck.repair as rep
-        from delcheck import _repair_kernels as rk
-
-        rep.engine_core = lambda: None  # repair's kernels from numba (the check stays compiled)
-        rep.warm_up()
-        kernels = {name: k for name, k in vars(rk).items() if isinstance(k, Dispatcher)}
-        loaded = {name: set(k.signatures) for name, k in kernels.items()}
-        used = ["edge_flags", "lawson_region", "seed_deferred", "lawson", "flip_stats", "check_flipped"]
-        assert all(loaded[name] for name in used), [n for n in used if not loaded[n]]
-        dispatch.COMPILED_MIN_TRIANGLES = 0
-        rep.FAR_MIN_TRIANGLES = 0
-        rep._Speculation.available = staticmethod(lambda: True)
-        seen = []
-        real = rep._check_flips
-        rep._check_flips = lambda *a: seen.append(real(*a)) or seen[-1]
-        pts, tris = meshgen.random_delaunay(400, 12)
-        r = rep.repair(pts, meshgen.perturbed(pts, tris, 50, 12))
-        assert seen and seen[0] is not None and r.flips > 0
-        added = [n for n in used if set(kernels[n].signatures) != loaded[n]]
-        assert not added, added
-        print("ok")
-    """)
-    here = str(Path(__file__).parent)
-    done = subprocess.run([sys.executable, "-c", script, here], capture_output=True, text=True, timeout=600)
-    assert done.returncode == 0 and done.stdout.strip() == "ok", done.stderr[-2000:]
-
-
 def test_large_flips_only_repair_on_the_compiled_engine_needs_no_numba():
     """Every kernel of that path is in delcheck._core: numba is never imported (in a fresh interpreter)."""
     pytest.importorskip("delcheck._core")
@@ -1675,16 +1626,17 @@ def test_large_flips_only_repair_on_the_compiled_engine_needs_no_numba():
         sys.path.insert(0, sys.argv[1])
         import meshgen
         import delcheck.engine as dispatch
-        import delcheck.repair as rep
+        import delcheck
+        from delcheck._repair import cpu, selfcheck
 
         dispatch.COMPILED_MIN_TRIANGLES = 0
-        rep.FAR_MIN_TRIANGLES = 0
-        rep._Speculation.available = staticmethod(lambda: False)
+        dispatch.REPAIR_LARGE_TRIANGLES = 0
+        cpu.second_core_idle = lambda: False
         seen = []
-        real = rep._check_flips
-        rep._check_flips = lambda *a: seen.append(real(*a)) or seen[-1]
+        real = selfcheck.check_flips
+        selfcheck.check_flips = lambda *a: seen.append(real(*a)) or seen[-1]
         pts, tris = meshgen.random_delaunay(400, 12)
-        r = rep.repair(pts, meshgen.perturbed(pts, tris, 50, 12))
+        r = delcheck.repair(pts, meshgen.perturbed(pts, tris, 50, 12))
         assert seen and seen[0] is not None and r.flips > 0
         assert "numba" not in sys.modules
         print("ok")

@@ -20,10 +20,10 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from delcheck import repair_file
 from delcheck.cli import main
 from delcheck.errors import InternalError
 from delcheck.io import read_mesh, write_mesh
-from delcheck.repair import repair_file
 
 FUZZ = Path(__file__).resolve().parent / "fixtures" / "fuzz"
 GMSH_REPRODUCERS = [
@@ -83,7 +83,7 @@ def test_gmsh41_with_physical_groups_keeps_its_tags(tmp_path, out_name):
     assert set(read_mesh(src).triangle_data) == {"gmsh:physical", "gmsh:geometrical"}
     out = tmp_path / out_name
     summary = repair_file(src, out, output_format="gmsh22" if "22" in out_name else None)
-    assert summary["flips"] > 0 and summary["delaunay"]
+    assert summary.result.flips > 0 and summary.delaunay
     back = read_mesh(out)
     # every triangle, new ones included, on the input's physical group and entity (not -1)
     assert back.triangle_data["gmsh:physical"].tolist() == [5] * len(back.triangles)

@@ -22,9 +22,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.spatial import Delaunay
 
-from delcheck import verify
+from delcheck import repair, verify
 from delcheck.cli import main
-from delcheck.repair import repair
 
 
 def coordinate_groups(pts) -> dict[tuple[float, float], list[int]]:

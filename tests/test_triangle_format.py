@@ -20,7 +20,7 @@ import pytest
 import triangle
 from click.testing import CliRunner
 
-from delcheck.check import verify_file
+from delcheck import verify_file
 from delcheck.cli import main
 from delcheck.errors import ReadError, WriteError
 from delcheck.formats import triangle as triangle_format
@@ -408,7 +408,7 @@ def test_repair_writes_triangle_files_keeping_markers(tmp_path):
 
 
 def test_line_sources_follow_split_segments():
-    from delcheck.repair import _line_sources
+    from delcheck.files import line_sources as _line_sources
 
     lines_in = np.array([[0, 1], [1, 2], [5, 0]])
     # [0, 1] split at 7 and 8 (inserted points), [1, 2] kept, [5, 0] split at 9

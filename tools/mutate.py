@@ -340,9 +340,9 @@ MUTATIONS: tuple[Mutation, ...] = (
         "repair --constrained writes no line cells",
         (
             Edit(
-                "repair.py",
-                '        lines = result.lines if mode == "constrained" else data.lines',
-                "        lines = None",
+                "files.py",
+                "        lines=result.lines if constrained else data.lines,",
+                "        lines=None,",
             ),
         ),
         (T + "test_constrained.py::test_repair_constrained_writes_the_line_cells_back",),
@@ -381,13 +381,13 @@ MUTATIONS: tuple[Mutation, ...] = (
     Mutation(
         "cell-data-float-fill",
         "new triangles get -1, not NaN, in float cell data",
-        (Edit("repair.py", "            fill = np.nan\n", "            fill = -1\n"),),
+        (Edit("files.py", "            fill = np.nan\n", "            fill = -1\n"),),
         (T + "test_cli_repair.py::test_new_triangles_get_nan_and_zero_cell_data",),
     ),
     Mutation(
         "cell-data-unsigned-fill",
         "new triangles get 1, not 0, in unsigned cell data",
-        (Edit("repair.py", "            fill = 0\n", "            fill = 1\n"),),
+        (Edit("files.py", "            fill = 0\n", "            fill = 1\n"),),
         (T + "test_cli_repair.py::test_new_triangles_get_nan_and_zero_cell_data",),
     ),
     # --- repair, files and signals ----------------------------------------------
@@ -396,10 +396,10 @@ MUTATIONS: tuple[Mutation, ...] = (
         "repair's exact self-check reports on the result but never refuses it",
         (
             Edit(
-                "repair.py",
-                '    from .check import verify\n\n    if hull_keys is not None and result.mode == "delaunay":',
-                "    from .check import verify\n\n"
-                "    result.check = verify(result.points, result.triangles, result.lines if len(result.lines) else None,\n"
+                "_repair/selfcheck.py",
+                '    """\n    if hull_keys is not None and result.mode == "delaunay":',
+                '    """\n'
+                "    result.check = check.verify(result.points, result.triangles, result.lines if len(result.lines) else None,\n"
                 "                          mode=result.mode, merge_duplicates=merge_duplicates)\n"
                 "    return\n"
                 '    if hull_keys is not None and result.mode == "delaunay":',

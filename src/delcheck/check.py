@@ -26,7 +26,7 @@ from .report import Report
 from .star import _angle_at, angle_excess_deg, edge_test
 from .validity import validate
 
-__all__ = ["verify", "verify_file", "load_mesh", "Report", "MODES"]
+__all__ = ["verify", "Report", "MODES"]
 
 MODES = ("delaunay", "constrained", "conforming")
 
@@ -344,64 +344,6 @@ def verify(
     return report
 
 
-def verify_file(
-    path,
-    *,
-    mode: str = "delaunay",
-    merge_duplicates: bool = False,
-    tolerance_deg: float | None = None,
-    file_format: str | None = None,
-    conforming: bool = False,
-    quality: dict | None = None,
-) -> Report:
-    """Read a mesh file and :func:`verify` it.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        Any format meshio reads. 3D points with varying z are a height field,
-        checked in their xy projection.
-    mode, merge_duplicates, tolerance_deg, conforming
-        As for :func:`verify`.
-    file_format : str, optional
-        A meshio format name, instead of guessing from the extension.
-    quality : dict, optional
-        Keyword arguments of :func:`delcheck.quality.assess` (the gates,
-        possibly none): the report of a valid mesh then has its ``quality``.
-
-    Returns
-    -------
-    Report
-
-    Raises
-    ------
-    delcheck.errors.ReadError
-        When the file cannot be read as a mesh.
-    """
-    from .io import project_to_plane, read_mesh
-
-    data = read_mesh(path, file_format=file_format)
-    projection = project_to_plane(data.points)
-    report = verify(
-        projection.xy,
-        data.triangles,
-        data.lines,
-        mode=mode,
-        merge_duplicates=merge_duplicates,
-        tolerance_deg=tolerance_deg,
-        projection=projection.kind,
-        file=str(path),
-        conforming=conforming,
-    )
-    if data.ignored_cells:
-        report.findings.insert(0, ignored_cells_finding(data.ignored_cells))
-    if quality is not None and report.valid:
-        from .quality import assess
-
-        report.quality = assess(projection.xy, data.triangles, **quality)
-    return report
-
-
 def ignored_cells_finding(counts: dict[str, int]) -> Finding:
     """The warning that cells other than triangles and lines were left out, by kind and count."""
     kinds = ", ".join(f"{count} {kind}" for kind, count in sorted(counts.items()))
@@ -411,21 +353,3 @@ def ignored_cells_finding(counts: dict[str, int]) -> Finding:
         f"cells other than triangles and lines were ignored: {kinds}",
         count=sum(counts.values()),
     )
-
-
-def load_mesh(path, *, merge_duplicates: bool = False, file_format: str | None = None):
-    """Read a mesh file and validate it, for commands that need the mesh itself.
-
-    Returns
-    -------
-    mesh : Mesh or None
-        The counter-clockwise triangulation in the xy plane; None when invalid.
-    findings : list of Finding
-        The validity findings (the errors, when ``mesh`` is None).
-    """
-    from .io import project_to_plane, read_mesh
-    from .validity import validate
-
-    data = read_mesh(path, file_format=file_format)
-    validation = validate(project_to_plane(data.points).xy, data.triangles, merge_duplicates=merge_duplicates)
-    return (validation.mesh if validation.valid else None), validation.findings

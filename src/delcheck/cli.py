@@ -359,7 +359,7 @@ def verify(
     Defaults come from [tool.delcheck] in pyproject.toml or from delcheck.toml
     (see docs/ci.md); flags override them.
     """
-    from .check import verify_file
+    from .files import verify_file
     from .report import render_json, render_text
 
     if method == "paper" and (
@@ -573,7 +573,7 @@ def star(
     Exit codes as for verify: 0 when every edge of the star is Delaunay,
     1 when one is not (with --method paper: when the paper's method flags one).
     """
-    from .check import load_mesh
+    from .files import load_mesh
     from .star import inspect_star
 
     readings = _paper_readings(method, paper_radius, paper_step2, paper_hull)
@@ -809,10 +809,10 @@ def repair(
     _preload_kernels([input_file], repair=True)
 
     def job():
-        from .repair import repair_file
+        from .files import repair_file
 
         with _progress(f"repairing {input_file}"), _readable(input_file, input_format, repair=True) as readable:
-            summary = repair_file(
+            return repair_file(
                 readable,
                 None if dry_run else output_file,
                 mode="constrained" if constrained else "delaunay",
@@ -820,17 +820,14 @@ def repair(
                 merge_duplicates=merge_duplicates,
                 input_format=input_format,
                 output_format=mesh_format,
+                name=str(input_file),
             )
-        summary["file"] = str(input_file)
-        return summary
 
     summary, code, _ = _run(input_file, debug, job)
     if summary is None:
         sys.exit(code)
-    summary["output"] = None if dry_run else str(output_file)
-    summary["dry_run"] = dry_run
     if output_format == "json":
-        click.echo(json.dumps(summary))
+        click.echo(json.dumps(summary.to_dict()))
     else:
         from .report import render_repair
 

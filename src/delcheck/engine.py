@@ -15,12 +15,12 @@ The environment is read here, and only here:
   from :data:`THREADS_MIN_TRIANGLES` triangles when the process may run on
   two cores or more, else 1); ``0`` means one,
   and no second thread anywhere (repair's included: see
-  :meth:`delcheck.repair._Speculation.available`).
+  :func:`delcheck._repair.cpu.second_core_idle`).
 
 The variables are read at every call, so a test may set them for one call.
 Repair's kernels are in the extension too; on the numpy engine repair still
 takes them from :mod:`delcheck._repair_kernels` (numba), which has no numpy
-twin yet (see ``delcheck.repair._COMPILED_KERNELS``).
+twin yet (see :func:`delcheck._repair.kernels.kernels`).
 """
 
 from __future__ import annotations
@@ -43,6 +43,12 @@ COMPILED_MIN_TRIANGLES = 0
 # and joining a second thread per step cost more than it saved (measured: 1k
 # and 10k triangles took about 5 and 10 times longer with two threads).
 THREADS_MIN_TRIANGLES = 100_000
+
+# Repair takes its large-mesh paths from this many triangles: the far-from-Delaunay
+# test (a sample, possibly a rebuild in a second thread), the flips' first pass in two
+# regions, and the self-check in a second thread beside the write. Smaller meshes flip
+# fast anyway.
+REPAIR_LARGE_TRIANGLES = 200_000
 
 _core: ModuleType | None = None
 _core_missing = False
@@ -131,9 +137,7 @@ def preload(readers: tuple[str, ...] = (), repair: bool = False) -> None:
 
 def _load_repair_kernels() -> None:
     try:
-        from . import repair as _repair
-
-        _repair.warm_up()
+        from . import _repair_kernels  # noqa: F401 - loads numba and its cached kernels
     except Exception:  # noqa: BLE001 - numba missing or broken: the first real call reports it
         pass
 

@@ -731,7 +731,7 @@ def plot_file(
     star_vertex : int, optional
         As for :func:`plot`.
     repaired : bool
-        Add a second panel with :func:`delcheck.repair.repair` of the mesh
+        Add a second panel with :func:`delcheck.repair` of the mesh
         (in the HTML report: a layer with the edges new in the repair).
     zoom, window, edge, aggregate
         As for :func:`plot`; not for HTML, whose view is the reader's to move.
@@ -830,7 +830,7 @@ def plot_file(
     repaired_triangles = None
     if repaired:
         try:
-            from .repair import repair
+            from ._repair import repair
         except ImportError as exc:
             raise UsageError(f"the repair is not available: {exc}") from exc
         repaired_triangles = repair(xy, data.triangles, merge_duplicates=merge_duplicates).triangles

@@ -8,10 +8,13 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from .engine import engine as _engine
 from .findings import ERROR, Finding
+
+if TYPE_CHECKING:
+    from .files import RepairReport
 
 __all__ = ["Report", "render_json", "render_text", "render_star", "render_paper_star", "exit_code_of"]
 
@@ -354,25 +357,26 @@ def render_paper_star(info: dict, console) -> None:
     console.print(table)
 
 
-def render_repair(summary: dict, console) -> None:
-    """Print what ``delcheck repair`` did (the summary of :func:`delcheck.repair.repair_file`)."""
+def render_repair(summary: RepairReport, console) -> None:
+    """Print what ``delcheck repair`` did (the report of :func:`delcheck.repair_file`)."""
     from rich.text import Text
 
-    target = "nothing written (dry run)" if summary.get("dry_run") else f"wrote {summary['output']}"
-    verdict = Text("DELAUNAY", style="bold green") if summary["delaunay"] else Text("NOT DELAUNAY", style="bold red")
-    console.print(Text.assemble((summary["file"], "bold"), ": repaired, output is ", verdict, f"; {target}"))
-    if summary.get("rebuilt"):
-        console.print(f"  rebuilt from the points alone: {summary.get('rebuild_reason')}")
-    for label, key in (
-        ("flips", "flips"),
-        ("points inserted", "inserted_points"),
-        ("triangles added", "triangles_added"),
-        ("edges changed", "edges_changed"),
-        ("triangles unchanged", "unchanged_triangles"),
+    result = summary.result
+    target = "nothing written (dry run)" if summary.dry_run else f"wrote {summary.output}"
+    verdict = Text("DELAUNAY", style="bold green") if summary.delaunay else Text("NOT DELAUNAY", style="bold red")
+    console.print(Text.assemble((summary.file, "bold"), ": repaired, output is ", verdict, f"; {target}"))
+    if result.rebuilt:
+        console.print(f"  rebuilt from the points alone: {result.rebuild_reason}")
+    for label, value in (
+        ("flips", result.flips),
+        ("points inserted", result.inserted_points),
+        ("triangles added", result.triangles_added),
+        ("edges changed", result.edges_changed),
+        ("triangles unchanged", int(result.unchanged.sum())),
     ):
-        console.print(f"  {label}: {summary[key]}")
-    console.print(f"  time: {summary['seconds']:.3f} s (engine: {summary.get('engine', 'numpy')})")
-    for f in summary.get("findings", []):
+        console.print(f"  {label}: {value}")
+    console.print(f"  time: {result.seconds:.3f} s (engine: {result.engine})")
+    for f in summary.findings:
         console.print(
             Text.assemble(
                 "  ", (f["severity"], _SEVERITY_STYLE.get(f["severity"], "")), f" [{f['code']}] {f['message']}"
