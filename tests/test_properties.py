@@ -444,7 +444,7 @@ def test_terrain_file_repair_keeps_every_coordinate(tmp_path_factory, n, seed, f
     assert np.array_equal(bits(back.points), bits(read_mesh(src).points))  # x, y and z, in order
     assert_exact_delaunay(back.points[:, :2], back.triangles)
     again = repair_file(out, d / f"again.{fmt}")
-    assert again["flips"] == 0
+    assert again.result.flips == 0
     assert np.array_equal(read_mesh(d / f"again.{fmt}").triangles, back.triangles)
 
 

@@ -8,13 +8,10 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from .engine import engine as _engine
 from .findings import ERROR, Finding
-
-if TYPE_CHECKING:
-    from .files import RepairReport
 
 __all__ = ["Report", "render_json", "render_text", "render_star", "render_paper_star", "exit_code_of"]
 
@@ -357,8 +354,9 @@ def render_paper_star(info: dict, console) -> None:
     console.print(table)
 
 
-def render_repair(summary: RepairReport, console) -> None:
-    """Print what ``delcheck repair`` did (the report of :func:`delcheck.repair_file`)."""
+def render_repair(summary, console) -> None:
+    """Print what ``delcheck repair`` did: ``summary`` is the :class:`delcheck.RepairReport` of
+    :func:`delcheck.repair_file` (not imported here: the results layer is below the files layer)."""
     from rich.text import Text
 
     result = summary.result
