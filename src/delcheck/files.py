@@ -15,8 +15,8 @@ from typing import Any
 
 import numpy as np
 
+from . import check
 from ._repair.result import RepairResult
-from .check import ignored_cells_finding, verify
 from .errors import WriteError
 from .io import StagedWrite, project_to_plane, read_mesh, write_mesh
 from .report import Report
@@ -60,7 +60,7 @@ def verify_file(
     """
     data = read_mesh(path, file_format=file_format)
     projection = project_to_plane(data.points)
-    report = verify(
+    report = check.verify(
         projection.xy,
         data.triangles,
         data.lines,
@@ -72,7 +72,7 @@ def verify_file(
         conforming=conforming,
     )
     if data.ignored_cells:
-        report.findings.insert(0, ignored_cells_finding(data.ignored_cells))
+        report.findings.insert(0, check.ignored_cells_finding(data.ignored_cells))
     if quality is not None and report.valid:
         from .quality import assess
 
@@ -365,15 +365,15 @@ def repair_file(
     finally:
         for handle in staged:
             handle.discard()
-    check = result.check
-    assert check is not None
+    checked = result.check
+    assert checked is not None
     # repair_arrays raised InternalError had the result not passed; in constrained mode
     # unused points outside the domain are allowed (they cannot be inserted).
     delaunay = bool(
-        check.valid
-        and not check.non_delaunay_edges
-        and not check.missing_constraints
-        and (mode == "constrained" or check.delaunay)
+        checked.valid
+        and not checked.non_delaunay_edges
+        and not checked.missing_constraints
+        and (mode == "constrained" or checked.delaunay)
     )
     return RepairReport(
         file=str(path) if name is None else name,
