@@ -113,6 +113,50 @@ def test_refuses_to_overwrite_the_input_without_in_place(tmp_path):
     assert oracle.is_delaunay(pts, meshio.read(src).cells_dict["triangle"])
 
 
+def test_json_is_the_report_of_repair_file_field_for_field(tmp_path):
+    """``--format json`` is :meth:`RepairReport.to_dict`: the same fields, in the same order, as the library's."""
+    from delcheck import repair_file
+
+    pts, tris = meshgen.random_delaunay(60, seed=4)
+    src = meshgen.write(tmp_path / "in.ply", pts, meshgen.perturbed(pts, tris, 6, seed=4), "ply")
+    code, stdout, _ = run("repair", "--format", "json", src, tmp_path / "cli.ply")
+    doc = json.loads(stdout)
+    assert code == 0 and list(doc) == [
+        "file",
+        "points",
+        "input_triangles",
+        "projection",
+        "mode",
+        "triangles",
+        "flips",
+        "inserted_points",
+        "triangles_added",
+        "edges_changed",
+        "unchanged_triangles",
+        "unused_points",
+        "rebuilt",
+        "rebuild_reason",
+        "seconds",
+        "engine",
+        "delaunay",
+        "findings",
+        "output",
+        "dry_run",
+    ]
+    report = repair_file(src, tmp_path / "lib.ply")
+    lib = json.loads(json.dumps(report.to_dict()))
+    assert list(lib) == list(doc)
+    assert {k: v for k, v in lib.items() if k not in ("seconds", "output")} == {
+        k: v for k, v in doc.items() if k not in ("seconds", "output")
+    }
+    assert (doc["output"], lib["output"], doc["file"]) == (
+        str(tmp_path / "cli.ply"),
+        str(tmp_path / "lib.ply"),
+        str(src),
+    )
+    assert report.result.flips == doc["flips"] > 0 and not report.dry_run
+
+
 def test_dry_run_writes_nothing(tmp_path):
     pts, tris = meshgen.random_delaunay(50, seed=2)
     src = meshgen.write(tmp_path / "m.obj", pts, meshgen.perturbed(pts, tris, 5, seed=2), "obj")
