@@ -1,8 +1,8 @@
 """Repair's kernels, and the typed results of the ones that return tuples.
 
 Every kernel repair calls is in :mod:`delcheck._core` on the compiled engine,
-and in :mod:`delcheck._repair_kernels` (plain Python, statement for statement
-the same: tests/test_core_repair.py compares them array for array) otherwise.
+and in :mod:`delcheck._repair_kernels` otherwise, statement for statement the
+same (tests/test_core_repair.py compares them array for array).
 :func:`kernels` picks one at each call, so the engine can change between calls.
 """
 
