@@ -16,6 +16,7 @@ import threading
 
 import numpy as np
 
+from ..mesh import next_halfedge, prev_halfedge
 from ..predicates import incircle
 from .kernels import RawBuild, finish, kernels, rebuild_raw
 
@@ -49,9 +50,9 @@ def sample_failing(points: np.ndarray, triangles: np.ndarray, halfedges: np.ndar
     if not len(e):
         return 0.0
     flat = triangles.reshape(-1)
-    a, b = flat[e], flat[np.where(e % 3 == 2, e - 2, e + 1)]
-    c = flat[np.where(e % 3 == 0, e + 2, e - 1)]  # the third vertex of e's triangle
-    d = flat[np.where(tw % 3 == 0, tw + 2, tw - 1)]  # the third vertex of the twin's
+    a, b = flat[e], flat[next_halfedge(e)]
+    c = flat[prev_halfedge(e)]  # the third vertex of e's triangle
+    d = flat[prev_halfedge(tw)]  # the third vertex of the twin's
     failing = incircle(points[a], points[b], points[c], points[d]) > 0
     return float(np.count_nonzero(failing)) / len(e)
 
