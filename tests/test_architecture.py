@@ -20,19 +20,14 @@ import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "src" / "delcheck"
 
-# repair.py is being split into a private package, and numba's kernels removed,
-# by other changes (issue 13); until they land, their cycles and upward imports
-# are left to them. Drop this at the merge.
-REPAIR_IN_PROGRESS = ("delcheck.repair", "delcheck._repair", "delcheck._kernels")
-
 # The layers of docs/architecture.md, bottom up; a module name, or a package and everything in it.
 LAYERS = (
     ("leaves", ("errors", "findings", "mesh", "meshdata")),
-    ("kernels and the engine policy", ("_core", "_fastcheck", "engine", "_kernels", "_repair_kernels")),
+    ("kernels and the engine policy", ("_core", "_fastcheck", "engine")),
     ("predicates", ("predicates", "quality")),
     ("input and output", ("io", "formats")),
     ("results", ("report", "reporters", "config")),
-    ("algorithms", ("validity", "adapters", "_star", "check", "paper", "repair", "_repair", "files")),
+    ("algorithms", ("validity", "adapters", "_star", "check", "paper", "_repair", "_repair_kernels", "files")),
     ("pictures", ("plot", "plot_aggregate", "html_report")),
     ("for other test suites", ("testing", "strategies")),
     ("command line and the package's face", ("cli", "__main__", "")),
@@ -143,13 +138,7 @@ def test_the_graph_sees_function_level_and_relative_imports():
 
 
 def test_no_import_cycles():
-    graph = import_graph()
-    outside_repair = {
-        name: {t for t in targets if not t.startswith(REPAIR_IN_PROGRESS)}
-        for name, targets in graph.items()
-        if not name.startswith(REPAIR_IN_PROGRESS)
-    }
-    assert cycles(outside_repair) == []
+    assert cycles(import_graph()) == []
 
 
 def layer_of(module: str) -> int | None:
@@ -170,9 +159,7 @@ def test_imports_go_down_the_layers():
         f"{name} ({LAYERS[layer_of(name)][0]}) imports {target} ({LAYERS[layer_of(target)][0]})"
         for name, targets in import_graph(runtime_only=True).items()
         for target in sorted(targets)
-        if not name.startswith(REPAIR_IN_PROGRESS)
-        and not target.startswith(REPAIR_IN_PROGRESS)
-        and (layer_of(target) or 0) > (layer_of(name) or 0)
+        if (layer_of(target) or 0) > (layer_of(name) or 0)
     ]
     assert upward == []
 

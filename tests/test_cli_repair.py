@@ -113,6 +113,50 @@ def test_refuses_to_overwrite_the_input_without_in_place(tmp_path):
     assert oracle.is_delaunay(pts, meshio.read(src).cells_dict["triangle"])
 
 
+def test_json_is_the_report_of_repair_file_field_for_field(tmp_path):
+    """``--format json`` is :meth:`RepairReport.to_dict`: the same fields, in the same order, as the library's."""
+    from delcheck import repair_file
+
+    pts, tris = meshgen.random_delaunay(60, seed=4)
+    src = meshgen.write(tmp_path / "in.ply", pts, meshgen.perturbed(pts, tris, 6, seed=4), "ply")
+    code, stdout, _ = run("repair", "--format", "json", src, tmp_path / "cli.ply")
+    doc = json.loads(stdout)
+    assert code == 0 and list(doc) == [
+        "file",
+        "points",
+        "input_triangles",
+        "projection",
+        "mode",
+        "triangles",
+        "flips",
+        "inserted_points",
+        "triangles_added",
+        "edges_changed",
+        "unchanged_triangles",
+        "unused_points",
+        "rebuilt",
+        "rebuild_reason",
+        "seconds",
+        "engine",
+        "delaunay",
+        "findings",
+        "output",
+        "dry_run",
+    ]
+    report = repair_file(src, tmp_path / "lib.ply")
+    lib = json.loads(json.dumps(report.to_dict()))
+    assert list(lib) == list(doc)
+    assert {k: v for k, v in lib.items() if k not in ("seconds", "output")} == {
+        k: v for k, v in doc.items() if k not in ("seconds", "output")
+    }
+    assert (doc["output"], lib["output"], doc["file"]) == (
+        str(tmp_path / "cli.ply"),
+        str(tmp_path / "lib.ply"),
+        str(src),
+    )
+    assert report.result.flips == doc["flips"] > 0 and not report.dry_run
+
+
 def test_dry_run_writes_nothing(tmp_path):
     pts, tris = meshgen.random_delaunay(50, seed=2)
     src = meshgen.write(tmp_path / "m.obj", pts, meshgen.perturbed(pts, tris, 5, seed=2), "obj")
@@ -140,15 +184,15 @@ def test_failed_self_check_exits_4_and_writes_nothing(tmp_path, monkeypatch, thr
     import dataclasses
 
     import delcheck.engine as dispatch
-    import delcheck.repair as rep
+    from delcheck._repair import driver
 
     pts, tris = meshgen.random_delaunay(200, seed=12)
     src = meshgen.write(tmp_path / "in.ply", pts, meshgen.perturbed(pts, tris, 30, seed=12), "ply")
     broken = meshgen.perturbed(pts, tris, 1, seed=5)  # Delaunay but for one edge
-    real = rep._repair_in_place
-    monkeypatch.setattr(rep, "_repair_in_place", lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
+    real = driver.repair_in_place
+    monkeypatch.setattr(driver, "repair_in_place", lambda *a, **k: dataclasses.replace(real(*a, **k), triangles=broken))
     monkeypatch.setattr(dispatch, "COMPILED_MIN_TRIANGLES", 0)  # the large meshes' check
-    monkeypatch.setattr(rep, "FAR_MIN_TRIANGLES", 0)
+    monkeypatch.setattr(dispatch, "REPAIR_LARGE_TRIANGLES", 0)
     monkeypatch.setenv("DELCHECK_THREADS", threads)
     code, stdout, stderr = run("repair", src, tmp_path / "out.ply")
     assert code == 4 and stdout == "" and "not Delaunay" in stderr

@@ -361,7 +361,7 @@ def verify(
     Defaults come from [tool.delcheck] in pyproject.toml or from delcheck.toml
     (see docs/ci.md); flags override them.
     """
-    from .check import verify_file
+    from .files import verify_file
     from .report import render_json, render_text
 
     if method == "paper" and (
@@ -548,7 +548,7 @@ def star(
     1 when one is not (with --method paper: when the paper's method flags one).
     """
     from ._star import inspect_star
-    from .check import load_mesh
+    from .files import load_mesh
 
     readings = _paper_readings(method, paper_radius, paper_step2, paper_hull)
 
@@ -786,10 +786,10 @@ def repair(
         raise click.UsageError(f"OUT is IN ({output_file}): refusing to overwrite the input without --in-place")
 
     def job():
-        from .repair import repair_file
+        from .files import repair_file
 
         with _progress(f"repairing {input_file}"), _readable(input_file, input_format) as readable:
-            summary = repair_file(
+            return repair_file(
                 readable,
                 None if dry_run else output_file,
                 mode="constrained" if constrained else "delaunay",
@@ -797,17 +797,14 @@ def repair(
                 merge_duplicates=merge_duplicates,
                 input_format=input_format,
                 output_format=mesh_format,
+                name=str(input_file),
             )
-        summary["file"] = str(input_file)
-        return summary
 
     summary, code, _ = _run(input_file, debug, job)
     if summary is None:
         sys.exit(code)
-    summary["output"] = None if dry_run else str(output_file)
-    summary["dry_run"] = dry_run
     if output_format == "json":
-        click.echo(json.dumps(summary))
+        click.echo(json.dumps(summary.to_dict()))
     else:
         from .report import render_repair
 

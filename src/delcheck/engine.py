@@ -15,12 +15,12 @@ The environment is read here, and only here:
   from :data:`THREADS_MIN_TRIANGLES` triangles when the process may run on
   two cores or more, else 1); ``0`` means one,
   and no second thread anywhere (repair's included: see
-  :meth:`delcheck.repair._Speculation.available`).
+  :func:`delcheck._repair.cpu.second_core_idle`).
 
 The variables are read at every call, so a change takes effect at the next one.
 Repair's kernels are in the extension too; on the numpy engine repair takes
 their Python twins from :mod:`delcheck._repair_kernels` (see
-``delcheck.repair._COMPILED_KERNELS``).
+delcheck._repair.kernels.kernels).
 """
 
 from __future__ import annotations
@@ -58,6 +58,12 @@ COMPILED_PLY_WALK_MIN_FACES = 100_000
 # blocks of this many, so its memory stays bounded whatever the mesh
 # (delcheck.validity).
 SEGMENT_PAIRS_PER_BLOCK = 2_000_000
+
+# Repair takes its large-mesh paths from this many triangles: the far-from-Delaunay
+# test (a sample, possibly a rebuild in a second thread), the flips' first pass in two
+# regions, and the self-check in a second thread beside the write. Smaller meshes flip
+# fast anyway.
+REPAIR_LARGE_TRIANGLES = 200_000
 
 _core: ModuleType | None = None
 _core_missing = False

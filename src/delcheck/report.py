@@ -353,25 +353,27 @@ def render_paper_star(info: dict, console) -> None:
     console.print(table)
 
 
-def render_repair(summary: dict, console) -> None:
-    """Print what ``delcheck repair`` did (the summary of :func:`delcheck.repair.repair_file`)."""
+def render_repair(summary, console) -> None:
+    """Print what ``delcheck repair`` did: ``summary`` is the :class:`delcheck.RepairReport` of
+    :func:`delcheck.repair_file` (not imported here: the results layer is below the files layer)."""
     from rich.text import Text
 
-    target = "nothing written (dry run)" if summary.get("dry_run") else f"wrote {summary['output']}"
-    verdict = Text("DELAUNAY", style="bold green") if summary["delaunay"] else Text("NOT DELAUNAY", style="bold red")
-    console.print(Text.assemble((summary["file"], "bold"), ": repaired, output is ", verdict, f"; {target}"))
-    if summary.get("rebuilt"):
-        console.print(f"  rebuilt from the points alone: {summary.get('rebuild_reason')}")
-    for label, key in (
-        ("flips", "flips"),
-        ("points inserted", "inserted_points"),
-        ("triangles added", "triangles_added"),
-        ("edges changed", "edges_changed"),
-        ("triangles unchanged", "unchanged_triangles"),
+    result = summary.result
+    target = "nothing written (dry run)" if summary.dry_run else f"wrote {summary.output}"
+    verdict = Text("DELAUNAY", style="bold green") if summary.delaunay else Text("NOT DELAUNAY", style="bold red")
+    console.print(Text.assemble((summary.file, "bold"), ": repaired, output is ", verdict, f"; {target}"))
+    if result.rebuilt:
+        console.print(f"  rebuilt from the points alone: {result.rebuild_reason}")
+    for label, value in (
+        ("flips", result.flips),
+        ("points inserted", result.inserted_points),
+        ("triangles added", result.triangles_added),
+        ("edges changed", result.edges_changed),
+        ("triangles unchanged", int(result.unchanged.sum())),
     ):
-        console.print(f"  {label}: {summary[key]}")
-    console.print(f"  time: {summary['seconds']:.3f} s (engine: {summary.get('engine', 'numpy')})")
-    for f in summary.get("findings", []):
+        console.print(f"  {label}: {value}")
+    console.print(f"  time: {result.seconds:.3f} s (engine: {result.engine})")
+    for f in summary.findings:
         console.print(
             Text.assemble(
                 "  ", (f["severity"], _SEVERITY_STYLE.get(f["severity"], "")), f" [{f['code']}] {f['message']}"
