@@ -877,10 +877,13 @@ def entry() -> None:
     """
     import signal
 
+    from .engine import single_threaded_blas
+
     def terminate(signum, frame):
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, terminate)
+    single_threaded_blas()
     _skip_blas_probe()
     try:
         try:

@@ -18,6 +18,8 @@ The environment is read here, and only here:
   :meth:`delcheck.repair._Speculation.available`).
 
 The variables are read at every call, so a test may set them for one call.
+The command line also sets ``OPENBLAS_NUM_THREADS=1`` for its own process
+when it is unset (:func:`single_threaded_blas`).
 Repair's kernels are in the extension too; on the numpy engine repair still
 takes them from :mod:`delcheck._repair_kernels` (numba), which has no numpy
 twin yet (see ``delcheck.repair._COMPILED_KERNELS``).
@@ -29,7 +31,16 @@ import os
 import threading
 from types import ModuleType
 
-__all__ = ["engine", "core", "fast_kernels", "threads", "threads_setting", "engine_versions", "COMPILED_MIN_TRIANGLES"]
+__all__ = [
+    "engine",
+    "core",
+    "fast_kernels",
+    "threads",
+    "threads_setting",
+    "single_threaded_blas",
+    "engine_versions",
+    "COMPILED_MIN_TRIANGLES",
+]
 
 ENGINES = ("compiled", "numpy")
 
@@ -103,6 +114,18 @@ def threads(n_triangles: int | None = None) -> int:
     except (AttributeError, OSError):  # not Linux
         cores = os.cpu_count() or 1
     return 2 if cores >= 2 else 1
+
+
+def single_threaded_blas() -> None:
+    """Run OpenBLAS, which numpy loads, in one thread in this process, unless the environment says otherwise.
+
+    OpenBLAS starts its threads when numpy is imported, and each spins for a
+    while before it sleeps: process time spent in every run, which no kernel
+    of delcheck earns back (its one BLAS call is the numpy engine's hull
+    projection, points by 16 directions). It must run before numpy is
+    imported; only the command line calls it, as it owns its process.
+    """
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
 # ---------------------------------------------------------------------------
