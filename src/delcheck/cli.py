@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-import traceback
 from contextlib import contextmanager
 
 import click
@@ -49,6 +48,8 @@ def _run(path, debug: bool, job):
         if _caused_by_interrupt(exc):
             raise KeyboardInterrupt from exc
         if debug:
+            import traceback
+
             traceback.print_exc(file=sys.stderr)
         return None, EXIT_INTERNAL, _error_line(path, f"internal error: {type(exc).__name__}: {exc}")
 

@@ -38,10 +38,7 @@ import builtins
 import contextlib
 import io
 import os
-import secrets
-import shutil
 import sys
-import tempfile
 import threading
 import warnings
 from collections.abc import Iterator, Mapping
@@ -662,6 +659,9 @@ def stdin_file(stream: BinaryIO, file_format: str) -> Iterator[Path]:
     if extension is None:
         registered = [ext for ext, fmts in _meshio().extension_to_filetypes.items() if file_format in fmts]
         extension = registered[0] if registered else ""
+    import shutil  # here and in the writers, not at the top: reading a file needs none of them
+    import tempfile
+
     directory = Path(tempfile.mkdtemp(prefix="delcheck-stdin-"))
     try:
         path = directory / ("stdin" + extension)
@@ -705,6 +705,8 @@ def _write_format(path: Path, file_format: str | None) -> str:
 
 def _create_temp(directory: Path, name: str, suffix: str) -> Path:
     """Create an empty, new file next to the target (mode 0666 minus umask)."""
+    import secrets
+
     for _ in range(100):
         tmp = directory / f".{name}.{secrets.token_hex(4)}.tmp{suffix}"
         try:
@@ -995,6 +997,8 @@ def _write_triangle(
             raise WriteError(f"{path.name} is a directory")
     directory, stem = target.parent, triangle.companion(target, "").name
     temps: dict[str, Path] = {}
+    import secrets
+
     try:
         try:
             for _ in range(100):  # one random stem for all, so the temporary .ele names its .node

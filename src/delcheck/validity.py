@@ -569,7 +569,7 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = F
     seg = np.stack([tris[boundary], tris[next_halfedge(boundary)]], axis=1)
     successor = _boundary_successor(halfedges, boundary)
     labels = _cycle_labels(successor)
-    loops = np.unique(labels)
+    loops = np.flatnonzero(labels == np.arange(len(labels)))  # each loop's smallest index, increasing
 
     if len(loops) == 1:
         a, b, c = seg[:, 0], seg[:, 1], seg[successor, 1]

@@ -42,7 +42,6 @@ from __future__ import annotations
 import contextlib
 import mmap
 import os
-import tempfile
 import warnings
 from collections.abc import Iterator
 from pathlib import Path
@@ -368,6 +367,8 @@ def readable(path: str | os.PathLike[str]) -> Iterator[Path]:
     if copy is None:
         yield p
         return
+    import tempfile  # here, not at the top: reading a mesh needs it only for this copy
+
     fd, name = tempfile.mkstemp(suffix=".msh", prefix="delcheck-gmsh-")
     try:
         with os.fdopen(fd, "wb") as out:
