@@ -104,9 +104,10 @@ def _console():
         colored = sys.stdout.isatty() and not os.environ.get("NO_COLOR")
     else:
         colored = choice == "always"
+    # emoji=False: a report holds no emoji codes, so rich need not load its table of them
     if colored:
-        return Console(highlight=False, soft_wrap=True, force_terminal=True, no_color=False)
-    return Console(highlight=False, soft_wrap=True, color_system=None)
+        return Console(highlight=False, soft_wrap=True, emoji=False, force_terminal=True, no_color=False)
+    return Console(highlight=False, soft_wrap=True, emoji=False, color_system=None)
 
 
 def _print_version(ctx, param, value):

@@ -149,7 +149,6 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
     quiet : int
         1: only the verdict line; 2: nothing at all for a report with exit code 0.
     """
-    from rich.table import Table
     from rich.text import Text
 
     if quiet >= 2 and report.exit_code == EXIT_DELAUNAY:
@@ -207,12 +206,10 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
             Text.assemble("  ", (f"{f.severity}", _SEVERITY_STYLE.get(f.severity, "")), f" [{f.code}] {f.message}")
         )
     if report.non_delaunay_edges:
-        table = Table(
-            title="Non-Delaunay edges (flagged by the paper's method)" if paper else "Non-Delaunay edges",
-            title_justify="left",
+        table = _table(
+            ("edge", "opposite", "angle excess (deg)", "location (x, y)"),
+            "Non-Delaunay edges (flagged by the paper's method)" if paper else "Non-Delaunay edges",
         )
-        for column in ("edge", "opposite", "angle excess (deg)", "location (x, y)"):
-            table.add_column(column, justify="right")
         for row in report.non_delaunay_edges[:max_rows]:
             x, y = row["location"]
             table.add_row(
@@ -226,9 +223,7 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
         if rest > 0:
             console.print(f"  ... and {rest} more (use --format json for all, or --max-rows)")
     if report.non_gabriel_boundary_edges:
-        table = Table(title="Non-Gabriel boundary edges", title_justify="left")
-        for column in ("edge", "opposite", "angle at opposite (deg)"):
-            table.add_column(column, justify="right")
+        table = _table(("edge", "opposite", "angle at opposite (deg)"), "Non-Gabriel boundary edges")
         for row in report.non_gabriel_boundary_edges[:max_rows]:
             table.add_row(f"{row['edge'][0]}-{row['edge'][1]}", str(row["opposite"]), f"{row['angle_deg']:.6g}")
         console.print(table)
@@ -237,6 +232,19 @@ def render_text(report: Report, console, *, max_rows: int = 20, quiet: int = 0) 
             console.print(f"  ... and {rest} more (use --format json for all, or --max-rows)")
     if report.quality is not None:
         _render_quality(report.quality, console)
+
+
+def _table(columns, title: str | None = None):
+    """A rich table of right-aligned ``columns``, its title on the left.
+
+    rich.table is imported here, so a report without a table never loads it.
+    """
+    from rich.table import Table
+
+    table = Table(title=title, title_justify="left")
+    for column in columns:
+        table.add_column(column, justify="right")
+    return table
 
 
 def quality_gate_text(quality) -> str:
@@ -250,7 +258,6 @@ def quality_gate_text(quality) -> str:
 
 
 def _render_quality(quality, console) -> None:
-    from rich.table import Table
     from rich.text import Text
 
     console.print(
@@ -272,9 +279,10 @@ def _render_quality(quality, console) -> None:
             "  quality gate (", gates, "): ", ("failed", "bold red"), f" by {quality.failing_count} triangles"
         )
     )
-    table = Table(title="Worst triangles below the gate", title_justify="left")
-    for column in ("triangle", "vertices", "min angle (deg)", "radius-edge ratio", "location (x, y)"):
-        table.add_column(column, justify="right")
+    table = _table(
+        ("triangle", "vertices", "min angle (deg)", "radius-edge ratio", "location (x, y)"),
+        "Worst triangles below the gate",
+    )
     for row in quality.failing:
         x, y = row["location"]
         table.add_row(
@@ -292,13 +300,9 @@ def _render_quality(quality, console) -> None:
 
 def render_star(info: dict, console) -> None:
     """Print one vertex's star (from :func:`delcheck.star.inspect_star`) as a table."""
-    from rich.table import Table
-
     kind = "interior" if info["closed"] else "boundary"
     console.print(f"vertex {info['vertex']} ({kind}), link counter-clockwise: " + " ".join(map(str, info["link"])))
-    table = Table()
-    for column in ("edge", "verdict", "opposite", "angle excess (deg)"):
-        table.add_column(column, justify="right")
+    table = _table(("edge", "verdict", "opposite", "angle excess (deg)"))
     for e in info["edges"]:
         if e["boundary"]:
             verdict = "boundary"
@@ -314,7 +318,6 @@ def render_star(info: dict, console) -> None:
 def render_paper_star(info: dict, console) -> None:
     """Print one vertex's run of the paper's method (from :func:`delcheck.paper.inspect_paper_star`)
     beside the exact verdict on each edge of its star."""
-    from rich.table import Table
 
     def ids(values):
         return " ".join(map(str, values)) if values else "none"
@@ -335,9 +338,7 @@ def render_paper_star(info: dict, console) -> None:
         f"S_t (returned, counter-clockwise): {ids(info['star'])}",
     ):
         console.print("  " + line)
-    table = Table()
-    for column in ("edge", "exact verdict", "paper, at this vertex", "paper, at the other end", "paper verdict"):
-        table.add_column(column, justify="right")
+    table = _table(("edge", "exact verdict", "paper, at this vertex", "paper, at the other end", "paper verdict"))
     for e in info["edges"]:
         if e["boundary"]:
             exact = "boundary"
