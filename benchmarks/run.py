@@ -2,6 +2,7 @@
 
     python benchmarks/run.py [--points 1e6] [--repeat 3] [--cases NAME ...]
                              [--points10m] [--out BENCHMARKS.md]
+    python benchmarks/run.py --cases small verify-10m   # only the rows named
 
 Generates the inputs once into benchmarks/.cache/ (fixed seeds, see
 cases.py), then times every workload as a separate process, from start to
@@ -13,7 +14,9 @@ a new empty directory; the C extension needs no cache, and the bytecode is
 written beforehand as pip writes it). Reports the median wall
 time of --repeat runs, the ratio delcheck/peer and whether the goal is met;
 peak RSS and process time (user+sys) come from os.wait4's rusage of each
-child. See benchmarks/README.md.
+child. The process-time rows run at least CPU_REPEAT times (they take a
+fraction of a second each, and process time on a shared machine is noisy).
+See benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -49,8 +52,13 @@ ALL_CASES = [
     "memory",
     "verify-10m",
     "startup",
+    "help",
+    "small",
     "plot-png",
 ]
+# "startup" is the two process-time rows, "help" and "small" (`delcheck verify` of 1000 vertices)
+STARTUP_ROWS = ("help", "small")
+CPU_REPEAT = 15
 
 
 # ------------------------------------------------------------------ running one process
@@ -149,6 +157,8 @@ def _fail_reason(r: Run) -> str:
 
 def measure(w: Workload, repeat: int, timeout: float) -> None:
     sides = [s for s in (w.delcheck, w.peer) if s is not None]
+    if w.cpu_goal is not None:
+        repeat = max(repeat, CPU_REPEAT)
 
     def clean(s=None):
         """Remove the output of side s (of both when None) before it runs."""
@@ -484,9 +494,10 @@ The peers (`benchmarks/peer.py`) load the same arrays from `.npy` files:
   and of `delcheck verify` on a 1000-vertex binary PLY; the peer column is
   Triangle's rCQ check on the same 1000 points, for scale.
 
-Times are wall-clock seconds, the median of {repeat} run(s), delcheck and its peer alternating,
-after one untimed warm-up run of each command (which also fills numba's
-on-disk JIT cache, so compile time is not measured there). The cold rows are
+Times are wall-clock seconds, the median of {repeat} run(s) (of {cpu_repeat} for the
+process-time rows), delcheck and its peer alternating, after one untimed
+warm-up run of each command (which also fills numba's on-disk JIT cache, so
+compile time is not measured there). The cold rows are
 one run each of delcheck, made before that warm-up as the first run after a
 fresh install: numba's on-disk cache empty (`NUMBA_CACHE_DIR` pointed at a
 new empty directory), bytecode already written as `pip install` writes it,
@@ -501,7 +512,7 @@ unexpected exit code (verify of a Delaunay mesh must exit 0, repair must exit
 def report(workloads, args, help_imports, gen_seconds) -> str:
     command = "python benchmarks/run.py " + shlex.join(args.argv)
     parts = [
-        INTRO.format(command=command.strip(), repeat=args.repeat),
+        INTRO.format(command=command.strip(), repeat=args.repeat, cpu_repeat=max(args.repeat, CPU_REPEAT)),
         "## Results\n",
         table(["workload", "delcheck (s)", "peer (s)", "ratio", "goal", "met?"], summary_rows(workloads, help_imports)),
         "",
@@ -575,9 +586,9 @@ def main(argv=None) -> int:
         nargs="+",
         default=None,
         metavar="NAME",
-        help=f"workloads to run, of: {', '.join(ALL_CASES)} (default: all; verify-10m needs --points10m)",
+        help=f"workloads to run, of: {', '.join(ALL_CASES)}; startup is help and small (default: all but verify-10m)",
     )
-    ap.add_argument("--points10m", action="store_true", help="also run the 10M-point verify workload")
+    ap.add_argument("--points10m", action="store_true", help="also run the 10M-point verify workload (verify-10m)")
     ap.add_argument("--out", type=Path, default=None, help="also write the report to this markdown file")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache", help="where the inputs are generated")
     ap.add_argument("--timeout", type=float, default=900, help="seconds before one run is killed")
@@ -590,10 +601,11 @@ def main(argv=None) -> int:
         ap.error(f"unknown case(s): {', '.join(sorted(unknown))}")
     if args.cases is None and not args.points10m:
         cases.remove("verify-10m")
-    if "verify-10m" in cases and not args.points10m:
-        ap.error("verify-10m needs --points10m")
     if args.points10m and "verify-10m" not in cases:
         cases.append("verify-10m")
+    if "startup" in cases:
+        cases += STARTUP_ROWS
+    cases = list(dict.fromkeys(cases))
 
     _compile_bytecode()
     # generation runs in its own process: the harness stays small (no numpy), because a child's
@@ -603,7 +615,7 @@ def main(argv=None) -> int:
     cache = args.cache.resolve()
     need_random = {"verify-ply", "verify-obj", "repair-flipped", "repair-sweep", "memory", "plot-png"} & set(cases)
     rnd = cache / f"random_{n}" if need_random else None
-    fixed = cache / "fixed" if {"verify-grid", "startup"} & set(cases) else None
+    fixed = cache / "fixed" if {"verify-grid", "small"} & set(cases) else None
     big = cache / "random_10000000" if "verify-10m" in cases else None
     gen = [sys.executable, str(HERE / "cases.py"), "--cache", str(cache)]
     generated = any(not (d / "meta.json").exists() for d in (rnd, fixed, big) if d is not None)
@@ -682,7 +694,7 @@ def main(argv=None) -> int:
                 "`delcheck verify` binary PLY (10M)",
                 verify(big, "delaunay"),
                 peer_verify(big, "delaunay"),
-                goal=1.0,
+                goal=0.25,
                 mem_goal_mb=6000,
             )
         )
@@ -698,24 +710,25 @@ def main(argv=None) -> int:
                 output=None,
             )
         )
-    if "startup" in cases:
+    if "help" in cases:
         workloads.append(
             Workload("help", "`delcheck --help` (process time)", Side(DELCHECK + ["--help"]), None, cpu_goal=0.5)
         )
+    if "small" in cases:
         workloads.append(
             Workload(
                 "small",
                 "`delcheck verify` 1k vertices (process time)",
                 verify(fixed, "small"),
                 peer_verify(fixed, "small"),
-                cpu_goal=0.5,
+                cpu_goal=0.25,
             )
         )
 
     for w in workloads:
         print(f"== {w.name}", flush=True)
         measure(w, args.repeat, args.timeout)
-    help_imports = imports_of_help(args.timeout) if "startup" in cases else None
+    help_imports = imports_of_help(args.timeout) if "help" in cases else None
     args.rss_floor = run_once([sys.executable, "-c", "pass"], args.timeout).rss_mb
 
     if "memory" in cases:

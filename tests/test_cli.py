@@ -1,8 +1,10 @@
 """The CLI contract: exit codes, JSON fields, stdout/stderr discipline."""
 
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import meshgen
 import numpy as np
@@ -196,6 +198,62 @@ def test_version_and_help_as_a_process():
     for command in ([], ["verify"]):
         out = subprocess.run([sys.executable, "-m", "delcheck", *command, "--help"], capture_output=True, text=True)
         assert out.returncode == 0 and "Usage" in out.stdout
+
+
+# What `delcheck verify` of a small clean mesh must not load: each is imported only where it is needed
+# (rich for text output, rich.table for a report with a table, rich's emoji names never, numpy.ma by
+# np.unique, secrets/shutil/tempfile for writing and standard input, traceback for --debug, meshio for
+# formats delcheck does not read itself).
+NOT_FOR_A_CLEAN_VERIFY = {"numpy.ma", "secrets", "shutil", "tempfile", "traceback", "meshio", "numba", "scipy"}
+
+
+def imported_by_cli(args, cwd):
+    """The exit code of ``python -m delcheck ARGS`` and every module it imported (``-X importtime``)."""
+    import delcheck
+
+    home = str(Path(delcheck.__file__).resolve().parent.parent)  # the child runs the delcheck imported here
+    env = {**os.environ, "PYTHONPATH": home + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    done = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "delcheck", *map(str, args)],
+        cwd=cwd,
+        env=env,
+        capture_output=True,
+        text=True,
+    )
+    lines = [line for line in done.stderr.splitlines() if line.startswith("import time:") and "|" in line]
+    return done.returncode, {line.rsplit("|", 1)[1].strip() for line in lines}
+
+
+@pytest.mark.parametrize(
+    "output, loaded, not_loaded",
+    [
+        ("json", {"numpy", "click"}, NOT_FOR_A_CLEAN_VERIFY | {"rich", "rich.console"}),
+        ("text", {"numpy", "click", "rich.console"}, NOT_FOR_A_CLEAN_VERIFY | {"rich.table", "rich._emoji_codes"}),
+    ],
+)
+def test_verify_of_a_clean_mesh_imports_only_what_it_needs(tmp_path, output, loaded, not_loaded):
+    pts, tris = meshgen.random_delaunay(200, seed=3)
+    path = meshgen.write(tmp_path / "small.ply", pts, tris, "ply_binary")
+    code, modules = imported_by_cli(["verify", "--format", output, path], cwd=tmp_path)
+    assert code == 0
+    assert loaded <= modules  # the import log is read at all
+    assert not modules & not_loaded, sorted(modules & not_loaded)
+
+
+def test_text_report_with_a_table_loads_rich_table(flipped_file, tmp_path):
+    code, modules = imported_by_cli(["verify", flipped_file[0]], cwd=tmp_path)
+    assert code == 1 and "rich.table" in modules and "rich._emoji_codes" not in modules
+
+
+def test_the_command_line_runs_openblas_in_one_thread_unless_told(monkeypatch):
+    from delcheck.engine import single_threaded_blas
+
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    single_threaded_blas()
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "1"
+    monkeypatch.setenv("OPENBLAS_NUM_THREADS", "4")
+    single_threaded_blas()
+    assert os.environ["OPENBLAS_NUM_THREADS"] == "4"
 
 
 def test_star_command_matches_the_oracle(flipped_file):
