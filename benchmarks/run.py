@@ -370,7 +370,7 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
         dw, pw = d.median(), (p.median() if p else None)
         ratio = dw / pw if dw is not None and pw else None
         ok = ratio is not None and ratio <= w.goal
-        goal = f"≤ {w.goal:.1f}×"
+        goal = f"≤ {_ratio(w.goal)}×"
         if w.mem_goal_mb is not None:
             goal += f", ≤ {w.mem_goal_mb / 1000:.0f} GB"
             if d.peak() is not None:
@@ -388,11 +388,16 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
                     _s(cw),
                     _s(pw),
                     "—" if cold_ratio is None else f"{cold_ratio:.2f}×",
-                    f"≤ {w.cold_goal:.1f}×",
+                    f"≤ {_ratio(w.cold_goal)}×",
                     _met(cold_ok, d, cold_flags),
                 ]
             )
     return rows
+
+
+def _ratio(goal: float) -> str:
+    """A goal ratio as the issue writes it: 1.0, 1.5, 0.25."""
+    return f"{goal:.1f}" if round(goal, 1) == goal else f"{goal:.2f}"
 
 
 def _met(ok: bool, d: Side, flags: list[str]) -> str:
