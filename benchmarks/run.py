@@ -2,6 +2,7 @@
 
     python benchmarks/run.py [--points 1e6] [--repeat 3] [--cases NAME ...]
                              [--points10m] [--out BENCHMARKS.md]
+    python benchmarks/run.py --cases small verify-10m   # only the rows named
 
 Generates the inputs once into benchmarks/.cache/ (fixed seeds, see
 cases.py), then times every workload as a separate process, from start to
@@ -12,7 +13,9 @@ time: the C extension is built at install, and the bytecode is written
 beforehand as pip writes it). Reports the median wall
 time of --repeat runs, the ratio delcheck/peer and whether the goal is met;
 peak RSS and process time (user+sys) come from os.wait4's rusage of each
-child. See benchmarks/README.md.
+child. The process-time rows run at least CPU_REPEAT times (they take a
+fraction of a second each, and process time on a shared machine is noisy).
+See benchmarks/README.md.
 """
 
 from __future__ import annotations
@@ -48,8 +51,13 @@ ALL_CASES = [
     "memory",
     "verify-10m",
     "startup",
+    "help",
+    "small",
     "plot-png",
 ]
+# "startup" is the two process-time rows, "help" and "small" (`delcheck verify` of 1000 vertices)
+STARTUP_ROWS = ("help", "small")
+CPU_REPEAT = 15
 
 
 # ------------------------------------------------------------------ running one process
@@ -148,6 +156,8 @@ def _fail_reason(r: Run) -> str:
 
 def measure(w: Workload, repeat: int, timeout: float) -> None:
     sides = [s for s in (w.delcheck, w.peer) if s is not None]
+    if w.cpu_goal is not None:
+        repeat = max(repeat, CPU_REPEAT)
 
     def clean(s=None):
         """Remove the output of side s (of both when None) before it runs."""
@@ -357,7 +367,7 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
         dw, pw = d.median(), (p.median() if p else None)
         ratio = dw / pw if dw is not None and pw else None
         ok = ratio is not None and ratio <= w.goal
-        goal = f"≤ {w.goal:.1f}×"
+        goal = f"≤ {_ratio(w.goal)}×"
         if w.mem_goal_mb is not None:
             goal += f", ≤ {w.mem_goal_mb / 1000:.0f} GB"
             if d.peak() is not None:
@@ -375,11 +385,16 @@ def summary_rows(workloads: list[Workload], help_imports) -> list[list[str]]:
                     _s(cw),
                     _s(pw),
                     "—" if cold_ratio is None else f"{cold_ratio:.2f}×",
-                    f"≤ {w.cold_goal:.1f}×",
+                    f"≤ {_ratio(w.cold_goal)}×",
                     _met(cold_ok, d, cold_flags),
                 ]
             )
     return rows
+
+
+def _ratio(goal: float) -> str:
+    """A goal ratio as the issue writes it: 1.0, 1.5, 0.25."""
+    return f"{goal:.1f}" if round(goal, 1) == goal else f"{goal:.2f}"
 
 
 def _met(ok: bool, d: Side, flags: list[str]) -> str:
@@ -481,7 +496,8 @@ The peers (`benchmarks/peer.py`) load the same arrays from `.npy` files:
   and of `delcheck verify` on a 1000-vertex binary PLY; the peer column is
   Triangle's rCQ check on the same 1000 points, for scale.
 
-Times are wall-clock seconds, the median of {repeat} run(s), delcheck and its peer alternating,
+Times are wall-clock seconds, the median of {repeat} run(s) (of {cpu_repeat} for the
+process-time rows), delcheck and its peer alternating,
 after one untimed warm-up run of each command. The cold rows are one run
 each of delcheck, made before that warm-up as the first run after a fresh
 install: bytecode already written as `pip install` writes it, the C
@@ -496,7 +512,7 @@ unexpected exit code (verify of a Delaunay mesh must exit 0, repair must exit
 def report(workloads, args, help_imports, gen_seconds) -> str:
     command = "python benchmarks/run.py " + shlex.join(args.argv)
     parts = [
-        INTRO.format(command=command.strip(), repeat=args.repeat),
+        INTRO.format(command=command.strip(), repeat=args.repeat, cpu_repeat=max(args.repeat, CPU_REPEAT)),
         "## Results\n",
         table(["workload", "delcheck (s)", "peer (s)", "ratio", "goal", "met?"], summary_rows(workloads, help_imports)),
         "",
@@ -569,9 +585,9 @@ def main(argv=None) -> int:
         nargs="+",
         default=None,
         metavar="NAME",
-        help=f"workloads to run, of: {', '.join(ALL_CASES)} (default: all; verify-10m needs --points10m)",
+        help=f"workloads to run, of: {', '.join(ALL_CASES)}; startup is help and small (default: all but verify-10m)",
     )
-    ap.add_argument("--points10m", action="store_true", help="also run the 10M-point verify workload")
+    ap.add_argument("--points10m", action="store_true", help="also run the 10M-point verify workload (verify-10m)")
     ap.add_argument("--out", type=Path, default=None, help="also write the report to this markdown file")
     ap.add_argument("--cache", type=Path, default=HERE / ".cache", help="where the inputs are generated")
     ap.add_argument("--timeout", type=float, default=900, help="seconds before one run is killed")
@@ -584,10 +600,11 @@ def main(argv=None) -> int:
         ap.error(f"unknown case(s): {', '.join(sorted(unknown))}")
     if args.cases is None and not args.points10m:
         cases.remove("verify-10m")
-    if "verify-10m" in cases and not args.points10m:
-        ap.error("verify-10m needs --points10m")
     if args.points10m and "verify-10m" not in cases:
         cases.append("verify-10m")
+    if "startup" in cases:
+        cases += STARTUP_ROWS
+    cases = list(dict.fromkeys(cases))
 
     _compile_bytecode()
     # generation runs in its own process: the harness stays small (no numpy), because a child's
@@ -597,7 +614,7 @@ def main(argv=None) -> int:
     cache = args.cache.resolve()
     need_random = {"verify-ply", "verify-obj", "repair-flipped", "repair-sweep", "memory", "plot-png"} & set(cases)
     rnd = cache / f"random_{n}" if need_random else None
-    fixed = cache / "fixed" if {"verify-grid", "startup"} & set(cases) else None
+    fixed = cache / "fixed" if {"verify-grid", "small"} & set(cases) else None
     big = cache / "random_10000000" if "verify-10m" in cases else None
     gen = [sys.executable, str(HERE / "cases.py"), "--cache", str(cache)]
     generated = any(not (d / "meta.json").exists() for d in (rnd, fixed, big) if d is not None)
@@ -676,7 +693,7 @@ def main(argv=None) -> int:
                 "`delcheck verify` binary PLY (10M)",
                 verify(big, "delaunay"),
                 peer_verify(big, "delaunay"),
-                goal=1.0,
+                goal=0.25,
                 mem_goal_mb=6000,
             )
         )
@@ -692,24 +709,25 @@ def main(argv=None) -> int:
                 output=None,
             )
         )
-    if "startup" in cases:
+    if "help" in cases:
         workloads.append(
             Workload("help", "`delcheck --help` (process time)", Side(DELCHECK + ["--help"]), None, cpu_goal=0.5)
         )
+    if "small" in cases:
         workloads.append(
             Workload(
                 "small",
                 "`delcheck verify` 1k vertices (process time)",
                 verify(fixed, "small"),
                 peer_verify(fixed, "small"),
-                cpu_goal=0.5,
+                cpu_goal=0.25,
             )
         )
 
     for w in workloads:
         print(f"== {w.name}", flush=True)
         measure(w, args.repeat, args.timeout)
-    help_imports = imports_of_help(args.timeout) if "startup" in cases else None
+    help_imports = imports_of_help(args.timeout) if "help" in cases else None
     args.rss_floor = run_once([sys.executable, "-c", "pass"], args.timeout).rss_mb
 
     if "memory" in cases:

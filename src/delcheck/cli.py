@@ -17,7 +17,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-import traceback
 from contextlib import contextmanager
 
 import click
@@ -48,6 +47,8 @@ def _run(path, debug: bool, job):
         if _caused_by_interrupt(exc):
             raise KeyboardInterrupt from exc
         if debug:
+            import traceback
+
             traceback.print_exc(file=sys.stderr)
         return None, EXIT_INTERNAL, _error_line(path, f"internal error: {type(exc).__name__}: {exc}")
 
@@ -103,9 +104,10 @@ def _console():
         colored = sys.stdout.isatty() and not os.environ.get("NO_COLOR")
     else:
         colored = choice == "always"
+    # emoji=False: a report holds no emoji codes, so rich need not load its table of them
     if colored:
-        return Console(highlight=False, soft_wrap=True, force_terminal=True, no_color=False)
-    return Console(highlight=False, soft_wrap=True, color_system=None)
+        return Console(highlight=False, soft_wrap=True, emoji=False, force_terminal=True, no_color=False)
+    return Console(highlight=False, soft_wrap=True, emoji=False, color_system=None)
 
 
 def _print_version(ctx, param, value):
@@ -835,10 +837,13 @@ def entry() -> None:
     """
     import signal
 
+    from .engine import single_threaded_blas
+
     def terminate(signum, frame):
         raise KeyboardInterrupt
 
     signal.signal(signal.SIGTERM, terminate)
+    single_threaded_blas()
     try:
         try:
             main.main(prog_name="delcheck", standalone_mode=False)
