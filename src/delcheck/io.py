@@ -1001,6 +1001,8 @@ def write_atomic(out: Path, write) -> Path:
     The file gets the mode of the file it replaces, or 0644; on any failure
     nothing is left behind and :class:`~delcheck.errors.WriteError` is raised.
     """
+    import tempfile
+
     out = Path(out)
     directory = out.parent if str(out.parent) else Path(".")
     if not directory.is_dir():
