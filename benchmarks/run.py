@@ -36,6 +36,8 @@ from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
 
+import install_size  # benchmarks/install_size.py, beside this script
+
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 
@@ -54,6 +56,7 @@ ALL_CASES = [
     "help",
     "small",
     "plot-png",
+    "install-size",
 ]
 # "startup" is the two process-time rows, "help" and "small" (`delcheck verify` of 1000 vertices)
 STARTUP_ROWS = ("help", "small")
@@ -491,6 +494,9 @@ The peers (`benchmarks/peer.py`) load the same arrays from `.npy` files:
   harness checks delcheck's output with `delcheck verify` and compares its
   triangle count with Triangle's (untimed).
 * **memory row**: the peak resident set size of the `verify` binary-PLY runs.
+* **install-size row**: `benchmarks/install_size.py`: a fresh virtual
+  environment, `pip install .` without extras (the C extension built), and
+  the megabytes that added to its site-packages.
 * **start-up rows**: process time (user + sys) of `delcheck --help`, which
   must import neither numpy nor meshio (checked with `python -X importtime`),
   and of `delcheck verify` on a 1000-vertex binary PLY; the peer column is
@@ -509,12 +515,33 @@ unexpected exit code (verify of a Delaunay mesh must exit 0, repair must exit
 """
 
 
-def report(workloads, args, help_imports, gen_seconds) -> str:
+def install_size_row(size: dict | None) -> list[list[str]]:
+    """The install-size row (benchmarks/install_size.py), when it was measured."""
+    if size is None:
+        return []
+    parts = ", ".join(f"{k} {v:.1f}" for k, v in size["by_distribution_mb"].items())
+    ok = size["total_mb"] <= install_size.GOAL_MB
+    return [
+        [
+            f"install size of delcheck and its required dependencies, MB ({parts})",
+            f"{size['total_mb']:.0f} MB",
+            "—",
+            "—",
+            f"≤ {install_size.GOAL_MB} MB",
+            "yes" if ok else "**no**",
+        ]
+    ]
+
+
+def report(workloads, args, help_imports, gen_seconds, size=None) -> str:
     command = "python benchmarks/run.py " + shlex.join(args.argv)
     parts = [
         INTRO.format(command=command.strip(), repeat=args.repeat, cpu_repeat=max(args.repeat, CPU_REPEAT)),
         "## Results\n",
-        table(["workload", "delcheck (s)", "peer (s)", "ratio", "goal", "met?"], summary_rows(workloads, help_imports)),
+        table(
+            ["workload", "delcheck (s)", "peer (s)", "ratio", "goal", "met?"],
+            summary_rows(workloads, help_imports) + install_size_row(size),
+        ),
         "",
     ]
     parts += ["Exact command: `" + command.strip() + "`", ""]
@@ -643,7 +670,7 @@ def main(argv=None) -> int:
                 f"`delcheck verify` binary PLY ({label_n})",
                 verify(rnd, "delaunay"),
                 peer_verify(rnd, "delaunay"),
-                goal=1.0,
+                goal=0.5,
                 cold_goal=1.0,
             )
         )
@@ -654,12 +681,12 @@ def main(argv=None) -> int:
                 f"`delcheck verify` OBJ ({label_n})",
                 verify(rnd, "delaunay", "obj"),
                 peer_verify(rnd, "delaunay"),
-                goal=2.0,
+                goal=1.5,
             )
         )
     for key, name, label, goal in (
-        ("repair-flipped", "flipped10", "10% flipped", 1.0),
-        ("repair-sweep", "sweep", "sweep triangulation", 2.0),
+        ("repair-flipped", "flipped10", "10% flipped", 0.7),
+        ("repair-sweep", "sweep", "sweep triangulation", 1.2),
     ):
         if key in cases:
             cold = 1.0 if key == "repair-flipped" else None
@@ -683,7 +710,7 @@ def main(argv=None) -> int:
                 "`delcheck verify` 1000×1000 cocircular grid",
                 verify(fixed, "grid"),
                 peer_verify(fixed, "grid"),
-                goal=2.0,
+                goal=1.0,
             )
         )
     if "verify-10m" in cases:
@@ -737,14 +764,14 @@ def main(argv=None) -> int:
             f"peak memory of `delcheck verify` binary PLY ({label_n})",
             ply.delcheck,
             ply.peer,
-            mem_goal_mb=600,
+            mem_goal_mb=400,
         )
         idx = workloads.index(ply) + 1
         if "verify-ply" not in cases:
             workloads.remove(ply)
             idx -= 1
         workloads.insert(idx, mem)
-    # rows in the order of the brief
+    # rows in the order of the brief (goals: issue 12's targets)
     order = {
         k: i
         for i, k in enumerate(
@@ -764,7 +791,11 @@ def main(argv=None) -> int:
     }
     workloads.sort(key=lambda w: order[w.name])
 
-    text = report(workloads, args, help_imports, gen_seconds)
+    size = None
+    if "install-size" in cases:
+        print("== install-size", flush=True)
+        size = install_size.measure()
+    text = report(workloads, args, help_imports, gen_seconds, size)
     print()
     print(text)
     if args.out is not None:
