@@ -129,9 +129,21 @@ def test_threaded_steps_give_the_arrays_of_one_thread(name, pts, tris):
     assert all(np.array_equal(o, orientation[0]) for o in orientation)
 
 
-def test_default_split_is_the_engines_thread_policy():
-    assert dispatch.fast_kernels(1) is fast and fast.default_parts is dispatch.threads
-    assert fast.default_parts(dispatch.THREADS_MIN_TRIANGLES) in (1, 2) and fast.default_parts(10) == 1
+def test_the_validation_splits_by_the_engines_thread_policy(monkeypatch):
+    """The kernels run in one thread unless told; validate passes engine.threads (DELCHECK_THREADS here)."""
+    from delcheck.validity import validate
+
+    pts, tris = meshgen.random_delaunay(300, 4)
+    seen = []
+    real = fast.check_arrays
+    monkeypatch.setattr(fast, "check_arrays", lambda *a, **k: seen.append(k["parts"]) or real(*a, **k))
+    for setting, expected in (("3", 3), ("0", 1), (None, 1)):  # 300 points: below THREADS_MIN_TRIANGLES
+        if setting is None:
+            monkeypatch.delenv("DELCHECK_THREADS", raising=False)
+        else:
+            monkeypatch.setenv("DELCHECK_THREADS", setting)
+        validate(pts, tris)
+        assert seen.pop() == expected == dispatch.threads(len(tris))
 
 
 def test_plain_range_bounds():

@@ -22,16 +22,14 @@ will make a few dozen iterations ahead (a prefetch hint, no effect on results).
 Importing this module without the extension raises ImportError
 (:func:`delcheck.engine.fast_kernels` never does).
 
-How many threads a call without ``parts`` uses is the engine's policy
-(:func:`delcheck.engine.threads`), which :func:`delcheck.engine.fast_kernels`
-installs as :data:`default_parts` when it hands this module out: a kernel
-module does not import the policy module above it.
+A call runs in ``parts`` threads (one by default); how many pays is the
+engine's policy (:func:`delcheck.engine.threads`), which the callers pass
+in: a kernel module does not import the policy module above it.
 """
 
 from __future__ import annotations
 
 import threading
-from collections.abc import Callable
 
 import numpy as np
 
@@ -52,13 +50,6 @@ __all__ = [
     "PLAIN",
 ]
 
-
-def _one_part(n_triangles: int) -> int:
-    return 1
-
-
-#: Threads of a call that names no ``parts``, by number of triangles (see the module docstring).
-default_parts: Callable[[int], int] = _one_part
 
 UNDECIDED = _core.UNDECIDED
 # Flags of :func:`scan_arrays`: what the numpy passes of the validation must
@@ -226,7 +217,7 @@ def check_arrays(
     points: np.ndarray,
     triangles: np.ndarray,
     *,
-    parts: int | None = None,
+    parts: int = 1,
     incircle: bool = True,
     plain: bool | None = None,
 ):
@@ -259,7 +250,6 @@ def check_arrays(
     orientation = np.empty(len(triangles), dtype=np.int8)
     halfedges = np.empty(3 * len(triangles), dtype=np.int64)  # all written when pairing succeeds
     signs = np.empty(3 * len(triangles) if incircle else 0, dtype=np.int8)
-    parts = default_parts(len(triangles)) if parts is None else parts
     status = _check_steps(
         points, triangles, orientation, halfedges, signs, parts, orient=True, pair=True, incircle=incircle, plain=plain
     )
@@ -268,7 +258,7 @@ def check_arrays(
     return orientation, halfedges, signs if incircle else None
 
 
-def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | None = None) -> np.ndarray | None:
+def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int = 1) -> np.ndarray | None:
     """Twins of every half-edge, or None when the mesh needs the numpy path.
 
     Parameters
@@ -289,7 +279,6 @@ def pair_halfedges_fast(triangles: np.ndarray, n_points: int, *, parts: int | No
     halfedges = np.empty(triangles.size, dtype=np.int64)  # all written when pairing succeeds
     points = np.empty((int(n_points), 2))  # only its length is read
     unused = np.empty(0, dtype=np.int8)
-    parts = default_parts(len(triangles)) if parts is None else parts
     status = _check_steps(points, triangles, unused, halfedges, unused, parts, orient=False, pair=True, incircle=False)
     return halfedges if status == _STEPS_DONE else None
 
@@ -313,7 +302,7 @@ def orient_triangles_fast(points: np.ndarray, triangles: np.ndarray) -> np.ndarr
 
 
 def incircle_halfedges_fast(
-    points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, *, parts: int | None = None
+    points: np.ndarray, triangles: np.ndarray, halfedges: np.ndarray, *, parts: int = 1
 ) -> np.ndarray:
     """The in-circle sign of every interior half-edge ``e < halfedges[e]``.
 
@@ -324,7 +313,6 @@ def incircle_halfedges_fast(
         half-edges and the larger twin); may hold ``UNDECIDED``.
     """
     out = np.empty(len(halfedges), dtype=np.int8)
-    parts = default_parts(len(triangles)) if parts is None else parts
     _check_steps(
         np.ascontiguousarray(points),
         np.ascontiguousarray(triangles, dtype=np.int64),

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .adapters import as_triangulation
-from .engine import fast_kernels
+from .engine import fast_kernels, threads
 from .errors import InvalidMeshError, UsageError
 from .findings import ERROR
 from .mesh import Mesh, next_halfedge, prev_halfedge
@@ -123,7 +123,7 @@ def edge_test(mesh: Mesh, halfedges: np.ndarray | None = None, *, signs: np.ndar
     fast = fast_kernels(mesh.n_triangles) if halfedges is None else None
     if fast is not None:
         if signs is None:
-            signs = fast.incircle_halfedges_fast(pts, mesh.triangles, mesh.halfedges)
+            signs = fast.incircle_halfedges_fast(pts, mesh.triangles, mesh.halfedges, parts=threads(mesh.n_triangles))
         halfedges = np.flatnonzero(mesh.halfedges > np.arange(len(mesh.halfedges)))
         sign = signs[halfedges]
         undecided = np.flatnonzero(sign == fast.UNDECIDED)

@@ -110,7 +110,6 @@ def fast_kernels(n_triangles: int) -> ModuleType | None:
         return None
     from . import _fastcheck
 
-    _fastcheck.default_parts = threads
     return _fastcheck
 
 

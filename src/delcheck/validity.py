@@ -28,7 +28,7 @@ from fractions import Fraction
 
 import numpy as np
 
-from .engine import SEGMENT_PAIRS_PER_BLOCK, fast_kernels
+from .engine import SEGMENT_PAIRS_PER_BLOCK, fast_kernels, threads
 from .findings import ERROR, INFO, WARNING, Finding
 from .mesh import HalfedgePairing, Mesh, duplicate_groups, next_halfedge, pair_halfedges
 from .meshdata import points_array, triangles_array
@@ -339,7 +339,8 @@ def validate(
         (``halfedge_signs`` stays None), for a caller that may not need them.
     parts : int, optional
         Threads for the compiled pass (:func:`delcheck._fastcheck.check_arrays`;
-        by default, its choice). The result does not depend on it.
+        by default the engine's policy, :func:`delcheck.engine.threads`). The
+        result does not depend on it.
 
     Returns
     -------
@@ -451,6 +452,8 @@ def validate(
                 )
             )
 
+    if parts is None:
+        parts = threads(m)
     halfedges = None
     if fast is not None:
         # One compiled pass; it stops early (halfedges None) on anything to report.

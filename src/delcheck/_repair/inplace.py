@@ -97,7 +97,7 @@ def repair_in_place(
 
     def exact_signs() -> np.ndarray:
         assert fast is not None
-        return fast.incircle_halfedges_fast(points, tris, mesh.halfedges)
+        return fast.incircle_halfedges_fast(points, tris, mesh.halfedges, parts=engine.threads(len(tris)))
 
     sampled = False  # the signs are a placeholder: the far path was chosen on a sample's signs
     if signs is None and fast is not None:
