@@ -23,6 +23,7 @@ it is the hull, and no crossing test is needed.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from fractions import Fraction
 
@@ -568,6 +569,52 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = F
     boundary = np.flatnonzero(halfedges < 0)
     seg = np.stack([tris[boundary], tris[next_halfedge(boundary)]], axis=1)
     successor = _boundary_successor(halfedges, boundary)
+    return check_boundary_loops(
+        points,
+        seg,
+        successor,
+        boundary // 3,
+        lambda loop_vertices: bool(np.isin(_hull_of(points, point_ids), loop_vertices).all()),
+        all_used=all_used,
+    )
+
+
+def check_boundary_loops(
+    points: np.ndarray,
+    seg: np.ndarray,
+    successor: np.ndarray,
+    triangle_of: np.ndarray,
+    hull_on_loop: Callable[[np.ndarray], bool],
+    *,
+    all_used: bool = False,
+    ids: np.ndarray | None = None,
+) -> tuple[Finding | None, bool]:
+    """:func:`_check_boundary` from the boundary alone: its segments, their successors and their triangles.
+
+    Parameters
+    ----------
+    points : ndarray of float64, shape (p, 2)
+        Coordinates of the vertices ``seg`` names.
+    seg : ndarray of int64, shape (b, 2)
+        The boundary half-edges ``(start, end)``, in increasing half-edge id.
+    successor : ndarray of int64, shape (b,)
+        Row of the boundary half-edge that follows each one (:func:`_boundary_successor`).
+    triangle_of : ndarray of int64, shape (b,)
+        The triangle of each boundary half-edge.
+    hull_on_loop : callable
+        ``hull_on_loop(loop_vertices)``: every corner of the points' convex hull is one of
+        ``loop_vertices`` (ids as reported); called only when needed.
+    all_used : bool, default False
+        As for :func:`_check_boundary`.
+    ids : ndarray of int64, optional
+        The vertex id reported for each row of ``points`` (increasing; default: the row).
+
+    Returns
+    -------
+    overlap, is_hull
+        As for :func:`_check_boundary`.
+    """
+    named = (lambda v: v) if ids is None else (lambda v: ids[v])
     labels = _cycle_labels(successor)
     loops = np.unique(labels)
 
@@ -586,19 +633,19 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = F
         # once (the winding identity above), so each triangle's vertices lie in
         # it. When every point is one of them, the points' hull is the polygon,
         # whose corners are loop vertices: the hull test can only pass.
-        if convex and turns_up == 1 and (all_used or np.isin(_hull_of(points, point_ids), seg[:, 0]).all()):
+        if convex and turns_up == 1 and (all_used or hull_on_loop(named(seg[:, 0]))):
             return None, True
 
     touching = _segments_touching(points, seg)
     if len(touching):
-        edges = np.sort(seg[touching.reshape(-1)], axis=1)
+        edges = np.sort(named(seg[touching.reshape(-1)]), axis=1)
         return Finding.make(
             "overlapping_triangles",
             ERROR,
             f"{len(touching)} pairs of boundary edges cross or touch (the triangles overlap): "
             + _edges_text(edges[::2]),
             vertices=np.unique(edges),
-            triangles=np.unique(boundary[touching.reshape(-1)] // 3),
+            triangles=np.unique(triangle_of[touching.reshape(-1)]),
             count=len(touching),
         ), False
     # The winding number is constant along the left side of a chain of boundary
@@ -614,10 +661,10 @@ def _check_boundary(mesh: Mesh, point_ids: np.ndarray | None, all_used: bool = F
             return Finding.make(
                 "overlapping_triangles",
                 ERROR,
-                f"the triangles left of boundary edge ({int(seg[e, 0])}, {int(seg[e, 1])}) are covered "
+                f"the triangles left of boundary edge ({int(named(seg[e, 0]))}, {int(named(seg[e, 1]))}) are covered "
                 f"{w} times: the triangles overlap",
-                vertices=np.unique(seg[members]),
-                triangles=np.unique(boundary[members] // 3),
+                vertices=np.unique(named(seg[members])),
+                triangles=np.unique(triangle_of[members]),
             ), False
     return None, False
 
