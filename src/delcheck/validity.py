@@ -79,6 +79,98 @@ class Validation:
         return self.mesh is not None and not any(f.severity == ERROR for f in self.findings)
 
 
+# The findings of validate, one builder each (delcheck.distributed builds the same ones).
+
+
+def nonfinite_finding(bad: np.ndarray) -> Finding:
+    """``nonfinite_coordinates``: the vertices ``bad`` (increasing)."""
+    return Finding.make(
+        "nonfinite_coordinates", ERROR, f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad
+    )
+
+
+def no_triangles_finding() -> Finding:
+    """``no_triangles``."""
+    return Finding.make("no_triangles", ERROR, "the mesh has no triangle cells")
+
+
+def out_of_range_finding(out: np.ndarray, n: int) -> Finding:
+    """``index_out_of_range``: the triangles ``out`` (increasing) of a mesh on ``n`` vertices."""
+    return Finding.make(
+        "index_out_of_range", ERROR, f"{len(out)} triangles use vertex ids outside [0, {n})", triangles=out
+    )
+
+
+def repeated_index_finding(repeated: np.ndarray) -> Finding:
+    """``repeated_index``: the triangles ``repeated`` (increasing)."""
+    return Finding.make("repeated_index", ERROR, f"{len(repeated)} triangles repeat a vertex", triangles=repeated)
+
+
+def pinched_finding(pinched: np.ndarray) -> Finding:
+    """``duplicate_points`` (error): used vertices ``pinched`` (increasing) that share coordinates."""
+    return Finding.make(
+        "duplicate_points",
+        ERROR,
+        f"{len(pinched)} vertices used by triangles share coordinates with another used vertex "
+        "(--merge-duplicates welds them)",
+        vertices=pinched,
+    )
+
+
+def copies_finding(duplicates: np.ndarray) -> Finding:
+    """``duplicate_points`` (info): rows ``[copy, vertex]``, by copy (:attr:`Validation.duplicates`)."""
+    shown = ", ".join(f"{int(c)} repeats {int(v)}" for c, v in duplicates[:3])
+    more = f" and {len(duplicates) - 3} more" if len(duplicates) > 3 else ""
+    return Finding.make(
+        "duplicate_points",
+        INFO,
+        f"{len(duplicates)} unused vertices repeat the coordinates of another vertex, which stands for "
+        f"them (the point set is a set): {shown}{more}",
+        vertices=duplicates[:, 0],
+    )
+
+
+def zero_area_finding(flat: np.ndarray) -> Finding:
+    """``zero_area_triangles``: the triangles ``flat`` (increasing)."""
+    return Finding.make(
+        "zero_area_triangles", ERROR, f"{len(flat)} triangles have zero area (collinear vertices)", triangles=flat
+    )
+
+
+def reoriented_finding(clockwise: np.ndarray) -> Finding:
+    """``reoriented_triangles``: the triangles ``clockwise`` (increasing)."""
+    return Finding.make(
+        "reoriented_triangles",
+        WARNING,
+        f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
+        triangles=clockwise,
+    )
+
+
+def non_manifold_finding(edges: np.ndarray, triangles: np.ndarray) -> Finding:
+    """``non_manifold_edges``: ``edges`` ``(i, j)``, ``i < j``, sorted; ``triangles`` using them (increasing)."""
+    return Finding.make(
+        "non_manifold_edges",
+        ERROR,
+        f"{len(edges)} edges are used by more than two triangles: " + _edges_text(edges),
+        vertices=np.unique(edges),
+        triangles=triangles,
+        count=len(edges),
+    )
+
+
+def folded_finding(edges: np.ndarray, triangles: np.ndarray) -> Finding:
+    """``folded_edges``: as :func:`non_manifold_finding`, for edges run twice in the same direction."""
+    return Finding.make(
+        "folded_edges",
+        ERROR,
+        f"{len(edges)} edges have both their triangles on the same side (folds or overlaps): " + _edges_text(edges),
+        vertices=np.unique(edges),
+        triangles=triangles,
+        count=len(edges),
+    )
+
+
 def _edges_text(edges: np.ndarray, limit: int = 3) -> str:
     shown = ", ".join(f"({int(i)}, {int(j)})" for i, j in edges[:limit])
     return shown + (f" and {len(edges) - limit} more" if len(edges) > limit else "")
@@ -367,13 +459,9 @@ def validate(
         else np.zeros(0, dtype=np.int64)
     )
     if len(bad):
-        findings.append(
-            Finding.make(
-                "nonfinite_coordinates", ERROR, f"{len(bad)} vertices have NaN or infinite coordinates", vertices=bad
-            )
-        )
+        findings.append(nonfinite_finding(bad))
     if m == 0:
-        findings.append(Finding.make("no_triangles", ERROR, "the mesh has no triangle cells"))
+        findings.append(no_triangles_finding())
         return result
     if scan is None:
         in_range = triangles.min() >= 0 and triangles.max() < n  # two quick passes before the details
@@ -381,11 +469,7 @@ def validate(
         in_range = not scan & fast.OUT_OF_RANGE
     out = np.zeros(0, dtype=np.int64) if in_range else np.flatnonzero(((triangles < 0) | (triangles >= n)).any(axis=1))
     if len(out):
-        findings.append(
-            Finding.make(
-                "index_out_of_range", ERROR, f"{len(out)} triangles use vertex ids outside [0, {n})", triangles=out
-            )
-        )
+        findings.append(out_of_range_finding(out, n))
     if findings:
         return result
 
@@ -412,9 +496,7 @@ def validate(
     else:
         repeated = np.zeros(0, dtype=np.int64)
     if len(repeated):
-        findings.append(
-            Finding.make("repeated_index", ERROR, f"{len(repeated)} triangles repeat a vertex", triangles=repeated)
-        )
+        findings.append(repeated_index_finding(repeated))
         return result
     copies = False  # some unused vertices repeat another vertex (see _stand_ins)
     if not merge_duplicates:
@@ -425,30 +507,12 @@ def validate(
                 used[triangles.reshape(-1)] = True
             vertex_map, pinched = _stand_ins(groups, used)
             if len(pinched):
-                findings.append(
-                    Finding.make(
-                        "duplicate_points",
-                        ERROR,
-                        f"{len(pinched)} vertices used by triangles share coordinates with another used vertex "
-                        "(--merge-duplicates welds them)",
-                        vertices=pinched,
-                    )
-                )
+                findings.append(pinched_finding(pinched))
                 return result
             copy_ids = np.flatnonzero(vertex_map != np.arange(n))
             result.vertex_map, copies = vertex_map, True
             result.duplicates = np.stack([copy_ids, vertex_map[copy_ids]], axis=1)
-            shown = ", ".join(f"{int(c)} repeats {int(v)}" for c, v in result.duplicates[:3])
-            more = f" and {len(copy_ids) - 3} more" if len(copy_ids) > 3 else ""
-            findings.append(
-                Finding.make(
-                    "duplicate_points",
-                    INFO,
-                    f"{len(copy_ids)} unused vertices repeat the coordinates of another vertex, which stands for "
-                    f"them (the point set is a set): {shown}{more}",
-                    vertices=copy_ids,
-                )
-            )
+            findings.append(copies_finding(result.duplicates))
 
     halfedges = None
     if fast is not None:
@@ -464,28 +528,14 @@ def validate(
         orientation = orient2d(points[triangles[:, 0]], points[triangles[:, 1]], points[triangles[:, 2]])
     flat = np.flatnonzero(orientation == 0)
     if len(flat):
-        findings.append(
-            Finding.make(
-                "zero_area_triangles",
-                ERROR,
-                f"{len(flat)} triangles have zero area (collinear vertices)",
-                triangles=flat,
-            )
-        )
+        findings.append(zero_area_finding(flat))
         return result
     clockwise = np.flatnonzero(orientation < 0)
     if len(clockwise):
         if not (copy or remapped):  # else they are this call's own copy already
             triangles = triangles.copy()
         triangles[clockwise, 1], triangles[clockwise, 2] = triangles[clockwise, 2], triangles[clockwise, 1].copy()
-        findings.append(
-            Finding.make(
-                "reoriented_triangles",
-                WARNING,
-                f"{len(clockwise)} clockwise triangles were reoriented counter-clockwise",
-                triangles=clockwise,
-            )
-        )
+        findings.append(reoriented_finding(clockwise))
 
     if halfedges is None and fast is not None:
         halfedges = fast.pair_halfedges_fast(triangles, n, parts=parts)
@@ -495,28 +545,10 @@ def validate(
     )
     if len(pairing.non_manifold):
         findings.append(
-            Finding.make(
-                "non_manifold_edges",
-                ERROR,
-                f"{len(pairing.non_manifold)} edges are used by more than two triangles: "
-                + _edges_text(pairing.non_manifold),
-                vertices=np.unique(pairing.non_manifold),
-                triangles=_triangles_with_edges(triangles, pairing.non_manifold),
-                count=len(pairing.non_manifold),
-            )
+            non_manifold_finding(pairing.non_manifold, _triangles_with_edges(triangles, pairing.non_manifold))
         )
     if len(pairing.same_side):
-        findings.append(
-            Finding.make(
-                "folded_edges",
-                ERROR,
-                f"{len(pairing.same_side)} edges have both their triangles on the same side (folds or overlaps): "
-                + _edges_text(pairing.same_side),
-                vertices=np.unique(pairing.same_side),
-                triangles=_triangles_with_edges(triangles, pairing.same_side),
-                count=len(pairing.same_side),
-            )
-        )
+        findings.append(folded_finding(pairing.same_side, _triangles_with_edges(triangles, pairing.same_side)))
     if findings and findings[-1].severity == ERROR:
         return result
 
