@@ -1,0 +1,530 @@
+"""``verify`` on a Dask cluster: the same report as :func:`delcheck.check.verify`, from partitions.
+
+The client reads the file's header (:func:`~delcheck.distributed.readers.open_source`)
+and builds task graphs; workers read row ranges and return small results.
+The passes mirror :func:`delcheck.validity.validate`, which stops at the first
+kind of error, so each pass runs only when the ones before it found none:
+
+1. scan: non-finite coordinates, the z range (planar or height field), vertex
+   ids out of range, triangles repeating a vertex;
+2. points: a shuffle on the exact coordinate bits finds repeated points; a
+   shuffle of the vertex ids triangles use, by point range, finds the unused
+   ones;
+3. edges: each triangle partition gathers its coordinates by vertex id,
+   orients its triangles exactly and emits its half-edges keyed by undirected
+   edge; a shuffle by key pairs them (1: boundary, 2 in opposite directions:
+   an interior edge, tested with the exact in-circle predicate; 2 in the same
+   direction: a fold; more: non-manifold);
+4. the boundary half-edges (a small set for a terrain) come to the client,
+   which runs :func:`delcheck.validity.check_boundary_loops` on them; the
+   convex hull, when needed, is a tree reduction of per-partition hulls.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .. import validity
+from ..check import edge_midpoints, record_coverage
+from ..errors import UsageError
+from ..findings import ERROR, INFO, Finding
+from ..mesh import next_halfedge
+from ..predicates import incircle, orient2d
+from ..report import Report
+from ..star import _angle_at
+from .readers import MeshSource, open_source
+
+__all__ = ["verify", "POINTS_PER_PARTITION", "TRIANGLES_PER_PARTITION"]
+
+POINTS_PER_PARTITION = 2_000_000
+TRIANGLES_PER_PARTITION = 1_000_000
+
+Progress = Callable[[str, int, int], None]
+
+
+# ---------------------------------------------------------------------------
+# Worker functions: each reads its own rows; none returns more than its findings.
+
+
+def _ranges(total: int, size: int) -> list[tuple[int, int]]:
+    return [(s, min(s + size, total)) for s in range(0, total, size)] or [(0, 0)]
+
+
+def _scan_points(source: MeshSource, start: int, stop: int):
+    xy, z = source.points(start, stop)
+    bad = start + np.flatnonzero(~np.isfinite(xy).all(axis=1))
+    flat_z = None
+    if z is not None and len(z):
+        flat_z = (float(z[0]), bool(np.all(z == z[0])))
+    return bad, flat_z
+
+
+def _scan_triangles(source: MeshSource, start: int, stop: int, n: int):
+    t = source.triangles(start, stop)
+    out = start + np.flatnonzero(((t < 0) | (t >= n)).any(axis=1))
+    repeated = start + np.flatnonzero((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2]))
+    return out, repeated
+
+
+def _mix(a: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
+    """A 64-bit hash of integer keys (one or two columns), to spread them over buckets."""
+    with np.errstate(over="ignore"):
+        h = a.astype(np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+        if b is not None:
+            h ^= b.astype(np.uint64) * np.uint64(0xC2B2AE3D27D4EB4F)
+        return h ^ (h >> np.uint64(29))
+
+
+def _split(bucket: np.ndarray, k: int, *columns: np.ndarray) -> tuple:
+    order = np.argsort(bucket, kind="stable")
+    cuts = np.searchsorted(bucket[order], np.arange(1, k))
+    parts = [np.split(c[order], cuts) for c in columns]
+    return tuple(tuple(p[j] for p in parts) for j in range(k))
+
+
+def _points_by_bits(source: MeshSource, start: int, stop: int, k: int) -> tuple:
+    xy, _ = source.points(start, stop)
+    bits = (xy + 0.0).view(np.uint64)  # + 0.0: -0.0 is 0.0, as == says
+    bucket = (_mix(bits[:, 0], bits[:, 1]) % np.uint64(k)).astype(np.int64)
+    return _split(bucket, k, np.arange(start, stop, dtype=np.int64), xy)
+
+
+def _repeated_points(*pieces) -> list[np.ndarray]:
+    """Groups (ids, increasing) of points with identical coordinates, among the pieces of one bucket."""
+    ids = np.concatenate([p[0] for p in pieces])
+    xy = np.concatenate([p[1] for p in pieces]).reshape(-1, 2)
+    if len(ids) < 2:
+        return []
+    order = np.lexsort((ids, xy[:, 1], xy[:, 0]))
+    s = xy[order]
+    new = np.r_[True, (s[1:] != s[:-1]).any(axis=1)]
+    label = np.cumsum(new) - 1
+    sizes = np.bincount(label)
+    keep = sizes[label] > 1
+    groups = np.split(ids[order][keep], np.flatnonzero(np.diff(label[keep])) + 1)
+    return [g for g in groups if len(g)]
+
+
+def _used_by_range(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
+    used = np.unique(source.triangles(start, stop))
+    cuts = np.searchsorted(used, bounds[1:-1])
+    return tuple(np.split(used, cuts))
+
+
+def _unused(start: int, stop: int, *pieces) -> np.ndarray:
+    used = np.zeros(stop - start, dtype=bool)
+    for p in pieces:
+        used[p - start] = True
+    return start + np.flatnonzero(~used)
+
+
+def _halfedges(source: MeshSource, start: int, stop: int, n: int, k: int) -> tuple:
+    """Orient the triangles ``start:stop`` exactly and emit their half-edges, by bucket of undirected edge."""
+    t = source.triangles(start, stop)
+    xy = source.gather(t.reshape(-1)).reshape(-1, 3, 2)
+    orientation = orient2d(xy[:, 0], xy[:, 1], xy[:, 2])
+    zero = start + np.flatnonzero(orientation == 0)
+    cw = np.flatnonzero(orientation < 0)
+    t[cw, 1], t[cw, 2] = t[cw, 2], t[cw, 1].copy()
+    xy[cw, 1], xy[cw, 2] = xy[cw, 2], xy[cw, 1].copy()
+    he = 3 * np.arange(start, stop, dtype=np.int64)[:, None] + np.arange(3)
+    nxt, prv = [1, 2, 0], [2, 0, 1]
+    a, b, c = t, t[:, nxt], t[:, prv]
+    pa, pb, pc = xy, xy[:, nxt], xy[:, prv]
+    lo, hi = np.minimum(a, b).reshape(-1), np.maximum(a, b).reshape(-1)
+    bucket = (_mix(lo, hi) % np.uint64(k)).astype(np.int64)
+    rows = (he.reshape(-1), a.reshape(-1), b.reshape(-1), c.reshape(-1))
+    coords = (pa.reshape(-1, 2), pb.reshape(-1, 2), pc.reshape(-1, 2))
+    return (zero, start + cw), *_split(bucket, k, *rows, *coords)
+
+
+@dataclass
+class _EdgeResult:
+    interior: int
+    cocircular: int
+    failing: tuple  # (lo, hi, c, d, excess, midpoint)
+    boundary: tuple  # (he, start, end, p_start)
+    non_manifold: tuple  # (lo, hi, triangles)
+    folded: tuple
+
+
+def _angle_excess_rows(pa, pb, pc, pd) -> np.ndarray:
+    """:func:`delcheck.check._angle_excess` row by row: the same operations on the same four points."""
+
+    def excess(a, b, c, d):
+        with np.errstate(over="ignore", invalid="ignore"):
+            return np.degrees(_angle_at(c, a, b) + _angle_at(d, a, b)) - 180.0
+
+    x = excess(pa, pb, pc, pd)
+    bad = ~np.isfinite(x)
+    if bad.any():
+        x[bad] = excess(pa[bad] / 2, pb[bad] / 2, pc[bad] / 2, pd[bad] / 2)
+    return x
+
+
+def _pair_and_test(*pieces) -> _EdgeResult:
+    """One bucket of the half-edge shuffle: pair by undirected edge and test the interior edges exactly."""
+    he, a, b, c = (np.concatenate([p[i] for p in pieces]) for i in range(4))
+    pa, pb, pc = (np.concatenate([p[i] for p in pieces]).reshape(-1, 2) for i in range(4, 7))
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    order = np.lexsort((he, hi, lo))  # by edge, then by half-edge id (as mesh.pair_halfedges)
+    he, a, b, c, pa, pb, pc, lo, hi = (x[order] for x in (he, a, b, c, pa, pb, pc, lo, hi))
+    new = np.r_[True, (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])] if len(lo) else np.zeros(0, dtype=bool)
+    first = np.flatnonzero(new)
+    size = np.diff(np.r_[first, len(lo)])
+
+    one = first[size == 1]
+    two = first[size == 2]
+    e1, e2 = two, two + 1
+    opposite = a[e1] == b[e2]
+    i1, i2 = e1[opposite], e2[opposite]
+    sign = incircle(pa[i1], pb[i1], pc[i1], pc[i2])
+    f = np.flatnonzero(sign > 0)
+    f1, f2 = i1[f], i2[f]
+    failing = (
+        lo[f1],
+        hi[f1],
+        np.minimum(c[f1], c[f2]),
+        np.maximum(c[f1], c[f2]),
+        _angle_excess_rows(pa[f1], pb[f1], pc[f1], pc[f2]),
+        edge_midpoints(np.concatenate([pa[f1], pb[f1]]), np.arange(len(f1)), len(f1) + np.arange(len(f1))),
+    )
+    same = e1[~opposite]
+    folded = (lo[same], hi[same], np.r_[he[same] // 3, he[same + 1] // 3])
+    multi = first[size > 2]
+    members = np.flatnonzero(np.repeat(size > 2, size))
+    non_manifold = (lo[multi], hi[multi], he[members] // 3)
+    return _EdgeResult(
+        interior=len(i1),
+        cocircular=int(np.count_nonzero(sign == 0)),
+        failing=failing,
+        boundary=(he[one], a[one], b[one], pa[one]),
+        non_manifold=non_manifold,
+        folded=folded,
+    )
+
+
+def _triangles_at(source: MeshSource, start: int, stop: int, vertices: np.ndarray, cw: np.ndarray):
+    """Ids and counter-clockwise vertices of the triangles ``start:stop`` that use one of ``vertices``."""
+    t = source.triangles(start, stop)
+    hit = np.flatnonzero(np.isin(t, vertices).any(axis=1))
+    t = t[hit]
+    ids = start + hit
+    flip = np.isin(ids, cw)
+    t[flip, 1], t[flip, 2] = t[flip, 2], t[flip, 1].copy()
+    return ids, t
+
+
+def _hull_part(source: MeshSource, start: int, stop: int, copies: np.ndarray):
+    xy, _ = source.points(start, stop)
+    ids = np.arange(start, stop, dtype=np.int64)
+    keep = ~np.isin(ids, copies)
+    return _hull_merge((ids[keep], xy[keep]))
+
+
+def _hull_merge(*parts):
+    ids = np.concatenate([p[0] for p in parts])
+    xy = np.concatenate([p[1] for p in parts]).reshape(-1, 2)
+    corners = validity.convex_hull(xy)
+    return ids[corners], xy[corners]
+
+
+# ---------------------------------------------------------------------------
+# Client side
+
+
+def _run(client, tasks: list, progress: Progress | None, label: str) -> list:
+    """Compute delayed ``tasks`` on the cluster, reporting each completed one."""
+    from distributed import as_completed
+
+    futures = client.compute(tasks)
+    if progress is not None:
+        progress(label, 0, len(futures))
+        for done, _ in enumerate(as_completed(futures), 1):
+            progress(label, done, len(futures))
+    results = client.gather(futures)
+    del futures
+    return results
+
+
+def _sorted_ids(parts) -> np.ndarray:
+    return np.sort(np.concatenate([np.asarray(p, dtype=np.int64) for p in parts])) if parts else np.zeros(0, np.int64)
+
+
+def verify(
+    path,
+    client,
+    *,
+    mode: str = "delaunay",
+    tolerance_deg: float | None = None,
+    points_per_partition: int = POINTS_PER_PARTITION,
+    triangles_per_partition: int = TRIANGLES_PER_PARTITION,
+    progress: Progress | None = None,
+) -> Report:
+    """Check exactly whether a mesh file is a Delaunay triangulation, on a Dask cluster.
+
+    The workers read the file by ranges; the client reads only its header and
+    small results (findings, the boundary, the non-Delaunay edges). The report
+    equals :func:`delcheck.check.verify_file`'s on the same file, field for field
+    (but ``seconds``).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A binary PLY whose faces are all triangles, or a directory holding
+        ``points.npy`` ((n, 2) or (n, 3)) and ``triangles.npy`` ((m, 3)). Every
+        worker must be able to open it at this path (a shared file system).
+    client : distributed.Client
+        The cluster to run on.
+    mode : {"delaunay", "constrained"}
+        As for :func:`delcheck.check.verify`; these inputs have no constraint
+        lines, so ``"constrained"`` fixes the boundary edges only.
+    tolerance_deg : float, optional
+        As for :func:`delcheck.check.verify`.
+    points_per_partition, triangles_per_partition : int
+        Rows each task reads.
+    progress : callable, optional
+        ``progress(pass_name, done, total)`` as partitions complete.
+
+    Returns
+    -------
+    Report
+
+    Raises
+    ------
+    delcheck.errors.ReadError
+        A file that cannot be read.
+    delcheck.errors.UsageError
+        An input not read by ranges (another format, an ASCII PLY, a PLY face
+        that is not a triangle, constraint lines), or an unsupported mode.
+
+    Examples
+    --------
+    >>> from distributed import Client  # doctest: +SKIP
+    >>> with Client(n_workers=2) as client:  # doctest: +SKIP
+    ...     report = verify("terrain.ply", client)
+    """
+    from dask import delayed
+
+    if mode not in ("delaunay", "constrained"):
+        raise UsageError(f"mode {mode!r} is not checked by the distributed verify (delaunay, constrained)")
+    if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg >= 0):
+        raise ValueError("tolerance_deg must be a finite number >= 0")
+    started = time.perf_counter()
+    source = open_source(path)
+    n, m = source.n_points, source.n_triangles
+    point_ranges = _ranges(n, max(1, int(points_per_partition)))
+    triangle_ranges = _ranges(m, max(1, int(triangles_per_partition)))
+    src = delayed(source, pure=True)
+
+    # Pass 1: the scan.
+    scans = _run(
+        client,
+        [delayed(_scan_points)(src, s, e) for s, e in point_ranges]
+        + [delayed(_scan_triangles)(src, s, e, n) for s, e in triangle_ranges],
+        progress,
+        "scan",
+    )
+    point_scans, triangle_scans = scans[: len(point_ranges)], scans[len(point_ranges) :]
+    projection = "2d"
+    if source.has_z:
+        flat = [z for _, z in point_scans if z is not None]
+        same = not flat or all(ok and z0 == flat[0][0] for z0, ok in flat)
+        projection = "planar" if same else "height_field"
+    report = Report(
+        file=str(path), points=n, triangles=m, mode=mode, projection=projection, tolerance_deg=tolerance_deg
+    )
+    if projection == "height_field":
+        report.findings.append(
+            Finding.make("height_field", INFO, "3D height field (terrain): checked in its xy projection")
+        )
+    findings = report.findings
+
+    def invalid() -> Report:
+        report.valid = False
+        report.seconds = time.perf_counter() - started
+        return report
+
+    bad = _sorted_ids([b for b, _ in point_scans])
+    if len(bad):
+        findings.append(validity.nonfinite_finding(bad))
+    if m == 0:
+        findings.append(validity.no_triangles_finding())
+        return invalid()
+    out = _sorted_ids([o for o, _ in triangle_scans])
+    if len(out):
+        findings.append(validity.out_of_range_finding(out, n))
+    if any(f.severity == ERROR for f in findings):
+        return invalid()
+    repeated = _sorted_ids([r for _, r in triangle_scans])
+    if len(repeated):
+        findings.append(validity.repeated_index_finding(repeated))
+        return invalid()
+
+    # Pass 2: repeated points and unused points.
+    k_points = len(point_ranges)
+    by_bits = [delayed(_points_by_bits, nout=k_points)(src, s, e, k_points) for s, e in point_ranges]
+    bounds = np.array([s for s, _ in point_ranges] + [n], dtype=np.int64)
+    by_range = [delayed(_used_by_range, nout=k_points)(src, s, e, bounds) for s, e in triangle_ranges]
+    results = _run(
+        client,
+        [delayed(_repeated_points)(*(b[j] for b in by_bits)) for j in range(k_points)]
+        + [delayed(_unused)(s, e, *(u[j] for u in by_range)) for j, (s, e) in enumerate(point_ranges)],
+        progress,
+        "points",
+    )
+    groups = [g for part in results[:k_points] for g in part]
+    unused = _sorted_ids(results[k_points:])
+    copies, duplicates = np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
+    if groups:
+        pinched, rows = [], []
+        for g in groups:
+            used_members = g[~np.isin(g, unused)]
+            if len(used_members) > 1:
+                pinched.append(used_members)
+            stand_in = used_members[0] if len(used_members) else g[0]
+            rows.extend([c, stand_in] for c in g if c != stand_in)
+        if pinched:
+            findings.append(validity.pinched_finding(_sorted_ids(pinched)))
+            return invalid()
+        duplicates = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
+        copies = duplicates[:, 0]
+        findings.append(validity.copies_finding(duplicates))
+        unused = unused[~np.isin(unused, copies)]
+
+    # Pass 3: orientation, pairing and the edge test.
+    k_edges = len(triangle_ranges)
+    emitted = [delayed(_halfedges, nout=k_edges + 1)(src, s, e, n, k_edges) for s, e in triangle_ranges]
+    results = _run(
+        client,
+        [h[0] for h in emitted] + [delayed(_pair_and_test)(*(h[j + 1] for h in emitted)) for j in range(k_edges)],
+        progress,
+        "edges",
+    )
+    orientations, edges = results[:k_edges], results[k_edges:]
+    zero = _sorted_ids([z for z, _ in orientations])
+    if len(zero):
+        findings.append(validity.zero_area_finding(zero))
+        return invalid()
+    clockwise = _sorted_ids([c for _, c in orientations])
+    if len(clockwise):
+        findings.append(validity.reoriented_finding(clockwise))
+    for name, build in (("non_manifold", validity.non_manifold_finding), ("folded", validity.folded_finding)):
+        parts = [getattr(r, name) for r in edges]
+        lo, hi = np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
+        if len(lo):
+            order = np.lexsort((hi, lo))
+            pairs = np.stack([lo[order], hi[order]], axis=1)
+            findings.append(build(pairs, np.unique(np.concatenate([p[2] for p in parts]))))
+    if findings and findings[-1].severity == ERROR:
+        return invalid()
+
+    # Pass 4: the boundary, on the client.
+    he, start, end, p_start = (np.concatenate([r.boundary[i] for r in edges]) for i in range(4))
+    order = np.argsort(he)
+    he, start, end, p_start = he[order], start[order], end[order], p_start.reshape(-1, 2)[order]
+    successor = _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise)
+    vertex_ids, local = np.unique(start, return_inverse=True)
+    local_points = np.empty((len(vertex_ids), 2))
+    local_points[local] = p_start
+    seg = np.stack([local, np.searchsorted(vertex_ids, end)], axis=1)
+
+    def hull_on_loop(loop_vertices: np.ndarray) -> bool:
+        parts = [delayed(_hull_part)(src, s, e, copies) for s, e in point_ranges]
+        while len(parts) > 1:  # a tree reduction, 8 hulls at a time
+            parts = [delayed(_hull_merge)(*parts[i : i + 8]) for i in range(0, len(parts), 8)]
+        ((hull_ids, _),) = _run(client, parts, progress, "hull")
+        return bool(np.isin(hull_ids, loop_vertices).all())
+
+    overlap, is_hull = validity.check_boundary_loops(
+        local_points, seg, successor, he // 3, hull_on_loop, all_used=not len(unused), ids=vertex_ids
+    )
+    if overlap is not None:
+        findings.append(overlap)
+        return invalid()
+
+    coverage = validity.Validation(
+        mesh=None, unused_points=unused, boundary_is_convex_hull=is_hull, duplicates=duplicates
+    )
+    record_coverage(report, coverage)
+    report.interior_edges = sum(r.interior for r in edges)
+    report.cocircular_edges = sum(r.cocircular for r in edges)
+    lo, hi, c, d, excess = (np.concatenate([r.failing[i] for r in edges]) for i in range(5))
+    location = np.concatenate([r.failing[5] for r in edges]).reshape(-1, 2)
+    if tolerance_deg is not None:
+        tolerated = excess <= tolerance_deg
+        report.tolerated_edges = int(np.count_nonzero(tolerated))
+        kept = ~tolerated
+        lo, hi, c, d, excess, location = lo[kept], hi[kept], c[kept], d[kept], excess[kept], location[kept]
+    order = np.lexsort((hi, lo))
+    report.non_delaunay_edges = [
+        {"edge": [i, j], "opposite": [k, l], "angle_excess_deg": float(x), "location": loc}
+        for i, j, k, l, x, loc in zip(
+            lo[order].tolist(),
+            hi[order].tolist(),
+            c[order].tolist(),
+            d[order].tolist(),
+            excess[order].tolist(),
+            location[order].tolist(),
+        )
+    ]
+    if report.tolerated_edges:
+        report.findings.append(
+            Finding.make(
+                "tolerated_edges",
+                INFO,
+                f"{report.tolerated_edges} non-Delaunay edges accepted within {tolerance_deg} degrees",
+                count=report.tolerated_edges,
+            )
+        )
+    report.delaunay = (
+        not report.non_delaunay_edges
+        and not report.unused_points
+        and (mode != "delaunay" or report.boundary_is_convex_hull)
+    )
+    report.seconds = time.perf_counter() - started
+    return report
+
+
+def _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise) -> np.ndarray:
+    """For each boundary half-edge, the row of the boundary half-edge after it (as validity's rotation).
+
+    Where one boundary half-edge leaves a vertex it is the successor; at a
+    vertex several leave (a pinch), the triangles around it are fetched and
+    the rotation of :func:`delcheck.validity._boundary_successor` is followed.
+    """
+    from dask import delayed
+
+    order = np.argsort(start, kind="stable")
+    first = np.searchsorted(start[order], end)
+    counts = np.searchsorted(start[order], end, side="right") - first  # boundary half-edges leaving each end
+    successor = order[np.minimum(first, len(order) - 1)]
+    pinch = np.unique(end[counts > 1])
+    if not len(pinch):
+        return successor
+    found = _run(
+        client, [delayed(_triangles_at)(src, s, e, pinch, clockwise) for s, e in triangle_ranges], None, "pinch"
+    )
+    ids = np.concatenate([f[0] for f in found])
+    tris = np.concatenate([f[1] for f in found]).reshape(-1, 3)
+    twin = {}
+    for t, (x, y, z) in zip(ids.tolist(), tris.tolist()):
+        for k, (u, v) in enumerate(((x, y), (y, z), (z, x))):
+            twin[(v, u)] = 3 * t + k
+    vertex_of = dict(zip(ids.tolist(), tris.tolist()))
+    row_of = {int(h): r for r, h in enumerate(he.tolist())}
+    for r in np.flatnonzero(np.isin(end, pinch)).tolist():
+        f = int(next_halfedge(int(he[r])))
+        while True:
+            t, k = divmod(f, 3)
+            u, v = vertex_of[t][k], vertex_of[t][(k + 1) % 3]
+            g = twin.get((u, v))
+            if g is None:
+                break
+            f = int(next_halfedge(g))
+        successor[r] = row_of[f]
+    return successor
