@@ -323,6 +323,26 @@ def _paper_readings(method, paper_radius, paper_step2, paper_hull) -> dict:
     count=True,
     help="Only the verdict line per file; -qq: nothing for a clean file (text and github output).",
 )
+@click.option(
+    "--scheduler",
+    default=None,
+    metavar="ADDRESS",
+    help="Check on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786); the workers read "
+    "FILE (a binary PLY or a directory of points.npy and triangles.npy). Needs delcheck[dask].",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    metavar="N",
+    help="Check on a local Dask cluster of N worker processes, out of core (see --scheduler).",
+)
+@click.option(
+    "--memory-limit",
+    default=None,
+    metavar="SIZE",
+    help="With --workers: each worker's memory limit (2GB); beyond it, it spills to disk.",
+)
 @_COLOR
 @_INPUT_FORMAT
 @_DEBUG
@@ -346,6 +366,9 @@ def verify(
     config_path,
     isolated,
     quiet,
+    scheduler,
+    workers,
+    memory_limit,
     input_format,
     debug,
 ):
@@ -387,6 +410,7 @@ def verify(
         if ctx.get_parameter_source(_PARAMETER_OF[name]) not in _NOT_GIVEN
     }
     readings = _paper_readings(method, paper_radius, paper_step2, paper_hull)
+    cluster = _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files, input_format)
 
     def check(path):
         from .config import filter_findings
@@ -425,6 +449,8 @@ def verify(
                     if settings.get("constrained")
                     else "delaunay"
                 )
+                if cluster is not None:
+                    return _verify_on_cluster(cluster, readable, mode, settings, quality)
                 report = verify_file(
                     readable,
                     mode=mode,
@@ -462,10 +488,71 @@ def verify(
         if not report.valid:
             errors = [f.message for f in report.findings if f.severity == "error"]
             _error_line(path, "not a valid triangulation: " + (errors[0] if errors else "see the report"))
+    if cluster is not None:
+        cluster.close()
     exit_code = max((o.exit_code for o in outcomes), default=EXIT_OK)
     if output_format in ("sarif", "junit"):
         click.echo(_render_ci(output_format, outcomes, max_rows=max_rows, exit_code=exit_code))
     sys.exit(exit_code)
+
+
+# verify --scheduler / --workers: delcheck.distributed (the dask extra).
+
+
+def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files, input_format):
+    """The open cluster connection for --scheduler / --workers (an ExitStack), or None without them."""
+    if scheduler is None and workers is None:
+        if memory_limit is not None:
+            raise click.UsageError("--memory-limit goes with --workers")
+        return None
+    if scheduler is not None and (workers is not None or memory_limit is not None):
+        raise click.UsageError("--scheduler runs on an existing cluster: no --workers or --memory-limit")
+    if method == "paper" or show_quality or input_format is not None or "-" in files:
+        raise click.UsageError("--scheduler/--workers check files by ranges: no --method paper, --quality, stdin")
+    from contextlib import ExitStack
+
+    from .errors import DelcheckError
+
+    stack = ExitStack()
+    try:
+        from .distributed.cluster import connect
+
+        stack.client = stack.enter_context(connect(scheduler, workers, memory_limit))  # type: ignore[attr-defined]
+    except DelcheckError as exc:
+        stack.close()
+        _error_line(None, exc)
+        sys.exit(exc.exit_code)
+    if sys.stderr.isatty() and scheduler is not None and stack.client.dashboard_link:  # type: ignore[attr-defined]
+        click.echo(f"delcheck: Dask dashboard: {stack.client.dashboard_link}", err=True)  # type: ignore[attr-defined]
+    return stack
+
+
+def _verify_on_cluster(cluster, path, mode, settings, quality):
+    from .distributed import verify as distributed_verify
+
+    if mode == "conforming" or settings.get("merge-duplicates") or quality is not None:
+        raise click.UsageError("--scheduler/--workers have no --conforming, --merge-duplicates or quality gates")
+    if not sys.stderr.isatty():
+        return distributed_verify(path, cluster.client, mode=mode, tolerance_deg=settings.get("tolerance"))
+    from rich.progress import Progress
+
+    with Progress(console=_console_err(), transient=True) as bar:
+        tasks: dict = {}
+
+        def show(stage, done, total):
+            if stage not in tasks:
+                tasks[stage] = bar.add_task(f"{path}: {stage}", total=total)
+            bar.update(tasks[stage], completed=done)
+
+        return distributed_verify(
+            path, cluster.client, mode=mode, tolerance_deg=settings.get("tolerance"), progress=show
+        )
+
+
+def _console_err():
+    from rich.console import Console
+
+    return Console(stderr=True)
 
 
 # Configuration and CI formats (docs/ci.md): the settings a flag overrides,

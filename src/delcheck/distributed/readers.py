@@ -107,7 +107,7 @@ class MeshSource:
             wrong = np.flatnonzero(counts != 3)
             if len(wrong):
                 raise UsageError(
-                    f"{self.path}: face {start + int(wrong[0])} does not have 3 vertices: a PLY with other faces "
+                    f"face {start + int(wrong[0])} does not have 3 vertices: a PLY with other faces "
                     f"cannot be read by ranges ({_NOT_RANGES})"
                 )
             values = np.asarray(records["v"])
@@ -115,7 +115,7 @@ class MeshSource:
             values = np.asarray(self._array(self.triangles_file, self.face_dtype, self.face_offset, 3)[start:stop])
         if values.dtype.kind == "u" and values.dtype.itemsize == 8 and len(values):
             if int(values.max()) > np.iinfo(np.int64).max:
-                raise ReadError(f"{self.path}: vertex ids beyond int64")
+                raise ReadError("vertex ids beyond int64")
         return values.astype(np.int64).reshape(-1, 3)
 
     def _vertex_map(self) -> np.ndarray:
@@ -164,9 +164,9 @@ def open_source(path: str | os.PathLike[str]) -> MeshSource:
     if os.path.isdir(path):
         return _open_npy(path)
     if not os.path.exists(path):
-        raise ReadError(f"{path}: no such file")
+        raise ReadError("no such file")
     if not path.lower().endswith(".ply"):
-        raise UsageError(f"{path}: only binary PLY and directories of .npy files are read by ranges ({_NOT_RANGES})")
+        raise UsageError(f"only binary PLY and directories of .npy files are read by ranges ({_NOT_RANGES})")
     return _open_ply(path)
 
 
@@ -179,19 +179,19 @@ def _open_ply(path: str) -> MeshSource:
             header = _parse_header(f)
             size = os.fstat(f.fileno()).st_size
     except _Unsupported as e:
-        raise ReadError(f"{path}: not a PLY file delcheck reads by ranges ({e})") from None
+        raise ReadError(f"not a PLY file delcheck reads by ranges ({e})") from None
     except OSError as e:
-        raise ReadError(f"{path}: {e.strerror or e}") from None
+        raise ReadError(f"{e.strerror or e}") from None
     if header.encoding == "ascii":
-        raise UsageError(f"{path}: an ASCII PLY cannot be read by ranges ({_NOT_RANGES})")
+        raise UsageError(f"an ASCII PLY cannot be read by ranges ({_NOT_RANGES})")
     order = header.encoding
     try:
         vdtype = np.dtype([(name, order + _BINARY_TYPES[fmt]) for fmt, name in header.vertex_props])
         types = _face_types(header, _BINARY_TYPES, order)
     except (KeyError, _Unsupported):
-        raise ReadError(f"{path}: a PLY property type delcheck does not read") from None
+        raise ReadError("a PLY property type delcheck does not read") from None
     if not {"x", "y", "z"} <= set(vdtype.names or ()):
-        raise ReadError(f"{path}: the PLY vertices have no x, y, z")
+        raise ReadError("the PLY vertices have no x, y, z")
     face_offset = header.data_start + header.n_verts * vdtype.itemsize
     n_faces = header.n_faces if types is not None else 0
     fdtype = None
@@ -201,7 +201,7 @@ def _open_ply(path: str) -> MeshSource:
         fdtype = np.dtype([("n", unsigned_count), ("v", it, (3,))])
     needed = face_offset + n_faces * (fdtype.itemsize if fdtype is not None else 0)
     if size < needed:
-        raise ReadError(f"{path}: the header declares more vertices or faces than the file holds (truncated file?)")
+        raise ReadError("the header declares more vertices or faces than the file holds (truncated file?)")
     return MeshSource(
         path=path,
         kind="ply",
@@ -225,23 +225,23 @@ def _npy_header(path: str) -> tuple[tuple[int, ...], bool, np.dtype, int]:
             shape, fortran, dtype = read_header(f)
             return shape, fortran, dtype, f.tell()
     except OSError as e:
-        raise ReadError(f"{path}: {e.strerror or e}") from None
+        raise ReadError(f"{e.strerror or e}") from None
     except ValueError as e:
-        raise ReadError(f"{path}: not a .npy file ({e})") from None
+        raise ReadError(f"not a .npy file ({e})") from None
 
 
 def _open_npy(path: str) -> MeshSource:
     points_file, triangles_file = os.path.join(path, "points.npy"), os.path.join(path, "triangles.npy")
     if not os.path.exists(points_file) or not os.path.exists(triangles_file):
-        raise ReadError(f"{path}: a directory read by ranges holds points.npy and triangles.npy")
+        raise ReadError("a directory read by ranges holds points.npy and triangles.npy")
     if os.path.exists(os.path.join(path, "lines.npy")):
-        raise UsageError(f"{path}: constraint lines are not checked by the distributed verify ({_NOT_RANGES})")
+        raise UsageError(f"constraint lines are not checked by the distributed verify ({_NOT_RANGES})")
     pshape, pfortran, pdtype, poffset = _npy_header(points_file)
     tshape, tfortran, tdtype, toffset = _npy_header(triangles_file)
     if len(pshape) != 2 or pshape[1] not in (2, 3) or pdtype.kind not in "fiu" or pdtype.hasobject:
-        raise ReadError(f"{points_file}: points must be numbers of shape (n, 2) or (n, 3), not {pshape} {pdtype}")
+        raise ReadError(f"points.npy: points must be numbers of shape (n, 2) or (n, 3), not {pshape} {pdtype}")
     if len(tshape) != 2 or tshape[1] != 3 or tdtype.kind not in "iu":
-        raise ReadError(f"{triangles_file}: triangles must be integers of shape (m, 3), not {tshape} {tdtype}")
+        raise ReadError(f"triangles.npy: triangles must be integers of shape (m, 3), not {tshape} {tdtype}")
     return MeshSource(
         path=path,
         kind="npy",
