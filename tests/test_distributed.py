@@ -1,0 +1,269 @@
+"""delcheck.distributed: the report on a Dask cluster equals the in-memory one, field for field.
+
+Every mesh is written as a directory of .npy files (and some as binary PLY)
+and checked on one in-process LocalCluster with partitions of a few dozen
+rows, so every shuffle crosses partitions. The reference is
+:func:`delcheck.check.verify` / :func:`~delcheck.check.verify_file` (itself
+tested against the Fraction oracle); a few cases also assert the oracle's
+answer directly. One test runs the command line against a real
+``dask scheduler`` and two ``dask worker`` processes.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import time
+
+import meshgen
+import numpy as np
+import oracle
+import pytest
+
+pytest.importorskip("distributed")
+
+from delcheck.check import verify as verify_in_memory  # noqa: E402
+from delcheck.check import verify_file  # noqa: E402
+from delcheck.distributed import verify  # noqa: E402
+from delcheck.errors import UsageError  # noqa: E402
+from delcheck.formats.ply import write_binary  # noqa: E402
+from delcheck.io import project_to_plane  # noqa: E402
+
+SMALL = {"points_per_partition": 120, "triangles_per_partition": 160}
+
+
+@pytest.fixture(scope="module")
+def client():
+    from distributed import Client, LocalCluster
+
+    with (
+        LocalCluster(n_workers=1, threads_per_worker=2, processes=False, dashboard_address=None) as cluster,
+        Client(cluster) as c,
+    ):
+        yield c
+
+
+def _without_seconds(report) -> dict:
+    d = report.to_dict()
+    d.pop("seconds")
+    return d
+
+
+def _npy(tmp_path, name, points, triangles):
+    d = tmp_path / name
+    d.mkdir()
+    np.save(d / "points.npy", np.asarray(points))
+    np.save(d / "triangles.npy", np.asarray(triangles))
+    return d
+
+
+def _same_as_in_memory(client, tmp_path, name, points, triangles, **options):
+    """Check the mesh as .npy files on the cluster and in memory; return the distributed report."""
+    d = _npy(tmp_path, name, points, triangles)
+    report = verify(d, client, **SMALL, **options)
+    projection = project_to_plane(np.asarray(points, dtype=np.float64))
+    expected = verify_in_memory(projection.xy, triangles, projection=projection.kind, file=str(d), **options)
+    assert _without_seconds(report) == _without_seconds(expected)
+    return report
+
+
+def _cases():
+    pts, tris = meshgen.random_delaunay(300, 1)
+    flipped = meshgen.perturbed(pts, tris, 12, 2)
+    hole_pts, hole_tris, _ = meshgen.square_with_hole()
+    l_pts, l_tris, _ = meshgen.l_shape()
+    grid_pts, grid_tris = meshgen.grid(9, 7, 0.1, seed=3)
+    terrain_pts, terrain_tris = meshgen.terrain(200, 4)
+    inside = np.vstack([pts, [[0.5, 0.5000001]]])  # unused, inside the hull
+    outside = np.vstack([pts, [[2.0, 2.0]]])  # unused, outside it: the hull decides
+    copy = np.vstack([pts, pts[[5, 17]]])  # unused copies of used points
+    used_copy = pts.copy()
+    used_copy[9] = used_copy[tris[0, 0]]  # two used vertices, one point
+    nan = pts.copy()
+    nan[[3, 250]] = np.nan
+    clockwise = tris.copy()
+    clockwise[::3] = clockwise[::3, ::-1]
+    out_of_range = tris.copy()
+    out_of_range[[4, 100], 1] = [300, -1]
+    repeated = tris.copy()
+    repeated[7, 2] = repeated[7, 0]
+    collinear = np.vstack([pts, [[5.0, 5.0], [6.0, 6.0], [7.0, 7.0]]])
+    flat = np.vstack([tris, [[300, 301, 302]]])
+    doubled = np.vstack([tris, tris[[20]]])  # non-manifold and folded edges
+    shifted = np.vstack([pts, pts + [0.5, 0.25]])
+    overlapping = np.vstack([tris, tris + len(pts)])  # two copies that overlap: crossing boundaries
+    fold = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, 1.0], [0.5, 2.0]])
+    fold_tris = np.array([[0, 1, 2], [0, 1, 3]])  # both left of 0 -> 1
+    bowtie = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
+    bowtie_tris = np.array([[0, 1, 2], [0, 3, 4]])
+    return {
+        "valid": (pts, tris, {}),
+        "non_delaunay": (pts, flipped, {}),
+        "tolerance": (pts, flipped, {"tolerance_deg": 30.0}),
+        "hole": (hole_pts, hole_tris, {}),
+        "hole_constrained": (hole_pts, hole_tris, {"mode": "constrained"}),
+        "l_shape": (l_pts, l_tris, {}),
+        "grid_cocircular": (grid_pts, grid_tris, {}),
+        "terrain": (terrain_pts, terrain_tris, {}),
+        "unused_inside": (inside, tris, {}),
+        "unused_outside": (outside, tris, {}),
+        "unused_copies": (copy, tris, {}),
+        "used_copies": (used_copy, tris, {}),
+        "nan": (nan, tris, {}),
+        "clockwise": (pts, clockwise, {}),
+        "out_of_range": (pts, out_of_range, {}),
+        "repeated_index": (pts, repeated, {}),
+        "zero_area": (collinear, flat, {}),
+        "doubled_triangle": (pts, doubled, {}),
+        "folded": (fold, fold_tris, {}),
+        "overlapping": (shifted, overlapping, {}),
+        "pinch_vertex": (bowtie, bowtie_tris, {}),
+        "no_triangles": (pts, np.zeros((0, 3), dtype=np.int64), {}),
+    }
+
+
+CASES = _cases()
+
+
+@pytest.mark.parametrize("name", sorted(CASES))
+def test_report_equals_in_memory(client, tmp_path, name):
+    points, triangles, options = CASES[name]
+    _same_as_in_memory(client, tmp_path, name, points, triangles, **options)
+
+
+def test_findings_are_what_the_oracle_says(client, tmp_path):
+    pts, tris = meshgen.random_delaunay(300, 1)
+    flipped = meshgen.perturbed(pts, tris, 12, 2)
+    report = verify(_npy(tmp_path, "m", pts, flipped), client, **SMALL)
+    rows = [(tuple(row["edge"]), tuple(row["opposite"])) for row in report.non_delaunay_edges]
+    assert rows == oracle.non_delaunay_edges(pts, flipped) and len(rows) > 0
+    assert report.cocircular_edges == oracle.cocircular_edges(pts, flipped)
+    assert report.boundary_is_convex_hull == oracle.is_convex_hull_boundary(pts, flipped)
+    outside = np.vstack([pts, [[2.0, 2.0]]])
+    report = verify(_npy(tmp_path, "o", outside, tris), client, **SMALL)
+    assert report.unused_points == oracle.unused_points(outside, tris) == [300]
+    assert not report.boundary_is_convex_hull and report.exit_code == 1
+    assert {f.code for f in report.findings} == {"unused_points", "boundary_not_convex_hull"}
+
+
+def test_binary_ply_equals_verify_file(client, tmp_path):
+    pts, tris = meshgen.terrain(400, 5)
+    tris = meshgen.perturbed(pts[:, :2], tris, 6, 1)
+    for order in ("<", ">"):
+        path = tmp_path / f"t{order == '<'}.ply"
+        write_binary(path, pts, tris.astype(np.int32), {"h": np.arange(len(pts), dtype=np.float32)})
+        if order == ">":  # the same mesh, big-endian
+            data = path.read_bytes()
+            head, _, body = data.partition(b"end_header\n")
+            n, m = len(pts), len(tris)
+            vertex = np.dtype([("x", "<f8"), ("y", "<f8"), ("z", "<f8"), ("h", "<f4")])
+            face = np.dtype([("n", "u1"), ("v", "<i4", (3,))])
+            v = np.frombuffer(body, vertex, n).astype(vertex.newbyteorder(">"))
+            f = np.frombuffer(body, face, m, offset=n * vertex.itemsize).astype(face.newbyteorder(">"))
+            head = head.replace(b"binary_little_endian", b"binary_big_endian")
+            path.write_bytes(head + b"end_header\n" + v.tobytes() + f.tobytes())
+        report = verify(path, client, **SMALL)
+        assert _without_seconds(report) == _without_seconds(verify_file(path))
+        assert report.projection == "height_field" and report.non_delaunay_edges
+
+
+def test_ply_with_other_faces_is_refused(client, tmp_path):
+    import meshio
+
+    pts = np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [2, 0, 0]])
+    path = tmp_path / "quad.ply"
+    meshio.write(path, meshio.Mesh(pts, [("triangle", [[1, 4, 2]]), ("quad", [[0, 1, 2, 3]])]), binary=True)
+    with pytest.raises(UsageError, match="does not have 3 vertices"):
+        verify(path, client, **SMALL)
+    ascii_path = tmp_path / "ascii.ply"
+    meshgen.write(ascii_path, pts[:3], [[0, 1, 2]], "ply_ascii")
+    with pytest.raises(UsageError, match="ASCII"):
+        verify(ascii_path, client)
+
+
+def test_cli_without_the_extra_names_it(tmp_path):
+    """Without dask installed: one stderr line naming the extra, exit 2 (dask hidden from the child)."""
+    hide = tmp_path / "hide"
+    hide.mkdir()
+    for name in ("dask", "distributed"):
+        (hide / name).mkdir()
+        (hide / name / "__init__.py").write_text("raise ImportError('hidden by the test')\n")
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(hide), os.environ.get("PYTHONPATH", "")])}
+    result = subprocess.run(
+        [sys.executable, "-m", "delcheck", "verify", "--workers", "2", "x.ply"],
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert result.returncode == 2 and result.stdout == ""
+    assert result.stderr.strip().count("\n") == 0 and "pip install 'delcheck[dask]'" in result.stderr
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _dask_command(name: str) -> list[str]:
+    exe = os.path.join(os.path.dirname(sys.executable), "dask")
+    return [exe, name] if os.path.exists(exe) else [sys.executable, "-m", "distributed.cli.dask_" + name]
+
+
+def test_real_cluster_from_the_command_line(tmp_path):
+    """A real scheduler and two worker processes with a memory limit; the CLI's JSON equals verify_file's."""
+    pts, tris = meshgen.random_delaunay(3000, 11)
+    tris = meshgen.perturbed(pts, tris, 25, 3)
+    path = tmp_path / "mesh.ply"
+    write_binary(path, np.c_[pts, np.zeros(len(pts))], tris.astype(np.int32), {})
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    log = open(tmp_path / "cluster.log", "w")  # noqa: SIM115 - closed in finally
+    common = {"stdout": log, "stderr": subprocess.STDOUT, "cwd": tmp_path}
+    processes = [
+        subprocess.Popen(
+            _dask_command("scheduler") + ["--host", "127.0.0.1", "--port", str(port), "--dashboard-address", ":0"],
+            **common,
+        )
+    ]
+    try:
+        for _ in range(2):
+            processes.append(
+                subprocess.Popen(
+                    _dask_command("worker")
+                    + [address, "--nworkers", "1", "--nthreads", "1", "--memory-limit", "500MB", "--no-dashboard"],
+                    **common,
+                )
+            )
+        from distributed import Client
+
+        with Client(address, timeout="30s") as c:
+            c.wait_for_workers(2, timeout=60)
+            assert len(c.scheduler_info()["workers"]) == 2
+        result = subprocess.run(
+            [sys.executable, "-m", "delcheck", "verify", "--scheduler", address, "--format", "json", str(path)],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+        assert result.returncode == 1, result.stderr
+        got = json.loads(result.stdout)
+        expected = verify_file(str(path)).to_dict()
+        got.pop("seconds"), expected.pop("seconds")
+        assert got == expected
+        assert got["non_delaunay_edges"]
+    finally:
+        for p in processes[::-1]:
+            p.terminate()
+        deadline = time.monotonic() + 20
+        for p in processes:
+            try:
+                p.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                p.kill()
+                p.wait()
+        log.close()
