@@ -131,15 +131,12 @@ def _halfedges(source: MeshSource, start: int, stop: int, n: int, k: int) -> tup
     cw = np.flatnonzero(orientation < 0)
     t[cw, 1], t[cw, 2] = t[cw, 2], t[cw, 1].copy()
     xy[cw, 1], xy[cw, 2] = xy[cw, 2], xy[cw, 1].copy()
+    del xy
     he = 3 * np.arange(start, stop, dtype=np.int64)[:, None] + np.arange(3)
-    nxt, prv = [1, 2, 0], [2, 0, 1]
-    a, b, c = t, t[:, nxt], t[:, prv]
-    pa, pb, pc = xy, xy[:, nxt], xy[:, prv]
-    lo, hi = np.minimum(a, b).reshape(-1), np.maximum(a, b).reshape(-1)
-    bucket = (_mix(lo, hi) % np.uint64(k)).astype(np.int64)
-    rows = (he.reshape(-1), a.reshape(-1), b.reshape(-1), c.reshape(-1))
-    coords = (pa.reshape(-1, 2), pb.reshape(-1, 2), pc.reshape(-1, 2))
-    return (zero, start + cw), *_split(bucket, k, *rows, *coords)
+    a, b, c = t, t[:, [1, 2, 0]], t[:, [2, 0, 1]]
+    bucket = (_mix(np.minimum(a, b).reshape(-1), np.maximum(a, b).reshape(-1)) % np.uint64(k)).astype(np.int64)
+    # Vertex ids only: the bucket gathers the coordinates it needs (half the bytes shuffled).
+    return (zero, start + cw), *_split(bucket, k, he.reshape(-1), a.reshape(-1), b.reshape(-1), c.reshape(-1))
 
 
 @dataclass
@@ -166,13 +163,14 @@ def _angle_excess_rows(pa, pb, pc, pd) -> np.ndarray:
     return x
 
 
-def _pair_and_test(*pieces) -> _EdgeResult:
+def _pair_and_test(source: MeshSource, *pieces) -> _EdgeResult:
     """One bucket of the half-edge shuffle: pair by undirected edge and test the interior edges exactly."""
     he, a, b, c = (np.concatenate([p[i] for p in pieces]) for i in range(4))
-    pa, pb, pc = (np.concatenate([p[i] for p in pieces]).reshape(-1, 2) for i in range(4, 7))
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    order = np.lexsort((he, hi, lo))  # by edge, then by half-edge id (as mesh.pair_halfedges)
-    he, a, b, c, pa, pb, pc, lo, hi = (x[order] for x in (he, a, b, c, pa, pb, pc, lo, hi))
+    # The pieces arrive in half-edge order, which a stable sort by edge keeps (as mesh.pair_halfedges).
+    n = max(source.n_points, 1)
+    order = np.argsort(lo * n + hi, kind="stable") if n < 3_000_000_000 else np.lexsort((hi, lo))
+    he, a, b, c, lo, hi = (x[order] for x in (he, a, b, c, lo, hi))
     new = np.r_[True, (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])] if len(lo) else np.zeros(0, dtype=bool)
     first = np.flatnonzero(new)
     size = np.diff(np.r_[first, len(lo)])
@@ -182,7 +180,10 @@ def _pair_and_test(*pieces) -> _EdgeResult:
     e1, e2 = two, two + 1
     opposite = a[e1] == b[e2]
     i1, i2 = e1[opposite], e2[opposite]
-    sign = incircle(pa[i1], pb[i1], pc[i1], pc[i2])
+    q = len(i1)
+    xy = source.gather(np.concatenate([a[i1], b[i1], c[i1], c[i2], a[one]]))
+    pa, pb, pc, pd, p_one = xy[:q], xy[q : 2 * q], xy[2 * q : 3 * q], xy[3 * q : 4 * q], xy[4 * q :]
+    sign = incircle(pa, pb, pc, pd)
     f = np.flatnonzero(sign > 0)
     f1, f2 = i1[f], i2[f]
     failing = (
@@ -190,8 +191,8 @@ def _pair_and_test(*pieces) -> _EdgeResult:
         hi[f1],
         np.minimum(c[f1], c[f2]),
         np.maximum(c[f1], c[f2]),
-        _angle_excess_rows(pa[f1], pb[f1], pc[f1], pc[f2]),
-        edge_midpoints(np.concatenate([pa[f1], pb[f1]]), np.arange(len(f1)), len(f1) + np.arange(len(f1))),
+        _angle_excess_rows(pa[f], pb[f], pc[f], pd[f]),
+        edge_midpoints(np.concatenate([pa[f], pb[f]]), np.arange(len(f)), len(f) + np.arange(len(f))),
     )
     same = e1[~opposite]
     folded = (lo[same], hi[same], np.r_[he[same] // 3, he[same + 1] // 3])
@@ -202,7 +203,7 @@ def _pair_and_test(*pieces) -> _EdgeResult:
         interior=len(i1),
         cocircular=int(np.count_nonzero(sign == 0)),
         failing=failing,
-        boundary=(he[one], a[one], b[one], pa[one]),
+        boundary=(he[one], a[one], b[one], p_one),
         non_manifold=non_manifold,
         folded=folded,
     )
@@ -401,7 +402,7 @@ def verify(
     emitted = [delayed(_halfedges, nout=k_edges + 1)(src, s, e, n, k_edges) for s, e in triangle_ranges]
     results = _run(
         client,
-        [h[0] for h in emitted] + [delayed(_pair_and_test)(*(h[j + 1] for h in emitted)) for j in range(k_edges)],
+        [h[0] for h in emitted] + [delayed(_pair_and_test)(src, *(h[j + 1] for h in emitted)) for j in range(k_edges)],
         progress,
         "edges",
     )
