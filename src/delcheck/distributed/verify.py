@@ -24,16 +24,17 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .. import validity
 from ..check import edge_midpoints, record_coverage
+from ..engine import core
 from ..errors import UsageError
 from ..findings import ERROR, INFO, Finding
-from ..mesh import next_halfedge
-from ..predicates import incircle, orient2d
+from ..mesh import duplicate_groups, next_halfedge
+from ..predicates import incircle, incircle_batch, orient2d, orient2d_batch
 from ..report import Report
 from ..star import _angle_at
 from .readers import MeshSource, open_source
@@ -95,22 +96,32 @@ def _points_by_bits(source: MeshSource, start: int, stop: int, k: int) -> tuple:
 
 def _repeated_points(*pieces) -> list[np.ndarray]:
     """Groups (ids, increasing) of points with identical coordinates, among the pieces of one bucket."""
-    ids = np.concatenate([p[0] for p in pieces])
+    ids = np.concatenate([p[0] for p in pieces])  # increasing: pieces come in point order
     xy = np.concatenate([p[1] for p in pieces]).reshape(-1, 2)
-    if len(ids) < 2:
+    group = duplicate_groups(xy)
+    repeated = np.flatnonzero(group != np.arange(len(group)))
+    if not len(repeated):
         return []
-    order = np.lexsort((ids, xy[:, 1], xy[:, 0]))
-    s = xy[order]
-    new = np.r_[True, (s[1:] != s[:-1]).any(axis=1)]
-    label = np.cumsum(new) - 1
-    sizes = np.bincount(label)
-    keep = sizes[label] > 1
-    groups = np.split(ids[order][keep], np.flatnonzero(np.diff(label[keep])) + 1)
-    return [g for g in groups if len(g)]
+    members = np.flatnonzero(_member(group, np.unique(group[repeated])))
+    members = members[np.lexsort((members, group[members]))]
+    cuts = np.flatnonzero(np.diff(group[members])) + 1
+    return [ids[g] for g in np.split(members, cuts)]
+
+
+def _unique_ids(ids: np.ndarray) -> np.ndarray:
+    """``np.unique`` of vertex ids, by marking a table when their range is small (a partition's usually is)."""
+    if len(ids) == 0:
+        return ids
+    lo, hi = int(ids.min()), int(ids.max())
+    if hi - lo > 16 * len(ids):
+        return np.unique(ids)
+    seen = np.zeros(hi - lo + 1, dtype=bool)
+    seen[ids - lo] = True
+    return lo + np.flatnonzero(seen)
 
 
 def _used_by_range(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
-    used = np.unique(source.triangles(start, stop))
+    used = _unique_ids(source.triangles(start, stop).reshape(-1))
     cuts = np.searchsorted(used, bounds[1:-1])
     return tuple(np.split(used, cuts))
 
@@ -122,31 +133,106 @@ def _unused(start: int, stop: int, *pieces) -> np.ndarray:
     return start + np.flatnonzero(~used)
 
 
-def _halfedges(source: MeshSource, start: int, stop: int, n: int, k: int) -> tuple:
-    """Orient the triangles ``start:stop`` exactly and emit their half-edges, by bucket of undirected edge."""
-    t = source.triangles(start, stop)
-    xy = source.gather(t.reshape(-1)).reshape(-1, 3, 2)
-    orientation = orient2d(xy[:, 0], xy[:, 1], xy[:, 2])
-    zero = start + np.flatnonzero(orientation == 0)
-    cw = np.flatnonzero(orientation < 0)
-    t[cw, 1], t[cw, 2] = t[cw, 2], t[cw, 1].copy()
-    xy[cw, 1], xy[cw, 2] = xy[cw, 2], xy[cw, 1].copy()
-    del xy
-    he = 3 * np.arange(start, stop, dtype=np.int64)[:, None] + np.arange(3)
-    a, b, c = t, t[:, [1, 2, 0]], t[:, [2, 0, 1]]
-    bucket = (_mix(np.minimum(a, b).reshape(-1), np.maximum(a, b).reshape(-1)) % np.uint64(k)).astype(np.int64)
-    # Vertex ids only: the bucket gathers the coordinates it needs (half the bytes shuffled).
-    return (zero, start + cw), *_split(bucket, k, he.reshape(-1), a.reshape(-1), b.reshape(-1), c.reshape(-1))
+def _orient(a, b, c) -> np.ndarray:
+    """:func:`~delcheck.predicates.orient2d`, through the compiled filter and exact stage when built."""
+    return orient2d_batch(a, b, c) if core() is not None else orient2d(a, b, c)
+
+
+def _incircle(a, b, c, d) -> np.ndarray:
+    """:func:`~delcheck.predicates.incircle`, through the compiled filter and exact stage when built."""
+    return incircle_batch(a, b, c, d) if core() is not None else incircle(a, b, c, d)
+
+
+def _member(values: np.ndarray, members: np.ndarray) -> np.ndarray:
+    """``np.isin(values, members)`` by binary search in the sorted unique ``members`` (no hashing)."""
+    values = np.asarray(values)
+    if len(members) == 0:
+        return np.zeros(values.shape, dtype=bool)
+    at = np.minimum(np.searchsorted(members, values), len(members) - 1)
+    return members[at] == values
+
+
+def _edge_keys(lo: np.ndarray, hi: np.ndarray, n: int) -> np.ndarray:
+    return lo * np.int64(max(n, 1)) + hi
+
+
+def _groups(key: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stable order by ``key``, and the start and size of each run of equal keys in it."""
+    order = np.argsort(key, kind="stable")
+    k = key[order]
+    first = np.flatnonzero(np.r_[True, k[1:] != k[:-1]]) if len(k) else np.zeros(0, dtype=np.int64)
+    return order, first, np.diff(np.r_[first, len(k)])
 
 
 @dataclass
 class _EdgeResult:
-    interior: int
-    cocircular: int
-    failing: tuple  # (lo, hi, c, d, excess, midpoint)
-    boundary: tuple  # (he, start, end, p_start)
-    non_manifold: tuple  # (lo, hi, triangles)
-    folded: tuple
+    """What one partition (or bucket) of the edge pass found."""
+
+    interior: int = 0
+    cocircular: int = 0
+    failing: tuple = ()  # (lo, hi, c, d, excess, midpoint)
+    boundary: tuple = ()  # (he, start, end, p_start)
+    non_manifold: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # edge keys
+    folded: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
+
+
+def _test_pairs(pa, pb, pc, pd, lo, hi, c, d) -> tuple[int, int, tuple]:
+    """The exact in-circle test of interior edges ``lo``-``hi`` (half-edge ``a -> b`` with ``c``, twin with ``d``)."""
+    sign = _incircle(pa, pb, pc, pd)
+    f = np.flatnonzero(sign > 0)
+    failing = (
+        lo[f],
+        hi[f],
+        np.minimum(c[f], d[f]),
+        np.maximum(c[f], d[f]),
+        _angle_excess_rows(pa[f], pb[f], pc[f], pd[f]),
+        edge_midpoints(np.concatenate([pa[f], pb[f]]), np.arange(len(f)), len(f) + np.arange(len(f))),
+    )
+    return len(sign), int(np.count_nonzero(sign == 0)), failing
+
+
+def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> tuple:
+    """Orient the triangles ``start:stop`` exactly, pair and test their edges found twice here, and emit the rest.
+
+    Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of the edges paired
+    here, then one piece per bucket: the half-edges whose edge occurs once here
+    (``he, a, b, c``), and the keys of the edges paired here with their count
+    (so a bucket sees every edge's total count: more than 2 is non-manifold).
+    """
+    t = source.triangles(start, stop)
+    xy = source.gather(t.reshape(-1)).reshape(-1, 3, 2)
+    orientation = _orient(xy[:, 0], xy[:, 1], xy[:, 2])
+    zero = start + np.flatnonzero(orientation == 0)
+    cw = np.flatnonzero(orientation < 0)
+    t[cw, 1], t[cw, 2] = t[cw, 2], t[cw, 1].copy()
+    xy[cw, 1], xy[cw, 2] = xy[cw, 2], xy[cw, 1].copy()
+    he = (3 * np.arange(start, stop, dtype=np.int64)[:, None] + np.arange(3)).reshape(-1)
+    nxt, prv = [1, 2, 0], [2, 0, 1]
+    a, b, c = t.reshape(-1), t[:, nxt].reshape(-1), t[:, prv].reshape(-1)
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    key = _edge_keys(lo, hi, n)
+    order, first, size = _groups(key)
+    # Pairs found here (in half-edge order: e1 < e2, as mesh.pair_halfedges), tested here.
+    e1, e2 = order[first[size == 2]], order[first[size == 2] + 1]
+    opposite = a[e1] == b[e2]
+    i1, i2 = e1[opposite], e2[opposite]
+    pa, pb, pc = xy.reshape(-1, 2), xy[:, nxt].reshape(-1, 2), xy[:, prv].reshape(-1, 2)
+    interior, cocircular, failing = _test_pairs(pa[i1], pb[i1], pc[i1], pc[i2], lo[i1], hi[i1], c[i1], c[i2])
+    local = _EdgeResult(
+        interior=interior,
+        cocircular=cocircular,
+        failing=failing,
+        non_manifold=key[order[first[size > 2]]],
+        folded=key[e1[~opposite]],
+    )
+    single = order[first[size == 1]]
+    claimed = order[first[size > 1]]
+    del xy, pa, pb, pc
+    bucket = (_mix(key[single]) % np.uint64(k)).astype(np.int64)
+    singles = _split(bucket, k, he[single], a[single], b[single], c[single])
+    bucket = (_mix(key[claimed]) % np.uint64(k)).astype(np.int64)
+    claims = _split(bucket, k, key[claimed], size[size > 1])
+    return (zero, start + cw), local, *zip(singles, claims)
 
 
 def _angle_excess_rows(pa, pb, pc, pd) -> np.ndarray:
@@ -163,59 +249,64 @@ def _angle_excess_rows(pa, pb, pc, pd) -> np.ndarray:
     return x
 
 
-def _pair_and_test(source: MeshSource, *pieces) -> _EdgeResult:
-    """One bucket of the half-edge shuffle: pair by undirected edge and test the interior edges exactly."""
-    he, a, b, c = (np.concatenate([p[i] for p in pieces]) for i in range(4))
+def _pair_across(source: MeshSource, *pieces) -> _EdgeResult:
+    """One bucket: pair the half-edges no partition paired alone, count every edge, test the new pairs exactly."""
+    n = source.n_points
+    he, a, b, c = (np.concatenate([p[0][i] for p in pieces]) for i in range(4))
+    claimed = np.concatenate([p[1][0] for p in pieces])
+    claimed_count = np.concatenate([p[1][1] for p in pieces])
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    # The pieces arrive in half-edge order, which a stable sort by edge keeps (as mesh.pair_halfedges).
-    n = max(source.n_points, 1)
-    order = np.argsort(lo * n + hi, kind="stable") if n < 3_000_000_000 else np.lexsort((hi, lo))
-    he, a, b, c, lo, hi = (x[order] for x in (he, a, b, c, lo, hi))
-    new = np.r_[True, (lo[1:] != lo[:-1]) | (hi[1:] != hi[:-1])] if len(lo) else np.zeros(0, dtype=bool)
-    first = np.flatnonzero(new)
-    size = np.diff(np.r_[first, len(lo)])
+    key = _edge_keys(lo, hi, n)
+    # Pieces arrive in half-edge order, which the stable sort keeps (as mesh.pair_halfedges).
+    order, first, size = _groups(key)
+    group_key = key[order[first]]
+    # The edges paired in a partition add their count to the half-edges of the same edge here.
+    ckeys, where = np.unique(claimed, return_inverse=True)
+    ctotal = np.bincount(where.reshape(-1), weights=claimed_count, minlength=len(ckeys)).astype(np.int64)
+    extra = np.zeros(len(group_key), dtype=np.int64)
+    hit = _member(group_key, ckeys)
+    extra[hit] = ctotal[np.searchsorted(ckeys, group_key[hit])]
+    total = size + extra
+    claimed_twice = ckeys[(ctotal > 2) | (np.bincount(where.reshape(-1), minlength=len(ckeys)) > 1)]
+    non_manifold = np.union1d(group_key[total > 2], claimed_twice)
 
-    one = first[size == 1]
-    two = first[size == 2]
-    e1, e2 = two, two + 1
+    one = order[first[(size == 1) & (total == 1)]]
+    pair = first[(size == 2) & (total == 2)]
+    e1, e2 = order[pair], order[pair + 1]
     opposite = a[e1] == b[e2]
     i1, i2 = e1[opposite], e2[opposite]
     q = len(i1)
     xy = source.gather(np.concatenate([a[i1], b[i1], c[i1], c[i2], a[one]]))
     pa, pb, pc, pd, p_one = xy[:q], xy[q : 2 * q], xy[2 * q : 3 * q], xy[3 * q : 4 * q], xy[4 * q :]
-    sign = incircle(pa, pb, pc, pd)
-    f = np.flatnonzero(sign > 0)
-    f1, f2 = i1[f], i2[f]
-    failing = (
-        lo[f1],
-        hi[f1],
-        np.minimum(c[f1], c[f2]),
-        np.maximum(c[f1], c[f2]),
-        _angle_excess_rows(pa[f], pb[f], pc[f], pd[f]),
-        edge_midpoints(np.concatenate([pa[f], pb[f]]), np.arange(len(f)), len(f) + np.arange(len(f))),
-    )
-    same = e1[~opposite]
-    folded = (lo[same], hi[same], np.r_[he[same] // 3, he[same + 1] // 3])
-    multi = first[size > 2]
-    members = np.flatnonzero(np.repeat(size > 2, size))
-    non_manifold = (lo[multi], hi[multi], he[members] // 3)
+    interior, cocircular, failing = _test_pairs(pa, pb, pc, pd, lo[i1], hi[i1], c[i1], c[i2])
     return _EdgeResult(
-        interior=len(i1),
-        cocircular=int(np.count_nonzero(sign == 0)),
+        interior=interior,
+        cocircular=cocircular,
         failing=failing,
         boundary=(he[one], a[one], b[one], p_one),
         non_manifold=non_manifold,
-        folded=folded,
+        folded=key[e1[~opposite]],
+    )
+
+
+def _triangles_with_edges(source: MeshSource, start: int, stop: int, n: int, non_manifold, folded):
+    """Ids of the triangles ``start:stop`` with an edge of key in ``non_manifold``, and in ``folded``."""
+    t = source.triangles(start, stop)
+    a, b = t, t[:, [1, 2, 0]]
+    key = _edge_keys(np.minimum(a, b), np.maximum(a, b), n)
+    return (
+        start + np.flatnonzero(_member(key, non_manifold).any(axis=1)),
+        start + np.flatnonzero(_member(key, folded).any(axis=1)),
     )
 
 
 def _triangles_at(source: MeshSource, start: int, stop: int, vertices: np.ndarray, cw: np.ndarray):
     """Ids and counter-clockwise vertices of the triangles ``start:stop`` that use one of ``vertices``."""
     t = source.triangles(start, stop)
-    hit = np.flatnonzero(np.isin(t, vertices).any(axis=1))
+    hit = np.flatnonzero(_member(t, vertices).any(axis=1))
     t = t[hit]
     ids = start + hit
-    flip = np.isin(ids, cw)
+    flip = _member(ids, cw)
     t[flip, 1], t[flip, 2] = t[flip, 2], t[flip, 1].copy()
     return ids, t
 
@@ -223,7 +314,7 @@ def _triangles_at(source: MeshSource, start: int, stop: int, vertices: np.ndarra
 def _hull_part(source: MeshSource, start: int, stop: int, copies: np.ndarray):
     xy, _ = source.points(start, stop)
     ids = np.arange(start, stop, dtype=np.int64)
-    keep = ~np.isin(ids, copies)
+    keep = ~_member(ids, copies)
     return _hull_merge((ids[keep], xy[keep]))
 
 
@@ -384,7 +475,7 @@ def verify(
     if groups:
         pinched, rows = [], []
         for g in groups:
-            used_members = g[~np.isin(g, unused)]
+            used_members = g[~_member(g, unused)]
             if len(used_members) > 1:
                 pinched.append(used_members)
             stand_in = used_members[0] if len(used_members) else g[0]
@@ -395,14 +486,18 @@ def verify(
         duplicates = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
         copies = duplicates[:, 0]
         findings.append(validity.copies_finding(duplicates))
-        unused = unused[~np.isin(unused, copies)]
+        unused = unused[~_member(unused, np.unique(copies))]
 
     # Pass 3: orientation, pairing and the edge test.
+    if n >= 3_000_000_000:
+        raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
     k_edges = len(triangle_ranges)
-    emitted = [delayed(_halfedges, nout=k_edges + 1)(src, s, e, n, k_edges) for s, e in triangle_ranges]
+    emitted = [delayed(_local_edges, nout=k_edges + 2)(src, s, e, n, k_edges) for s, e in triangle_ranges]
     results = _run(
         client,
-        [h[0] for h in emitted] + [delayed(_pair_and_test)(src, *(h[j + 1] for h in emitted)) for j in range(k_edges)],
+        [h[0] for h in emitted]
+        + [h[1] for h in emitted]
+        + [delayed(_pair_across)(src, *(h[j + 2] for h in emitted)) for j in range(k_edges)],
         progress,
         "edges",
     )
@@ -414,18 +509,24 @@ def verify(
     clockwise = _sorted_ids([c for _, c in orientations])
     if len(clockwise):
         findings.append(validity.reoriented_finding(clockwise))
-    for name, build in (("non_manifold", validity.non_manifold_finding), ("folded", validity.folded_finding)):
-        parts = [getattr(r, name) for r in edges]
-        lo, hi = np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts])
-        if len(lo):
-            order = np.lexsort((hi, lo))
-            pairs = np.stack([lo[order], hi[order]], axis=1)
-            findings.append(build(pairs, np.unique(np.concatenate([p[2] for p in parts]))))
-    if findings and findings[-1].severity == ERROR:
+    non_manifold = np.unique(np.concatenate([r.non_manifold for r in edges]))
+    folded = np.setdiff1d(np.concatenate([r.folded for r in edges]), non_manifold)
+    if len(non_manifold) or len(folded):
+        found = _run(
+            client,
+            [delayed(_triangles_with_edges)(src, s, e, n, non_manifold, folded) for s, e in triangle_ranges],
+            None,
+            "errors",
+        )
+        for keys, i, build in ((non_manifold, 0, validity.non_manifold_finding), (folded, 1, validity.folded_finding)):
+            if len(keys):
+                pairs = np.stack([keys // n, keys % n], axis=1)
+                findings.append(build(pairs, _sorted_ids([f[i] for f in found])))
         return invalid()
 
     # Pass 4: the boundary, on the client.
-    he, start, end, p_start = (np.concatenate([r.boundary[i] for r in edges]) for i in range(4))
+    across = edges[k_edges:]
+    he, start, end, p_start = (np.concatenate([r.boundary[i] for r in across]) for i in range(4))
     order = np.argsort(he)
     he, start, end, p_start = he[order], start[order], end[order], p_start.reshape(-1, 2)[order]
     successor = _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise)
@@ -439,7 +540,7 @@ def verify(
         while len(parts) > 1:  # a tree reduction, 8 hulls at a time
             parts = [delayed(_hull_merge)(*parts[i : i + 8]) for i in range(0, len(parts), 8)]
         ((hull_ids, _),) = _run(client, parts, progress, "hull")
-        return bool(np.isin(hull_ids, loop_vertices).all())
+        return bool(_member(hull_ids, np.unique(loop_vertices)).all())
 
     overlap, is_hull = validity.check_boundary_loops(
         local_points, seg, successor, he // 3, hull_on_loop, all_used=not len(unused), ids=vertex_ids
@@ -518,7 +619,7 @@ def _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise)
             twin[(v, u)] = 3 * t + k
     vertex_of = dict(zip(ids.tolist(), tris.tolist()))
     row_of = {int(h): r for r, h in enumerate(he.tolist())}
-    for r in np.flatnonzero(np.isin(end, pinch)).tolist():
+    for r in np.flatnonzero(_member(end, pinch)).tolist():
         f = int(next_halfedge(int(he[r])))
         while True:
             t, k = divmod(f, 3)
