@@ -135,17 +135,22 @@ class PeakRSS(threading.Thread):
 
 
 def timed(cmd: list[str], out: Path) -> tuple[float, int, int]:
-    """Run ``cmd`` (stdout to ``out``); returns (wall seconds, peak RSS bytes, exit code)."""
+    """Run ``cmd`` (stdout to ``out``); returns (wall seconds, peak RSS bytes sampled, exit code).
+
+    (Not ``wait4``'s ``ru_maxrss``: Linux carries the forking parent's RSS into it across exec.)
+    """
     with open(out, "wb") as f:
         t0 = time.perf_counter()
         p = subprocess.Popen(cmd, stdout=f, stderr=subprocess.PIPE)
-        _, status, usage = os.wait4(p.pid, 0)
+        sampler = PeakRSS([p.pid], every=0.05)
+        sampler.start()
+        _, err = p.communicate()
         wall = time.perf_counter() - t0
-    p.returncode = os.waitstatus_to_exitcode(status)
-    err = p.stderr.read().decode() if p.stderr else ""
+        sampler.done.set()
+        sampler.join()
     if p.returncode not in (0, 1):
-        log(f"exit {p.returncode}: {err.strip()[:500]}")
-    return wall, usage.ru_maxrss * 1024, p.returncode
+        log(f"exit {p.returncode}: {err.decode().strip()[:500]}")
+    return wall, sampler.peak[0], p.returncode
 
 
 def on_cluster(path: Path, workers: int, memory_limit: str, work: Path) -> dict:

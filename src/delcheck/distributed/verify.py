@@ -33,7 +33,7 @@ from ..check import edge_midpoints, record_coverage
 from ..engine import core
 from ..errors import UsageError
 from ..findings import ERROR, INFO, Finding
-from ..mesh import duplicate_groups, next_halfedge
+from ..mesh import duplicate_groups, next_halfedge, prev_halfedge
 from ..predicates import incircle, incircle_batch, orient2d, orient2d_batch
 from ..report import Report
 from ..star import _angle_at
@@ -206,9 +206,10 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     cw = np.flatnonzero(orientation < 0)
     t[cw, 1], t[cw, 2] = t[cw, 2], t[cw, 1].copy()
     xy[cw, 1], xy[cw, 2] = xy[cw, 2], xy[cw, 1].copy()
-    he = (3 * np.arange(start, stop, dtype=np.int64)[:, None] + np.arange(3)).reshape(-1)
-    nxt, prv = [1, 2, 0], [2, 0, 1]
-    a, b, c = t.reshape(-1), t[:, nxt].reshape(-1), t[:, prv].reshape(-1)
+    local_he = np.arange(3 * len(t), dtype=np.int64)
+    nxt, prv = next_halfedge(local_he), prev_halfedge(local_he)
+    a = t.reshape(-1)
+    b, c = a[nxt], a[prv]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     key = _edge_keys(lo, hi, n)
     order, first, size = _groups(key)
@@ -216,8 +217,8 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     e1, e2 = order[first[size == 2]], order[first[size == 2] + 1]
     opposite = a[e1] == b[e2]
     i1, i2 = e1[opposite], e2[opposite]
-    pa, pb, pc = xy.reshape(-1, 2), xy[:, nxt].reshape(-1, 2), xy[:, prv].reshape(-1, 2)
-    interior, cocircular, failing = _test_pairs(pa[i1], pb[i1], pc[i1], pc[i2], lo[i1], hi[i1], c[i1], c[i2])
+    p = xy.reshape(-1, 2)
+    interior, cocircular, failing = _test_pairs(p[i1], p[nxt[i1]], p[prv[i1]], p[prv[i2]], lo[i1], hi[i1], c[i1], c[i2])
     local = _EdgeResult(
         interior=interior,
         cocircular=cocircular,
@@ -227,9 +228,9 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     )
     single = order[first[size == 1]]
     claimed = order[first[size > 1]]
-    del xy, pa, pb, pc
+    del xy, p
     bucket = (_mix(key[single]) % np.uint64(k)).astype(np.int64)
-    singles = _split(bucket, k, he[single], a[single], b[single], c[single])
+    singles = _split(bucket, k, 3 * start + single, a[single], b[single], c[single])
     bucket = (_mix(key[claimed]) % np.uint64(k)).astype(np.int64)
     claims = _split(bucket, k, key[claimed], size[size > 1])
     return (zero, start + cw), local, *zip(singles, claims)
