@@ -235,7 +235,7 @@ def test_real_cluster_from_the_command_line(tmp_path):
             processes.append(
                 subprocess.Popen(
                     _dask_command("worker")
-                    + [address, "--nworkers", "1", "--nthreads", "1", "--memory-limit", "500MB", "--no-dashboard"],
+                    + [address, "--nthreads", "1", "--memory-limit", "500MB", "--no-dashboard", "--no-nanny"],
                     **common,
                 )
             )
@@ -267,3 +267,38 @@ def test_real_cluster_from_the_command_line(tmp_path):
                 p.kill()
                 p.wait()
         log.close()
+
+
+def test_cli_usage_errors(tmp_path):
+    from click.testing import CliRunner
+
+    from delcheck.cli import main
+
+    path = tmp_path / "m.ply"
+    write_binary(path, np.array([[0.0, 0, 0], [1, 0, 0], [0, 1, 0]]), np.array([[0, 1, 2]], dtype=np.int32), {})
+    for args in (
+        ["--memory-limit", "2GB", str(path)],
+        ["--scheduler", "tcp://127.0.0.1:1", "--workers", "2", str(path)],
+        ["--workers", "1", "--method", "paper", str(path)],
+        ["--workers", "1", "--memory-limit", "lots", str(path)],
+    ):
+        result = CliRunner().invoke(main, ["verify", *args])
+        assert result.exit_code == 2, (args, result.output)
+
+
+def test_cli_local_cluster(tmp_path):
+    """--workers N --memory-limit: a LocalCluster of worker processes; the JSON equals verify_file's."""
+    pts, tris = meshgen.random_delaunay(500, 12)
+    path = tmp_path / "mesh.ply"
+    write_binary(path, np.c_[pts, np.zeros(len(pts))], tris.astype(np.int32), {})
+    result = subprocess.run(
+        [sys.executable, "-m", "delcheck", "verify", "--workers", "1", "--memory-limit", "400MB", "--format", "json"]
+        + [str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    got, expected = json.loads(result.stdout), verify_file(str(path)).to_dict()
+    got.pop("seconds"), expected.pop("seconds")
+    assert got == expected

@@ -489,7 +489,7 @@ def verify(
             errors = [f.message for f in report.findings if f.severity == "error"]
             _error_line(path, "not a valid triangulation: " + (errors[0] if errors else "see the report"))
     if cluster is not None:
-        cluster.close()
+        cluster[0].close()
     exit_code = max((o.exit_code for o in outcomes), default=EXIT_OK)
     if output_format in ("sarif", "junit"):
         click.echo(_render_ci(output_format, outcomes, max_rows=max_rows, exit_code=exit_code))
@@ -500,7 +500,7 @@ def verify(
 
 
 def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files, input_format):
-    """The open cluster connection for --scheduler / --workers (an ExitStack), or None without them."""
+    """``(ExitStack, Client)`` of the cluster of --scheduler / --workers, open; None without them."""
     if scheduler is None and workers is None:
         if memory_limit is not None:
             raise click.UsageError("--memory-limit goes with --workers")
@@ -517,14 +517,14 @@ def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files,
     try:
         from .distributed.cluster import connect
 
-        stack.client = stack.enter_context(connect(scheduler, workers, memory_limit))  # type: ignore[attr-defined]
+        client = stack.enter_context(connect(scheduler, workers, memory_limit))
     except DelcheckError as exc:
         stack.close()
         _error_line(None, exc)
         sys.exit(exc.exit_code)
-    if sys.stderr.isatty() and scheduler is not None and stack.client.dashboard_link:  # type: ignore[attr-defined]
-        click.echo(f"delcheck: Dask dashboard: {stack.client.dashboard_link}", err=True)  # type: ignore[attr-defined]
-    return stack
+    if sys.stderr.isatty() and scheduler is not None and client.dashboard_link:
+        click.echo(f"delcheck: Dask dashboard: {client.dashboard_link}", err=True)
+    return stack, client
 
 
 def _verify_on_cluster(cluster, path, mode, settings, quality):
@@ -533,7 +533,7 @@ def _verify_on_cluster(cluster, path, mode, settings, quality):
     if mode == "conforming" or settings.get("merge-duplicates") or quality is not None:
         raise click.UsageError("--scheduler/--workers have no --conforming, --merge-duplicates or quality gates")
     if not sys.stderr.isatty():
-        return distributed_verify(path, cluster.client, mode=mode, tolerance_deg=settings.get("tolerance"))
+        return distributed_verify(path, cluster[1], mode=mode, tolerance_deg=settings.get("tolerance"))
     from rich.progress import Progress
 
     with Progress(console=_console_err(), transient=True) as bar:
@@ -544,9 +544,7 @@ def _verify_on_cluster(cluster, path, mode, settings, quality):
                 tasks[stage] = bar.add_task(f"{path}: {stage}", total=total)
             bar.update(tasks[stage], completed=done)
 
-        return distributed_verify(
-            path, cluster.client, mode=mode, tolerance_deg=settings.get("tolerance"), progress=show
-        )
+        return distributed_verify(path, cluster[1], mode=mode, tolerance_deg=settings.get("tolerance"), progress=show)
 
 
 def _console_err():

@@ -474,7 +474,8 @@ def verify(
     unused = _sorted_ids(results[k_points:])
     copies, duplicates = np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
     if groups:
-        pinched, rows = [], []
+        pinched: list[np.ndarray] = []
+        rows: list[list[int]] = []
         for g in groups:
             used_members = g[~_member(g, unused)]
             if len(used_members) > 1:
