@@ -232,7 +232,7 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     bucket = (_mix(key[single]) % np.uint64(k)).astype(np.int64)
     singles = _split(bucket, k, 3 * start + single, a[single], b[single], c[single])
     bucket = (_mix(key[claimed]) % np.uint64(k)).astype(np.int64)
-    claims = _split(bucket, k, key[claimed], size[size > 1])
+    claims = _split(bucket, k, key[claimed], np.minimum(size[size > 1], 3).astype(np.uint8))  # 3: "more than 2"
     return (zero, start + cw), local, *zip(singles, claims)
 
 
