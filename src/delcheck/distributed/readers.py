@@ -86,6 +86,12 @@ class MeshSource:
         xy, _ = self._coordinates(self._vertex_map()[unique])
         return xy[back.reshape(-1)]
 
+    def rows(self, ids: np.ndarray) -> np.ndarray:
+        """The xy coordinates (float64, (k, 2)) of the points ``ids`` (sorted and unique: pages read in order)."""
+        if len(ids) == 0:
+            return np.zeros((0, 2))
+        return self._coordinates(self._vertex_map()[ids])[0]
+
     def triangles(self, start: int, stop: int) -> np.ndarray:
         """The vertex ids (int64, (k, 3)) of triangles ``start:stop``.
 

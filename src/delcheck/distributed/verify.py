@@ -200,7 +200,13 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     (so a bucket sees every edge's total count: more than 2 is non-manifold).
     """
     t = source.triangles(start, stop)
-    xy = source.gather(t.reshape(-1)).reshape(-1, 3, 2)
+    ids, local_t = np.unique(t, return_inverse=True)
+    points = source.rows(ids)
+    fast = _compiled_check(points, local_t.reshape(-1, 3))
+    if fast is not None:
+        return _local_edges_compiled(start, n, k, t, ids, points, *fast)
+    xy = points[local_t.reshape(-1)].reshape(-1, 3, 2)
+    del points, local_t
     orientation = _orient(xy[:, 0], xy[:, 1], xy[:, 2])
     zero = start + np.flatnonzero(orientation == 0)
     cw = np.flatnonzero(orientation < 0)
@@ -234,6 +240,58 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     bucket = (_mix(key[claimed]) % np.uint64(k)).astype(np.int64)
     claims = _split(bucket, k, key[claimed], np.minimum(size[size > 1], 3).astype(np.uint8))  # 3: "more than 2"
     return (zero, start + cw), local, *zip(singles, claims)
+
+
+def _compiled_check(points: np.ndarray, triangles: np.ndarray):
+    """:func:`delcheck._fastcheck.check_arrays` of a partition: (halfedges, signs), or None for the numpy path.
+
+    None without the extension, or when the partition has a clockwise or
+    flat triangle, or an edge used more than twice or folded.
+    """
+    if core() is None:
+        return None
+    from .. import _fastcheck
+
+    _, halfedges, signs = _fastcheck.check_arrays(points, triangles, parts=1)
+    return None if halfedges is None else (halfedges, signs)
+
+
+def _local_edges_compiled(start, n, k, t, ids, points, halfedges, signs) -> tuple:
+    """:func:`_local_edges` when the compiled pass paired the partition: every triangle counter-clockwise."""
+    from .._fastcheck import UNDECIDED
+
+    local_t = np.searchsorted(ids, t)  # ids is sorted: local vertex ids
+    flat, local_flat = t.reshape(-1), local_t.reshape(-1)
+    e = np.flatnonzero(halfedges > np.arange(len(halfedges)))  # each pair once, from its lower half-edge
+    twin = halfedges[e]
+    sign = signs[e]
+    undecided = np.flatnonzero(sign == UNDECIDED)
+    la, lb, lc, ld = (
+        local_flat[e],
+        local_flat[next_halfedge(e)],
+        local_flat[prev_halfedge(e)],
+        local_flat[prev_halfedge(twin)],
+    )
+    if len(undecided):
+        u = undecided
+        sign[u] = _incircle(points[la[u]], points[lb[u]], points[lc[u]], points[ld[u]])
+    a, b = flat[e], flat[next_halfedge(e)]
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    f = np.flatnonzero(sign > 0)
+    _, _, failing = _test_pairs(
+        points[la[f]], points[lb[f]], points[lc[f]], points[ld[f]], lo[f], hi[f], ids[lc[f]], ids[ld[f]]
+    )
+    local = _EdgeResult(interior=len(e), cocircular=int(np.count_nonzero(sign == 0)), failing=failing)
+    single = np.flatnonzero(halfedges < 0)
+    sa, sb, sc = flat[single], flat[next_halfedge(single)], flat[prev_halfedge(single)]
+    key = _edge_keys(np.minimum(sa, sb), np.maximum(sa, sb), n)
+    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
+    singles = _split(bucket, k, 3 * start + single, sa, sb, sc)
+    key = _edge_keys(lo, hi, n)
+    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
+    claims = _split(bucket, k, key, np.full(len(key), 2, dtype=np.uint8))
+    none = np.zeros(0, dtype=np.int64)
+    return (none, none), local, *zip(singles, claims)
 
 
 def _angle_excess_rows(pa, pb, pc, pd) -> np.ndarray:
