@@ -11,10 +11,13 @@ kind of error, so each pass runs only when the ones before it found none:
    shuffle of the vertex ids triangles use, by point range, finds the unused
    ones;
 3. edges: each triangle partition gathers its coordinates by vertex id,
-   orients its triangles exactly and emits its half-edges keyed by undirected
-   edge; a shuffle by key pairs them (1: boundary, 2 in opposite directions:
-   an interior edge, tested with the exact in-circle predicate; 2 in the same
-   direction: a fold; more: non-manifold);
+   orients its triangles exactly, pairs the edges it holds twice and tests
+   them with the exact in-circle predicate (most edges: partitions of a mesh
+   file are mostly contiguous patches); the other half-edges, and the keys
+   and counts of the edges paired, are shuffled by undirected edge (1:
+   boundary, 2 in opposite directions: an interior edge, tested there; 2 in
+   the same direction: a fold; more, with the partitions' counts:
+   non-manifold);
 4. the boundary half-edges (a small set for a terrain) come to the client,
    which runs :func:`delcheck.validity.check_boundary_loops` on them; the
    convex hull, when needed, is a tree reduction of per-partition hulls.
