@@ -302,3 +302,25 @@ def test_cli_local_cluster(tmp_path):
     got, expected = json.loads(result.stdout), verify_file(str(path)).to_dict()
     got.pop("seconds"), expected.pop("seconds")
     assert got == expected
+
+
+def test_unreadable_inputs_are_read_errors(tmp_path):
+    from delcheck.distributed import open_source
+    from delcheck.errors import ReadError
+
+    pts, tris = meshgen.random_delaunay(50, 3)
+    path = tmp_path / "m.ply"
+    write_binary(path, np.c_[pts, np.zeros(len(pts))], tris.astype(np.int32), {})
+    path.write_bytes(path.read_bytes()[:-5])  # the last face cut short
+    with pytest.raises(ReadError, match="truncated"):
+        open_source(path)
+    bad = _npy(tmp_path, "bad", pts[:, :1], tris)
+    with pytest.raises(ReadError, match=r"shape \(n, 2\)"):
+        open_source(bad)
+    with pytest.raises(ReadError, match="points.npy and triangles.npy"):
+        open_source(tmp_path)
+    with pytest.raises(ReadError, match="no such file"):
+        open_source(tmp_path / "missing.ply")
+    (tmp_path / "m.obj").write_text("v 0 0 0\n")
+    with pytest.raises(UsageError, match="read by ranges"):
+        open_source(tmp_path / "m.obj")
