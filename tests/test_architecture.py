@@ -27,7 +27,10 @@ LAYERS = (
     ("predicates", ("predicates", "quality")),
     ("input and output", ("io", "formats")),
     ("results", ("report", "reporters", "config")),
-    ("algorithms", ("validity", "adapters", "_star", "check", "paper", "_repair", "_repair_kernels", "files")),
+    (
+        "algorithms",
+        ("validity", "adapters", "_star", "check", "paper", "_repair", "_repair_kernels", "files", "distributed"),
+    ),
     ("pictures", ("plot", "plot_aggregate", "html_report")),
     ("for other test suites", ("testing", "strategies")),
     ("command line and the package's face", ("cli", "__main__", "")),

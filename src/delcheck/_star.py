@@ -185,19 +185,26 @@ def angle_excess_deg(mesh: Mesh, halfedges: np.ndarray) -> np.ndarray:
     -------
     ndarray of float64, shape (k,)
     """
-    halfedges = np.asarray(halfedges, dtype=np.int64)
-    with np.errstate(over="ignore", invalid="ignore"):
-        excess = _angle_excess_raw(mesh.points, halfedges, mesh)
-    bad = ~np.isfinite(excess)
+    a, b, c, d = _quad(mesh, np.asarray(halfedges, dtype=np.int64))
+    pts = mesh.points
+    return angle_excess_rows(pts[a], pts[b], pts[c], pts[d])
+
+
+def angle_excess_rows(pa: np.ndarray, pb: np.ndarray, pc: np.ndarray, pd: np.ndarray) -> np.ndarray:
+    """:func:`angle_excess_deg` of edges ``pa``-``pb`` with opposite vertices ``pc``, ``pd``, given as coordinates.
+
+    Rows whose coordinate differences overflow are measured on halved points.
+    """
+
+    def excess(a, b, c, d):
+        with np.errstate(over="ignore", invalid="ignore"):
+            return np.degrees(_angle_at(c, a, b) + _angle_at(d, a, b)) - 180.0
+
+    x = excess(pa, pb, pc, pd)
+    bad = ~np.isfinite(x)
     if bad.any():
-        excess[bad] = _angle_excess_raw(mesh.points / 2, halfedges[bad], mesh)
-    return excess
-
-
-def _angle_excess_raw(pts: np.ndarray, halfedges: np.ndarray, mesh: Mesh) -> np.ndarray:
-    a, b, c, d = _quad(mesh, halfedges)
-    total = _angle_at(pts[c], pts[a], pts[b]) + _angle_at(pts[d], pts[a], pts[b])
-    return np.degrees(total) - 180.0
+        x[bad] = excess(pa[bad] / 2, pb[bad] / 2, pc[bad] / 2, pd[bad] / 2)
+    return x
 
 
 @dataclass(frozen=True)
