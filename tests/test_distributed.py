@@ -3,7 +3,7 @@
 Every mesh is written as a directory of .npy files (and some as binary PLY)
 and checked on one in-process LocalCluster with partitions of a few dozen
 rows, so every shuffle crosses partitions. The reference is
-:func:`delcheck.check.verify` / :func:`~delcheck.check.verify_file` (itself
+:func:`delcheck.check.verify` / :func:`~delcheck.files.verify_file` (itself
 tested against the Fraction oracle); a few cases also assert the oracle's
 answer directly. One test runs the command line against a real
 ``dask scheduler`` and two ``dask worker`` processes.
@@ -26,9 +26,9 @@ import pytest
 pytest.importorskip("distributed")
 
 from delcheck.check import verify as verify_in_memory  # noqa: E402
-from delcheck.check import verify_file  # noqa: E402
 from delcheck.distributed import verify  # noqa: E402
 from delcheck.errors import UsageError  # noqa: E402
+from delcheck.files import verify_file  # noqa: E402
 from delcheck.formats.ply import write_binary  # noqa: E402
 from delcheck.io import project_to_plane  # noqa: E402
 

@@ -1,7 +1,7 @@
 """``delcheck verify`` on a Dask cluster, for meshes one machine cannot hold (the ``dask`` extra).
 
 :func:`verify` takes a path and a ``distributed.Client`` and returns the same
-:class:`~delcheck.report.Report` as :func:`delcheck.check.verify_file`. The
+:class:`~delcheck.report.Report` as :func:`delcheck.files.verify_file`. The
 workers read the file by ranges (:mod:`delcheck.distributed.readers`); the
 client reads its header and small results only. See ``docs/distributed.md``.
 """

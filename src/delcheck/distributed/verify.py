@@ -409,7 +409,7 @@ def verify(
 
     The workers read the file by ranges; the client reads only its header and
     small results (findings, the boundary, the non-Delaunay edges). The report
-    equals :func:`delcheck.check.verify_file`'s on the same file, field for field
+    equals :func:`delcheck.files.verify_file`'s on the same file, field for field
     (but ``seconds``).
 
     Parameters
