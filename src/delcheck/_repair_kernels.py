@@ -23,6 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .mesh import next_halfedge as _nx
+from .mesh import prev_halfedge as _pv
 from .predicates import incircle_scalar as _incircle
 from .predicates import orient2d_scalar as _orient
 
@@ -94,14 +96,6 @@ def insertion_order(px, py, ids):
 
 # ---------------------------------------------------------------------------
 # Incremental Delaunay triangulation
-
-
-def _nx(e):
-    return e - 2 if e % 3 == 2 else e + 1
-
-
-def _pv(e):
-    return e + 2 if e % 3 == 0 else e - 1
 
 
 def _ghost_conflict(qx, qy, x, y, p):
@@ -237,7 +231,7 @@ def delaunay_build(q, cancel, index):
                 if e == came:
                     continue
                 u = T[e]
-                v = T[e - 2 if e % 3 == 2 else e + 1]
+                v = T[_nx(e)]
                 if _orient(qx[u], qy[u], qx[v], qy[v], pxr, pyr) < 0:
                     tw = H[e]
                     t = tw // 3
@@ -290,7 +284,7 @@ def delaunay_build(q, cancel, index):
                 else:
                     mark[w] = -stamp
                     bu.append(T[e])
-                    bv.append(T[e - 2 if e % 3 == 2 else e + 1])
+                    bv.append(T[_nx(e)])
                     btw.append(tw)
         # -- join the boundary of the region to p: nb = nc + 2 new triangles
         if m + 2 > cap:
@@ -520,10 +514,10 @@ def _flip(T, H, fixed, made, stack, sp, instack, e, removed, n, track):
     may be below ``sp``.
     """
     tw = H[e]
-    al = e - 2 if e % 3 == 2 else e + 1
-    ar = e + 2 if e % 3 == 0 else e - 1
-    br = tw - 2 if tw % 3 == 2 else tw + 1
-    bl = tw + 2 if tw % 3 == 0 else tw - 1
+    al = _nx(e)
+    ar = _pv(e)
+    br = _nx(tw)
+    bl = _pv(tw)
     if track and made[e] == 0:
         a = T[e]
         b = T[al]
@@ -649,9 +643,9 @@ def lawson(T, H, fixed, made, xy, stack, instack, ctl, signs, removed, res_e, re
             if tw < 0 or fl[e] != 0:
                 continue
             a = tl[e]
-            b = tl[e - 2 if e % 3 == 2 else e + 1]
-            c = tl[e + 2 if e % 3 == 0 else e - 1]
-            d = tl[tw + 2 if tw % 3 == 0 else tw - 1]
+            b = tl[_nx(e)]
+            c = tl[_pv(e)]
+            d = tl[_pv(tw)]
             if _incircle(px[c], py[c], px[a], py[a], px[b], py[b], px[d], py[d]) > 0:
                 sp = _flip(tl, hl, fl, ml, sl, sp, il, e, new_removed, n, track)
                 flips += 1
@@ -842,7 +836,7 @@ def flip_stats(T, H, made, m, tris_in, removed, nremoved, n, inp, src):
     own = (h < 0) | (h > e)  # the half-edge that stands for its edge
     v = 1 - np.asarray(made[: 3 * m], dtype=np.int64)
     if nremoved > 0:
-        nxt = np.where(e % 3 == 2, e - 2, e + 1)
+        nxt = _nx(e)
         keys = np.minimum(t, t[nxt]) * n + np.maximum(t, t[nxt])
         back = own & (v == 0)
         back[back] = np.isin(keys[back], np.asarray(removed[:nremoved]))
@@ -1277,7 +1271,7 @@ def stats_in_place(T, H, keep, tris_in, n):
                 if kl[ty] and y < x:
                     continue  # counted from its twin
             u = tl[x]
-            v = tl[x - 2 if x % 3 == 2 else x + 1]
+            v = tl[_nx(x)]
             if min(u, v) * n + max(u, v) not in input_edges:
                 changed_edges += 1
     return src, changed_edges
