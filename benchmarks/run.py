@@ -799,9 +799,20 @@ def main(argv=None) -> int:
     print()
     print(text)
     if args.out is not None:
-        args.out.write_text(text)
+        args.out.write_text(text.rstrip("\n") + "\n" + kept_sections(args.out))
         print(f"wrote {args.out}")
     return 0
+
+
+# Sections of BENCHMARKS.md that other scripts write (each names its command); --out keeps them.
+KEPT_SECTIONS = ("## Distributed verify",)
+
+
+def kept_sections(out: Path) -> str:
+    """The part of ``out`` from the first of :data:`KEPT_SECTIONS` on, or nothing."""
+    old = out.read_text() if out.exists() else ""
+    starts = [i for i in (old.find("\n" + head) for head in KEPT_SECTIONS) if i >= 0]
+    return old[min(starts) :] if starts else ""
 
 
 if __name__ == "__main__":
