@@ -9,8 +9,8 @@ client reads its header and small results only. See ``docs/distributed.md``.
 from __future__ import annotations
 
 from ..errors import UsageError
+from .passes import verify
 from .readers import MeshSource, open_source
-from .verify import verify
 
 __all__ = ["verify", "open_source", "MeshSource", "require_dask", "INSTALL_HINT"]
 
