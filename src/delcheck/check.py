@@ -312,6 +312,17 @@ def verify(
                 else "non-Gabriel boundary edges"
             )
             report.tolerated_edges += tolerated_gabriel
+    conclude(report, mode, tolerance_deg, kinds)
+    report.seconds = time.perf_counter() - started
+    return report
+
+
+def conclude(report: Report, mode: str, tolerance_deg: float | None, kinds: str = "non-Delaunay edges") -> None:
+    """The last step of a verify: the ``tolerated_edges`` finding, and the verdict from the report's rows.
+
+    ``kinds`` names what was tolerated in the finding's message. The
+    distributed verify ends with it too, so both give the same verdict.
+    """
     if report.tolerated_edges:
         report.findings.append(
             Finding.make(
@@ -328,8 +339,6 @@ def verify(
         and (mode != "delaunay" or report.boundary_is_convex_hull)
         and not report.missing_constraints
     )
-    report.seconds = time.perf_counter() - started
-    return report
 
 
 def ignored_cells_finding(counts: dict[str, int]) -> Finding:

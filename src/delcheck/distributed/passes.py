@@ -33,7 +33,7 @@ import numpy as np
 
 from .. import validity
 from .._star import angle_excess_rows
-from ..check import edge_midpoints, record_coverage
+from ..check import conclude, edge_midpoints, record_coverage
 from ..engine import core
 from ..errors import UsageError
 from ..findings import ERROR, INFO, Finding
@@ -623,20 +623,7 @@ def verify(
             location[order].tolist(),
         )
     ]
-    if report.tolerated_edges:
-        report.findings.append(
-            Finding.make(
-                "tolerated_edges",
-                INFO,
-                f"{report.tolerated_edges} non-Delaunay edges accepted within {tolerance_deg} degrees",
-                count=report.tolerated_edges,
-            )
-        )
-    report.delaunay = (
-        not report.non_delaunay_edges
-        and not report.unused_points
-        and (mode != "delaunay" or report.boundary_is_convex_hull)
-    )
+    conclude(report, mode, tolerance_deg)
     report.seconds = time.perf_counter() - started
     return report
 
