@@ -208,6 +208,60 @@ def test_compiled_token_counts_equal_numpy_ones():
         assert out.tolist() == formats.count_per_segment(formats.token_positions(a), starts).tolist(), (a, starts)
 
 
+def _python_floats(text: bytes) -> list[float] | None:
+    """float() of each whitespace-separated token, or None when one is not a float."""
+    try:
+        return [float(t) for t in text.split()]
+    except ValueError:
+        return None
+
+
+FLOAT_SOUP = st.lists(st.sampled_from([b"1", b"0", b"9", b"-", b"+", b".", b"e", b"E", b" ", b"\n", b"\t", b"\r"]))
+
+
+@settings(max_examples=400, deadline=None)
+@given(FLOAT_SOUP.map(b"".join), st.integers(0, 3))
+def test_compiled_float_parse_is_pythons_float_token_for_token(text, extra):
+    """Where every token is a float, the compiled parse gives float(token) bit for bit; else it declines."""
+    parse = engines.compiled_module("delcheck._core").parse_floats
+    expected = _python_floats(text)
+    out = np.full(len(text.split()) + extra, 7.0)
+    got = parse(text, out)
+    if expected is None:
+        assert got == -1
+    else:
+        assert got == len(expected)
+        assert out[:got].tobytes() == np.array(expected, dtype=np.float64).tobytes()
+    short = np.empty(max(len(text.split()) - 1, 0))
+    if text.split():
+        assert parse(text, short) == -1  # more tokens than room: declined, never written past the end
+
+
+@pytest.mark.parametrize(
+    "token",
+    [b"1e308", b"1e309", b"-1e999", b"4.9e-324", b"2e-324", b"2.2250738585072011e-308", b"0.1", b"-0", b"+.5e+1"],
+)
+def test_compiled_float_parse_at_the_edges_of_the_range(token):
+    parse = engines.compiled_module("delcheck._core").parse_floats
+    out = np.empty(2)
+    assert parse(token + b"\n" + token, out) == 2
+    assert out.tobytes() == np.array([float(token)] * 2).tobytes()
+    assert formats.parse_floats(token, 1).tobytes() == np.array([float(token)]).tobytes()
+
+
+@pytest.mark.parametrize("engine_name", ["compiled", "numpy"])
+def test_parse_floats_is_pythons_float_on_both_engines(monkeypatch, engine_name):
+    if engine_name == "numpy":
+        monkeypatch.setenv("DELCHECK_ENGINE", "numpy")
+    else:
+        engines.compiled_module("delcheck._core")
+    text = b" 1.5 -0 1e999\n.5e-3\t+7 2.2250738585072011e-308\r\n"
+    assert formats.parse_floats(text, 6).tobytes() == np.array(_python_floats(text)).tobytes()
+    for bad, count in ((text, 5), (text, 7), (b"1 2-3", 2), (b"1e", 1)):
+        with pytest.raises(formats._Unsupported):
+            formats.parse_floats(bad, count)
+
+
 def test_obj_details(tmp_path):
     m = check_equal(write(tmp_path, "a.obj", OBJ_CORPUS["quads_polygons_mixed"]), "obj")
     assert m.triangles.tolist() == [[0, 1, 2], [1, 2, 3], [3, 0, 1]]

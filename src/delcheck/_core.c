@@ -1289,6 +1289,45 @@ static PyObject *py_hull_candidates(PyObject *self, PyObject *args)
 /* ------------------------------------------------------------------------ */
 /* The readers' loops (delcheck.formats) */
 
+/* parse_floats(text, out): the whitespace-separated tokens of the bytes text
+ * (separators: space, tab, CR, LF), each parsed by PyOS_string_to_double, the
+ * function float() and numpy's text parser call, so every value is
+ * float(token) bit for bit. Returns how many were written to the float64
+ * array out, or -1 when a token does not parse whole or out is too short. */
+static PyObject *py_parse_floats(PyObject *self, PyObject *args)
+{
+    const char *s;
+    Py_ssize_t n;
+    PyObject *out;
+    if (!PyArg_ParseTuple(args, "y#O:parse_floats", &s, &n, &out))
+        return NULL;
+    if (!check_array(out, NPY_FLOAT64, 1, 1, "out"))
+        return NULL;
+    double *o = DATA(out, double);
+    npy_intp cap = DIM(out, 0), k = 0;
+    Py_ssize_t i = 0;
+    for (;;) {
+        while (i < n && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r' || s[i] == '\n'))
+            i++;
+        if (i >= n)
+            break;
+        Py_ssize_t j = i;
+        while (j < n && s[j] != ' ' && s[j] != '\t' && s[j] != '\r' && s[j] != '\n' && s[j] != '\0')
+            j++;
+        if (k >= cap || (j < n && s[j] == '\0'))
+            return PyLong_FromLong(-1);
+        char *end = NULL;
+        double v = PyOS_string_to_double(s + i, &end, NULL);
+        if (end != s + j) {
+            PyErr_Clear();
+            return PyLong_FromLong(-1);
+        }
+        o[k++] = v;
+        i = j;
+    }
+    return PyLong_FromSsize_t(k);
+}
+
 /* count_tokens(a, starts, out): out[i] = how many tokens (runs of bytes > 32)
  * begin in segment i of the buffer a (segment i: starts[i] .. starts[i+1]) */
 static PyObject *py_count_tokens(PyObject *self, PyObject *args)
@@ -3086,6 +3125,8 @@ static PyMethodDef core_methods[] = {
     {"scan", py_scan, METH_VARARGS, "scan(points, source, triangles, used, copy) -> flags (see delcheck._fastcheck)."},
     {"hull_candidates", py_hull_candidates, METH_VARARGS,
      "hull_candidates(points, cos, sin, outside) -> polygon size, or -1 (see delcheck._fastcheck)."},
+    {"parse_floats", py_parse_floats, METH_VARARGS,
+     "parse_floats(text, out): the tokens of text as float() parses them, into out; their count, or -1."},
     {"count_tokens", py_count_tokens, METH_VARARGS,
      "count_tokens(a, starts, out): tokens beginning in each segment (see delcheck.formats.tokens_per_segment)."},
     {"ply_walk", py_ply_walk, METH_VARARGS,

@@ -292,6 +292,14 @@ def parse_floats(text: bytes, count: int) -> np.ndarray:
     """
     if text.translate(None, FLOAT_CHARS + SPACE_CHARS):
         raise _Unsupported("a number with characters other than digits, signs, '.', 'e'")
+    from .. import engine
+
+    compiled = engine.core()
+    if compiled is not None:  # the same parser as numpy's, without its per-token overhead
+        values = np.empty(count, dtype=np.float64)
+        if compiled.parse_floats(text, values) != count:
+            raise _Unsupported(f"not {count} numbers, each parsing whole")
+        return values
     values = _fromstring(text, np.float64)
     if len(values) != count:
         raise _Unsupported(f"{len(values)} numbers where {count} were expected")
