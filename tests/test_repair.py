@@ -24,14 +24,14 @@ import oracle
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from repair_reference import lawson as _lawson
+from repair_reference import lawson_reference as _lawson_reference
 
 from delcheck import RepairResult, repair
 from delcheck import check as check_module
 from delcheck._repair import cpu, driver, inplace, selfcheck
 from delcheck._repair import far as far_path
 from delcheck._repair.kernels import kernels
-from delcheck._repair.reference import lawson as _lawson
-from delcheck._repair.reference import lawson_reference as _lawson_reference
 from delcheck.errors import InternalError, InvalidMeshError, UsageError
 
 # --------------------------------------------------------------------------

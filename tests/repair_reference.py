@@ -1,12 +1,12 @@
-"""The flip loop written out in pure Python, for tests of the kernels: slow and obviously equivalent."""
+"""The flip loop written out in pure Python, the tests' reference for the kernels: slow and obviously equivalent."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..mesh import next_halfedge, pair_halfedges, prev_halfedge
-from ..predicates import incircle
-from .work import Work
+from delcheck._repair.work import Work
+from delcheck.mesh import next_halfedge, pair_halfedges, prev_halfedge
+from delcheck.predicates import incircle
 
 
 def lawson_reference(points, triangles, halfedges=None, fixed=None):
