@@ -83,6 +83,11 @@ def check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarr
     used[tris.reshape(-1)] = True
     if not used.all() or not np.array_equal(boundary_keys(tris, halfedges, n), hull_keys):
         return None
+    return _delaunay_over_hull(n, m, len(hull_keys), int(np.count_nonzero(signs == 0)))
+
+
+def _delaunay_over_hull(n: int, m: int, boundary: int, cocircular: int) -> Report:
+    """The report of a result proved Delaunay: every point used, its boundary the input's hull."""
     return Report(
         points=n,
         triangles=m,
@@ -90,8 +95,8 @@ def check_on_hull(points: np.ndarray, triangles: np.ndarray, hull_keys: np.ndarr
         delaunay=True,
         valid=True,
         boundary_is_convex_hull=True,
-        interior_edges=(3 * m - len(hull_keys)) // 2,
-        cocircular_edges=int(np.count_nonzero(signs == 0)),
+        interior_edges=(3 * m - boundary) // 2,
+        cocircular_edges=cocircular,
     )
 
 
@@ -158,16 +163,7 @@ def check_flips(
         return None
     if not np.array_equal(boundary_keys(flat, halfedges, n), hull_keys):
         return None
-    return Report(
-        points=n,
-        triangles=m,
-        mode="delaunay",
-        delaunay=True,
-        valid=True,
-        boundary_is_convex_hull=True,
-        interior_edges=(3 * m - boundary) // 2,
-        cocircular_edges=int(cocircular),
-    )
+    return _delaunay_over_hull(n, m, boundary, int(cocircular))
 
 
 def self_check(
