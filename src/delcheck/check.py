@@ -37,6 +37,32 @@ def _constraint_keys(lines: np.ndarray, vertex_map: np.ndarray, n: int) -> np.nd
     return np.unique(np.minimum(a, b) * n + np.maximum(a, b))
 
 
+def invalid_lines(segments: np.ndarray, n: int) -> np.ndarray:
+    """Rows of the constraint ``segments`` (k, 2) with a vertex id outside ``[0, n)`` or a repeated one."""
+    return np.flatnonzero(((segments < 0) | (segments >= n)).any(axis=1) | (segments[:, 0] == segments[:, 1]))
+
+
+def invalid_constraints_finding(count: int, n: int) -> Finding:
+    """The error that ``count`` line cells are not segments between two vertices of the ``n``."""
+    return Finding.make(
+        "invalid_constraints", ERROR, f"{count} line cells use vertex ids outside [0, {n}) or repeat one", count=count
+    )
+
+
+def record_missing_constraints(report: Report, missing: np.ndarray, n: int) -> None:
+    """Record the constraint edges of keys ``missing`` (``lo * n + hi``, sorted) that are no edge of the mesh."""
+    report.missing_constraints = np.stack([missing // n, missing % n], axis=1).tolist()
+    report.findings.append(
+        Finding.make(
+            "constraint_not_in_mesh",
+            WARNING,
+            f"{len(missing)} constraint segments are not edges of the triangulation",
+            vertices=np.unique(report.missing_constraints),
+            count=len(missing),
+        )
+    )
+
+
 def _lines_array(lines) -> np.ndarray:
     """Constraint segments (None: none) as int64 of shape (k, 2), flat (2k,) reshaped; UsageError otherwise."""
     segments = np.asarray([] if lines is None else lines)
@@ -242,16 +268,9 @@ def verify(
     validation = validate(points, triangles, merge_duplicates=merge_duplicates, copy=False)  # only read
     report.findings.extend(validation.findings)
     if mode != "delaunay" and len(segments):
-        bad = np.flatnonzero(((segments < 0) | (segments >= n)).any(axis=1) | (segments[:, 0] == segments[:, 1]))
+        bad = invalid_lines(segments, n)
         if len(bad):
-            report.findings.append(
-                Finding.make(
-                    "invalid_constraints",
-                    ERROR,
-                    f"{len(bad)} line cells use vertex ids outside [0, {n}) or repeat one",
-                    count=len(bad),
-                )
-            )
+            report.findings.append(invalid_constraints_finding(len(bad), n))
     mesh = validation.mesh
     if mesh is None or any(f.severity == ERROR for f in report.findings):
         report.valid = False
@@ -273,16 +292,7 @@ def verify(
         missing = keys[~np.isin(keys, all_keys)]
         report.constrained_edges = int(np.count_nonzero(constraint))
         if len(missing):
-            report.missing_constraints = np.stack([missing // n, missing % n], axis=1).tolist()
-            report.findings.append(
-                Finding.make(
-                    "constraint_not_in_mesh",
-                    WARNING,
-                    f"{len(missing)} constraint segments are not edges of the triangulation",
-                    vertices=np.unique(report.missing_constraints),
-                    count=len(missing),
-                )
-            )
+            record_missing_constraints(report, missing, n)
     report.interior_edges = int(np.count_nonzero(checked))
     report.cocircular_edges = int(np.count_nonzero(checked & (test.sign == 0)))
 

@@ -33,7 +33,14 @@ import numpy as np
 
 from .. import validity
 from .._star import angle_excess_rows
-from ..check import conclude, edge_midpoints, record_coverage
+from ..check import (
+    conclude,
+    edge_midpoints,
+    invalid_constraints_finding,
+    invalid_lines,
+    record_coverage,
+    record_missing_constraints,
+)
 from ..engine import core
 from ..errors import UsageError
 from ..findings import ERROR, INFO, Finding
@@ -42,10 +49,11 @@ from ..predicates import incircle, incircle_batch, orient2d, orient2d_batch
 from ..report import Report
 from .readers import MeshSource, open_source
 
-__all__ = ["verify", "POINTS_PER_PARTITION", "TRIANGLES_PER_PARTITION"]
+__all__ = ["verify", "POINTS_PER_PARTITION", "TRIANGLES_PER_PARTITION", "LINES_PER_PARTITION"]
 
 POINTS_PER_PARTITION = 2_000_000
 TRIANGLES_PER_PARTITION = 1_000_000
+LINES_PER_PARTITION = 4_000_000
 
 Progress = Callable[[str, int, int], None]
 
@@ -123,17 +131,19 @@ def _unique_ids(ids: np.ndarray) -> np.ndarray:
     return lo + np.flatnonzero(seen)
 
 
-def _used_by_range(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
+def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
+    """The vertex ids triangles ``start:stop`` use (sorted, unique), split by the point ranges ``bounds``."""
     used = _unique_ids(source.triangles(start, stop).reshape(-1))
-    cuts = np.searchsorted(used, bounds[1:-1])
-    return tuple(np.split(used, cuts))
+    return tuple(np.split(used, np.searchsorted(used, bounds[1:-1])))
 
 
-def _unused(start: int, stop: int, *pieces) -> np.ndarray:
+def _answer(source: MeshSource, start: int, stop: int, *requests: np.ndarray) -> tuple:
+    """One point range's side of the join: its unused ids, then the coordinates each triangle partition asked for."""
+    xy, _ = source.points(start, stop)
     used = np.zeros(stop - start, dtype=bool)
-    for p in pieces:
-        used[p - start] = True
-    return start + np.flatnonzero(~used)
+    for r in requests:
+        used[r - start] = True
+    return (start + np.flatnonzero(~used), *(xy[r - start] for r in requests))
 
 
 def _orient(a, b, c) -> np.ndarray:
@@ -173,41 +183,60 @@ class _EdgeResult:
 
     interior: int = 0
     cocircular: int = 0
+    constrained: int = 0  # interior edges that are constraint lines (constrained mode: not tested)
     failing: tuple = ()  # (lo, hi, c, d, excess, midpoint)
+    exempt: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # keys of failing rows to drop
+    missing: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # constraint keys of no edge
     boundary: tuple = ()  # (he, start, end, p_start)
     non_manifold: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # edge keys
     folded: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
 
-def _test_pairs(pa, pb, pc, pd, lo, hi, c, d) -> tuple[int, int, tuple]:
-    """The exact in-circle test of interior edges ``lo``-``hi`` (half-edge ``a -> b`` with ``c``, twin with ``d``)."""
-    sign = _incircle(pa, pb, pc, pd)
-    f = np.flatnonzero(sign > 0)
-    failing = (
-        lo[f],
-        hi[f],
-        np.minimum(c[f], d[f]),
-        np.maximum(c[f], d[f]),
-        angle_excess_rows(pa[f], pb[f], pc[f], pd[f]),
-        edge_midpoints(np.concatenate([pa[f], pb[f]]), np.arange(len(f)), len(f) + np.arange(len(f))),
+def _failing_rows(pa, pb, pc, pd, lo, hi, c, d) -> tuple:
+    """The report's rows of the non-Delaunay edges ``lo``-``hi`` (half-edge ``a -> b`` with ``c``, twin with ``d``)."""
+    return (
+        lo,
+        hi,
+        np.minimum(c, d),
+        np.maximum(c, d),
+        angle_excess_rows(pa, pb, pc, pd),
+        edge_midpoints(np.concatenate([pa, pb]), np.arange(len(lo)), len(lo) + np.arange(len(lo))),
     )
-    return len(sign), int(np.count_nonzero(sign == 0)), failing
 
 
-def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> tuple:
+def _test_pairs(pa, pb, pc, pd, lo, hi, c, d, exempt: np.ndarray | None = None) -> tuple[np.ndarray, tuple]:
+    """The exact in-circle signs of interior edges, and the rows of those failing (but ``exempt`` ones)."""
+    sign = _incircle(pa, pb, pc, pd)
+    fail = sign > 0
+    if exempt is not None:
+        fail &= ~exempt
+    f = np.flatnonzero(fail)
+    return sign, _failing_rows(pa[f], pb[f], pc[f], pd[f], lo[f], hi[f], c[f], d[f])
+
+
+def _joined_points(t: np.ndarray, coordinates: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The partition's vertex ids (sorted, as :func:`_requests` asked), their coordinates, and ``t`` in local ids."""
+    ids = _unique_ids(t.reshape(-1))
+    points = np.concatenate([np.asarray(c).reshape(-1, 2) for c in coordinates])
+    return ids, points, np.searchsorted(ids, t)
+
+
+def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int, *coordinates: np.ndarray) -> tuple:
     """Orient the triangles ``start:stop`` exactly, pair and test their edges found twice here, and emit the rest.
 
-    Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of the edges paired
-    here, then one piece per bucket: the half-edges whose edge occurs once here
-    (``he, a, b, c``), and the keys of the edges paired here with their count
-    (so a bucket sees every edge's total count: more than 2 is non-manifold).
+    ``coordinates`` are the join's answers (:func:`_answer`), one piece per
+    point range. Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of the
+    edges paired here (their failing rows), then one piece per bucket: the
+    half-edges whose edge occurs once here (``he, a, b, c`` and the three
+    points), and the keys of the edges paired here with their count and sign
+    (so a bucket sees every edge's total count, more than 2 being non-manifold,
+    and counts the interior edges once).
     """
     t = source.triangles(start, stop)
-    ids, local_t = np.unique(t, return_inverse=True)
-    points = source.rows(ids)
-    fast = _compiled_check(points, local_t.reshape(-1, 3))
+    ids, points, local_t = _joined_points(t, coordinates)
+    fast = _compiled_check(points, local_t)
     if fast is not None:
-        return _local_edges_compiled(start, n, k, t, ids, points, *fast)
+        return _local_edges_compiled(start, n, k, t, ids, points, local_t, *fast)
     xy = points[local_t.reshape(-1)].reshape(-1, 3, 2)
     del points, local_t
     orientation = _orient(xy[:, 0], xy[:, 1], xy[:, 2])
@@ -223,26 +252,39 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int) -> t
     key = _edge_keys(lo, hi, n)
     order, first, size = _groups(key)
     # Pairs found here (in half-edge order: e1 < e2, as mesh.pair_halfedges), tested here.
+    pairs = size[size > 1] == 2
     e1, e2 = order[first[size == 2]], order[first[size == 2] + 1]
     opposite = a[e1] == b[e2]
     i1, i2 = e1[opposite], e2[opposite]
     p = xy.reshape(-1, 2)
-    interior, cocircular, failing = _test_pairs(p[i1], p[nxt[i1]], p[prv[i1]], p[prv[i2]], lo[i1], hi[i1], c[i1], c[i2])
-    local = _EdgeResult(
-        interior=interior,
-        cocircular=cocircular,
-        failing=failing,
-        non_manifold=key[order[first[size > 2]]],
-        folded=key[e1[~opposite]],
-    )
+    sign, failing = _test_pairs(p[i1], p[nxt[i1]], p[prv[i1]], p[prv[i2]], lo[i1], hi[i1], c[i1], c[i2])
+    local = _EdgeResult(failing=failing, non_manifold=key[order[first[size > 2]]], folded=key[e1[~opposite]])
     single = order[first[size == 1]]
     claimed = order[first[size > 1]]
-    del xy, p
-    bucket = (_mix(key[single]) % np.uint64(k)).astype(np.int64)
-    singles = _split(bucket, k, 3 * start + single, a[single], b[single], c[single])
-    bucket = (_mix(key[claimed]) % np.uint64(k)).astype(np.int64)
-    claims = _split(bucket, k, key[claimed], np.minimum(size[size > 1], 3).astype(np.uint8))  # 3: "more than 2"
+    claimed_sign = np.zeros(len(claimed), dtype=np.int8)
+    claimed_sign[np.flatnonzero(pairs)[opposite]] = sign
+    claimed_count = np.minimum(size[size > 1], 3).astype(np.uint8)  # 3: "more than 2"
+    singles = _emit_singles(n, k, start, a, p.__getitem__, single)
+    claims = _emit_claims(k, key[claimed], claimed_count, claimed_sign)
     return (zero, start + cw), local, *zip(singles, claims)
+
+
+def _emit_singles(n: int, k: int, start: int, a: np.ndarray, point_of: Callable, rows: np.ndarray) -> tuple:
+    """Half-edges ``rows`` of a partition (``a``: its vertex per half-edge, ``point_of``: their points), by edge.
+
+    Each carries its global id, ``a -> b``, the opposite ``c`` and the three
+    points, so a bucket needs no coordinates of its own.
+    """
+    nxt, prv = next_halfedge(rows), prev_halfedge(rows)
+    ra, rb = a[rows], a[nxt]
+    bucket = (_mix(_edge_keys(np.minimum(ra, rb), np.maximum(ra, rb), n)) % np.uint64(k)).astype(np.int64)
+    return _split(bucket, k, 3 * start + rows, ra, rb, a[prv], point_of(rows), point_of(nxt), point_of(prv))
+
+
+def _emit_claims(k, key, count, sign) -> tuple:
+    """The edges paired in a partition (key, count, in-circle sign), one piece per bucket of their key."""
+    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
+    return _split(bucket, k, key, count, sign)
 
 
 def _compiled_check(points: np.ndarray, triangles: np.ndarray):
@@ -259,11 +301,10 @@ def _compiled_check(points: np.ndarray, triangles: np.ndarray):
     return None if halfedges is None else (halfedges, signs)
 
 
-def _local_edges_compiled(start, n, k, t, ids, points, halfedges, signs) -> tuple:
+def _local_edges_compiled(start, n, k, t, ids, points, local_t, halfedges, signs) -> tuple:
     """:func:`_local_edges` when the compiled pass paired the partition: every triangle counter-clockwise."""
     from .._fastcheck import UNDECIDED
 
-    local_t = np.searchsorted(ids, t)  # ids is sorted: local vertex ids
     flat, local_flat = t.reshape(-1), local_t.reshape(-1)
     e = np.flatnonzero(halfedges > np.arange(len(halfedges)))  # each pair once, from its lower half-edge
     twin = halfedges[e]
@@ -281,28 +322,25 @@ def _local_edges_compiled(start, n, k, t, ids, points, halfedges, signs) -> tupl
     a, b = flat[e], flat[next_halfedge(e)]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     f = np.flatnonzero(sign > 0)
-    _, _, failing = _test_pairs(
+    failing = _failing_rows(
         points[la[f]], points[lb[f]], points[lc[f]], points[ld[f]], lo[f], hi[f], ids[lc[f]], ids[ld[f]]
     )
-    local = _EdgeResult(interior=len(e), cocircular=int(np.count_nonzero(sign == 0)), failing=failing)
-    single = np.flatnonzero(halfedges < 0)
-    sa, sb, sc = flat[single], flat[next_halfedge(single)], flat[prev_halfedge(single)]
-    key = _edge_keys(np.minimum(sa, sb), np.maximum(sa, sb), n)
-    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
-    singles = _split(bucket, k, 3 * start + single, sa, sb, sc)
-    key = _edge_keys(lo, hi, n)
-    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
-    claims = _split(bucket, k, key, np.full(len(key), 2, dtype=np.uint8))
+    singles = _emit_singles(n, k, start, flat, lambda h: points[local_flat[h]], np.flatnonzero(halfedges < 0))
+    claims = _emit_claims(k, _edge_keys(lo, hi, n), np.full(len(e), 2, dtype=np.uint8), sign.astype(np.int8))
     none = np.zeros(0, dtype=np.int64)
-    return (none, none), local, *zip(singles, claims)
+    return (none, none), _EdgeResult(failing=failing), *zip(singles, claims)
 
 
-def _pair_across(source: MeshSource, *pieces) -> _EdgeResult:
-    """One bucket: pair the half-edges no partition paired alone, count every edge, test the new pairs exactly."""
-    n = source.n_points
+def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
+    """One bucket: pair the half-edges no partition paired alone, count every edge, test the new pairs exactly.
+
+    ``constraint_pieces`` are the keys of the constraint lines in this bucket
+    (constrained mode): not tested, counted as constrained, and reported when
+    no edge has them.
+    """
     he, a, b, c = (np.concatenate([p[0][i] for p in pieces]) for i in range(4))
-    claimed = np.concatenate([p[1][0] for p in pieces])
-    claimed_count = np.concatenate([p[1][1] for p in pieces])
+    pa, pb, pc = (np.concatenate([p[0][i] for p in pieces]).reshape(-1, 2) for i in range(4, 7))
+    claimed, claimed_count, claimed_sign = (np.concatenate([p[1][i] for p in pieces]) for i in range(3))
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     key = _edge_keys(lo, hi, n)
     # Pieces arrive in half-edge order, which the stable sort keeps (as mesh.pair_halfedges).
@@ -323,18 +361,43 @@ def _pair_across(source: MeshSource, *pieces) -> _EdgeResult:
     e1, e2 = order[pair], order[pair + 1]
     opposite = a[e1] == b[e2]
     i1, i2 = e1[opposite], e2[opposite]
-    q = len(i1)
-    xy = source.gather(np.concatenate([a[i1], b[i1], c[i1], c[i2], a[one]]))
-    pa, pb, pc, pd, p_one = xy[:q], xy[q : 2 * q], xy[2 * q : 3 * q], xy[3 * q : 4 * q], xy[4 * q :]
-    interior, cocircular, failing = _test_pairs(pa, pb, pc, pd, lo[i1], hi[i1], c[i1], c[i2])
+    constraints = np.unique(np.concatenate([np.asarray(k, dtype=np.int64) for k in constraint_pieces] or [key[:0]]))
+    fixed = _member(key[i1], constraints)
+    sign, failing = _test_pairs(pa[i1], pb[i1], pc[i1], pc[i2], lo[i1], hi[i1], c[i1], c[i2], exempt=fixed)
+    # Every interior edge is counted here, once: the pairs made here and those claimed by one partition.
+    local_pair = claimed_count == 2
+    claimed_fixed = _member(claimed[local_pair], constraints)
+    checked_signs = np.concatenate([sign[~fixed], claimed_sign[local_pair][~claimed_fixed]])
+    exempt = claimed[local_pair][claimed_fixed & (claimed_sign[local_pair] > 0)]
     return _EdgeResult(
-        interior=interior,
-        cocircular=cocircular,
+        interior=len(checked_signs),
+        cocircular=int(np.count_nonzero(checked_signs == 0)),
+        constrained=int(np.count_nonzero(fixed) + np.count_nonzero(claimed_fixed)),
         failing=failing,
-        boundary=(he[one], a[one], b[one], p_one),
+        exempt=exempt,
+        missing=constraints[~(_member(constraints, ckeys) | _member(constraints, group_key))],
+        boundary=(he[one], a[one], b[one], pa[one]),
         non_manifold=non_manifold,
         folded=key[e1[~opposite]],
     )
+
+
+def _constraint_keys(source: MeshSource, start: int, stop: int, n: int, k: int, duplicates: np.ndarray) -> tuple:
+    """Edge keys of the constraint lines ``start:stop``, copies mapped to their stand-ins, one piece per bucket."""
+    segments = source.lines(start, stop)
+    if len(duplicates):
+        copies, stand_ins = duplicates[:, 0], duplicates[:, 1]  # copies sorted
+        at = np.minimum(np.searchsorted(copies, segments), len(copies) - 1)
+        hit = copies[at] == segments
+        segments[hit] = stand_ins[at[hit]]
+    key = np.unique(_edge_keys(segments.min(axis=1), segments.max(axis=1), n))
+    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
+    return tuple(piece[0] for piece in _split(bucket, k, key))
+
+
+def _scan_lines(source: MeshSource, start: int, stop: int, n: int) -> int:
+    """How many constraint lines ``start:stop`` are not segments between two of the ``n`` vertices."""
+    return len(invalid_lines(source.lines(start, stop), n))
 
 
 def _triangles_with_edges(source: MeshSource, start: int, stop: int, n: int, non_manifold, folded):
@@ -395,37 +458,271 @@ def _sorted_ids(parts) -> np.ndarray:
     return np.sort(np.concatenate([np.asarray(p, dtype=np.int64) for p in parts])) if parts else np.zeros(0, np.int64)
 
 
+class _Invalid(Exception):
+    """A pass found what makes the mesh no triangulation: the report is complete as it stands."""
+
+
+@dataclass
+class _Points:
+    """What the points pass found: the unused points, the copies, and the join's coordinates (persisted)."""
+
+    unused: np.ndarray
+    duplicates: np.ndarray  # (copy, stand-in) rows, by copy
+    coordinates: list  # per point range: (unused, coordinates for triangle range 0, 1, ...), on the workers
+
+
+class _Verify:
+    """One distributed verify: the source, its partitions, the report, and the passes that fill it."""
+
+    def __init__(self, client, source: MeshSource, report: Report, progress, sizes: tuple[int, int, int]):
+        from dask import delayed
+
+        self.client, self.source, self.report, self.progress = client, source, report, progress
+        self.n = source.n_points
+        self.point_ranges = _ranges(self.n, sizes[0])
+        self.triangle_ranges = _ranges(source.n_triangles, sizes[1])
+        self.line_ranges = _ranges(source.n_lines, sizes[2]) if report.mode != "delaunay" and source.n_lines else []
+        self.src = delayed(source, pure=True)
+        self.constraint_error: Finding | None = None
+
+    def run(self, tasks: list, label: str, progress: bool = True) -> list:
+        return _run(self.client, tasks, self.progress if progress else None, label)
+
+    def stop(self, finding: Finding | None = None) -> None:
+        """End at an error, as :func:`delcheck.validity.validate` does; the line-cell check comes after it."""
+        if finding is not None:
+            self.report.findings.append(finding)
+        if self.constraint_error is not None:
+            self.report.findings.append(self.constraint_error)
+        raise _Invalid
+
+    def scan(self) -> None:
+        """Pass 1: non-finite points, the projection, vertex ids out of range, repeated ids, bad line cells."""
+        from dask import delayed
+
+        src, n, report, findings = self.src, self.n, self.report, self.report.findings
+        scans = self.run(
+            [delayed(_scan_points)(src, s, e) for s, e in self.point_ranges]
+            + [delayed(_scan_triangles)(src, s, e, n) for s, e in self.triangle_ranges]
+            + [delayed(_scan_lines)(src, s, e, n) for s, e in self.line_ranges],
+            "scan",
+        )
+        k, t = len(self.point_ranges), len(self.triangle_ranges)
+        point_scans, triangle_scans, bad_lines = scans[:k], scans[k : k + t], sum(scans[k + t :])
+        if self.source.has_z:
+            flat = [z for _, z in point_scans if z is not None]
+            same = not flat or all(ok and z0 == flat[0][0] for z0, ok in flat)
+            report.projection = "planar" if same else "height_field"
+        if report.projection == "height_field":
+            findings.append(
+                Finding.make("height_field", INFO, "3D height field (terrain): checked in its xy projection")
+            )
+        if bad_lines:
+            self.constraint_error = invalid_constraints_finding(bad_lines, n)
+        bad = _sorted_ids([b for b, _ in point_scans])
+        if len(bad):
+            findings.append(validity.nonfinite_finding(bad))
+        if report.triangles == 0:
+            self.stop(validity.no_triangles_finding())
+        out = _sorted_ids([o for o, _ in triangle_scans])
+        if len(out):
+            findings.append(validity.out_of_range_finding(out, n))
+        if any(f.severity == ERROR for f in findings):
+            self.stop()
+        repeated = _sorted_ids([r for _, r in triangle_scans])
+        if len(repeated):
+            self.stop(validity.repeated_index_finding(repeated))
+
+    def points(self) -> _Points:
+        """Pass 2: repeated points (a shuffle on the exact bits), and the join of coordinates to triangles.
+
+        Each triangle range asks each point range for the vertex ids it uses
+        (:func:`_requests`); each point range reads its rows once and answers
+        every ask (:func:`_answer`), which also finds its unused points. The
+        answers stay on the workers for the edge pass.
+        """
+        from dask import delayed
+
+        src, k, t = self.src, len(self.point_ranges), len(self.triangle_ranges)
+        by_bits = [delayed(_points_by_bits, nout=k)(src, s, e, k) for s, e in self.point_ranges]
+        bounds = np.array([s for s, _ in self.point_ranges] + [self.n], dtype=np.int64)
+        asks = [delayed(_requests, nout=k)(src, s, e, bounds) for s, e in self.triangle_ranges]
+        answers = [
+            delayed(_answer, nout=t + 1)(src, s, e, *(a[j] for a in asks)) for j, (s, e) in enumerate(self.point_ranges)
+        ]
+        answers = self.client.persist(answers)
+        results = self.run(
+            [delayed(_repeated_points)(*(b[j] for b in by_bits)) for j in range(k)] + [a[0] for a in answers],
+            "points",
+        )
+        groups = [g for part in results[:k] for g in part]
+        unused = _sorted_ids(results[k:])
+        duplicates = np.zeros((0, 2), np.int64)
+        if groups:
+            pinched: list[np.ndarray] = []
+            rows: list[list[int]] = []
+            for g in groups:
+                used_members = g[~_member(g, unused)]
+                if len(used_members) > 1:
+                    pinched.append(used_members)
+                stand_in = used_members[0] if len(used_members) else g[0]
+                rows.extend([c, stand_in] for c in g if c != stand_in)
+            if pinched:
+                self.stop(validity.pinched_finding(_sorted_ids(pinched)))
+            duplicates = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
+            self.report.findings.append(validity.copies_finding(duplicates))
+            unused = unused[~_member(unused, np.unique(duplicates[:, 0]))]
+        return _Points(unused, duplicates, answers)
+
+    def edges(self, points: _Points) -> tuple[np.ndarray, list[_EdgeResult], list[_EdgeResult]]:
+        """Pass 3: orientation, pairing and the exact edge test; the clockwise triangles and what each part found."""
+        from dask import delayed
+
+        src, n, k = self.src, self.n, len(self.triangle_ranges)
+        if n >= 3_000_000_000:
+            raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
+        emitted = [
+            delayed(_local_edges, nout=k + 2)(src, s, e, n, k, *(a[1 + i] for a in points.coordinates))
+            for i, (s, e) in enumerate(self.triangle_ranges)
+        ]
+        keys = [delayed(_constraint_keys, nout=k)(src, s, e, n, k, points.duplicates) for s, e in self.line_ranges]
+        results = self.run(
+            [h[0] for h in emitted]
+            + [h[1] for h in emitted]
+            + [delayed(_pair_across)(n, [h[j + 2] for h in emitted], [c[j] for c in keys]) for j in range(k)],
+            "edges",
+        )
+        del points.coordinates[:]  # the join's answers are no longer needed on the workers
+        orientations, local, across = results[:k], results[k : 2 * k], results[2 * k :]
+        zero = _sorted_ids([z for z, _ in orientations])
+        if len(zero):
+            self.stop(validity.zero_area_finding(zero))
+        clockwise = _sorted_ids([c for _, c in orientations])
+        if len(clockwise):
+            self.report.findings.append(validity.reoriented_finding(clockwise))
+        non_manifold = np.unique(np.concatenate([r.non_manifold for r in local + across]))
+        folded = np.setdiff1d(np.concatenate([r.folded for r in local + across]), non_manifold)
+        if len(non_manifold) or len(folded):
+            found = self.run(
+                [delayed(_triangles_with_edges)(src, s, e, n, non_manifold, folded) for s, e in self.triangle_ranges],
+                "errors",
+                progress=False,
+            )
+            for keys_, i, build in (
+                (non_manifold, 0, validity.non_manifold_finding),
+                (folded, 1, validity.folded_finding),
+            ):
+                if len(keys_):
+                    pairs = np.stack([keys_ // n, keys_ % n], axis=1)
+                    self.report.findings.append(build(pairs, _sorted_ids([f[i] for f in found])))
+            self.stop()
+        return clockwise, local, across
+
+    def boundary(self, points: _Points, clockwise: np.ndarray, across: list[_EdgeResult]) -> bool:
+        """Pass 4, on the client: the boundary loops (overlaps end the check); whether they are the hull."""
+        from dask import delayed
+
+        he, start, end, p_start = (np.concatenate([r.boundary[i] for r in across]) for i in range(4))
+        order = np.argsort(he)
+        he, start, end, p_start = he[order], start[order], end[order], p_start.reshape(-1, 2)[order]
+        successor = _boundary_successor(self.client, self.src, self.triangle_ranges, he, start, end, clockwise)
+        vertex_ids, local = np.unique(start, return_inverse=True)
+        local_points = np.empty((len(vertex_ids), 2))
+        local_points[local] = p_start
+        seg = np.stack([local, np.searchsorted(vertex_ids, end)], axis=1)
+        copies = points.duplicates[:, 0]
+
+        def hull_on_loop(loop_vertices: np.ndarray) -> bool:
+            parts = [delayed(_hull_part)(self.src, s, e, copies) for s, e in self.point_ranges]
+            while len(parts) > 1:  # a tree reduction, 8 hulls at a time
+                parts = [delayed(_hull_merge)(*parts[i : i + 8]) for i in range(0, len(parts), 8)]
+            ((hull_ids, _),) = self.run(parts, "hull")
+            return bool(_member(hull_ids, np.unique(loop_vertices)).all())
+
+        overlap, is_hull = validity.check_boundary_loops(
+            local_points, seg, successor, he // 3, hull_on_loop, all_used=not len(points.unused), ids=vertex_ids
+        )
+        if overlap is not None:
+            self.stop(overlap)
+        return is_hull
+
+    def conclude(self, points: _Points, is_hull: bool, local: list[_EdgeResult], across: list[_EdgeResult]) -> None:
+        """The coverage, the counts and the non-Delaunay edges, as :func:`delcheck.check.verify` records them."""
+        report, n = self.report, self.n
+        if self.constraint_error is not None:
+            self.stop()
+        coverage = validity.Validation(
+            mesh=None, unused_points=points.unused, boundary_is_convex_hull=is_hull, duplicates=points.duplicates
+        )
+        record_coverage(report, coverage)
+        report.interior_edges = sum(r.interior for r in across)
+        report.cocircular_edges = sum(r.cocircular for r in across)
+        lo, hi, c, d, excess = (np.concatenate([r.failing[i] for r in local + across]) for i in range(5))
+        location = np.concatenate([r.failing[5] for r in local + across]).reshape(-1, 2)
+        kept = ~_member(_edge_keys(lo, hi, n), np.unique(np.concatenate([r.exempt for r in across])))
+        if self.line_ranges:
+            report.constrained_edges = sum(r.constrained for r in across)
+            missing = np.sort(np.concatenate([r.missing for r in across]))
+            if len(missing):
+                record_missing_constraints(report, missing, n)
+        if report.tolerance_deg is not None:
+            tolerated = kept & (excess <= report.tolerance_deg)
+            report.tolerated_edges = int(np.count_nonzero(tolerated))
+            kept &= ~tolerated
+        lo, hi, c, d, excess, location = lo[kept], hi[kept], c[kept], d[kept], excess[kept], location[kept]
+        order = np.lexsort((hi, lo))
+        report.non_delaunay_edges = [
+            {"edge": [i, j], "opposite": [k, l], "angle_excess_deg": float(x), "location": loc}
+            for i, j, k, l, x, loc in zip(
+                lo[order].tolist(),
+                hi[order].tolist(),
+                c[order].tolist(),
+                d[order].tolist(),
+                excess[order].tolist(),
+                location[order].tolist(),
+            )
+        ]
+        conclude(report, report.mode, report.tolerance_deg)
+
+
 def verify(
     path,
     client,
     *,
     mode: str = "delaunay",
     tolerance_deg: float | None = None,
+    storage_options: dict | None = None,
     points_per_partition: int = POINTS_PER_PARTITION,
     triangles_per_partition: int = TRIANGLES_PER_PARTITION,
+    lines_per_partition: int = LINES_PER_PARTITION,
     progress: Progress | None = None,
 ) -> Report:
     """Check exactly whether a mesh file is a Delaunay triangulation, on a Dask cluster.
 
     The workers read the file by ranges; the client reads only its header and
     small results (findings, the boundary, the non-Delaunay edges). The report
-    equals :func:`delcheck.files.verify_file`'s on the same file, field for field
+    equals :func:`delcheck.check.verify`'s on the same mesh, field for field
     (but ``seconds``).
 
     Parameters
     ----------
     path : str or os.PathLike
         A binary PLY whose faces are all triangles, or a directory holding
-        ``points.npy`` ((n, 2) or (n, 3)) and ``triangles.npy`` ((m, 3)). Every
-        worker must be able to open it at this path (a shared file system).
+        ``points.npy`` ((n, 2) or (n, 3)), ``triangles.npy`` ((m, 3)) and
+        optionally ``lines.npy`` ((k, 2) constraint segments): a local path
+        every worker can open (a shared file system), or an fsspec URL
+        (``s3://bucket/terrain.ply``, ``gs://``, ``file://``, ...).
     client : distributed.Client
         The cluster to run on.
     mode : {"delaunay", "constrained"}
-        As for :func:`delcheck.check.verify`; these inputs have no constraint
-        lines, so ``"constrained"`` fixes the boundary edges only.
+        As for :func:`delcheck.check.verify`; ``"constrained"`` fixes the
+        boundary edges and the lines of ``lines.npy``.
     tolerance_deg : float, optional
         As for :func:`delcheck.check.verify`.
-    points_per_partition, triangles_per_partition : int
+    storage_options : dict, optional
+        Options of a URL's file system (credentials, ``endpoint_url``, ...),
+        as for ``fsspec.open``.
+    points_per_partition, triangles_per_partition, lines_per_partition : int
         Rows each task reads.
     progress : callable, optional
         ``progress(pass_name, done, total)`` as partitions complete.
@@ -440,190 +737,34 @@ def verify(
         A file that cannot be read.
     delcheck.errors.UsageError
         An input not read by ranges (another format, an ASCII PLY, a PLY face
-        that is not a triangle, constraint lines), or an unsupported mode.
+        that is not a triangle), a URL of a file system not installed, or an
+        unsupported mode.
 
     Examples
     --------
     >>> from distributed import Client  # doctest: +SKIP
     >>> with Client(n_workers=2) as client:  # doctest: +SKIP
-    ...     report = verify("terrain.ply", client)
+    ...     report = verify("s3://lidar/terrain.ply", client)
     """
-    from dask import delayed
-
     if mode not in ("delaunay", "constrained"):
         raise UsageError(f"mode {mode!r} is not checked by the distributed verify (delaunay, constrained)")
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg >= 0):
-        raise ValueError("tolerance_deg must be a finite number >= 0")
+        raise UsageError("tolerance_deg must be a finite number >= 0")
     started = time.perf_counter()
-    source = open_source(path)
-    n, m = source.n_points, source.n_triangles
-    point_ranges = _ranges(n, max(1, int(points_per_partition)))
-    triangle_ranges = _ranges(m, max(1, int(triangles_per_partition)))
-    src = delayed(source, pure=True)
-
-    # Pass 1: the scan.
-    scans = _run(
-        client,
-        [delayed(_scan_points)(src, s, e) for s, e in point_ranges]
-        + [delayed(_scan_triangles)(src, s, e, n) for s, e in triangle_ranges],
-        progress,
-        "scan",
-    )
-    point_scans, triangle_scans = scans[: len(point_ranges)], scans[len(point_ranges) :]
-    projection = "2d"
-    if source.has_z:
-        flat = [z for _, z in point_scans if z is not None]
-        same = not flat or all(ok and z0 == flat[0][0] for z0, ok in flat)
-        projection = "planar" if same else "height_field"
+    source = open_source(path, storage_options)
     report = Report(
-        file=str(path), points=n, triangles=m, mode=mode, projection=projection, tolerance_deg=tolerance_deg
+        file=str(path), points=source.n_points, triangles=source.n_triangles, mode=mode, tolerance_deg=tolerance_deg
     )
-    if projection == "height_field":
-        report.findings.append(
-            Finding.make("height_field", INFO, "3D height field (terrain): checked in its xy projection")
-        )
-    findings = report.findings
-
-    def invalid() -> Report:
+    sizes = (max(1, int(points_per_partition)), max(1, int(triangles_per_partition)), max(1, int(lines_per_partition)))
+    run = _Verify(client, source, report, progress, sizes)
+    try:
+        run.scan()
+        points = run.points()
+        clockwise, local, across = run.edges(points)
+        is_hull = run.boundary(points, clockwise, across)
+        run.conclude(points, is_hull, local, across)
+    except _Invalid:
         report.valid = False
-        report.seconds = time.perf_counter() - started
-        return report
-
-    bad = _sorted_ids([b for b, _ in point_scans])
-    if len(bad):
-        findings.append(validity.nonfinite_finding(bad))
-    if m == 0:
-        findings.append(validity.no_triangles_finding())
-        return invalid()
-    out = _sorted_ids([o for o, _ in triangle_scans])
-    if len(out):
-        findings.append(validity.out_of_range_finding(out, n))
-    if any(f.severity == ERROR for f in findings):
-        return invalid()
-    repeated = _sorted_ids([r for _, r in triangle_scans])
-    if len(repeated):
-        findings.append(validity.repeated_index_finding(repeated))
-        return invalid()
-
-    # Pass 2: repeated points and unused points.
-    k_points = len(point_ranges)
-    by_bits = [delayed(_points_by_bits, nout=k_points)(src, s, e, k_points) for s, e in point_ranges]
-    bounds = np.array([s for s, _ in point_ranges] + [n], dtype=np.int64)
-    by_range = [delayed(_used_by_range, nout=k_points)(src, s, e, bounds) for s, e in triangle_ranges]
-    results = _run(
-        client,
-        [delayed(_repeated_points)(*(b[j] for b in by_bits)) for j in range(k_points)]
-        + [delayed(_unused)(s, e, *(u[j] for u in by_range)) for j, (s, e) in enumerate(point_ranges)],
-        progress,
-        "points",
-    )
-    groups = [g for part in results[:k_points] for g in part]
-    unused = _sorted_ids(results[k_points:])
-    copies, duplicates = np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
-    if groups:
-        pinched: list[np.ndarray] = []
-        rows: list[list[int]] = []
-        for g in groups:
-            used_members = g[~_member(g, unused)]
-            if len(used_members) > 1:
-                pinched.append(used_members)
-            stand_in = used_members[0] if len(used_members) else g[0]
-            rows.extend([c, stand_in] for c in g if c != stand_in)
-        if pinched:
-            findings.append(validity.pinched_finding(_sorted_ids(pinched)))
-            return invalid()
-        duplicates = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
-        copies = duplicates[:, 0]
-        findings.append(validity.copies_finding(duplicates))
-        unused = unused[~_member(unused, np.unique(copies))]
-
-    # Pass 3: orientation, pairing and the edge test.
-    if n >= 3_000_000_000:
-        raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
-    k_edges = len(triangle_ranges)
-    emitted = [delayed(_local_edges, nout=k_edges + 2)(src, s, e, n, k_edges) for s, e in triangle_ranges]
-    results = _run(
-        client,
-        [h[0] for h in emitted]
-        + [h[1] for h in emitted]
-        + [delayed(_pair_across)(src, *(h[j + 2] for h in emitted)) for j in range(k_edges)],
-        progress,
-        "edges",
-    )
-    orientations, edges = results[:k_edges], results[k_edges:]
-    zero = _sorted_ids([z for z, _ in orientations])
-    if len(zero):
-        findings.append(validity.zero_area_finding(zero))
-        return invalid()
-    clockwise = _sorted_ids([c for _, c in orientations])
-    if len(clockwise):
-        findings.append(validity.reoriented_finding(clockwise))
-    non_manifold = np.unique(np.concatenate([r.non_manifold for r in edges]))
-    folded = np.setdiff1d(np.concatenate([r.folded for r in edges]), non_manifold)
-    if len(non_manifold) or len(folded):
-        found = _run(
-            client,
-            [delayed(_triangles_with_edges)(src, s, e, n, non_manifold, folded) for s, e in triangle_ranges],
-            None,
-            "errors",
-        )
-        for keys, i, build in ((non_manifold, 0, validity.non_manifold_finding), (folded, 1, validity.folded_finding)):
-            if len(keys):
-                pairs = np.stack([keys // n, keys % n], axis=1)
-                findings.append(build(pairs, _sorted_ids([f[i] for f in found])))
-        return invalid()
-
-    # Pass 4: the boundary, on the client.
-    across = edges[k_edges:]
-    he, start, end, p_start = (np.concatenate([r.boundary[i] for r in across]) for i in range(4))
-    order = np.argsort(he)
-    he, start, end, p_start = he[order], start[order], end[order], p_start.reshape(-1, 2)[order]
-    successor = _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise)
-    vertex_ids, local = np.unique(start, return_inverse=True)
-    local_points = np.empty((len(vertex_ids), 2))
-    local_points[local] = p_start
-    seg = np.stack([local, np.searchsorted(vertex_ids, end)], axis=1)
-
-    def hull_on_loop(loop_vertices: np.ndarray) -> bool:
-        parts = [delayed(_hull_part)(src, s, e, copies) for s, e in point_ranges]
-        while len(parts) > 1:  # a tree reduction, 8 hulls at a time
-            parts = [delayed(_hull_merge)(*parts[i : i + 8]) for i in range(0, len(parts), 8)]
-        ((hull_ids, _),) = _run(client, parts, progress, "hull")
-        return bool(_member(hull_ids, np.unique(loop_vertices)).all())
-
-    overlap, is_hull = validity.check_boundary_loops(
-        local_points, seg, successor, he // 3, hull_on_loop, all_used=not len(unused), ids=vertex_ids
-    )
-    if overlap is not None:
-        findings.append(overlap)
-        return invalid()
-
-    coverage = validity.Validation(
-        mesh=None, unused_points=unused, boundary_is_convex_hull=is_hull, duplicates=duplicates
-    )
-    record_coverage(report, coverage)
-    report.interior_edges = sum(r.interior for r in edges)
-    report.cocircular_edges = sum(r.cocircular for r in edges)
-    lo, hi, c, d, excess = (np.concatenate([r.failing[i] for r in edges]) for i in range(5))
-    location = np.concatenate([r.failing[5] for r in edges]).reshape(-1, 2)
-    if tolerance_deg is not None:
-        tolerated = excess <= tolerance_deg
-        report.tolerated_edges = int(np.count_nonzero(tolerated))
-        kept = ~tolerated
-        lo, hi, c, d, excess, location = lo[kept], hi[kept], c[kept], d[kept], excess[kept], location[kept]
-    order = np.lexsort((hi, lo))
-    report.non_delaunay_edges = [
-        {"edge": [i, j], "opposite": [k, l], "angle_excess_deg": float(x), "location": loc}
-        for i, j, k, l, x, loc in zip(
-            lo[order].tolist(),
-            hi[order].tolist(),
-            c[order].tolist(),
-            d[order].tolist(),
-            excess[order].tolist(),
-            location[order].tolist(),
-        )
-    ]
-    conclude(report, mode, tolerance_deg)
     report.seconds = time.perf_counter() - started
     return report
 

@@ -1,11 +1,12 @@
-"""Meshes read by ranges: what a worker reads of a file it never holds whole.
+"""Meshes read by row ranges: what a worker reads of a file it never holds whole.
 
 A :class:`MeshSource` is built on the client from the file's header alone and
 is small enough to ship with every task. Workers call
-:meth:`MeshSource.points` and :meth:`MeshSource.triangles` on row ranges; both
-memory-map the file, so reading a range touches only its pages, and gathering
-coordinates by vertex id (the join of the edge test) reads only the pages of
-the vertices asked for.
+:meth:`MeshSource.points`, :meth:`MeshSource.triangles` and
+:meth:`MeshSource.lines` on row ranges; each is one byte-range read (two or
+three for a Fortran-ordered array) through fsspec, so a local path, ``file://``,
+``s3://``, ``gs://`` or any other file system fsspec knows is read the same
+way, and no read needs anything but a contiguous range.
 
 Two layouts are read this way:
 
@@ -15,14 +16,16 @@ Two layouts are read this way:
   read at the stride of a triangle, and each one's count must be 3 (the first
   record whose count is not 3 is read at its true position, so a file with
   any other face is always caught), else :class:`~delcheck.errors.UsageError`.
-* a directory holding ``points.npy`` ((n, 2) or (n, 3) floats) and
-  ``triangles.npy`` ((m, 3) integers), memory-mapped.
+* a directory holding ``points.npy`` ((n, 2) or (n, 3) numbers),
+  ``triangles.npy`` ((m, 3) integers) and, optionally, ``lines.npy``
+  ((k, 2) integers: constraint segments).
 """
 
 from __future__ import annotations
 
 import os
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -31,6 +34,47 @@ from ..errors import ReadError, UsageError
 __all__ = ["MeshSource", "open_source"]
 
 _NOT_RANGES = "use delcheck verify without --workers/--scheduler, which reads every format"
+_HEADER_BLOCK = 1 << 16  # the block a header is read in: a remote file is not fetched whole for it
+
+
+@dataclass(frozen=True)
+class Array:
+    """Where an array's rows are: a file of the source's file system, and the layout of its rows."""
+
+    file: str
+    dtype: np.dtype
+    offset: int
+    rows: int
+    columns: int  # 0: structured records (PLY), read whole
+    fortran: bool = False
+
+    def read(self, fs: Any, start: int, stop: int) -> np.ndarray:
+        """Rows ``start:stop`` (0 <= start <= stop <= rows), by one byte range per stored column block."""
+        item = self.dtype.itemsize
+        if not self.fortran or self.columns == 0:
+            width = item * max(self.columns, 1)
+            data = _read_range(fs, self.file, self.offset + start * width, self.offset + stop * width)
+            values = np.frombuffer(data, dtype=self.dtype)
+            return values if self.columns == 0 else values.reshape(-1, self.columns)
+        out = np.empty((stop - start, self.columns), dtype=self.dtype)
+        for column in range(self.columns):  # column-major: each column's rows are contiguous
+            first = self.offset + (column * self.rows + start) * item
+            out[:, column] = np.frombuffer(_read_range(fs, self.file, first, first + (stop - start) * item), self.dtype)
+        return out
+
+    @property
+    def end(self) -> int:
+        """The byte just past the array."""
+        return self.offset + self.rows * self.dtype.itemsize * max(self.columns, 1)
+
+
+def _read_range(fs: Any, file: str, start: int, end: int) -> bytes:
+    if end <= start:
+        return b""
+    data = fs.cat_file(file, start=start, end=end)
+    if len(data) != end - start:
+        raise ReadError(f"{file}: {len(data)} bytes where {end - start} were expected (truncated file?)")
+    return data
 
 
 @dataclass(frozen=True)
@@ -40,57 +84,45 @@ class MeshSource:
     Attributes
     ----------
     path : str
-        The file (PLY) or directory (``points.npy`` and ``triangles.npy``).
+        The file (PLY) or directory (``points.npy``, ``triangles.npy``), as given.
+    fs : fsspec.AbstractFileSystem
+        The file system it is on (pickled with its options to every worker).
     kind : str
         ``"ply"`` or ``"npy"``.
-    n_points, n_triangles : int
+    n_points, n_triangles, n_lines : int
     has_z : bool
         The points have a z coordinate (3-D: planar or a height field).
-    vertex_dtype : numpy.dtype
-        PLY: the structured dtype of one vertex record; npy: the points' dtype.
-    vertex_offset : int
-        Byte offset of the first vertex record (PLY) or of the points array (npy).
-    face_dtype : numpy.dtype or None
-        PLY: the structured dtype of one triangle record (``n``, ``v`` (3,));
-        npy: the triangles' dtype.
-    face_offset : int
+    vertices, faces, segments : Array
+        PLY: the vertex records and the triangle records (``n``, ``v`` (3,));
+        npy: the three arrays. ``faces`` is None for a PLY without faces,
+        ``segments`` None without ``lines.npy``.
     """
 
     path: str
+    fs: Any
     kind: str
     n_points: int
     n_triangles: int
     has_z: bool
-    vertex_dtype: np.dtype
-    vertex_offset: int
-    face_dtype: np.dtype | None
-    face_offset: int
-    points_file: str = ""
-    triangles_file: str = ""
-    fortran_points: bool = False
-    fortran_triangles: bool = False
+    vertices: Array
+    faces: Array | None
+    segments: Array | None = None
+
+    @property
+    def n_lines(self) -> int:
+        return 0 if self.segments is None else self.segments.rows
 
     def points(self, start: int, stop: int) -> tuple[np.ndarray, np.ndarray | None]:
         """The xy coordinates (float64, (k, 2)) of points ``start:stop``, and their z (or None)."""
         if stop <= start:
             return np.zeros((0, 2)), (np.zeros(0) if self.has_z else None)
-        records = self._vertex_map()[start:stop]
-        return self._coordinates(records)
-
-    def gather(self, ids: np.ndarray) -> np.ndarray:
-        """The xy coordinates (float64, (k, 2)) of the points ``ids`` (any order, repeats allowed)."""
-        if len(ids) == 0:
-            return np.zeros((0, 2))
-        # Sorted unique reads touch each page once, in file order.
-        unique, back = np.unique(ids, return_inverse=True)
-        xy, _ = self._coordinates(self._vertex_map()[unique])
-        return xy[back.reshape(-1)]
-
-    def rows(self, ids: np.ndarray) -> np.ndarray:
-        """The xy coordinates (float64, (k, 2)) of the points ``ids`` (sorted and unique: pages read in order)."""
-        if len(ids) == 0:
-            return np.zeros((0, 2))
-        return self._coordinates(self._vertex_map()[ids])[0]
+        records = self.vertices.read(self.fs, start, stop)
+        if self.kind == "ply":
+            xy = np.empty((len(records), 2), dtype=np.float64)
+            xy[:, 0], xy[:, 1] = records["x"], records["y"]
+            return xy, np.asarray(records["z"], dtype=np.float64)
+        xy = np.array(records[:, :2], dtype=np.float64, order="C")
+        return xy, (np.asarray(records[:, 2], dtype=np.float64) if self.has_z else None)
 
     def triangles(self, start: int, stop: int) -> np.ndarray:
         """The vertex ids (int64, (k, 3)) of triangles ``start:stop``.
@@ -102,58 +134,43 @@ class MeshSource:
         ReadError
             A vertex id that int64 cannot hold.
         """
-        if stop <= start:
+        if stop <= start or self.faces is None:
             return np.zeros((0, 3), dtype=np.int64)
-        assert self.face_dtype is not None
+        records = self.faces.read(self.fs, start, stop)
         if self.kind == "ply":
-            records = np.memmap(
-                self.path, dtype=self.face_dtype, mode="r", offset=self.face_offset, shape=(self.n_triangles,)
-            )[start:stop]
-            counts = records["n"]
-            wrong = np.flatnonzero(counts != 3)
+            wrong = np.flatnonzero(records["n"] != 3)
             if len(wrong):
                 raise UsageError(
                     f"face {start + int(wrong[0])} does not have 3 vertices: a PLY with other faces "
                     f"cannot be read by ranges ({_NOT_RANGES})"
                 )
-            values = np.asarray(records["v"])
-        else:
-            values = np.asarray(self._array(self.triangles_file, self.face_dtype, self.face_offset, 3)[start:stop])
-        if values.dtype.kind == "u" and values.dtype.itemsize == 8 and len(values):
-            if int(values.max()) > np.iinfo(np.int64).max:
-                raise ReadError("vertex ids beyond int64")
-        return values.astype(np.int64).reshape(-1, 3)
+            records = records["v"]
+        return _as_ids(records, 3)
 
-    def _vertex_map(self) -> np.ndarray:
-        if self.kind == "ply":
-            return np.memmap(
-                self.path, dtype=self.vertex_dtype, mode="r", offset=self.vertex_offset, shape=(self.n_points,)
-            )
-        return self._array(self.points_file, self.vertex_dtype, self.vertex_offset, 3 if self.has_z else 2)
-
-    def _array(self, path: str, dtype: np.dtype, offset: int, columns: int) -> np.ndarray:
-        rows = self.n_points if path == self.points_file else self.n_triangles
-        fortran = self.fortran_points if path == self.points_file else self.fortran_triangles
-        return np.memmap(
-            path, dtype=dtype, mode="r", offset=offset, shape=(rows, columns), order="F" if fortran else "C"
-        )
-
-    def _coordinates(self, records: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
-        if self.kind == "ply":
-            xy = np.empty((len(records), 2), dtype=np.float64)
-            xy[:, 0], xy[:, 1] = records["x"], records["y"]
-            z = np.asarray(records["z"], dtype=np.float64) if self.has_z else None
-            return xy, z
-        xy = np.array(records[:, :2], dtype=np.float64, order="C")
-        return xy, (np.asarray(records[:, 2], dtype=np.float64) if self.has_z else None)
+    def lines(self, start: int, stop: int) -> np.ndarray:
+        """The vertex ids (int64, (k, 2)) of constraint segments ``start:stop`` (none without ``lines.npy``)."""
+        if stop <= start or self.segments is None:
+            return np.zeros((0, 2), dtype=np.int64)
+        return _as_ids(self.segments.read(self.fs, start, stop), 2)
 
 
-def open_source(path: str | os.PathLike[str]) -> MeshSource:
-    """Read the header of ``path`` (a binary PLY, or a directory with ``points.npy`` and ``triangles.npy``).
+def _as_ids(values: np.ndarray, width: int) -> np.ndarray:
+    if values.dtype.kind == "u" and values.dtype.itemsize == 8 and len(values):
+        if int(values.max()) > np.iinfo(np.int64).max:
+            raise ReadError("vertex ids beyond int64")
+    return values.astype(np.int64).reshape(-1, width)
+
+
+def open_source(path: str | os.PathLike[str], storage_options: dict | None = None) -> MeshSource:
+    """Read the header of ``path``: a binary PLY, or a directory with ``points.npy`` and ``triangles.npy``.
 
     Parameters
     ----------
     path : str or os.PathLike
+        A local path or an fsspec URL (``file://``, ``s3://bucket/terrain.ply``, ...).
+    storage_options : dict, optional
+        Options of the URL's file system (credentials, an endpoint), as for
+        ``fsspec.open``; the workers get them with every task.
 
     Returns
     -------
@@ -164,30 +181,42 @@ def open_source(path: str | os.PathLike[str]) -> MeshSource:
     ReadError
         A missing or truncated file, or a header that cannot be read.
     UsageError
-        A file that cannot be read by ranges (ASCII PLY, other formats).
+        A file that cannot be read by ranges (ASCII PLY, other formats), or a
+        URL whose file system is unknown or not installed.
     """
-    path = os.fspath(path)
-    if os.path.isdir(path):
-        return _open_npy(path)
-    if not os.path.exists(path):
-        raise ReadError("no such file")
-    if not path.lower().endswith(".ply"):
-        raise UsageError(f"only binary PLY and directories of .npy files are read by ranges ({_NOT_RANGES})")
-    return _open_ply(path)
+    import fsspec
+
+    url = os.fspath(path)
+    try:
+        fs, root = fsspec.core.url_to_fs(url, **(storage_options or {}))
+    except (ImportError, ValueError) as e:  # an unknown protocol, or its package not installed
+        raise UsageError(f"cannot open {url}: {e}") from None
+    try:
+        if fs.isdir(root):
+            return _open_npy(url, fs, root)
+        if not fs.exists(root):
+            raise ReadError("no such file")
+        if not root.lower().endswith(".ply"):
+            raise UsageError(f"only binary PLY and directories of .npy files are read by ranges ({_NOT_RANGES})")
+        return _open_ply(url, fs, root)
+    except FileNotFoundError:
+        raise ReadError("no such file") from None
+    except PermissionError as e:
+        raise ReadError(f"permission denied ({e})") from None
+    except OSError as e:
+        raise ReadError(f"{e.strerror or e}") from None
 
 
-def _open_ply(path: str) -> MeshSource:
+def _open_ply(url: str, fs: Any, file: str) -> MeshSource:
     from ..formats import _Unsupported
     from ..formats.ply import _BINARY_TYPES, _face_types, _parse_header
 
     try:
-        with open(path, "rb") as f:
+        with fs.open(file, "rb", block_size=_HEADER_BLOCK) as f:
             header = _parse_header(f)
-            size = os.fstat(f.fileno()).st_size
+        size = fs.size(file)
     except _Unsupported as e:
         raise ReadError(f"not a PLY file delcheck reads by ranges ({e})") from None
-    except OSError as e:
-        raise ReadError(f"{e.strerror or e}") from None
     if header.encoding == "ascii":
         raise UsageError(f"an ASCII PLY cannot be read by ranges ({_NOT_RANGES})")
     order = header.encoding
@@ -198,68 +227,70 @@ def _open_ply(path: str) -> MeshSource:
         raise ReadError("a PLY property type delcheck does not read") from None
     if not {"x", "y", "z"} <= set(vdtype.names or ()):
         raise ReadError("the PLY vertices have no x, y, z")
-    face_offset = header.data_start + header.n_verts * vdtype.itemsize
-    n_faces = header.n_faces if types is not None else 0
-    fdtype = None
+    vertices = Array(file, vdtype, header.data_start, header.n_verts, 0)
+    faces = None
     if types is not None:
-        ct, it = types
-        unsigned_count = np.dtype(f"{order}u{ct.itemsize}")
-        fdtype = np.dtype([("n", unsigned_count), ("v", it, (3,))])
-    needed = face_offset + n_faces * (fdtype.itemsize if fdtype is not None else 0)
-    if size < needed:
+        count_type, index_type = types
+        fdtype = np.dtype([("n", np.dtype(f"{order}u{count_type.itemsize}")), ("v", index_type, (3,))])
+        faces = Array(file, fdtype, vertices.end, header.n_faces, 0)
+    if size < (faces or vertices).end:
         raise ReadError("the header declares more vertices or faces than the file holds (truncated file?)")
     return MeshSource(
-        path=path,
+        path=url,
+        fs=fs,
         kind="ply",
         n_points=header.n_verts,
-        n_triangles=n_faces,
+        n_triangles=0 if faces is None else faces.rows,
         has_z=True,
-        vertex_dtype=vdtype,
-        vertex_offset=header.data_start,
-        face_dtype=fdtype,
-        face_offset=face_offset,
+        vertices=vertices,
+        faces=faces,
     )
 
 
-def _npy_header(path: str) -> tuple[tuple[int, ...], bool, np.dtype, int]:
+def _npy_array(fs: Any, file: str) -> Array:
+    """The layout of the .npy ``file`` from its header (numpy's own reader), checked against the file's size."""
     try:
-        with open(path, "rb") as f:
+        with fs.open(file, "rb", block_size=_HEADER_BLOCK) as f:
             version = np.lib.format.read_magic(f)
             read_header = (
                 np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
             )
             shape, fortran, dtype = read_header(f)
-            return shape, fortran, dtype, f.tell()
-    except OSError as e:
-        raise ReadError(f"{e.strerror or e}") from None
+            offset = f.tell()
+        size = fs.size(file)
     except ValueError as e:
-        raise ReadError(f"not a .npy file ({e})") from None
+        raise ReadError(f"{os.path.basename(file)}: not a .npy file ({e})") from None
+    if dtype.hasobject or len(shape) != 2:
+        raise ReadError(f"{os.path.basename(file)}: not a 2-D array of numbers ({shape} {dtype})")
+    array = Array(file, dtype, offset, int(shape[0]), int(shape[1]), bool(fortran))
+    if size < array.end:
+        raise ReadError(f"{os.path.basename(file)}: the header declares more rows than the file holds")
+    return array
 
 
-def _open_npy(path: str) -> MeshSource:
-    points_file, triangles_file = os.path.join(path, "points.npy"), os.path.join(path, "triangles.npy")
-    if not os.path.exists(points_file) or not os.path.exists(triangles_file):
+def _open_npy(url: str, fs: Any, root: str) -> MeshSource:
+    points_file, triangles_file, lines_file = (
+        f"{root.rstrip('/')}/{name}" for name in ("points", "triangles", "lines")
+    )
+    if not fs.exists(points_file + ".npy") or not fs.exists(triangles_file + ".npy"):
         raise ReadError("a directory read by ranges holds points.npy and triangles.npy")
-    if os.path.exists(os.path.join(path, "lines.npy")):
-        raise UsageError(f"constraint lines are not checked by the distributed verify ({_NOT_RANGES})")
-    pshape, pfortran, pdtype, poffset = _npy_header(points_file)
-    tshape, tfortran, tdtype, toffset = _npy_header(triangles_file)
-    if len(pshape) != 2 or pshape[1] not in (2, 3) or pdtype.kind not in "fiu" or pdtype.hasobject:
-        raise ReadError(f"points.npy: points must be numbers of shape (n, 2) or (n, 3), not {pshape} {pdtype}")
-    if len(tshape) != 2 or tshape[1] != 3 or tdtype.kind not in "iu":
-        raise ReadError(f"triangles.npy: triangles must be integers of shape (m, 3), not {tshape} {tdtype}")
+    points = _npy_array(fs, points_file + ".npy")
+    triangles = _npy_array(fs, triangles_file + ".npy")
+    segments = _npy_array(fs, lines_file + ".npy") if fs.exists(lines_file + ".npy") else None
+    if points.columns not in (2, 3) or points.dtype.kind not in "fiu":
+        raise ReadError(f"points.npy: points must be numbers of shape (n, 2) or (n, 3), not {points.dtype}")
+    if triangles.columns != 3 or triangles.dtype.kind not in "iu":
+        raise ReadError(f"triangles.npy: triangles must be integers of shape (m, 3), not {triangles.dtype}")
+    if segments is not None and (segments.columns != 2 or segments.dtype.kind not in "iu"):
+        raise ReadError(f"lines.npy: lines must be integers of shape (k, 2), not {segments.dtype}")
     return MeshSource(
-        path=path,
+        path=url,
+        fs=fs,
         kind="npy",
-        n_points=int(pshape[0]),
-        n_triangles=int(tshape[0]),
-        has_z=pshape[1] == 3,
-        vertex_dtype=pdtype,
-        vertex_offset=poffset,
-        face_dtype=tdtype,
-        face_offset=toffset,
-        points_file=points_file,
-        triangles_file=triangles_file,
-        fortran_points=bool(pfortran),
-        fortran_triangles=bool(tfortran),
+        n_points=points.rows,
+        n_triangles=triangles.rows,
+        has_z=points.columns == 3,
+        vertices=points,
+        faces=triangles,
+        segments=segments,
     )
