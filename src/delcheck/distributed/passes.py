@@ -138,12 +138,13 @@ def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> 
 
 
 def _answer(source: MeshSource, start: int, stop: int, *requests: np.ndarray) -> tuple:
-    """One point range's side of the join: its unused ids, then the coordinates each triangle partition asked for."""
+    """One point range's side of the join: its unused ids, then for each triangle partition's ask the coordinates
+    and whether another partition uses the vertex too (only edges between two such vertices can be in both)."""
     xy, _ = source.points(start, stop)
-    used = np.zeros(stop - start, dtype=bool)
+    users = np.zeros(stop - start, dtype=np.uint8)
     for r in requests:
-        used[r - start] = True
-    return (start + np.flatnonzero(~used), *(xy[r - start] for r in requests))
+        users[r - start] = np.minimum(users[r - start], 1) + 1  # 2: "more than one"
+    return (start + np.flatnonzero(users == 0), *((xy[r - start], users[r - start] > 1) for r in requests))
 
 
 def _orient(a, b, c) -> np.ndarray:
@@ -214,29 +215,37 @@ def _test_pairs(pa, pb, pc, pd, lo, hi, c, d, exempt: np.ndarray | None = None) 
     return sign, _failing_rows(pa[f], pb[f], pc[f], pd[f], lo[f], hi[f], c[f], d[f])
 
 
-def _joined_points(t: np.ndarray, coordinates: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The partition's vertex ids (sorted, as :func:`_requests` asked), their coordinates, and ``t`` in local ids."""
+def _joined_points(t: np.ndarray, answers: tuple) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The partition's vertex ids (sorted, as :func:`_requests` asked), their coordinates, whether they are
+    shared with another partition, and ``t`` in local ids."""
     ids = _unique_ids(t.reshape(-1))
-    points = np.concatenate([np.asarray(c).reshape(-1, 2) for c in coordinates])
-    return ids, points, np.searchsorted(ids, t)
+    points = np.concatenate([np.asarray(xy).reshape(-1, 2) for xy, _ in answers])
+    shared = np.concatenate([np.asarray(s, dtype=bool) for _, s in answers])
+    if len(ids) and int(ids[-1]) - int(ids[0]) <= 16 * len(ids):  # a table beats a binary search
+        local = np.empty(int(ids[-1]) - int(ids[0]) + 1, dtype=np.int64)
+        local[ids - ids[0]] = np.arange(len(ids))
+        return ids, points, shared, local[t - ids[0]]
+    return ids, points, shared, np.searchsorted(ids, t)
 
 
-def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int, *coordinates: np.ndarray) -> tuple:
+def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int, ship_all: bool, *answers) -> tuple:
     """Orient the triangles ``start:stop`` exactly, pair and test their edges found twice here, and emit the rest.
 
-    ``coordinates`` are the join's answers (:func:`_answer`), one piece per
-    point range. Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of the
-    edges paired here (their failing rows), then one piece per bucket: the
-    half-edges whose edge occurs once here (``he, a, b, c`` and the three
-    points), and the keys of the edges paired here with their count and sign
-    (so a bucket sees every edge's total count, more than 2 being non-manifold,
-    and counts the interior edges once).
+    ``answers`` are the join's (:func:`_answer`), one per point range.
+    Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of the edges
+    paired here (their failing rows; the counts of those no other partition
+    can hold), then one piece per bucket: the half-edges whose edge occurs
+    once here (``he, a, b, c`` and the three points), and the keys of the
+    edges paired here that another partition may hold too (between two
+    shared vertices; all of them when ``ship_all``, for the constraint lines),
+    with their count and sign, so a bucket sees every such edge's total
+    count (more than 2: non-manifold) and counts it once.
     """
     t = source.triangles(start, stop)
-    ids, points, local_t = _joined_points(t, coordinates)
+    ids, points, shared, local_t = _joined_points(t, answers)
     fast = _compiled_check(points, local_t)
     if fast is not None:
-        return _local_edges_compiled(start, n, k, t, ids, points, local_t, *fast)
+        return _local_edges_compiled(start, n, k, t, ids, points, local_t, shared | ship_all, *fast)
     xy = points[local_t.reshape(-1)].reshape(-1, 3, 2)
     del points, local_t
     orientation = _orient(xy[:, 0], xy[:, 1], xy[:, 2])
@@ -258,14 +267,22 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int, *coo
     i1, i2 = e1[opposite], e2[opposite]
     p = xy.reshape(-1, 2)
     sign, failing = _test_pairs(p[i1], p[nxt[i1]], p[prv[i1]], p[prv[i2]], lo[i1], hi[i1], c[i1], c[i2])
-    local = _EdgeResult(failing=failing, non_manifold=key[order[first[size > 2]]], folded=key[e1[~opposite]])
     single = order[first[size == 1]]
     claimed = order[first[size > 1]]
     claimed_sign = np.zeros(len(claimed), dtype=np.int8)
     claimed_sign[np.flatnonzero(pairs)[opposite]] = sign
     claimed_count = np.minimum(size[size > 1], 3).astype(np.uint8)  # 3: "more than 2"
+    ship = ship_all | _shared_edge(shared, ids, a[claimed], b[claimed])
+    kept = ~ship & (claimed_count == 2)
+    local = _EdgeResult(
+        interior=int(np.count_nonzero(kept)),
+        cocircular=int(np.count_nonzero(kept & (claimed_sign == 0))),
+        failing=failing,
+        non_manifold=key[order[first[size > 2]]],
+        folded=key[e1[~opposite]],
+    )
     singles = _emit_singles(n, k, start, a, p.__getitem__, single)
-    claims = _emit_claims(k, key[claimed], claimed_count, claimed_sign)
+    claims = _emit_claims(k, key[claimed[ship]], claimed_count[ship], claimed_sign[ship])
     return (zero, start + cw), local, *zip(singles, claims)
 
 
@@ -279,6 +296,11 @@ def _emit_singles(n: int, k: int, start: int, a: np.ndarray, point_of: Callable,
     ra, rb = a[rows], a[nxt]
     bucket = (_mix(_edge_keys(np.minimum(ra, rb), np.maximum(ra, rb), n)) % np.uint64(k)).astype(np.int64)
     return _split(bucket, k, 3 * start + rows, ra, rb, a[prv], point_of(rows), point_of(nxt), point_of(prv))
+
+
+def _shared_edge(shared: np.ndarray, ids: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Whether each edge ``a``-``b`` joins two vertices that another partition uses too."""
+    return shared[np.searchsorted(ids, a)] & shared[np.searchsorted(ids, b)]
 
 
 def _emit_claims(k, key, count, sign) -> tuple:
@@ -301,7 +323,7 @@ def _compiled_check(points: np.ndarray, triangles: np.ndarray):
     return None if halfedges is None else (halfedges, signs)
 
 
-def _local_edges_compiled(start, n, k, t, ids, points, local_t, halfedges, signs) -> tuple:
+def _local_edges_compiled(start, n, k, t, ids, points, local_t, shared, halfedges, signs) -> tuple:
     """:func:`_local_edges` when the compiled pass paired the partition: every triangle counter-clockwise."""
     from .._fastcheck import UNDECIDED
 
@@ -321,14 +343,19 @@ def _local_edges_compiled(start, n, k, t, ids, points, local_t, halfedges, signs
         sign[u] = _incircle(points[la[u]], points[lb[u]], points[lc[u]], points[ld[u]])
     a, b = flat[e], flat[next_halfedge(e)]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
+    ship = shared[la] & shared[lb]
     f = np.flatnonzero(sign > 0)
     failing = _failing_rows(
         points[la[f]], points[lb[f]], points[lc[f]], points[ld[f]], lo[f], hi[f], ids[lc[f]], ids[ld[f]]
     )
     singles = _emit_singles(n, k, start, flat, lambda h: points[local_flat[h]], np.flatnonzero(halfedges < 0))
-    claims = _emit_claims(k, _edge_keys(lo, hi, n), np.full(len(e), 2, dtype=np.uint8), sign.astype(np.int8))
+    claims = _emit_claims(
+        k, _edge_keys(lo[ship], hi[ship], n), np.full(np.count_nonzero(ship), 2, dtype=np.uint8), sign[ship]
+    )
+    kept = sign[~ship]
+    local = _EdgeResult(interior=len(kept), cocircular=int(np.count_nonzero(kept == 0)), failing=failing)
     none = np.zeros(0, dtype=np.int64)
-    return (none, none), _EdgeResult(failing=failing), *zip(singles, claims)
+    return (none, none), local, *zip(singles, claims)
 
 
 def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
@@ -579,10 +606,11 @@ class _Verify:
         from dask import delayed
 
         src, n, k = self.src, self.n, len(self.triangle_ranges)
+        ship_all = bool(self.line_ranges)  # every paired edge to its bucket, where the constraint keys are
         if n >= 3_000_000_000:
             raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
         emitted = [
-            delayed(_local_edges, nout=k + 2)(src, s, e, n, k, *(a[1 + i] for a in points.coordinates))
+            delayed(_local_edges, nout=k + 2)(src, s, e, n, k, ship_all, *(a[1 + i] for a in points.coordinates))
             for i, (s, e) in enumerate(self.triangle_ranges)
         ]
         keys = [delayed(_constraint_keys, nout=k)(src, s, e, n, k, points.duplicates) for s, e in self.line_ranges]
@@ -655,8 +683,8 @@ class _Verify:
             mesh=None, unused_points=points.unused, boundary_is_convex_hull=is_hull, duplicates=points.duplicates
         )
         record_coverage(report, coverage)
-        report.interior_edges = sum(r.interior for r in across)
-        report.cocircular_edges = sum(r.cocircular for r in across)
+        report.interior_edges = sum(r.interior for r in local + across)
+        report.cocircular_edges = sum(r.cocircular for r in local + across)
         lo, hi, c, d, excess = (np.concatenate([r.failing[i] for r in local + across]) for i in range(5))
         location = np.concatenate([r.failing[5] for r in local + across]).reshape(-1, 2)
         kept = ~_member(_edge_keys(lo, hi, n), np.unique(np.concatenate([r.exempt for r in across])))
