@@ -52,20 +52,22 @@ def _without_seconds(report) -> dict:
     return d
 
 
-def _npy(tmp_path, name, points, triangles):
+def _npy(tmp_path, name, points, triangles, lines=None):
     d = tmp_path / name
     d.mkdir()
     np.save(d / "points.npy", np.asarray(points))
     np.save(d / "triangles.npy", np.asarray(triangles))
+    if lines is not None:
+        np.save(d / "lines.npy", np.asarray(lines))
     return d
 
 
-def _same_as_in_memory(client, tmp_path, name, points, triangles, **options):
+def _same_as_in_memory(client, tmp_path, name, points, triangles, lines=None, **options):
     """Check the mesh as .npy files on the cluster and in memory; return the distributed report."""
-    d = _npy(tmp_path, name, points, triangles)
+    d = _npy(tmp_path, name, points, triangles, lines)
     report = verify(d, client, **SMALL, **options)
     projection = project_to_plane(np.asarray(points, dtype=np.float64))
-    expected = verify_in_memory(projection.xy, triangles, projection=projection.kind, file=str(d), **options)
+    expected = verify_in_memory(projection.xy, triangles, lines, projection=projection.kind, file=str(d), **options)
     assert _without_seconds(report) == _without_seconds(expected)
     return report
 
@@ -99,6 +101,16 @@ def _cases():
     fold_tris = np.array([[0, 1, 2], [0, 1, 3]])  # both left of 0 -> 1
     bowtie = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
     bowtie_tris = np.array([[0, 1, 2], [0, 3, 4]])
+    # Constraint lines: Triangle's constrained Delaunay triangulation, whose segments are not all Delaunay.
+    cdt_pts, cdt_tris, cdt_segs = meshgen.square_with_segments(5, n=300)
+    cdt_segs = np.asarray(cdt_segs, dtype=np.int64)
+    failing = [tuple(r["edge"]) for r in verify_in_memory(pts, flipped).non_delaunay_edges]
+    fixed_lines = np.array(failing[::2] + [tuple(e) for e in tris[::9, :2]])  # half the failing edges, and others
+    # 300 is an unused copy of 5, so 300-x stands for the edge 5-x; 0-299 is no edge.
+    neighbour = next(v for v in tris[(tris == 5).any(axis=1)].reshape(-1) if v != 5)
+    copy_lines = np.vstack([tris[:20, :2], [[300, neighbour], [300, 5], [0, 299]]])
+    bad_lines = np.vstack([tris[:5, :2], [[3, 3], [1, 400], [-1, 2]]])
+    constrained = {"mode": "constrained"}
     return {
         "valid": (pts, tris, {}),
         "non_delaunay": (pts, flipped, {}),
@@ -122,6 +134,16 @@ def _cases():
         "overlapping": (shifted, overlapping, {}),
         "pinch_vertex": (bowtie, bowtie_tris, {}),
         "no_triangles": (pts, np.zeros((0, 3), dtype=np.int64), {}),
+        "cdt_segments": (cdt_pts, cdt_tris, {**constrained, "lines": cdt_segs}),
+        "cdt_as_delaunay": (cdt_pts, cdt_tris, {"lines": cdt_segs}),  # lines are ignored
+        "fixed_failing_edges": (pts, flipped, {**constrained, "lines": fixed_lines}),
+        "fixed_failing_tolerance": (pts, flipped, {**constrained, "lines": fixed_lines, "tolerance_deg": 40.0}),
+        "lines_to_copies_and_missing": (copy, tris, {**constrained, "lines": copy_lines}),
+        "invalid_lines": (pts, tris, {**constrained, "lines": bad_lines}),
+        "invalid_lines_and_nan": (nan, tris, {**constrained, "lines": bad_lines}),
+        "invalid_lines_and_pinch": (used_copy, tris, {**constrained, "lines": bad_lines}),
+        "invalid_lines_ignored": (pts, tris, {"lines": bad_lines}),
+        "no_lines_constrained": (pts, flipped, {**constrained, "lines": np.zeros((0, 2), dtype=np.int32)}),
     }
 
 
@@ -324,3 +346,130 @@ def test_unreadable_inputs_are_read_errors(tmp_path):
     (tmp_path / "m.obj").write_text("v 0 0 0\n")
     with pytest.raises(UsageError, match="read by ranges"):
         open_source(tmp_path / "m.obj")
+
+
+# ---------------------------------------------------------------------------
+# fsspec file systems: the workers read every range through the URL's file system.
+
+
+def _upload(fs, root: str, local_dir) -> None:
+    for f in sorted(os.listdir(local_dir)):
+        fs.pipe_file(f"{root}/{f}", (local_dir / f).read_bytes())
+
+
+def test_memory_and_file_urls_equal_the_local_path(client, tmp_path):
+    """memory:// (no local file at all) and file:// give the local path's report, but the file field."""
+    import fsspec
+
+    pts, tris = meshgen.random_delaunay(400, 8)
+    flipped = meshgen.perturbed(pts, tris, 10, 4)
+    lines = np.array([tuple(r["edge"]) for r in verify_in_memory(pts, flipped).non_delaunay_edges][::2])
+    local = _npy(tmp_path, "m", np.asfortranarray(pts), np.asfortranarray(flipped), lines)
+    ply = tmp_path / "m.ply"
+    write_binary(ply, np.c_[pts, np.zeros(len(pts))], flipped.astype(np.int32), {})
+    memory = fsspec.filesystem("memory")
+    _upload(memory, "/delcheck-test/m", local)
+    memory.pipe_file("/delcheck-test/m.ply", ply.read_bytes())
+    try:
+        for mode in ("delaunay", "constrained"):
+            expected = _without_seconds(verify(local, client, mode=mode, **SMALL))
+            assert expected.pop("file") == str(local) and expected["non_delaunay_edges"]
+            assert expected["constrained_edges"] == (len(lines) if mode == "constrained" else 0)
+            for url in ("memory://delcheck-test/m", local.as_uri()):
+                got = _without_seconds(verify(url, client, mode=mode, **SMALL))
+                assert got.pop("file") == url and got == expected
+        expected = _without_seconds(verify_file(ply))
+        got = _without_seconds(verify("memory://delcheck-test/m.ply", client, **SMALL))
+        assert got.pop("file") == "memory://delcheck-test/m.ply" and expected.pop("file") == str(ply)
+        assert got == expected
+    finally:
+        memory.rm("/delcheck-test", recursive=True)
+
+
+def _recording_fs():
+    """A memory file system (registered as ``delcheck-recording://``) that logs each range read and its thread."""
+    import io
+    import threading
+
+    import fsspec
+    from fsspec.implementations.memory import MemoryFileSystem
+
+    class CountingFile(io.BytesIO):
+        def read(self, size=-1):
+            data = super().read(size)
+            RecordingFileSystem.opened.append((len(data), threading.current_thread().name))
+            return data
+
+        def readline(self, size=-1):
+            data = super().readline(size)
+            RecordingFileSystem.opened.append((len(data), threading.current_thread().name))
+            return data
+
+    class RecordingFileSystem(MemoryFileSystem):
+        protocol = "delcheck-recording"
+        reads: list = []  # (path, start, end, thread) of each range read
+        opened: list = []  # (bytes, thread) of each read through an open file
+
+        @classmethod
+        def _strip_protocol(cls, path):
+            return MemoryFileSystem._strip_protocol(path.removeprefix("delcheck-recording://"))
+
+        def cat_file(self, path, start=None, end=None, **kwargs):
+            self.reads.append((path, start, end, threading.current_thread().name))
+            return super().cat_file(path, start=start, end=end, **kwargs)
+
+        def _open(self, path, mode="rb", **kwargs):
+            if mode != "rb":
+                return super()._open(path, mode, **kwargs)
+            return CountingFile(self.store[self._strip_protocol(path)].getvalue())
+
+        def __reduce__(self):  # the in-process workers get the same (registered) file system
+            return fsspec.filesystem, ("delcheck-recording",)
+
+    fsspec.register_implementation("delcheck-recording", RecordingFileSystem, clobber=True)
+    return fsspec.filesystem("delcheck-recording")
+
+
+def test_workers_read_ranges_and_the_client_only_headers(client, tmp_path):
+    """Every read is a byte range of at most one partition, made by a worker; the client reads the header only."""
+    import threading
+
+    fs = _recording_fs()
+    pts, tris = meshgen.random_delaunay(2000, 9)
+    ply = tmp_path / "m.ply"
+    write_binary(ply, np.c_[pts, np.zeros(len(pts))], tris.astype(np.int32), {})
+    fs.pipe_file("/rec/m.ply", ply.read_bytes())
+    size = ply.stat().st_size
+    try:
+        report = verify("delcheck-recording://rec/m.ply", client, **SMALL)
+        assert {**_without_seconds(report), "file": None} == {**_without_seconds(verify_file(ply)), "file": None}
+        reads = fs.reads
+        assert reads and all(start is not None and end is not None for _, start, end, _ in reads)
+        biggest = max(SMALL["points_per_partition"] * 24, SMALL["triangles_per_partition"] * 13)
+        assert max(end - start for _, start, end, _ in reads) <= biggest < size / 4
+        assert threading.current_thread().name not in {name for *_, name in reads}  # worker threads read them
+        header = ply.read_bytes().index(b"end_header\n") + len(b"end_header\n")
+        assert sum(b for b, _ in fs.opened) == header  # the client reads the header, not a byte more
+        assert {name for _, name in fs.opened} == {threading.current_thread().name}
+    finally:
+        fs.rm("/rec", recursive=True)
+
+
+def test_bad_urls_and_truncated_arrays(client, tmp_path):
+    from delcheck.distributed import open_source
+    from delcheck.errors import ReadError
+
+    with pytest.raises(UsageError, match="cannot open"):
+        open_source("nosuchprotocol://bucket/m.ply")
+    with pytest.raises(ReadError, match="no such file"):
+        open_source("memory://delcheck-test/none.ply")
+    pts, tris = meshgen.random_delaunay(50, 3)
+    d = _npy(tmp_path, "t", pts, tris, tris[:4, :2])
+    data = (d / "triangles.npy").read_bytes()
+    (d / "triangles.npy").write_bytes(data[:-8])
+    with pytest.raises(ReadError, match="more rows than the file holds"):
+        open_source(d)
+    (d / "triangles.npy").write_bytes(data)
+    np.save(d / "lines.npy", np.zeros((3, 2)))
+    with pytest.raises(ReadError, match="lines.npy"):
+        open_source(d)
