@@ -313,8 +313,8 @@ MUTATIONS: tuple[Mutation, ...] = (
         (
             Edit(
                 "check.py",
-                "        if len(missing):\n            report.missing_constraints",
-                "        if False:\n            report.missing_constraints",
+                "        if len(missing):\n            record_missing_constraints(report, missing, n)",
+                "        if False:\n            record_missing_constraints(report, missing, n)",
             ),
         ),
         (T + "test_constrained.py::test_constraint_not_in_mesh",),
@@ -325,8 +325,8 @@ MUTATIONS: tuple[Mutation, ...] = (
         (
             Edit(
                 "check.py",
-                "        bad = np.flatnonzero(((segments < 0) | (segments >= n)).any(axis=1) | (segments[:, 0] == segments[:, 1]))",
-                "        bad = np.zeros(0, dtype=np.int64)",
+                "    return np.flatnonzero(((segments < 0) | (segments >= n)).any(axis=1) | (segments[:, 0] == segments[:, 1]))",
+                "    return np.zeros(0, dtype=np.int64)",
             ),
         ),
         (T + "test_constrained.py::test_invalid_constraints_are_an_error",),
@@ -464,6 +464,34 @@ MUTATIONS: tuple[Mutation, ...] = (
         "an interrupt leaves with exit 1 (which means 'not Delaunay') instead of 130",
         (Edit("cli.py", "        os._exit(EXIT_INTERRUPTED)", "        os._exit(1)"),),
         (T + "test_cli.py::test_interrupted_verify_exits_130",),
+    ),
+    Mutation(
+        "distributed-claims-kept-home",
+        "a partition ships no paired edge to the buckets, so an edge two partitions hold is not seen as non-manifold",
+        (
+            Edit(
+                "distributed/passes.py", "    ship = shared[la] & shared[lb]\n", "    ship = shared[la] & ~shared[la]\n"
+            ),
+        ),
+        (T + "test_distributed.py::test_report_equals_in_memory[doubled_triangle]",),
+    ),
+    Mutation(
+        "distributed-constraints-tested",
+        "the buckets test constraint edges as if they were free, so fixed edges are reported non-Delaunay",
+        (Edit("distributed/passes.py", "c[i1], c[i2], exempt=fixed)", "c[i1], c[i2], exempt=None)"),),
+        (T + "test_distributed.py::test_report_equals_in_memory[fixed_failing_edges]",),
+    ),
+    Mutation(
+        "distributed-exempt-ignored",
+        "the client keeps the failing rows of constraint edges paired inside one partition",
+        (
+            Edit(
+                "distributed/passes.py",
+                "        kept = ~_member(_edge_keys(lo, hi, n),",
+                "        kept = ~_member(_edge_keys(lo, hi, n) * 0 - 1,",
+            ),
+        ),
+        (T + "test_distributed.py::test_report_equals_in_memory[fixed_failing_edges]",),
     ),
 )
 
