@@ -6,18 +6,19 @@ The passes mirror :func:`delcheck.validity.validate`, which stops at the first
 kind of error, so each pass runs only when the ones before it found none:
 
 1. scan: non-finite coordinates, the z range (planar or height field), vertex
-   ids out of range, triangles repeating a vertex;
-2. points: a shuffle on the exact coordinate bits finds repeated points; a
-   shuffle of the vertex ids triangles use, by point range, finds the unused
-   ones;
-3. edges: each triangle partition gathers its coordinates by vertex id,
-   orients its triangles exactly, pairs the edges it holds twice and tests
-   them with the exact in-circle predicate (most edges: partitions of a mesh
-   file are mostly contiguous patches); the other half-edges, and the keys
-   and counts of the edges paired, are shuffled by undirected edge (1:
-   boundary, 2 in opposite directions: an interior edge, tested there; 2 in
-   the same direction: a fold; more, with the partitions' counts:
-   non-manifold);
+   ids out of range, triangles repeating a vertex, bad constraint lines;
+2. points: a shuffle on the exact coordinate bits finds repeated points; the
+   join of coordinates to triangles is a shuffle too: each triangle range
+   asks each point range for the vertex ids it uses, and each point range
+   answers from one read of its rows (the ids nobody asks for are unused);
+3. edges: each triangle partition takes its answers, orients its triangles
+   exactly, pairs the edges it holds twice and tests them with the exact
+   in-circle predicate (most edges: partitions of a mesh file are mostly
+   contiguous patches); the other half-edges, with their points, and the
+   paired edges another partition may hold too are shuffled by undirected
+   edge (1: boundary, 2 in opposite directions: an interior edge, tested
+   there; 2 in the same direction: a fold; more, with the partitions'
+   counts: non-manifold), with the constraint lines' keys;
 4. the boundary half-edges (a small set for a terrain) come to the client,
    which runs :func:`delcheck.validity.check_boundary_loops` on them; the
    convex hull, when needed, is a tree reduction of per-partition hulls.
