@@ -111,6 +111,11 @@ def edge_endpoints(triangles: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return start, end
 
 
+def opposite_vertices(triangles: np.ndarray) -> np.ndarray:
+    """The vertex opposite every half-edge (the third of its triangle), shape (3m,), as ``edge_endpoints``."""
+    return triangles[:, [2, 0, 1]].reshape(-1)
+
+
 def unique_edges(triangles: np.ndarray) -> np.ndarray:
     """Every undirected edge once, as ``(i, j)`` rows with ``i < j``, sorted.
 

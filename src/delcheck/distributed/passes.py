@@ -45,7 +45,7 @@ from ..check import (
 from ..engine import core
 from ..errors import UsageError
 from ..findings import ERROR, INFO, Finding
-from ..mesh import duplicate_groups, next_halfedge, prev_halfedge
+from ..mesh import duplicate_groups, edge_endpoints, next_halfedge, opposite_vertices, prev_halfedge
 from ..predicates import incircle, incircle_batch, orient2d, orient2d_batch
 from ..report import Report
 from .readers import MeshSource, open_source
@@ -93,8 +93,11 @@ def _mix(a: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
 
 
 def _split(bucket: np.ndarray, k: int, *columns: np.ndarray) -> tuple:
+    """The rows of ``columns`` by ``bucket`` (0 <= bucket < k), in their order within each: k pieces."""
+    if k <= 1 << 16:
+        bucket = bucket.astype(np.uint16)  # numpy's stable sort of 16-bit keys is a radix sort
     order = np.argsort(bucket, kind="stable")
-    cuts = np.searchsorted(bucket[order], np.arange(1, k))
+    cuts = np.searchsorted(bucket[order], np.arange(1, k, dtype=bucket.dtype))
     parts = [np.split(c[order], cuts) for c in columns]
     return tuple(tuple(p[j] for p in parts) for j in range(k))
 
@@ -332,17 +335,14 @@ def _local_edges_compiled(start, n, k, t, ids, points, local_t, shared, halfedge
     e = np.flatnonzero(halfedges > np.arange(len(halfedges)))  # each pair once, from its lower half-edge
     twin = halfedges[e]
     sign = signs[e]
+    local_end, local_opposite = edge_endpoints(local_t)[1], opposite_vertices(local_t)  # no divisions by 3
+    la, lb, lc, ld = local_flat[e], local_end[e], local_opposite[e], local_opposite[twin]
+    del local_end, local_opposite
     undecided = np.flatnonzero(sign == UNDECIDED)
-    la, lb, lc, ld = (
-        local_flat[e],
-        local_flat[next_halfedge(e)],
-        local_flat[prev_halfedge(e)],
-        local_flat[prev_halfedge(twin)],
-    )
     if len(undecided):
         u = undecided
         sign[u] = _incircle(points[la[u]], points[lb[u]], points[lc[u]], points[ld[u]])
-    a, b = flat[e], flat[next_halfedge(e)]
+    a, b = ids[la], ids[lb]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     ship = shared[la] & shared[lb]
     f = np.flatnonzero(sign > 0)
