@@ -102,11 +102,11 @@ def _split(bucket: np.ndarray, k: int, *columns: np.ndarray) -> tuple:
     return tuple(tuple(p[j] for p in parts) for j in range(k))
 
 
-def _points_by_bits(source: MeshSource, start: int, stop: int, k: int) -> tuple:
-    xy, _ = source.points(start, stop)
+def _points_by_bits(xy: np.ndarray, start: int, k: int) -> tuple:
+    """The points ``start:`` (ids, xy) in k pieces by a hash of their exact coordinates."""
     bits = (xy + 0.0).view(np.uint64)  # + 0.0: -0.0 is 0.0, as == says
     bucket = (_mix(bits[:, 0], bits[:, 1]) % np.uint64(k)).astype(np.int64)
-    return _split(bucket, k, np.arange(start, stop, dtype=np.int64), xy)
+    return _split(bucket, k, np.arange(start, start + len(xy), dtype=np.int64), xy)
 
 
 def _repeated_points(*pieces) -> list[np.ndarray]:
@@ -141,14 +141,19 @@ def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> 
     return tuple(np.split(used, np.searchsorted(used, bounds[1:-1])))
 
 
-def _answer(source: MeshSource, start: int, stop: int, *requests: np.ndarray) -> tuple:
-    """One point range's side of the join: its unused ids, then for each triangle partition's ask the coordinates
-    and whether another partition uses the vertex too (only edges between two such vertices can be in both)."""
+def _answer(source: MeshSource, start: int, stop: int, k: int, *requests: np.ndarray) -> tuple:
+    """One point range, read once: its unused ids; its points by exact bits (k pieces, :func:`_points_by_bits`);
+    then the join: for each triangle partition's ask the coordinates and whether another partition uses the
+    vertex too (only edges between two such vertices can be in both)."""
     xy, _ = source.points(start, stop)
     users = np.zeros(stop - start, dtype=np.uint8)
     for r in requests:
         users[r - start] = np.minimum(users[r - start], 1) + 1  # 2: "more than one"
-    return (start + np.flatnonzero(users == 0), *((xy[r - start], users[r - start] > 1) for r in requests))
+    return (
+        start + np.flatnonzero(users == 0),
+        *_points_by_bits(xy, start, k),
+        *((xy[r - start], users[r - start] > 1) for r in requests),
+    )
 
 
 def _orient(a, b, c) -> np.ndarray:
@@ -469,17 +474,26 @@ def _hull_merge(*parts):
 
 
 def _run(client, tasks: list, progress: Progress | None, label: str) -> list:
-    """Compute delayed ``tasks`` on the cluster, reporting each completed one."""
+    """Compute delayed ``tasks`` on the cluster, reporting each completed one; their results."""
+    return _run_keeping(client, tasks, [], progress, label)[0]
+
+
+def _run_keeping(client, tasks: list, keep: list, progress: Progress | None, label: str) -> tuple[list, list]:
+    """:func:`_run`, and ``keep`` computed in the same graph: the results, and the futures of ``keep``.
+
+    The results of ``keep`` stay on the workers, for a later graph to take.
+    """
     from distributed import as_completed
 
-    futures = client.compute(tasks)
+    futures = client.compute(tasks + keep)
+    futures, kept = futures[: len(tasks)], futures[len(tasks) :]
     if progress is not None:
         progress(label, 0, len(futures))
         for done, _ in enumerate(as_completed(futures), 1):
             progress(label, done, len(futures))
     results = client.gather(futures)
     del futures
-    return results
+    return results, kept
 
 
 def _sorted_ids(parts) -> np.ndarray:
@@ -496,7 +510,7 @@ class _Points:
 
     unused: np.ndarray
     duplicates: np.ndarray  # (copy, stand-in) rows, by copy
-    coordinates: list  # per point range: (unused, coordinates for triangle range 0, 1, ...), on the workers
+    answers: list  # per triangle range, per point range: the join's answer (a future: it stays on the workers)
 
 
 class _Verify:
@@ -572,17 +586,16 @@ class _Verify:
         from dask import delayed
 
         src, k, t = self.src, len(self.point_ranges), len(self.triangle_ranges)
-        by_bits = [delayed(_points_by_bits, nout=k)(src, s, e, k) for s, e in self.point_ranges]
         bounds = np.array([s for s, _ in self.point_ranges] + [self.n], dtype=np.int64)
         asks = [delayed(_requests, nout=k)(src, s, e, bounds) for s, e in self.triangle_ranges]
-        answers = [
-            delayed(_answer, nout=t + 1)(src, s, e, *(a[j] for a in asks)) for j, (s, e) in enumerate(self.point_ranges)
+        joined = [
+            delayed(_answer, nout=1 + k + t)(src, s, e, k, *(a[j] for a in asks))
+            for j, (s, e) in enumerate(self.point_ranges)
         ]
-        answers = self.client.persist(answers)
-        results = self.run(
-            [delayed(_repeated_points)(*(b[j] for b in by_bits)) for j in range(k)] + [a[0] for a in answers],
-            "points",
-        )
+        repeated = [delayed(_repeated_points)(*(j[1 + b] for j in joined)) for b in range(k)]
+        keep = [j[1 + k + i] for i in range(t) for j in joined]
+        results, kept = _run_keeping(self.client, repeated + [j[0] for j in joined], keep, self.progress, "points")
+        answers = [kept[i * k : (i + 1) * k] for i in range(t)]
         groups = [g for part in results[:k] for g in part]
         unused = _sorted_ids(results[k:])
         duplicates = np.zeros((0, 2), np.int64)
@@ -611,7 +624,7 @@ class _Verify:
         if n >= 3_000_000_000:
             raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
         emitted = [
-            delayed(_local_edges, nout=k + 2)(src, s, e, n, k, ship_all, *(a[1 + i] for a in points.coordinates))
+            delayed(_local_edges, nout=k + 2)(src, s, e, n, k, ship_all, *points.answers[i])
             for i, (s, e) in enumerate(self.triangle_ranges)
         ]
         keys = [delayed(_constraint_keys, nout=k)(src, s, e, n, k, points.duplicates) for s, e in self.line_ranges]
@@ -621,7 +634,7 @@ class _Verify:
             + [delayed(_pair_across)(n, [h[j + 2] for h in emitted], [c[j] for c in keys]) for j in range(k)],
             "edges",
         )
-        del points.coordinates[:]  # the join's answers are no longer needed on the workers
+        points.answers.clear()  # the workers may drop the join's answers
         orientations, local, across = results[:k], results[k : 2 * k], results[2 * k :]
         zero = _sorted_ids([z for z, _ in orientations])
         if len(zero):
