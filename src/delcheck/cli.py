@@ -332,7 +332,8 @@ def _paper_readings(method, paper_radius, paper_step2, paper_hull) -> dict:
     default=None,
     metavar="ADDRESS",
     help="Check on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786); the workers read "
-    "FILE (a binary PLY or a directory of points.npy and triangles.npy). Needs delcheck[dask].",
+    "FILE: a binary PLY or a directory of points.npy, triangles.npy (and lines.npy), a path or an fsspec "
+    "URL (s3://bucket/terrain.ply; its options from fsspec's configuration). Needs delcheck[dask].",
 )
 @click.option(
     "--workers",
@@ -386,6 +387,7 @@ def verify(
     Defaults come from [tool.delcheck] in pyproject.toml or from delcheck.toml
     (see docs/ci.md); flags override them.
     """
+    from .errors import UsageError as InputError
     from .files import verify_file
     from .report import render_json, render_text
 
@@ -425,6 +427,8 @@ def verify(
             "max_radius_edge_ratio": settings.get("max-radius-edge-ratio"),
         }
         quality = gates if show_quality or any(v is not None for v in gates.values()) else None
+        if cluster is None and _is_url(path):
+            raise InputError("URLs are read by the distributed verify only: add --workers N or --scheduler ADDRESS")
         with _readable(path, input_format) as readable:
             if method == "paper":
                 if (
@@ -454,15 +458,16 @@ def verify(
                     else "delaunay"
                 )
                 if cluster is not None:
-                    return _verify_on_cluster(cluster, readable, mode, settings, quality)
-                report = verify_file(
-                    readable,
-                    mode=mode,
-                    merge_duplicates=settings.get("merge-duplicates", False),
-                    tolerance_deg=settings.get("tolerance"),
-                    file_format=input_format,
-                    quality=quality,
-                )
+                    report = _verify_on_cluster(cluster, readable, mode, settings, quality)
+                else:
+                    report = verify_file(
+                        readable,
+                        mode=mode,
+                        merge_duplicates=settings.get("merge-duplicates", False),
+                        tolerance_deg=settings.get("tolerance"),
+                        file_format=input_format,
+                        quality=quality,
+                    )
         report.file = str(path)
         if "select" in settings or "ignore" in settings:
             filter_findings(report, select=settings.get("select"), ignore=settings.get("ignore", ()))
@@ -500,6 +505,11 @@ def verify(
 
 
 # verify --scheduler / --workers: delcheck.distributed (the dask extra).
+
+
+def _is_url(path) -> bool:
+    """An fsspec URL (``s3://bucket/key``), not a local file that happens to have ``://`` in its name."""
+    return "://" in str(path) and not os.path.exists(path)
 
 
 def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files, input_format):

@@ -57,6 +57,9 @@ def connect(scheduler: str | None = None, workers: int | None = None, memory_lim
             threads_per_worker=1,
             memory_limit=memory_limit or "auto",
             dashboard_address=None,
+            # the scheduler's HTTP server (health, metrics) starts without the dashboard too: on a free
+            # port, so a taken 8787 does not put a warning on stderr
+            scheduler_kwargs={"dashboard_address": ":0"},
         ) as cluster,
         Client(cluster) as client,
     ):
