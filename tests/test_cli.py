@@ -102,6 +102,22 @@ def test_exit_2_for_missing_file_and_json_error_object(tmp_path):
     assert str(missing) in err
 
 
+def test_url_without_a_cluster_names_the_distributed_verify(flipped_file, tmp_path, monkeypatch):
+    """A URL is read by --workers/--scheduler only: one line naming it, exit 2; a local name with :// is a file."""
+    for url in ("s3://bucket/terrain.ply", "file:///nowhere/m.ply", "nosuchfs://host/m.ply"):
+        code, out, err = run("verify", url)
+        assert code == 2 and out == ""
+        assert (
+            err
+            == f"delcheck: {url}: URLs are read by the distributed verify only: add --workers N or --scheduler ADDRESS\n"
+        )
+    (tmp_path / "a:").mkdir()
+    os.replace(flipped_file[0], tmp_path / "a:" / "f.obj")
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run("verify", "--format", "json", "a://f.obj")
+    assert code == 1 and json.loads(out)["file"] == "a://f.obj" and err == ""
+
+
 def test_exit_2_for_usage_error(delaunay_file):
     code, _, err = run("verify", "--tolerance", "-1", delaunay_file[0])
     assert code == 2 and "tolerance" in err.lower()
