@@ -143,6 +143,18 @@ def test_cli_reads_a_bucket_with_fsspec_configuration(endpoint, meshes):
     assert _without_seconds(got) == _without_seconds(expected)
 
 
+def test_cli_reads_an_npy_directory_in_a_bucket(endpoint, meshes):
+    url = f"s3://{BUCKET}/segments"
+    result = _cli(endpoint, "--workers", "1", "--constrained", "--format", "json", url)
+    d = meshes["npy"]
+    expected = verify_in_memory(
+        np.load(d / "points.npy"), np.load(d / "triangles.npy"), np.load(d / "lines.npy"), mode="constrained", file=url
+    )
+    assert result.returncode == expected.exit_code == 1, result.stderr
+    got = json.loads(result.stdout)
+    assert _without_seconds(got) == _without_seconds(json.loads(json.dumps(expected.to_dict())))
+
+
 def test_cli_unreadable_urls_are_one_line_each(endpoint, meshes):
     """A missing key and an unknown protocol: one stderr line naming each URL, exit 2, nothing on stdout."""
     missing, unknown = f"s3://{BUCKET}/missing.ply", "nosuchfs://host/terrain.ply"
