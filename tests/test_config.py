@@ -86,6 +86,13 @@ def test_per_file_globs_override_the_top_level_in_order(project):
     assert [f["code"] for f in cw["findings"]] == ["reoriented_triangles"]
 
 
+def test_per_file_globs_match_a_url_as_given(project):
+    (project / "delcheck.toml").write_text('[per-file."s3://lidar/*.ply"]\nconstrained = true\n')
+    config = load_config(project / "delcheck.toml")
+    assert config.for_file("s3://lidar/tiles/a.ply") == {"constrained": True}
+    assert config.for_file("s3://other/a.ply") == {} and config.for_file("lidar/a.ply") == {}
+
+
 def test_select_and_ignore_never_change_the_verdict(project):
     (project / "delcheck.toml").write_text('select = ["unused_points"]\n')
     code, (d,), _ = doc_of(project / "domains" / "l.obj")

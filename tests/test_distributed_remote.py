@@ -61,6 +61,7 @@ def meshes(endpoint, tmp_path_factory):
     write_binary(ply, pts, tris.astype(np.int32), {"h": np.arange(len(pts), dtype=np.float32)})
     seg_pts, seg_tris, segments = meshgen.square_with_segments(3, n=60)
     seg_tris = meshgen.perturbed(seg_pts, seg_tris, 5, 4, fixed=segments)
+    seg_tris[::4] = seg_tris[::4, ::-1]  # clockwise: a reoriented_triangles finding
     npy = local / "segments"
     npy.mkdir()
     np.save(npy / "points.npy", seg_pts)
@@ -143,16 +144,21 @@ def test_cli_reads_a_bucket_with_fsspec_configuration(endpoint, meshes):
     assert _without_seconds(got) == _without_seconds(expected)
 
 
-def test_cli_reads_an_npy_directory_in_a_bucket(endpoint, meshes):
+def test_cli_reads_an_npy_directory_in_a_bucket_with_its_per_file_settings(endpoint, meshes, tmp_path):
+    """A per-file table whose glob names the URL: constrained, and a finding ignored on the cluster too."""
     url = f"s3://{BUCKET}/segments"
-    result = _cli(endpoint, "--workers", "1", "--constrained", "--format", "json", url)
+    config = tmp_path / "delcheck.toml"
+    config.write_text(f'[per-file."s3://{BUCKET}/*"]\nconstrained = true\nignore = ["reoriented_triangles"]\n')
+    result = _cli(endpoint, "--workers", "1", "--config", str(config), "--format", "json", url)
     d = meshes["npy"]
     expected = verify_in_memory(
         np.load(d / "points.npy"), np.load(d / "triangles.npy"), np.load(d / "lines.npy"), mode="constrained", file=url
     )
     assert result.returncode == expected.exit_code == 1, result.stderr
-    got = json.loads(result.stdout)
-    assert _without_seconds(got) == _without_seconds(json.loads(json.dumps(expected.to_dict())))
+    expected_doc = json.loads(json.dumps(expected.to_dict()))
+    assert [f["code"] for f in expected_doc["findings"]] == ["reoriented_triangles"]
+    expected_doc["findings"] = []
+    assert _without_seconds(json.loads(result.stdout)) == _without_seconds(expected_doc)
 
 
 def test_cli_unreadable_urls_are_one_line_each(endpoint, meshes):

@@ -128,7 +128,7 @@ class Config:
                 relative = name
         except ValueError:  # another drive (Windows)
             relative = name
-        candidates = {relative.as_posix(), name.as_posix()}
+        candidates = {relative.as_posix(), name.as_posix(), str(file)}  # str: a URL as given (Path folds its //)
         for pattern, keys in self.per_file:
             if any(fnmatch.fnmatchcase(c, pattern) for c in candidates):
                 merged.update(keys)
