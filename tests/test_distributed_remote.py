@@ -188,3 +188,21 @@ def test_cli_without_s3fs_names_it(endpoint, meshes, tmp_path):
     assert result.returncode == 2 and result.stdout == ""
     assert result.stderr.count("\n") == 1 and result.stderr.startswith(f"delcheck: {url}: ")
     assert "s3fs" in result.stderr
+
+
+@pytest.mark.xfail(strict=True, reason="readers.open_source maps OSError only: botocore's errors are exit 4")
+def test_cli_without_credentials_is_a_read_error(endpoint, meshes, tmp_path):
+    """No AWS credentials anywhere: the bucket cannot be read, which is exit 2 and one line, not an internal error."""
+    url = f"s3://{BUCKET}/segments"
+    environment = {k: v for k, v in os.environ.items() if not k.startswith("AWS_")}
+    environment.update(
+        FSSPEC_S3_ENDPOINT_URL=endpoint,
+        HOME=str(tmp_path),  # no ~/.aws
+        AWS_CONFIG_FILE=str(tmp_path / "none"),
+        AWS_SHARED_CREDENTIALS_FILE=str(tmp_path / "none"),
+        AWS_EC2_METADATA_DISABLED="true",  # nor an instance role
+    )
+    command = [sys.executable, "-m", "delcheck", "verify", "--workers", "1", url]
+    result = subprocess.run(command, capture_output=True, text=True, env=environment, timeout=120)
+    assert result.stdout == "" and result.stderr.count("\n") == 1 and result.stderr.startswith(f"delcheck: {url}: ")
+    assert result.returncode == 2, result.stderr
