@@ -405,6 +405,11 @@ def _recording_fs():
             RecordingFileSystem.opened.append((len(data), threading.current_thread().name))
             return data
 
+        def readinto(self, buffer):
+            count = super().readinto(buffer)
+            RecordingFileSystem.opened.append((count, threading.current_thread().name))
+            return count
+
     class RecordingFileSystem(MemoryFileSystem):
         protocol = "delcheck-recording"
         reads: list = []  # (path, start, end, thread) of each range read
@@ -435,7 +440,7 @@ def test_workers_read_ranges_and_the_client_only_headers(client, tmp_path):
     import threading
 
     fs = _recording_fs()
-    pts, tris = meshgen.random_delaunay(2000, 9)
+    pts, tris = meshgen.random_delaunay(6000, 9)
     ply = tmp_path / "m.ply"
     write_binary(ply, np.c_[pts, np.zeros(len(pts))], tris.astype(np.int32), {})
     fs.pipe_file("/rec/m.ply", ply.read_bytes())
@@ -449,7 +454,8 @@ def test_workers_read_ranges_and_the_client_only_headers(client, tmp_path):
         assert max(end - start for _, start, end, _ in reads) <= biggest < size / 4
         assert threading.current_thread().name not in {name for *_, name in reads}  # worker threads read them
         header = ply.read_bytes().index(b"end_header\n") + len(b"end_header\n")
-        assert sum(b for b, _ in fs.opened) == header  # the client reads the header, not a byte more
+        # The client reads the header, through a buffer of at most one header block (64 KiB).
+        assert header <= sum(b for b, _ in fs.opened) <= header + (1 << 16) < size / 4
         assert {name for _, name in fs.opened} == {threading.current_thread().name}
     finally:
         fs.rm("/rec", recursive=True)

@@ -34,10 +34,6 @@ from delcheck.formats.ply import write_binary  # noqa: E402
 BUCKET = "meshes"
 CREDENTIALS = {"key": "testing", "secret": "testing"}
 SMALL = {"points_per_partition": 90, "triangles_per_partition": 120, "lines_per_partition": 2}
-# readers._open_ply hands fsspec's file to formats.ply._parse_header, which calls readline(size); s3fs's
-# files take no size (TypeError). Strict: these pass, and must lose the mark, once readers.py reads the
-# header through io.BufferedReader(f).
-PLY_HEADER_OVER_FSSPEC = pytest.mark.xfail(strict=True, reason="PLY header: readline(size) on an s3fs file")
 
 
 @pytest.fixture(scope="module")
@@ -96,7 +92,6 @@ def _without_seconds(report: dict) -> dict:
     return {k: v for k, v in report.items() if k != "seconds"}
 
 
-@PLY_HEADER_OVER_FSSPEC
 def test_ply_in_a_bucket_equals_verify_file(endpoint, meshes, client):
     url = f"s3://{BUCKET}/terrain.ply"
     report = verify(url, client, storage_options={"endpoint_url": endpoint, **CREDENTIALS}, **SMALL).to_dict()
@@ -132,7 +127,6 @@ def _cli(endpoint, *args, **env):
     return subprocess.run(command, capture_output=True, text=True, env=environment, timeout=120)
 
 
-@PLY_HEADER_OVER_FSSPEC
 def test_cli_reads_a_bucket_with_fsspec_configuration(endpoint, meshes):
     url = f"s3://{BUCKET}/terrain.ply"
     result = _cli(endpoint, "--workers", "1", "--format", "json", url)
@@ -190,7 +184,6 @@ def test_cli_without_s3fs_names_it(endpoint, meshes, tmp_path):
     assert "s3fs" in result.stderr
 
 
-@pytest.mark.xfail(strict=True, reason="readers.open_source maps OSError only: botocore's errors are exit 4")
 def test_cli_without_credentials_is_a_read_error(endpoint, meshes, tmp_path):
     """No AWS credentials anywhere: the bucket cannot be read, which is exit 2 and one line, not an internal error."""
     url = f"s3://{BUCKET}/segments"

@@ -23,13 +23,14 @@ Two layouts are read this way:
 
 from __future__ import annotations
 
+import io
 import os
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..errors import ReadError, UsageError
+from ..errors import DelcheckError, ReadError, UsageError
 
 __all__ = ["MeshSource", "open_source"]
 
@@ -205,6 +206,13 @@ def open_source(path: str | os.PathLike[str], storage_options: dict | None = Non
         raise ReadError(f"permission denied ({e})") from None
     except OSError as e:
         raise ReadError(f"{e.strerror or e}") from None
+    except DelcheckError:
+        raise
+    except Exception as e:
+        if type(e).__module__.partition(".")[0] in ("builtins", "numpy", "delcheck"):
+            raise  # a bug here, not the file's: the CLI's internal error
+        # The file system's own errors (botocore's missing credentials, an unreachable endpoint, ...).
+        raise ReadError(f"cannot be read ({type(e).__name__}: {e})") from None
 
 
 def _open_ply(url: str, fs: Any, file: str) -> MeshSource:
@@ -213,7 +221,7 @@ def _open_ply(url: str, fs: Any, file: str) -> MeshSource:
 
     try:
         with fs.open(file, "rb", block_size=_HEADER_BLOCK) as f:
-            header = _parse_header(f)
+            header = _parse_header(io.BufferedReader(f))  # readline(size), which fsspec's files lack
         size = fs.size(file)
     except _Unsupported as e:
         raise ReadError(f"not a PLY file delcheck reads by ranges ({e})") from None
