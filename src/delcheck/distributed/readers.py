@@ -191,7 +191,7 @@ def open_source(path: str | os.PathLike[str], storage_options: dict | None = Non
     try:
         fs, root = fsspec.core.url_to_fs(url, **(storage_options or {}))
     except (ImportError, ValueError) as e:  # an unknown protocol, or its package not installed
-        raise UsageError(f"cannot open {url}: {e}") from None
+        raise UsageError(f"cannot open it: {e}") from None
     try:
         if fs.isdir(root):
             return _open_npy(url, fs, root)
