@@ -611,7 +611,7 @@ def _echo_nonempty(text: str) -> None:
 
 
 @main.command()
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("file", type=click.Path(dir_okay=True))
 @click.argument("vertex", type=int)
 @click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
 @click.option(
@@ -680,7 +680,7 @@ def star(
 
 
 @main.command()
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("file", type=click.Path(dir_okay=True))
 @click.argument("out", type=click.Path(dir_okay=False))
 @click.option(
     "--star",
@@ -816,7 +816,7 @@ def _same_file(a, b) -> bool:
 
 
 @main.command()
-@click.argument("input_file", metavar="IN", type=click.Path(dir_okay=False))
+@click.argument("input_file", metavar="IN", type=click.Path(dir_okay=True))
 @click.argument("output_file", metavar="OUT", required=False, type=click.Path(dir_okay=False))
 @click.option(
     "--constrained",
@@ -867,6 +867,10 @@ def repair(
         raise click.UsageError("--in-place cannot replace standard input (-): give OUT")
     if output_file == "-":
         raise click.UsageError("OUT - : a repair is written to a file, not to standard output")
+    if in_place and os.path.isdir(input_file):
+        raise click.UsageError(
+            f"--in-place: {input_file} is a directory of .npy arrays, which delcheck does not write: give OUT"
+        )
     if in_place and output_file is None:
         output_file = input_file
     if output_file is not None and not in_place and input_file != "-" and _same_file(input_file, output_file):

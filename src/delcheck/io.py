@@ -14,7 +14,8 @@ target is either the complete new file or left as it was.
 meshio is imported only when it is needed: OBJ, OFF and PLY files that the
 fast readers of :mod:`delcheck.formats` take, and OBJ, OFF and PLY output
 that its writers take, never import it; nor do Triangle's ``.node``/``.ele``/
-``.poly`` files (:mod:`delcheck.formats.triangle`), which meshio does not read.
+``.poly`` files (:mod:`delcheck.formats.triangle`), which meshio does not read,
+nor directories of ``.npy`` arrays (:mod:`delcheck.formats.npy`).
 
 :func:`stdin_file` turns a mesh on standard input into a temporary file.
 
@@ -50,6 +51,7 @@ import numpy as np
 from delcheck import formats as _fast
 from delcheck.errors import InternalError, ReadError, UsageError, WriteError
 from delcheck.formats import gmsh as _gmsh
+from delcheck.formats import npy as _npy
 from delcheck.meshdata import MeshData, Projection, points_array, project_to_plane
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -446,13 +448,23 @@ def read_mesh(path: str | os.PathLike[str], file_format: str | None = None) -> M
     read by :mod:`delcheck.formats.triangle` with the ``.node`` and ``.poly``
     beside it (meshio would take ``.ele`` for TetGen's 3D format). For
     standard input see :func:`stdin_file`.
+
+    A directory holding ``points.npy`` (with ``triangles.npy`` and optionally
+    ``lines.npy``; or ``file_format="npy"``) is read by
+    :mod:`delcheck.formats.npy`; any other directory is a ReadError.
     """
     p = Path(os.fspath(path))
     try:
         if not p.exists():
             raise ReadError("no such file")
         if p.is_dir():
+            if file_format in (None, _npy.FORMAT) and _npy.is_npy_directory(p):
+                return _npy.read(p)
             raise ReadError("is a directory, not a mesh file")
+        if file_format == _npy.FORMAT:
+            raise ReadError(
+                f"is a file: the {_npy.FORMAT} format is a directory holding {_npy.POINTS} and {_npy.TRIANGLES}"
+            )
         if not p.is_file():
             raise ReadError("not a regular file")
         with builtins.open(p, "rb") as f:
@@ -546,6 +558,8 @@ def stdin_file(stream: BinaryIO, file_format: str) -> Iterator[Path]:
             "Triangle's format is several files (.node, .ele, .poly) and cannot come on one stream: "
             "give the .ele's path"
         )
+    if file_format == _npy.FORMAT:
+        raise ReadError("a directory of .npy arrays cannot come on one stream: give the directory's path")
     with contextlib.suppress(AttributeError, ValueError, OSError):
         if stream.isatty():
             raise ReadError("standard input is a terminal: pipe a mesh into it (cat mesh.ply | delcheck ...)")
@@ -575,6 +589,10 @@ def stdin_file(stream: BinaryIO, file_format: str) -> Iterator[Path]:
 
 def _write_format(path: Path, file_format: str | None) -> str:
     fmt = file_format if file_format is not None else _FAST_EXTENSIONS.get(path.suffix.lower())
+    if fmt == _npy.FORMAT:
+        raise WriteError(
+            "delcheck does not write directories of .npy arrays: give a mesh file (such as out.ply) to write"
+        )
     if fmt == _TRIANGLE or (file_format is None and path.suffix.lower() == _TRIANGLE_EXTENSION):
         return _TRIANGLE
     if fmt is not None and fmt in _FAST_EXTENSIONS.values():

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ReadError, UsageError
+from ..formats import npy
 
 __all__ = ["MeshSource", "open_source"]
 
@@ -66,6 +67,11 @@ class Array:
     def end(self) -> int:
         """The byte just past the array."""
         return self.offset + self.rows * self.dtype.itemsize * max(self.columns, 1)
+
+    @property
+    def header(self) -> npy.Header:
+        """A 2-D array's header, as :mod:`delcheck.formats.npy` checks it."""
+        return npy.Header(os.path.basename(self.file), self.dtype, self.rows, self.columns, self.fortran, self.offset)
 
 
 def _read_range(fs: Any, file: str, start: int, end: int) -> bytes:
@@ -145,20 +151,17 @@ class MeshSource:
                     f"cannot be read by ranges ({_NOT_RANGES})"
                 )
             records = records["v"]
-        return _as_ids(records, 3)
+        return _as_ids(records, 3, self.faces.file)
 
     def lines(self, start: int, stop: int) -> np.ndarray:
         """The vertex ids (int64, (k, 2)) of constraint segments ``start:stop`` (none without ``lines.npy``)."""
         if stop <= start or self.segments is None:
             return np.zeros((0, 2), dtype=np.int64)
-        return _as_ids(self.segments.read(self.fs, start, stop), 2)
+        return _as_ids(self.segments.read(self.fs, start, stop), 2, self.segments.file)
 
 
-def _as_ids(values: np.ndarray, width: int) -> np.ndarray:
-    if values.dtype.kind == "u" and values.dtype.itemsize == 8 and len(values):
-        if int(values.max()) > np.iinfo(np.int64).max:
-            raise ReadError("vertex ids beyond int64")
-    return values.astype(np.int64).reshape(-1, width)
+def _as_ids(values: np.ndarray, width: int, file: str) -> np.ndarray:
+    return npy.as_ids(values, os.path.basename(file)).reshape(-1, width)
 
 
 def open_source(path: str | os.PathLike[str], storage_options: dict | None = None) -> MeshSource:
@@ -248,41 +251,23 @@ def _open_ply(url: str, fs: Any, file: str) -> MeshSource:
 
 
 def _npy_array(fs: Any, file: str) -> Array:
-    """The layout of the .npy ``file`` from its header (numpy's own reader), checked against the file's size."""
-    try:
-        with fs.open(file, "rb", block_size=_HEADER_BLOCK) as f:
-            version = np.lib.format.read_magic(f)
-            read_header = (
-                np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
-            )
-            shape, fortran, dtype = read_header(f)
-            offset = f.tell()
-        size = fs.size(file)
-    except ValueError as e:
-        raise ReadError(f"{os.path.basename(file)}: not a .npy file ({e})") from None
-    if dtype.hasobject or len(shape) != 2:
-        raise ReadError(f"{os.path.basename(file)}: not a 2-D array of numbers ({shape} {dtype})")
-    array = Array(file, dtype, offset, int(shape[0]), int(shape[1]), bool(fortran))
-    if size < array.end:
-        raise ReadError(f"{os.path.basename(file)}: the header declares more rows than the file holds")
-    return array
+    """Where the rows of the .npy ``file`` are, from its header (:func:`delcheck.formats.npy.read_header`)."""
+    with fs.open(file, "rb", block_size=_HEADER_BLOCK) as f:
+        header = npy.read_header(f, os.path.basename(file), fs.size(file))
+    return Array(file, header.dtype, header.offset, header.rows, header.columns, header.fortran)
 
 
 def _open_npy(url: str, fs: Any, root: str) -> MeshSource:
     points_file, triangles_file, lines_file = (
-        f"{root.rstrip('/')}/{name}" for name in ("points", "triangles", "lines")
+        f"{root.rstrip('/')}/{name}" for name in (npy.POINTS, npy.TRIANGLES, npy.LINES)
     )
-    if not fs.exists(points_file + ".npy") or not fs.exists(triangles_file + ".npy"):
-        raise ReadError("a directory read by ranges holds points.npy and triangles.npy")
-    points = _npy_array(fs, points_file + ".npy")
-    triangles = _npy_array(fs, triangles_file + ".npy")
-    segments = _npy_array(fs, lines_file + ".npy") if fs.exists(lines_file + ".npy") else None
-    if points.columns not in (2, 3) or points.dtype.kind not in "fiu":
-        raise ReadError(f"points.npy: points must be numbers of shape (n, 2) or (n, 3), not {points.dtype}")
-    if triangles.columns != 3 or triangles.dtype.kind not in "iu":
-        raise ReadError(f"triangles.npy: triangles must be integers of shape (m, 3), not {triangles.dtype}")
-    if segments is not None and (segments.columns != 2 or segments.dtype.kind not in "iu"):
-        raise ReadError(f"lines.npy: lines must be integers of shape (k, 2), not {segments.dtype}")
+    for file, name in ((points_file, npy.POINTS), (triangles_file, npy.TRIANGLES)):
+        if not fs.exists(file):
+            raise npy.missing_file(name)
+    points = _npy_array(fs, points_file)
+    triangles = _npy_array(fs, triangles_file)
+    segments = _npy_array(fs, lines_file) if fs.exists(lines_file) else None
+    npy.check_arrays(points.header, triangles.header, None if segments is None else segments.header)
     return MeshSource(
         path=url,
         fs=fs,
