@@ -189,6 +189,10 @@ def _lines_of_floats(d, tmp_path):
     np.save(d / "lines.npy", np.array([[0.0, 1.0]]))
 
 
+def _no_points(d, tmp_path):
+    np.save(d / "points.npy", np.zeros((0, 2)))
+
+
 def _not_npy(d, tmp_path):
     (d / "triangles.npy").write_bytes(b"0 1 2\n")
 
@@ -202,6 +206,7 @@ def _not_npy(d, tmp_path):
         (_no_triangles, "no triangles.npy"),
         (_lines_of_floats, r"lines.npy: lines must be integers of shape \(k, 2\), not \(1, 2\) float64"),
         (_not_npy, "triangles.npy: not a .npy file"),
+        (_no_points, "points.npy: no points"),
     ],
 )
 def test_a_broken_directory_is_one_line_and_exit_2(tmp_path, spoil, message):
@@ -225,3 +230,6 @@ def test_a_directory_without_points_npy_is_still_no_mesh(tmp_path):
     np.save(tmp_path / "points.npy", np.zeros((3, 2)))
     with pytest.raises(ReadError, match="the npy format is a directory"):
         read_mesh(tmp_path / "points.npy", file_format="npy")
+    result = CliRunner().invoke(main, ["verify", "--input-format", "npy", "-"], input=b"\x93NUMPY")
+    assert result.exit_code == 2 and result.stdout == ""
+    assert "cannot come on one stream" in result.stderr and result.stderr.count("\n") == 1

@@ -379,7 +379,8 @@ def verify(
     """Say exactly whether each FILE is a Delaunay triangulation.
 
     FILE is any mesh meshio reads (OBJ, PLY, OFF, VTK, MSH, ...), Triangle's
-    .ele (with its .node and .poly), or - for standard input (with
+    .ele (with its .node and .poly), a directory of points.npy and
+    triangles.npy (and lines.npy), or - for standard input (with
     --input-format). 3D points with varying z are a height field, checked in
     their xy projection.
     Several files get one report each; the exit code is the worst one.
@@ -858,7 +859,7 @@ def repair(
     format follows its extension (or --mesh-format); OUT.ele writes
     Triangle's .node, .ele (and .poly). The file is written atomically, and
     only after the result passed the exact check. IN - reads standard input
-    (with --input-format).
+    (with --input-format); IN may be a directory of .npy arrays (OUT is a file).
     """
     if output_file is None and not (in_place or dry_run):
         raise click.UsageError("give OUT, or --in-place to replace IN, or --dry-run")

@@ -19,6 +19,10 @@ the file can hold (meshio would try to allocate it), a truncated file.
 (``.node``, ``.ele``, ``.poly``), which meshio does not read: it is no fast
 twin of a meshio reader, so :func:`delcheck.io.read_mesh` and
 :func:`delcheck.io.write_mesh` call it directly and nothing falls back.
+:mod:`~delcheck.formats.npy` reads a directory of ``points.npy``,
+``triangles.npy`` and ``lines.npy`` (no file, so no extension to register);
+:func:`delcheck.io.read_mesh` calls it for such a directory, and the
+distributed readers share its header and shape checks.
 
 :func:`write` writes OBJ, OFF and PLY (binary little-endian from the
 arrays' buffers, in blocks; the text formats by ``%`` formatting blocks of
