@@ -241,7 +241,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     lines = _load(directory, LINES) if has_lines else None
     return MeshData(
         path=str(directory),
-        points=np.array(points, dtype=np.float64, order="C"),
+        points=np.ascontiguousarray(points, dtype=np.float64),  # np.load gave a new array: no copy needed
         triangles=as_ids(triangles, TRIANGLES),
         lines=np.zeros((0, 2), dtype=np.int64) if lines is None else as_ids(lines, LINES),
         file_format=FORMAT,
