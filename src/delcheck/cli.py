@@ -380,7 +380,8 @@ def verify(
     """Say exactly whether each FILE is a Delaunay triangulation.
 
     FILE is any mesh meshio reads (OBJ, PLY, OFF, VTK, MSH, ...), Triangle's
-    .ele (with its .node and .poly), or - for standard input (with
+    .ele (with its .node and .poly), a directory of points.npy and
+    triangles.npy (and lines.npy), or - for standard input (with
     --input-format). 3D points with varying z are a height field, checked in
     their xy projection.
     Several files get one report each; the exit code is the worst one.
@@ -621,7 +622,7 @@ def _echo_nonempty(text: str) -> None:
 
 
 @main.command()
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("file", type=click.Path(dir_okay=True))
 @click.argument("vertex", type=int)
 @click.option("--merge-duplicates", is_flag=True, help="Weld vertices with identical coordinates first.")
 @click.option(
@@ -690,7 +691,7 @@ def star(
 
 
 @main.command()
-@click.argument("file", type=click.Path(dir_okay=False))
+@click.argument("file", type=click.Path(dir_okay=True))
 @click.argument("out", type=click.Path(dir_okay=False))
 @click.option(
     "--star",
@@ -826,7 +827,7 @@ def _same_file(a, b) -> bool:
 
 
 @main.command()
-@click.argument("input_file", metavar="IN", type=click.Path(dir_okay=False))
+@click.argument("input_file", metavar="IN", type=click.Path(dir_okay=True))
 @click.argument("output_file", metavar="OUT", required=False, type=click.Path(dir_okay=False))
 @click.option(
     "--constrained",
@@ -868,7 +869,7 @@ def repair(
     format follows its extension (or --mesh-format); OUT.ele writes
     Triangle's .node, .ele (and .poly). The file is written atomically, and
     only after the result passed the exact check. IN - reads standard input
-    (with --input-format).
+    (with --input-format); IN may be a directory of .npy arrays (OUT is a file).
     """
     if output_file is None and not (in_place or dry_run):
         raise click.UsageError("give OUT, or --in-place to replace IN, or --dry-run")
@@ -877,6 +878,10 @@ def repair(
         raise click.UsageError("--in-place cannot replace standard input (-): give OUT")
     if output_file == "-":
         raise click.UsageError("OUT - : a repair is written to a file, not to standard output")
+    if in_place and os.path.isdir(input_file):
+        raise click.UsageError(
+            f"--in-place: {input_file} is a directory of .npy arrays, which delcheck does not write: give OUT"
+        )
     if in_place and output_file is None:
         output_file = input_file
     if output_file is not None and not in_place and input_file != "-" and _same_file(input_file, output_file):
