@@ -32,7 +32,12 @@ from delcheck.files import verify_file  # noqa: E402
 from delcheck.formats.ply import write_binary  # noqa: E402
 from delcheck.io import project_to_plane  # noqa: E402
 
-SMALL = {"points_per_partition": 120, "triangles_per_partition": 160}
+SMALL = {
+    "points_per_partition": 120,
+    "triangles_per_partition": 160,
+    "lines_per_partition": 7,
+    "points_per_bucket": 200,
+}
 
 
 @pytest.fixture(scope="module")

@@ -33,7 +33,7 @@ from delcheck.formats.ply import write_binary  # noqa: E402
 
 BUCKET = "meshes"
 CREDENTIALS = {"key": "testing", "secret": "testing"}
-SMALL = {"points_per_partition": 90, "triangles_per_partition": 120, "lines_per_partition": 2}
+SMALL = {"points_per_partition": 90, "triangles_per_partition": 120, "lines_per_partition": 2, "points_per_bucket": 150}
 
 
 @pytest.fixture(scope="module")

@@ -26,6 +26,7 @@ kind of error, so each pass runs only when the ones before it found none:
 
 from __future__ import annotations
 
+import operator
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -50,9 +51,13 @@ from ..predicates import incircle, incircle_batch, orient2d, orient2d_batch
 from ..report import Report
 from .readers import MeshSource, open_source
 
-__all__ = ["verify", "POINTS_PER_PARTITION", "TRIANGLES_PER_PARTITION", "LINES_PER_PARTITION"]
+__all__ = ["verify", "POINTS_PER_PARTITION", "TRIANGLES_PER_PARTITION", "LINES_PER_PARTITION", "POINTS_PER_BITS_BUCKET"]
 
 POINTS_PER_PARTITION = 2_000_000
+# Repeated points are found in buckets of about this many points: few enough buckets that the
+# all-to-all shuffle on exact bits stays a small graph (ranges x buckets pieces), small enough
+# for one worker to sort.
+POINTS_PER_BITS_BUCKET = 8_000_000
 TRIANGLES_PER_PARTITION = 1_000_000
 LINES_PER_PARTITION = 4_000_000
 
@@ -102,6 +107,16 @@ def _split(bucket: np.ndarray, k: int, *columns: np.ndarray) -> tuple:
     return tuple(tuple(p[j] for p in parts) for j in range(k))
 
 
+def _by_range(ids: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """The point range (``bounds``: their starts, then n) of each vertex id."""
+    return np.searchsorted(bounds, ids, side="right") - 1
+
+
+def _sizes(pieces) -> np.ndarray:
+    """The number of rows of each piece (a piece: an array, or a tuple of arrays of one length)."""
+    return np.array([len(p[0]) if isinstance(p, tuple) else len(p) for p in pieces], dtype=np.int64)
+
+
 def _points_by_bits(xy: np.ndarray, start: int, k: int) -> tuple:
     """The points ``start:`` (ids, xy) in k pieces by a hash of their exact coordinates."""
     bits = (xy + 0.0).view(np.uint64)  # + 0.0: -0.0 is 0.0, as == says
@@ -136,9 +151,11 @@ def _unique_ids(ids: np.ndarray) -> np.ndarray:
 
 
 def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
-    """The vertex ids triangles ``start:stop`` use (sorted, unique), split by the point ranges ``bounds``."""
+    """The vertex ids triangles ``start:stop`` use (sorted, unique), split by the point ranges ``bounds``:
+    the pieces' sizes, then the pieces."""
     used = _unique_ids(source.triangles(start, stop).reshape(-1))
-    return tuple(np.split(used, np.searchsorted(used, bounds[1:-1])))
+    pieces = np.split(used, np.searchsorted(used, bounds[1:-1]))
+    return (_sizes(pieces), *pieces)
 
 
 def _answer(source: MeshSource, start: int, stop: int, k: int, *requests: np.ndarray) -> tuple:
@@ -237,24 +254,26 @@ def _joined_points(t: np.ndarray, answers: tuple) -> tuple[np.ndarray, np.ndarra
     return ids, points, shared, np.searchsorted(ids, t)
 
 
-def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int, ship_all: bool, *answers) -> tuple:
+def _local_edges(source: MeshSource, start: int, stop: int, bounds: np.ndarray, ship_all: bool, *answers) -> tuple:
     """Orient the triangles ``start:stop`` exactly, pair and test their edges found twice here, and emit the rest.
 
-    ``answers`` are the join's (:func:`_answer`), one per point range.
-    Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of the edges
-    paired here (their failing rows; the counts of those no other partition
-    can hold), then one piece per bucket: the half-edges whose edge occurs
+    ``answers`` are the join's (:func:`_answer`), one per point range this
+    partition uses. Returns ``(zero, clockwise)``, an :class:`_EdgeResult` of
+    the edges paired here (their failing rows; the counts of those no other
+    partition can hold), the sizes of the pieces, then one piece per bucket
+    (the point range of the edge's lower vertex): the half-edges whose edge occurs
     once here (``he, a, b, c`` and the three points), and the keys of the
     edges paired here that another partition may hold too (between two
     shared vertices; all of them when ``ship_all``, for the constraint lines),
     with their count and sign, so a bucket sees every such edge's total
     count (more than 2: non-manifold) and counts it once.
     """
+    n = int(bounds[-1])
     t = source.triangles(start, stop)
     ids, points, shared, local_t = _joined_points(t, answers)
     fast = _compiled_check(points, local_t)
     if fast is not None:
-        return _local_edges_compiled(start, n, k, t, ids, points, local_t, shared | ship_all, *fast)
+        return _local_edges_compiled(start, bounds, t, ids, points, local_t, shared | ship_all, *fast)
     xy = points[local_t.reshape(-1)].reshape(-1, 3, 2)
     del points, local_t
     orientation = _orient(xy[:, 0], xy[:, 1], xy[:, 2])
@@ -290,12 +309,25 @@ def _local_edges(source: MeshSource, start: int, stop: int, n: int, k: int, ship
         non_manifold=key[order[first[size > 2]]],
         folded=key[e1[~opposite]],
     )
-    singles = _emit_singles(n, k, start, a, p.__getitem__, single)
-    claims = _emit_claims(k, key[claimed[ship]], claimed_count[ship], claimed_sign[ship])
-    return (zero, start + cw), local, *zip(singles, claims)
+    singles = _emit_singles(bounds, start, a, p.__getitem__, single)
+    shipped = claimed[ship]
+    claims = _emit_claims(bounds, lo[shipped], key[shipped], claimed_count[ship], claimed_sign[ship])
+    return _emitted((zero, start + cw), local, singles, claims)
 
 
-def _emit_singles(n: int, k: int, start: int, a: np.ndarray, point_of: Callable, rows: np.ndarray) -> tuple:
+def _head(emitted: tuple) -> tuple:
+    """The partition's own results and the pieces' sizes, of what :func:`_local_edges` returned."""
+    return emitted[:3]
+
+
+def _emitted(orientation: tuple, local: _EdgeResult, singles: tuple, claims: tuple) -> tuple:
+    """What :func:`_local_edges` returns: the partition's own results, the pieces' sizes, the pieces."""
+    pieces = list(zip(singles, claims))
+    sizes = np.array([len(s[0]) + len(c[0]) for s, c in pieces], dtype=np.int64)
+    return (orientation, local, sizes, *pieces)
+
+
+def _emit_singles(bounds: np.ndarray, start: int, a: np.ndarray, point_of: Callable, rows: np.ndarray) -> tuple:
     """Half-edges ``rows`` of a partition (``a``: its vertex per half-edge, ``point_of``: their points), by edge.
 
     Each carries its global id, ``a -> b``, the opposite ``c`` and the three
@@ -303,7 +335,8 @@ def _emit_singles(n: int, k: int, start: int, a: np.ndarray, point_of: Callable,
     """
     nxt, prv = next_halfedge(rows), prev_halfedge(rows)
     ra, rb = a[rows], a[nxt]
-    bucket = (_mix(_edge_keys(np.minimum(ra, rb), np.maximum(ra, rb), n)) % np.uint64(k)).astype(np.int64)
+    bucket = _by_range(np.minimum(ra, rb), bounds)
+    k = len(bounds) - 1
     return _split(bucket, k, 3 * start + rows, ra, rb, a[prv], point_of(rows), point_of(nxt), point_of(prv))
 
 
@@ -312,10 +345,9 @@ def _shared_edge(shared: np.ndarray, ids: np.ndarray, a: np.ndarray, b: np.ndarr
     return shared[np.searchsorted(ids, a)] & shared[np.searchsorted(ids, b)]
 
 
-def _emit_claims(k, key, count, sign) -> tuple:
-    """The edges paired in a partition (key, count, in-circle sign), one piece per bucket of their key."""
-    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
-    return _split(bucket, k, key, count, sign)
+def _emit_claims(bounds: np.ndarray, lo: np.ndarray, key: np.ndarray, count, sign) -> tuple:
+    """The edges paired in a partition (key, count, in-circle sign), one piece per bucket (the range of ``lo``)."""
+    return _split(_by_range(lo, bounds), len(bounds) - 1, key, count, sign)
 
 
 def _compiled_check(points: np.ndarray, triangles: np.ndarray):
@@ -332,7 +364,7 @@ def _compiled_check(points: np.ndarray, triangles: np.ndarray):
     return None if halfedges is None else (halfedges, signs)
 
 
-def _local_edges_compiled(start, n, k, t, ids, points, local_t, shared, halfedges, signs) -> tuple:
+def _local_edges_compiled(start, bounds, t, ids, points, local_t, shared, halfedges, signs) -> tuple:
     """:func:`_local_edges` when the compiled pass paired the partition: every triangle counter-clockwise."""
     from .._fastcheck import UNDECIDED
 
@@ -354,14 +386,19 @@ def _local_edges_compiled(start, n, k, t, ids, points, local_t, shared, halfedge
     failing = _failing_rows(
         points[la[f]], points[lb[f]], points[lc[f]], points[ld[f]], lo[f], hi[f], ids[lc[f]], ids[ld[f]]
     )
-    singles = _emit_singles(n, k, start, flat, lambda h: points[local_flat[h]], np.flatnonzero(halfedges < 0))
+    singles = _emit_singles(bounds, start, flat, lambda h: points[local_flat[h]], np.flatnonzero(halfedges < 0))
+    n = int(bounds[-1])
     claims = _emit_claims(
-        k, _edge_keys(lo[ship], hi[ship], n), np.full(np.count_nonzero(ship), 2, dtype=np.uint8), sign[ship]
+        bounds,
+        lo[ship],
+        _edge_keys(lo[ship], hi[ship], n),
+        np.full(np.count_nonzero(ship), 2, dtype=np.uint8),
+        sign[ship],
     )
     kept = sign[~ship]
     local = _EdgeResult(interior=len(kept), cocircular=int(np.count_nonzero(kept == 0)), failing=failing)
     none = np.zeros(0, dtype=np.int64)
-    return (none, none), local, *zip(singles, claims)
+    return _emitted((none, none), local, singles, claims)
 
 
 def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
@@ -371,6 +408,9 @@ def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
     (constrained mode): not tested, counted as constrained, and reported when
     no edge has them.
     """
+    if not pieces:  # only constraint lines came here: none is an edge
+        ids, xy = np.zeros(0, np.int64), np.zeros((0, 2))
+        pieces = [((ids, ids, ids, ids, xy, xy, xy), (ids, ids.astype(np.uint8), ids.astype(np.int8)))]
     he, a, b, c = (np.concatenate([p[0][i] for p in pieces]) for i in range(4))
     pa, pb, pc = (np.concatenate([p[0][i] for p in pieces]).reshape(-1, 2) for i in range(4, 7))
     claimed, claimed_count, claimed_sign = (np.concatenate([p[1][i] for p in pieces]) for i in range(3))
@@ -415,17 +455,20 @@ def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
     )
 
 
-def _constraint_keys(source: MeshSource, start: int, stop: int, n: int, k: int, duplicates: np.ndarray) -> tuple:
-    """Edge keys of the constraint lines ``start:stop``, copies mapped to their stand-ins, one piece per bucket."""
+def _constraint_keys(source: MeshSource, start: int, stop: int, bounds: np.ndarray, duplicates: np.ndarray) -> tuple:
+    """Edge keys of the constraint lines ``start:stop``, copies mapped to their stand-ins: the pieces' sizes,
+    then one piece per bucket (the point range of the lower vertex)."""
+    n = int(bounds[-1])
     segments = source.lines(start, stop)
     if len(duplicates):
         copies, stand_ins = duplicates[:, 0], duplicates[:, 1]  # copies sorted
         at = np.minimum(np.searchsorted(copies, segments), len(copies) - 1)
         hit = copies[at] == segments
         segments[hit] = stand_ins[at[hit]]
-    key = np.unique(_edge_keys(segments.min(axis=1), segments.max(axis=1), n))
-    bucket = (_mix(key) % np.uint64(k)).astype(np.int64)
-    return tuple(piece[0] for piece in _split(bucket, k, key))
+    lo = segments.min(axis=1)
+    key, first = np.unique(_edge_keys(lo, segments.max(axis=1), n), return_index=True)
+    pieces = [piece[0] for piece in _split(_by_range(lo[first], bounds), len(bounds) - 1, key)]
+    return (_sizes(pieces), *pieces)
 
 
 def _scan_lines(source: MeshSource, start: int, stop: int, n: int) -> int:
@@ -473,27 +516,36 @@ def _hull_merge(*parts):
 # Client side
 
 
-def _run(client, tasks: list, progress: Progress | None, label: str) -> list:
-    """Compute delayed ``tasks`` on the cluster, reporting each completed one; their results."""
-    return _run_keeping(client, tasks, [], progress, label)[0]
-
-
-def _run_keeping(client, tasks: list, keep: list, progress: Progress | None, label: str) -> tuple[list, list]:
-    """:func:`_run`, and ``keep`` computed in the same graph: the results, and the futures of ``keep``.
-
-    The results of ``keep`` stay on the workers, for a later graph to take.
-    """
+def _wait(client, futures: list, progress: Progress | None, label: str) -> list:
+    """The results of ``futures``, reporting each completed one."""
     from distributed import as_completed
 
-    futures = client.compute(tasks + keep)
-    futures, kept = futures[: len(tasks)], futures[len(tasks) :]
     if progress is not None:
         progress(label, 0, len(futures))
         for done, _ in enumerate(as_completed(futures), 1):
             progress(label, done, len(futures))
-    results = client.gather(futures)
-    del futures
-    return results, kept
+    return client.gather(futures)
+
+
+class _Tasks:
+    """Tasks on the cluster, as futures: results stay on the workers until a later task or the client takes them."""
+
+    def __init__(self, client):
+        self.client = client
+
+    def map(self, function: Callable, arguments: list[tuple]) -> list:
+        return [self.client.submit(function, *args, pure=False) for args in arguments]
+
+    def part(self, future, index: int):
+        """The element ``index`` of a task's tuple, as a task: only that piece moves to whoever takes it."""
+        return self.client.submit(operator.getitem, future, index, pure=False)
+
+    def route(self, emitted: list, sizes: list[np.ndarray], first: int) -> list[list]:
+        """The shuffle: for each bucket j, the futures of the pieces ``emitted[i][first + j]`` that are not
+        empty (by ``sizes[i][j]``), in partition order. Empty pieces make no task, so a mesh whose
+        partitions are spatial patches makes about one piece per partition, not one per pair."""
+        k = len(sizes[0]) if sizes else 0
+        return [[self.part(e, first + j) for e, size in zip(emitted, sizes) if size[j]] for j in range(k)]
 
 
 def _sorted_ids(parts) -> np.ndarray:
@@ -510,25 +562,27 @@ class _Points:
 
     unused: np.ndarray
     duplicates: np.ndarray  # (copy, stand-in) rows, by copy
-    answers: list  # per triangle range, per point range: the join's answer (a future: it stays on the workers)
+    answers: list  # per triangle range: the join's answers (futures) from the point ranges it uses, in order
 
 
 class _Verify:
     """One distributed verify: the source, its partitions, the report, and the passes that fill it."""
 
-    def __init__(self, client, source: MeshSource, report: Report, progress, sizes: tuple[int, int, int]):
-        from dask import delayed
-
+    def __init__(self, client, source: MeshSource, report: Report, progress, sizes: tuple[int, int, int, int]):
         self.client, self.source, self.report, self.progress = client, source, report, progress
+        self.tasks = _Tasks(client)
         self.n = source.n_points
         self.point_ranges = _ranges(self.n, sizes[0])
         self.triangle_ranges = _ranges(source.n_triangles, sizes[1])
         self.line_ranges = _ranges(source.n_lines, sizes[2]) if report.mode != "delaunay" and source.n_lines else []
-        self.src = delayed(source, pure=True)
+        self.points_per_bucket = sizes[3]
+        self.bounds = np.array([s for s, _ in self.point_ranges] + [self.n], dtype=np.int64)
+        (self.src,) = client.scatter([source], broadcast=True, hash=False)  # once, not with every task
         self.constraint_error: Finding | None = None
 
-    def run(self, tasks: list, label: str, progress: bool = True) -> list:
-        return _run(self.client, tasks, self.progress if progress else None, label)
+    def run(self, function: Callable, arguments: list[tuple], label: str, progress: bool = True) -> list:
+        """``function(*args)`` for each of ``arguments`` on the cluster: the results."""
+        return _wait(self.client, self.tasks.map(function, arguments), self.progress if progress else None, label)
 
     def stop(self, finding: Finding | None = None) -> None:
         """End at an error, as :func:`delcheck.validity.validate` does; the line-cell check comes after it."""
@@ -540,15 +594,14 @@ class _Verify:
 
     def scan(self) -> None:
         """Pass 1: non-finite points, the projection, vertex ids out of range, repeated ids, bad line cells."""
-        from dask import delayed
-
         src, n, report, findings = self.src, self.n, self.report, self.report.findings
-        scans = self.run(
-            [delayed(_scan_points)(src, s, e) for s, e in self.point_ranges]
-            + [delayed(_scan_triangles)(src, s, e, n) for s, e in self.triangle_ranges]
-            + [delayed(_scan_lines)(src, s, e, n) for s, e in self.line_ranges],
-            "scan",
+        tasks = self.tasks
+        futures = (
+            tasks.map(_scan_points, [(src, s, e) for s, e in self.point_ranges])
+            + tasks.map(_scan_triangles, [(src, s, e, n) for s, e in self.triangle_ranges])
+            + tasks.map(_scan_lines, [(src, s, e, n) for s, e in self.line_ranges])
         )
+        scans = _wait(self.client, futures, self.progress, "scan")
         k, t = len(self.point_ranges), len(self.triangle_ranges)
         point_scans, triangle_scans, bad_lines = scans[:k], scans[k : k + t], sum(scans[k + t :])
         if self.source.has_z:
@@ -578,26 +631,35 @@ class _Verify:
     def points(self) -> _Points:
         """Pass 2: repeated points (a shuffle on the exact bits), and the join of coordinates to triangles.
 
-        Each triangle range asks each point range for the vertex ids it uses
+        Each triangle range asks the point ranges it uses for their vertex ids
         (:func:`_requests`); each point range reads its rows once and answers
         every ask (:func:`_answer`), which also finds its unused points. The
         answers stay on the workers for the edge pass.
         """
-        from dask import delayed
-
-        src, k, t = self.src, len(self.point_ranges), len(self.triangle_ranges)
-        bounds = np.array([s for s, _ in self.point_ranges] + [self.n], dtype=np.int64)
-        asks = [delayed(_requests, nout=k)(src, s, e, bounds) for s, e in self.triangle_ranges]
-        joined = [
-            delayed(_answer, nout=1 + k + t)(src, s, e, k, *(a[j] for a in asks))
-            for j, (s, e) in enumerate(self.point_ranges)
+        tasks, src, bounds, k = self.tasks, self.src, self.bounds, len(self.point_ranges)
+        asks = tasks.map(_requests, [(src, s, e, bounds) for s, e in self.triangle_ranges])
+        ask_sizes = self.client.gather([tasks.part(a, 0) for a in asks])
+        by_range = tasks.route(asks, ask_sizes, 1)  # per point range, the asks of the partitions using it
+        buckets = min(k, -(-self.n // self.points_per_bucket)) or 1
+        joined = tasks.map(_answer, [(src, s, e, buckets, *by_range[j]) for j, (s, e) in enumerate(self.point_ranges)])
+        del asks, by_range
+        # Partition i's answers: from each point range it asked, at the rank of its ask there.
+        askers = [np.flatnonzero([size[j] for size in ask_sizes]) for j in range(k)]
+        answers = [
+            [
+                tasks.part(joined[j], 1 + buckets + int(np.searchsorted(askers[j], i)))
+                for j in range(k)
+                if ask_sizes[i][j]
+            ]
+            for i in range(len(self.triangle_ranges))
         ]
-        repeated = [delayed(_repeated_points)(*(j[1 + b] for j in joined)) for b in range(k)]
-        keep = [j[1 + k + i] for i in range(t) for j in joined]
-        results, kept = _run_keeping(self.client, repeated + [j[0] for j in joined], keep, self.progress, "points")
-        answers = [kept[i * k : (i + 1) * k] for i in range(t)]
-        groups = [g for part in results[:k] for g in part]
-        unused = _sorted_ids(results[k:])
+        repeated = [
+            self.client.submit(_repeated_points, *(tasks.part(j, 1 + b) for j in joined)) for b in range(buckets)
+        ]
+        results = _wait(self.client, repeated + [tasks.part(j, 0) for j in joined], self.progress, "points")
+        del joined, repeated
+        groups = [g for part in results[:buckets] for g in part]
+        unused = _sorted_ids(results[buckets:])
         duplicates = np.zeros((0, 2), np.int64)
         if groups:
             pinched: list[np.ndarray] = []
@@ -617,25 +679,37 @@ class _Verify:
 
     def edges(self, points: _Points) -> tuple[np.ndarray, list[_EdgeResult], list[_EdgeResult]]:
         """Pass 3: orientation, pairing and the exact edge test; the clockwise triangles and what each part found."""
-        from dask import delayed
-
-        src, n, k = self.src, self.n, len(self.triangle_ranges)
+        tasks, src, n, bounds = self.tasks, self.src, self.n, self.bounds
         ship_all = bool(self.line_ranges)  # every paired edge to its bucket, where the constraint keys are
         if n >= 3_000_000_000:
             raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
-        emitted = [
-            delayed(_local_edges, nout=k + 2)(src, s, e, n, k, ship_all, *points.answers[i])
-            for i, (s, e) in enumerate(self.triangle_ranges)
-        ]
-        keys = [delayed(_constraint_keys, nout=k)(src, s, e, n, k, points.duplicates) for s, e in self.line_ranges]
-        results = self.run(
-            [h[0] for h in emitted]
-            + [h[1] for h in emitted]
-            + [delayed(_pair_across)(n, [h[j + 2] for h in emitted], [c[j] for c in keys]) for j in range(k)],
+        emitted = tasks.map(
+            _local_edges,
+            [(src, s, e, bounds, ship_all, *points.answers[i]) for i, (s, e) in enumerate(self.triangle_ranges)],
+        )
+        keys = tasks.map(_constraint_keys, [(src, s, e, bounds, points.duplicates) for s, e in self.line_ranges])
+        heads = _wait(
+            self.client,
+            [self.client.submit(_head, e, pure=False) for e in emitted] + [tasks.part(c, 0) for c in keys],
+            self.progress,
             "edges",
         )
         points.answers.clear()  # the workers may drop the join's answers
-        orientations, local, across = results[:k], results[k : 2 * k], results[2 * k :]
+        orientations, local = [h[0] for h in heads[: len(emitted)]], [h[1] for h in heads[: len(emitted)]]
+        pieces = tasks.route(emitted, [h[2] for h in heads[: len(emitted)]], 3)
+        constraint_pieces = tasks.route(keys, heads[len(emitted) :], 1)
+        del emitted, keys
+        across = _wait(
+            self.client,
+            [
+                self.client.submit(_pair_across, n, pieces[j], constraint_pieces[j] if constraint_pieces else [])
+                for j in range(len(self.point_ranges))
+                if pieces[j] or (constraint_pieces and constraint_pieces[j])
+            ],
+            self.progress,
+            "pairs",
+        )
+        del pieces, constraint_pieces
         zero = _sorted_ids([z for z, _ in orientations])
         if len(zero):
             self.stop(validity.zero_area_finding(zero))
@@ -646,7 +720,8 @@ class _Verify:
         folded = np.setdiff1d(np.concatenate([r.folded for r in local + across]), non_manifold)
         if len(non_manifold) or len(folded):
             found = self.run(
-                [delayed(_triangles_with_edges)(src, s, e, n, non_manifold, folded) for s, e in self.triangle_ranges],
+                _triangles_with_edges,
+                [(src, s, e, n, non_manifold, folded) for s, e in self.triangle_ranges],
                 "errors",
                 progress=False,
             )
@@ -662,12 +737,12 @@ class _Verify:
 
     def boundary(self, points: _Points, clockwise: np.ndarray, across: list[_EdgeResult]) -> bool:
         """Pass 4, on the client: the boundary loops (overlaps end the check); whether they are the hull."""
-        from dask import delayed
-
-        he, start, end, p_start = (np.concatenate([r.boundary[i] for r in across]) for i in range(4))
+        ids = np.zeros(0, np.int64)
+        boundaries = [r.boundary for r in across] or [(ids, ids, ids, np.zeros((0, 2)))]
+        he, start, end, p_start = (np.concatenate([b[i] for b in boundaries]) for i in range(4))
         order = np.argsort(he)
         he, start, end, p_start = he[order], start[order], end[order], p_start.reshape(-1, 2)[order]
-        successor = _boundary_successor(self.client, self.src, self.triangle_ranges, he, start, end, clockwise)
+        successor = _boundary_successor(self, he, start, end, clockwise)
         vertex_ids, local = np.unique(start, return_inverse=True)
         local_points = np.empty((len(vertex_ids), 2))
         local_points[local] = p_start
@@ -675,10 +750,10 @@ class _Verify:
         copies = points.duplicates[:, 0]
 
         def hull_on_loop(loop_vertices: np.ndarray) -> bool:
-            parts = [delayed(_hull_part)(self.src, s, e, copies) for s, e in self.point_ranges]
+            parts = self.tasks.map(_hull_part, [(self.src, s, e, copies) for s, e in self.point_ranges])
             while len(parts) > 1:  # a tree reduction, 8 hulls at a time
-                parts = [delayed(_hull_merge)(*parts[i : i + 8]) for i in range(0, len(parts), 8)]
-            ((hull_ids, _),) = self.run(parts, "hull")
+                parts = self.tasks.map(_hull_merge, [tuple(parts[i : i + 8]) for i in range(0, len(parts), 8)])
+            ((hull_ids, _),) = _wait(self.client, parts, self.progress, "hull")
             return bool(_member(hull_ids, np.unique(loop_vertices)).all())
 
         overlap, is_hull = validity.check_boundary_loops(
@@ -701,10 +776,10 @@ class _Verify:
         report.cocircular_edges = sum(r.cocircular for r in local + across)
         lo, hi, c, d, excess = (np.concatenate([r.failing[i] for r in local + across]) for i in range(5))
         location = np.concatenate([r.failing[5] for r in local + across]).reshape(-1, 2)
-        kept = ~_member(_edge_keys(lo, hi, n), np.unique(np.concatenate([r.exempt for r in across])))
+        kept = ~_member(_edge_keys(lo, hi, n), np.unique(np.concatenate([r.exempt for r in across] + [lo[:0]])))
         if self.line_ranges:
             report.constrained_edges = sum(r.constrained for r in across)
-            missing = np.sort(np.concatenate([r.missing for r in across]))
+            missing = np.sort(np.concatenate([r.missing for r in across] + [lo[:0]]))
             if len(missing):
                 record_missing_constraints(report, missing, n)
         if report.tolerance_deg is not None:
@@ -737,6 +812,7 @@ def verify(
     points_per_partition: int = POINTS_PER_PARTITION,
     triangles_per_partition: int = TRIANGLES_PER_PARTITION,
     lines_per_partition: int = LINES_PER_PARTITION,
+    points_per_bucket: int = POINTS_PER_BITS_BUCKET,
     progress: Progress | None = None,
 ) -> Report:
     """Check exactly whether a mesh file is a Delaunay triangulation, on a Dask cluster.
@@ -766,6 +842,8 @@ def verify(
         as for ``fsspec.open``.
     points_per_partition, triangles_per_partition, lines_per_partition : int
         Rows each task reads.
+    points_per_bucket : int
+        About how many points each bucket of the repeated-points shuffle sorts.
     progress : callable, optional
         ``progress(pass_name, done, total)`` as partitions complete.
 
@@ -797,7 +875,12 @@ def verify(
     report = Report(
         file=str(path), points=source.n_points, triangles=source.n_triangles, mode=mode, tolerance_deg=tolerance_deg
     )
-    sizes = (max(1, int(points_per_partition)), max(1, int(triangles_per_partition)), max(1, int(lines_per_partition)))
+    sizes = (
+        max(1, int(points_per_partition)),
+        max(1, int(triangles_per_partition)),
+        max(1, int(lines_per_partition)),
+        max(1, int(points_per_bucket)),
+    )
     run = _Verify(client, source, report, progress, sizes)
     try:
         run.scan()
@@ -811,15 +894,13 @@ def verify(
     return report
 
 
-def _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise) -> np.ndarray:
+def _boundary_successor(run: _Verify, he, start, end, clockwise) -> np.ndarray:
     """For each boundary half-edge, the row of the boundary half-edge after it (as validity's rotation).
 
     Where one boundary half-edge leaves a vertex it is the successor; at a
     vertex several leave (a pinch), the triangles around it are fetched and
     the rotation of :func:`delcheck.validity._boundary_successor` is followed.
     """
-    from dask import delayed
-
     order = np.argsort(start, kind="stable")
     first = np.searchsorted(start[order], end)
     counts = np.searchsorted(start[order], end, side="right") - first  # boundary half-edges leaving each end
@@ -827,9 +908,7 @@ def _boundary_successor(client, src, triangle_ranges, he, start, end, clockwise)
     pinch = np.unique(end[counts > 1])
     if not len(pinch):
         return successor
-    found = _run(
-        client, [delayed(_triangles_at)(src, s, e, pinch, clockwise) for s, e in triangle_ranges], None, "pinch"
-    )
+    found = run.run(_triangles_at, [(run.src, s, e, pinch, clockwise) for s, e in run.triangle_ranges], "pinch", False)
     ids = np.concatenate([f[0] for f in found])
     tris = np.concatenate([f[1] for f in found]).reshape(-1, 3)
     twin = {}
