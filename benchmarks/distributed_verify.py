@@ -17,7 +17,12 @@ sampled every 0.1 s with psutil), and checks that the distributed JSON
 report equals the in-memory one where both ran. Results go to stdout as a
 Markdown table and to ``--json``.
 
-    python benchmarks/distributed_verify.py --sizes 10000000 50000000 --in-memory 10000000 --workers 1 2
+With ``--partitions POINTS TRIANGLES`` the first size also runs on 2 workers
+through the Python API with that many rows per partition: many partitions,
+so it shows what the number of tasks costs.
+
+    python benchmarks/distributed_verify.py --sizes 10000000 50000000 --in-memory 10000000 --workers 1 2 \
+        --big-workers 2 --memory-limit 2GB --partitions 100000 200000
 """
 
 from __future__ import annotations
@@ -153,7 +158,23 @@ def timed(cmd: list[str], out: Path) -> tuple[float, int, int]:
     return wall, sampler.peak[0], p.returncode
 
 
-def on_cluster(path: Path, workers: int, memory_limit: str, work: Path) -> dict:
+# The Python API with given partition sizes (the command line keeps the defaults): the JSON report on stdout.
+_API_CLIENT = """
+import sys
+from distributed import Client
+from delcheck.distributed import verify
+from delcheck.report import render_json
+address, path, points, triangles = sys.argv[1], sys.argv[2], int(sys.argv[3]), int(sys.argv[4])
+with Client(address) as client:
+    report = verify(path, client, points_per_partition=points, triangles_per_partition=triangles)
+print(render_json(report))
+sys.exit(report.exit_code)
+"""
+
+
+def on_cluster(
+    path: Path, workers: int, memory_limit: str, work: Path, partitions: tuple[int, int] | None = None
+) -> dict:
     port = _free_port()
     address = f"tcp://127.0.0.1:{port}"
     logf = open(work / f"cluster_{workers}.log", "w")  # noqa: SIM115 - closed below
@@ -181,10 +202,11 @@ def on_cluster(path: Path, workers: int, memory_limit: str, work: Path) -> dict:
             c.wait_for_workers(workers, timeout=120)
         sampler = PeakRSS([p.pid for p in procs[1:]])
         sampler.start()
-        out = work / f"report_{path.stem}_{workers}.json"
-        wall, client_rss, code = timed(
-            [sys.executable, "-m", "delcheck", "verify", "--scheduler", address, "--format", "json", str(path)], out
-        )
+        out = work / f"report_{path.stem}_{workers}{'_' + '_'.join(map(str, partitions)) if partitions else ''}.json"
+        command = [sys.executable, "-m", "delcheck", "verify", "--scheduler", address, "--format", "json", str(path)]
+        if partitions is not None:
+            command = [sys.executable, "-c", _API_CLIENT, address, str(path), *map(str, partitions)]
+        wall, client_rss, code = timed(command, out)
         sampler.done.set()
         sampler.join()
         return {"wall": wall, "client_rss": client_rss, "worker_rss": sampler.peak, "exit": code, "report": out}
@@ -214,6 +236,14 @@ def main(argv=None) -> int:
     ap.add_argument("--memory-limit", default="2GB")
     ap.add_argument("--cache", type=Path, default=Path("/tmp/delcheck_distributed_bench"))
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument(
+        "--partitions",
+        nargs=2,
+        type=int,
+        metavar=("POINTS", "TRIANGLES"),
+        default=None,
+        help="also run the first size on 2 workers with these rows per partition (many partitions: many tasks)",
+    )
     args = ap.parse_args(argv)
     args.cache.mkdir(parents=True, exist_ok=True)
     rows = []
@@ -238,6 +268,14 @@ def main(argv=None) -> int:
                 + ", ".join(f"{x / 1e6:.0f} MB" for x in r["worker_rss"])
                 + f", exit {r['exit']}"
             )
+        if args.partitions is not None and size == args.sizes[0]:
+            r = on_cluster(path, 2, args.memory_limit, args.cache, tuple(args.partitions))
+            r["same_as_in_memory"] = _same_report(r["report"], memory) if memory is not None else None
+            r["report"] = str(r["report"])
+            points, triangles = args.partitions
+            k, t = -(-size // points), -(-2 * size // triangles)
+            rows.append({"points": size, "run": f"2 workers, ~{k} point and ~{t} triangle partitions", **r})
+            log(f"{rows[-1]['run']}: {r['wall']:.1f} s, client {r['client_rss'] / 1e6:.0f} MB, exit {r['exit']}")
     print("| points | run | wall (s) | client peak RSS (MB) | worker peak RSS (MB) | exit | report = in-memory |")
     print("|---:|---|---:|---:|---|---:|---|")
     for r in rows:
