@@ -484,3 +484,14 @@ def test_bad_urls_and_truncated_arrays(client, tmp_path):
     np.save(d / "lines.npy", np.zeros((3, 2)))
     with pytest.raises(ReadError, match="lines.npy"):
         open_source(d)
+
+
+def test_no_points_is_the_in_memory_read_error(client, tmp_path):
+    from delcheck.errors import ReadError
+
+    d = _npy(tmp_path, "empty", np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64))
+    with pytest.raises(ReadError, match="no points") as in_memory:
+        verify_file(d)
+    with pytest.raises(ReadError, match="no points") as distributed:
+        verify(d, client)
+    assert str(in_memory.value) == str(distributed.value)

@@ -140,7 +140,7 @@ def check_arrays(points: Header, triangles: Header, lines: Header | None) -> Non
     ------
     ReadError
         Points that are not numbers of shape (n, 2) or (n, 3), triangles not
-        integers of shape (m, 3), lines not integers of shape (k, 2).
+        integers of shape (m, 3), lines not integers of shape (k, 2), no points.
     """
     if points.columns not in (2, 3) or points.dtype.kind not in "fiu":
         raise ReadError(f"{POINTS}: points must be numbers of shape (n, 2) or (n, 3), not {_shape(points)}")
@@ -148,6 +148,8 @@ def check_arrays(points: Header, triangles: Header, lines: Header | None) -> Non
         raise ReadError(f"{TRIANGLES}: triangles must be integers of shape (m, 3), not {_shape(triangles)}")
     if lines is not None and (lines.columns != 2 or lines.dtype.kind not in "iu"):
         raise ReadError(f"{LINES}: lines must be integers of shape (k, 2), not {_shape(lines)}")
+    if points.rows == 0:
+        raise ReadError(f"{POINTS}: no points")
 
 
 def _shape(header: Header) -> str:
@@ -235,8 +237,6 @@ def read(path: str | os.PathLike[str]) -> MeshData:
     has_lines = (directory / LINES).exists()
     points_header = _header(directory, POINTS)
     check_arrays(points_header, _header(directory, TRIANGLES), _header(directory, LINES) if has_lines else None)
-    if points_header.rows == 0:
-        raise ReadError(f"{POINTS}: no points")
     points, triangles = _load(directory, POINTS), _load(directory, TRIANGLES)
     lines = _load(directory, LINES) if has_lines else None
     return MeshData(
