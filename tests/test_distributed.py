@@ -116,6 +116,12 @@ def _cases():
     copy_lines = np.vstack([tris[:20, :2], [[300, neighbour], [300, 5], [0, 299]]])
     bad_lines = np.vstack([tris[:5, :2], [[3, 3], [1, 400], [-1, 2]]])
     constrained = {"mode": "constrained"}
+    # Conforming: Triangle's conforming Delaunay output (pqD) passes; pq's obtuse boundary angles fail.
+    notch = [(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (2.2, 1.1), (4.0, 3.0), (1.0, 3.2), (0.3, 1.4), (-1.0, 2.0)]
+    notch_segs = [(i, (i + 1) % len(notch)) for i in range(len(notch))]
+    pqd_pts, pqd_tris, pqd_segs = meshgen._pslg(notch, notch_segs, None, "pqDa0.01Q")
+    pq_pts, pq_tris, pq_segs = meshgen._pslg(notch, notch_segs, None, "pqa0.01Q")
+    conforming = {"mode": "conforming"}
     return {
         "valid": (pts, tris, {}),
         "non_delaunay": (pts, flipped, {}),
@@ -149,6 +155,15 @@ def _cases():
         "invalid_lines_and_pinch": (used_copy, tris, {**constrained, "lines": bad_lines}),
         "invalid_lines_ignored": (pts, tris, {"lines": bad_lines}),
         "no_lines_constrained": (pts, flipped, {**constrained, "lines": np.zeros((0, 2), dtype=np.int32)}),
+        "conforming_pqD": (pqd_pts, pqd_tris, {**conforming, "lines": np.asarray(pqd_segs)}),
+        "conforming_pq": (pq_pts, pq_tris, {**conforming, "lines": np.asarray(pq_segs)}),
+        "conforming_pq_tolerance": (
+            pq_pts,
+            pq_tris,
+            {**conforming, "lines": np.asarray(pq_segs), "tolerance_deg": 5.0},
+        ),
+        "conforming_cdt_segments": (cdt_pts, cdt_tris, {**conforming, "lines": cdt_segs}),
+        "conforming_hull": (pts, flipped, {**conforming, "tolerance_deg": 20.0}),
     }
 
 

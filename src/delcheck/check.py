@@ -129,7 +129,13 @@ def non_gabriel_boundary_edges(mesh, tolerance_deg: float | None = None) -> tupl
     pts = mesh.points
     failing = np.flatnonzero(indiametral(pts[a], pts[b], pts[c]) > 0)
     a, b, c = a[failing], b[failing], c[failing]
-    angle = angle_deg(pts, c, a, b)
+    rows, tolerated = non_gabriel_rows(a, b, c, angle_deg(pts, c, a, b), tolerance_deg)
+    return rows, len(e), tolerated
+
+
+def non_gabriel_rows(a, b, c, angle: np.ndarray, tolerance_deg: float | None) -> tuple[list[dict], int]:
+    """The report's rows of the non-Gabriel boundary edges ``a``-``b`` (``c`` opposite, ``angle`` at it), sorted,
+    and how many ``tolerance_deg`` accepted."""
     tolerated = 0
     if tolerance_deg is not None:
         kept = angle - 90.0 > tolerance_deg
@@ -141,7 +147,21 @@ def non_gabriel_boundary_edges(mesh, tolerance_deg: float | None = None) -> tupl
         {"edge": [i, j], "opposite": k, "angle_deg": x}
         for i, j, k, x in zip(lo[order].tolist(), hi[order].tolist(), c[order].tolist(), angle[order].tolist())
     ]
-    return rows, len(e), tolerated
+    return rows, tolerated
+
+
+def record_non_gabriel(report: Report, rows: list[dict], boundary_edges: int, tolerated: int) -> str:
+    """Record the conforming check of the boundary; the kinds of edges ``conclude`` says were tolerated."""
+    report.non_gabriel_boundary_edges, report.boundary_edges = rows, boundary_edges
+    if not tolerated:
+        return "non-Delaunay edges"
+    kinds = (
+        f"non-Delaunay edges and {tolerated} non-Gabriel boundary edges"
+        if report.tolerated_edges
+        else "non-Gabriel boundary edges"
+    )
+    report.tolerated_edges += tolerated
+    return kinds
 
 
 def record_coverage(report: Report, validation) -> None:
@@ -313,15 +333,7 @@ def verify(
     ]
     kinds = "non-Delaunay edges"
     if mode == "conforming":
-        rows, report.boundary_edges, tolerated_gabriel = non_gabriel_boundary_edges(mesh, tolerance_deg)
-        report.non_gabriel_boundary_edges = rows
-        if tolerated_gabriel:
-            kinds = (
-                f"non-Delaunay edges and {tolerated_gabriel} non-Gabriel boundary edges"
-                if report.tolerated_edges
-                else "non-Gabriel boundary edges"
-            )
-            report.tolerated_edges += tolerated_gabriel
+        kinds = record_non_gabriel(report, *non_gabriel_boundary_edges(mesh, tolerance_deg))
     conclude(report, mode, tolerance_deg, kinds)
     report.seconds = time.perf_counter() - started
     return report

@@ -544,8 +544,8 @@ def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files,
 def _verify_on_cluster(cluster, path, mode, settings, quality):
     from .distributed import verify as distributed_verify
 
-    if mode == "conforming" or settings.get("merge-duplicates") or quality is not None:
-        raise click.UsageError("--scheduler/--workers have no --conforming, --merge-duplicates or quality gates")
+    if settings.get("merge-duplicates") or quality is not None:
+        raise click.UsageError("--scheduler/--workers have no --merge-duplicates or quality gates")
     if not sys.stderr.isatty():
         return distributed_verify(path, cluster[1], mode=mode, tolerance_deg=settings.get("tolerance"))
     from rich.progress import Progress

@@ -34,20 +34,23 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .. import validity
-from .._star import angle_excess_rows
+from .._star import angle_deg, angle_excess_rows
 from ..check import (
+    MODES,
     conclude,
     edge_midpoints,
     invalid_constraints_finding,
     invalid_lines,
+    non_gabriel_rows,
     record_coverage,
     record_missing_constraints,
+    record_non_gabriel,
 )
 from ..engine import core
 from ..errors import UsageError
 from ..findings import ERROR, INFO, Finding
 from ..mesh import duplicate_groups, edge_endpoints, next_halfedge, opposite_vertices, prev_halfedge
-from ..predicates import incircle, incircle_batch, orient2d, orient2d_batch
+from ..predicates import incircle, incircle_batch, indiametral, orient2d, orient2d_batch
 from ..report import Report
 from .readers import MeshSource, open_source
 
@@ -215,6 +218,7 @@ class _EdgeResult:
     exempt: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # keys of failing rows to drop
     missing: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # constraint keys of no edge
     boundary: tuple = ()  # (he, start, end, p_start)
+    non_gabriel: tuple = ()  # conforming mode: boundary edges (a, b, c, angle at c) with c inside their circle
     non_manifold: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # edge keys
     folded: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
 
@@ -401,12 +405,13 @@ def _local_edges_compiled(start, bounds, t, ids, points, local_t, shared, halfed
     return _emitted((none, none), local, singles, claims)
 
 
-def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
+def _pair_across(n: int, pieces: list, constraint_pieces: list, conforming: bool = False) -> _EdgeResult:
     """One bucket: pair the half-edges no partition paired alone, count every edge, test the new pairs exactly.
 
-    ``constraint_pieces`` are the keys of the constraint lines in this bucket
-    (constrained mode): not tested, counted as constrained, and reported when
-    no edge has them.
+    ``constraint_pieces`` are the keys of the constraint lines in this bucket:
+    counted as constrained, reported when no edge has them, and not tested
+    (but when ``conforming``, which also tests each boundary edge's Gabriel
+    property, as :func:`delcheck.check.non_gabriel_boundary_edges`).
     """
     if not pieces:  # only constraint lines came here: none is an edge
         ids, xy = np.zeros(0, np.int64), np.zeros((0, 2))
@@ -436,20 +441,31 @@ def _pair_across(n: int, pieces: list, constraint_pieces: list) -> _EdgeResult:
     i1, i2 = e1[opposite], e2[opposite]
     constraints = np.unique(np.concatenate([np.asarray(k, dtype=np.int64) for k in constraint_pieces] or [key[:0]]))
     fixed = _member(key[i1], constraints)
-    sign, failing = _test_pairs(pa[i1], pb[i1], pc[i1], pc[i2], lo[i1], hi[i1], c[i1], c[i2], exempt=fixed)
-    # Every interior edge is counted here, once: the pairs made here and those claimed by one partition.
     local_pair = claimed_count == 2
     claimed_fixed = _member(claimed[local_pair], constraints)
+    constrained = int(np.count_nonzero(fixed) + np.count_nonzero(claimed_fixed))
+    if conforming:  # the constraint edges are tested too
+        fixed, claimed_fixed = np.zeros_like(fixed), np.zeros_like(claimed_fixed)
+    sign, failing = _test_pairs(pa[i1], pb[i1], pc[i1], pc[i2], lo[i1], hi[i1], c[i1], c[i2], exempt=fixed)
+    # Every interior edge is counted here, once: the pairs made here and those claimed by one partition.
     checked_signs = np.concatenate([sign[~fixed], claimed_sign[local_pair][~claimed_fixed]])
     exempt = claimed[local_pair][claimed_fixed & (claimed_sign[local_pair] > 0)]
+    non_gabriel: tuple = ()
+    if conforming:
+        g = np.flatnonzero(indiametral(pa[one], pb[one], pc[one]) > 0)
+        q = len(g)
+        corners = np.concatenate([pc[one][g], pa[one][g], pb[one][g]])
+        angle = angle_deg(corners, np.arange(q), q + np.arange(q), 2 * q + np.arange(q))
+        non_gabriel = (a[one][g], b[one][g], c[one][g], angle)
     return _EdgeResult(
         interior=len(checked_signs),
         cocircular=int(np.count_nonzero(checked_signs == 0)),
-        constrained=int(np.count_nonzero(fixed) + np.count_nonzero(claimed_fixed)),
+        constrained=constrained,
         failing=failing,
         exempt=exempt,
         missing=constraints[~(_member(constraints, ckeys) | _member(constraints, group_key))],
         boundary=(he[one], a[one], b[one], pa[one]),
+        non_gabriel=non_gabriel,
         non_manifold=non_manifold,
         folded=key[e1[~opposite]],
     )
@@ -680,6 +696,7 @@ class _Verify:
     def edges(self, points: _Points) -> tuple[np.ndarray, list[_EdgeResult], list[_EdgeResult]]:
         """Pass 3: orientation, pairing and the exact edge test; the clockwise triangles and what each part found."""
         tasks, src, n, bounds = self.tasks, self.src, self.n, self.bounds
+        conforming = self.report.mode == "conforming"
         ship_all = bool(self.line_ranges)  # every paired edge to its bucket, where the constraint keys are
         if n >= 3_000_000_000:
             raise UsageError("the distributed verify takes fewer than 3e9 points (edge keys are int64)")
@@ -702,7 +719,9 @@ class _Verify:
         across = _wait(
             self.client,
             [
-                self.client.submit(_pair_across, n, pieces[j], constraint_pieces[j] if constraint_pieces else [])
+                self.client.submit(
+                    _pair_across, n, pieces[j], constraint_pieces[j] if constraint_pieces else [], conforming
+                )
                 for j in range(len(self.point_ranges))
                 if pieces[j] or (constraint_pieces and constraint_pieces[j])
             ],
@@ -799,7 +818,14 @@ class _Verify:
                 location[order].tolist(),
             )
         ]
-        conclude(report, report.mode, report.tolerance_deg)
+        kinds = "non-Delaunay edges"
+        if report.mode == "conforming":
+            ids, no_angle = lo[:0], np.zeros(0)
+            parts = [r.non_gabriel for r in across] + [(ids, ids, ids, no_angle)]
+            a, b, c, angle = (np.concatenate([p[i] for p in parts]) for i in range(4))
+            rows, tolerated_boundary = non_gabriel_rows(a, b, c, angle, report.tolerance_deg)
+            kinds = record_non_gabriel(report, rows, sum(len(r.boundary[0]) for r in across), tolerated_boundary)
+        conclude(report, report.mode, report.tolerance_deg, kinds)
 
 
 def verify(
@@ -832,9 +858,9 @@ def verify(
         (``s3://bucket/terrain.ply``, ``gs://``, ``file://``, ...).
     client : distributed.Client
         The cluster to run on.
-    mode : {"delaunay", "constrained"}
-        As for :func:`delcheck.check.verify`; ``"constrained"`` fixes the
-        boundary edges and the lines of ``lines.npy``.
+    mode : {"delaunay", "constrained", "conforming"}
+        As for :func:`delcheck.check.verify`; the lines are those of
+        ``lines.npy``.
     tolerance_deg : float, optional
         As for :func:`delcheck.check.verify`.
     storage_options : dict, optional
@@ -866,8 +892,8 @@ def verify(
     >>> with Client(n_workers=2) as client:  # doctest: +SKIP
     ...     report = verify("s3://lidar/terrain.ply", client)
     """
-    if mode not in ("delaunay", "constrained"):
-        raise UsageError(f"mode {mode!r} is not checked by the distributed verify (delaunay, constrained)")
+    if mode not in MODES:
+        raise UsageError(f"mode must be one of {MODES}, not {mode!r}")
     if tolerance_deg is not None and not (np.isfinite(tolerance_deg) and tolerance_deg >= 0):
         raise UsageError("tolerance_deg must be a finite number >= 0")
     started = time.perf_counter()
