@@ -116,6 +116,9 @@ def _cases():
     copy_lines = np.vstack([tris[:20, :2], [[300, neighbour], [300, 5], [0, 299]]])
     bad_lines = np.vstack([tris[:5, :2], [[3, 3], [1, 400], [-1, 2]]])
     constrained = {"mode": "constrained"}
+    collapsing = pts.copy()
+    collapsing[tris[3, 1]] = collapsing[tris[3, 0]]  # the merge makes triangle 3 repeat a vertex
+    nan_copy = np.vstack([nan, pts[[5]]])
     # Conforming: Triangle's conforming Delaunay output (pqD) passes; pq's obtuse boundary angles fail.
     notch = [(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (2.2, 1.1), (4.0, 3.0), (1.0, 3.2), (0.3, 1.4), (-1.0, 2.0)]
     notch_segs = [(i, (i + 1) % len(notch)) for i in range(len(notch))]
@@ -164,6 +167,12 @@ def _cases():
         ),
         "conforming_cdt_segments": (cdt_pts, cdt_tris, {**conforming, "lines": cdt_segs}),
         "conforming_hull": (pts, flipped, {**conforming, "tolerance_deg": 20.0}),
+        "merge_nothing": (pts, flipped, {"merge_duplicates": True}),
+        "merge_unused_copies": (copy, tris, {"merge_duplicates": True}),
+        "merge_used_copies": (used_copy, tris, {"merge_duplicates": True}),
+        "merge_with_lines": (copy, tris, {**constrained, "merge_duplicates": True, "lines": copy_lines}),
+        "merge_collapses_a_triangle": (collapsing, tris, {"merge_duplicates": True}),
+        "merge_and_nan": (nan_copy, tris, {"merge_duplicates": True}),
     }
 
 

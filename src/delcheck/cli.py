@@ -544,10 +544,15 @@ def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files,
 def _verify_on_cluster(cluster, path, mode, settings, quality):
     from .distributed import verify as distributed_verify
 
-    if settings.get("merge-duplicates") or quality is not None:
-        raise click.UsageError("--scheduler/--workers have no --merge-duplicates or quality gates")
+    if quality is not None:
+        raise click.UsageError("--scheduler/--workers have no quality gates")
+    options = {
+        "mode": mode,
+        "merge_duplicates": settings.get("merge-duplicates", False),
+        "tolerance_deg": settings.get("tolerance"),
+    }
     if not sys.stderr.isatty():
-        return distributed_verify(path, cluster[1], mode=mode, tolerance_deg=settings.get("tolerance"))
+        return distributed_verify(path, cluster[1], **options)
     from rich.progress import Progress
 
     with Progress(console=_console_err(), transient=True) as bar:
@@ -558,7 +563,7 @@ def _verify_on_cluster(cluster, path, mode, settings, quality):
                 tasks[stage] = bar.add_task(f"{path}: {stage}", total=total)
             bar.update(tasks[stage], completed=done)
 
-        return distributed_verify(path, cluster[1], mode=mode, tolerance_deg=settings.get("tolerance"), progress=show)
+        return distributed_verify(path, cluster[1], **options, progress=show)
 
 
 def _console_err():

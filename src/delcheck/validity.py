@@ -107,6 +107,13 @@ def repeated_index_finding(repeated: np.ndarray) -> Finding:
     return Finding.make("repeated_index", ERROR, f"{len(repeated)} triangles repeat a vertex", triangles=repeated)
 
 
+def merged_finding(merged: np.ndarray) -> Finding:
+    """The warning that the vertices ``merged`` (each repeating a lower id's coordinates) were welded to it."""
+    return Finding.make(
+        "merged_duplicates", WARNING, f"{len(merged)} vertices with repeated coordinates were merged", vertices=merged
+    )
+
+
 def pinched_finding(pinched: np.ndarray) -> Finding:
     """``duplicate_points`` (error): used vertices ``pinched`` (increasing) that share coordinates."""
     return Finding.make(
@@ -480,14 +487,7 @@ def validate(
         vertex_map = duplicate_groups(points)
         merged = np.flatnonzero(vertex_map != np.arange(n))
         if len(merged):
-            findings.append(
-                Finding.make(
-                    "merged_duplicates",
-                    WARNING,
-                    f"{len(merged)} vertices with repeated coordinates were merged",
-                    vertices=merged,
-                )
-            )
+            findings.append(merged_finding(merged))
             triangles, remapped = vertex_map[triangles], True
         result.vertex_map = vertex_map
     if fast is None or remapped or scan & fast.REPEATED:

@@ -110,6 +110,33 @@ def _split(bucket: np.ndarray, k: int, *columns: np.ndarray) -> tuple:
     return tuple(tuple(p[j] for p in parts) for j in range(k))
 
 
+def _map_ids(ids: np.ndarray, old: np.ndarray, new: np.ndarray) -> np.ndarray:
+    """``ids`` with each of the sorted ``old`` ids replaced by its ``new`` id (in place)."""
+    if len(old) and ids.size:
+        at = np.minimum(np.searchsorted(old, ids), len(old) - 1)
+        hit = old[at] == ids
+        ids[hit] = new[at[hit]]
+    return ids
+
+
+class _Merged:
+    """A source read with its repeated points merged (``merge_duplicates``): the ids of the
+    triangles and lines it reads are mapped to the lowest id of their coordinates, as
+    :func:`delcheck.validity.validate` maps them."""
+
+    def __init__(self, source: MeshSource, merged: np.ndarray, representative: np.ndarray):
+        self.source, self.merged, self.representative = source, merged, representative
+
+    def points(self, start: int, stop: int):
+        return self.source.points(start, stop)
+
+    def triangles(self, start: int, stop: int) -> np.ndarray:
+        return _map_ids(self.source.triangles(start, stop), self.merged, self.representative)
+
+    def lines(self, start: int, stop: int) -> np.ndarray:
+        return _map_ids(self.source.lines(start, stop), self.merged, self.representative)
+
+
 def _by_range(ids: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     """The point range (``bounds``: their starts, then n) of each vertex id."""
     return np.searchsorted(bounds, ids, side="right") - 1
@@ -125,6 +152,11 @@ def _points_by_bits(xy: np.ndarray, start: int, k: int) -> tuple:
     bits = (xy + 0.0).view(np.uint64)  # + 0.0: -0.0 is 0.0, as == says
     bucket = (_mix(bits[:, 0], bits[:, 1]) % np.uint64(k)).astype(np.int64)
     return _split(bucket, k, np.arange(start, start + len(xy), dtype=np.int64), xy)
+
+
+def _bits_of_range(source: MeshSource, start: int, stop: int, k: int) -> tuple:
+    """:func:`_points_by_bits` of the points ``start:stop``."""
+    return _points_by_bits(source.points(start, stop)[0], start, k)
 
 
 def _repeated_points(*pieces) -> list[np.ndarray]:
@@ -155,10 +187,13 @@ def _unique_ids(ids: np.ndarray) -> np.ndarray:
 
 def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
     """The vertex ids triangles ``start:stop`` use (sorted, unique), split by the point ranges ``bounds``:
-    the pieces' sizes, then the pieces."""
-    used = _unique_ids(source.triangles(start, stop).reshape(-1))
+    ``(sizes of the pieces, triangles repeating a vertex)``, then the pieces. (A triangle repeats a
+    vertex here only when merged points made it so: the scan stopped at the others.)"""
+    t = source.triangles(start, stop)
+    repeated = start + np.flatnonzero((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2]))
+    used = _unique_ids(t.reshape(-1))
     pieces = np.split(used, np.searchsorted(used, bounds[1:-1]))
-    return (_sizes(pieces), *pieces)
+    return ((_sizes(pieces), repeated), *pieces)
 
 
 def _answer(source: MeshSource, start: int, stop: int, k: int, *requests: np.ndarray) -> tuple:
@@ -171,7 +206,7 @@ def _answer(source: MeshSource, start: int, stop: int, k: int, *requests: np.nda
         users[r - start] = np.minimum(users[r - start], 1) + 1  # 2: "more than one"
     return (
         start + np.flatnonzero(users == 0),
-        *_points_by_bits(xy, start, k),
+        *(_points_by_bits(xy, start, k) if k else ()),
         *((xy[r - start], users[r - start] > 1) for r in requests),
     )
 
@@ -475,12 +510,7 @@ def _constraint_keys(source: MeshSource, start: int, stop: int, bounds: np.ndarr
     """Edge keys of the constraint lines ``start:stop``, copies mapped to their stand-ins: the pieces' sizes,
     then one piece per bucket (the point range of the lower vertex)."""
     n = int(bounds[-1])
-    segments = source.lines(start, stop)
-    if len(duplicates):
-        copies, stand_ins = duplicates[:, 0], duplicates[:, 1]  # copies sorted
-        at = np.minimum(np.searchsorted(copies, segments), len(copies) - 1)
-        hit = copies[at] == segments
-        segments[hit] = stand_ins[at[hit]]
+    segments = _map_ids(source.lines(start, stop), duplicates[:, 0], duplicates[:, 1])  # copies sorted
     lo = segments.min(axis=1)
     key, first = np.unique(_edge_keys(lo, segments.max(axis=1), n), return_index=True)
     pieces = [piece[0] for piece in _split(_by_range(lo[first], bounds), len(bounds) - 1, key)]
@@ -579,13 +609,16 @@ class _Points:
     unused: np.ndarray
     duplicates: np.ndarray  # (copy, stand-in) rows, by copy
     answers: list  # per triangle range: the join's answers (futures) from the point ranges it uses, in order
+    stand_for_others: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))  # copies or merged ids
 
 
 class _Verify:
     """One distributed verify: the source, its partitions, the report, and the passes that fill it."""
 
-    def __init__(self, client, source: MeshSource, report: Report, progress, sizes: tuple[int, int, int, int]):
-        self.client, self.source, self.report, self.progress = client, source, report, progress
+    def __init__(
+        self, client, source: MeshSource, report: Report, progress, sizes: tuple[int, int, int, int], merge: bool
+    ):
+        self.client, self.source, self.report, self.progress, self.merge = client, source, report, progress, merge
         self.tasks = _Tasks(client)
         self.n = source.n_points
         self.point_ranges = _ranges(self.n, sizes[0])
@@ -641,7 +674,7 @@ class _Verify:
         if any(f.severity == ERROR for f in findings):
             self.stop()
         repeated = _sorted_ids([r for _, r in triangle_scans])
-        if len(repeated):
+        if len(repeated) and not self.merge:  # merging: after the merge, as validate tests them
             self.stop(validity.repeated_index_finding(repeated))
 
     def points(self) -> _Points:
@@ -652,11 +685,20 @@ class _Verify:
         every ask (:func:`_answer`), which also finds its unused points. The
         answers stay on the workers for the edge pass.
         """
-        tasks, src, bounds, k = self.tasks, self.src, self.bounds, len(self.point_ranges)
-        asks = tasks.map(_requests, [(src, s, e, bounds) for s, e in self.triangle_ranges])
-        ask_sizes = self.client.gather([tasks.part(a, 0) for a in asks])
-        by_range = tasks.route(asks, ask_sizes, 1)  # per point range, the asks of the partitions using it
+        tasks, bounds, k = self.tasks, self.bounds, len(self.point_ranges)
         buckets = min(k, -(-self.n // self.points_per_bucket)) or 1
+        merged = np.zeros(0, np.int64)
+        if self.merge:  # the repeated points first: the triangles are read through their merge
+            merged, _ = self.merge_points(buckets)
+            buckets = 0
+        src = self.src
+        asks = tasks.map(_requests, [(src, s, e, bounds) for s, e in self.triangle_ranges])
+        heads = self.client.gather([tasks.part(a, 0) for a in asks])
+        collapsed = _sorted_ids([r for _, r in heads])
+        if len(collapsed):
+            self.stop(validity.repeated_index_finding(collapsed))
+        ask_sizes = [size for size, _ in heads]
+        by_range = tasks.route(asks, ask_sizes, 1)  # per point range, the asks of the partitions using it
         joined = tasks.map(_answer, [(src, s, e, buckets, *by_range[j]) for j, (s, e) in enumerate(self.point_ranges)])
         del asks, by_range
         # Partition i's answers: from each point range it asked, at the rank of its ask there.
@@ -677,6 +719,8 @@ class _Verify:
         groups = [g for part in results[:buckets] for g in part]
         unused = _sorted_ids(results[buckets:])
         duplicates = np.zeros((0, 2), np.int64)
+        if self.merge:  # merged ids are no points of their own
+            return _Points(unused[~_member(unused, merged)], duplicates, answers, merged)
         if groups:
             pinched: list[np.ndarray] = []
             rows: list[list[int]] = []
@@ -691,7 +735,26 @@ class _Verify:
             duplicates = np.array(sorted(rows), dtype=np.int64).reshape(-1, 2)
             self.report.findings.append(validity.copies_finding(duplicates))
             unused = unused[~_member(unused, np.unique(duplicates[:, 0]))]
-        return _Points(unused, duplicates, answers)
+        return _Points(unused, duplicates, answers, duplicates[:, 0])
+
+    def merge_points(self, buckets: int) -> tuple[np.ndarray, np.ndarray]:
+        """``merge_duplicates``: find the repeated points, record the merge, read the mesh through it from now on.
+
+        Returns the merged ids (sorted) and the lowest id of each one's coordinates.
+        """
+        tasks = self.tasks
+        by_bits = tasks.map(_bits_of_range, [(self.src, s, e, buckets) for s, e in self.point_ranges])
+        repeated = [self.client.submit(_repeated_points, *(tasks.part(b, j) for b in by_bits)) for j in range(buckets)]
+        groups = [g for part in _wait(self.client, repeated, self.progress, "repeated points") for g in part]
+        del by_bits, repeated
+        merged = np.concatenate([g[1:] for g in groups] + [np.zeros(0, np.int64)])
+        representative = np.concatenate([np.full(len(g) - 1, g[0]) for g in groups] + [np.zeros(0, np.int64)])
+        order = np.argsort(merged)
+        merged, representative = merged[order], representative[order]
+        if len(merged):
+            self.report.findings.append(validity.merged_finding(merged))
+            (self.src,) = self.client.scatter([_Merged(self.source, merged, representative)], broadcast=True)
+        return merged, representative
 
     def edges(self, points: _Points) -> tuple[np.ndarray, list[_EdgeResult], list[_EdgeResult]]:
         """Pass 3: orientation, pairing and the exact edge test; the clockwise triangles and what each part found."""
@@ -766,7 +829,7 @@ class _Verify:
         local_points = np.empty((len(vertex_ids), 2))
         local_points[local] = p_start
         seg = np.stack([local, np.searchsorted(vertex_ids, end)], axis=1)
-        copies = points.duplicates[:, 0]
+        copies = points.stand_for_others
 
         def hull_on_loop(loop_vertices: np.ndarray) -> bool:
             parts = self.tasks.map(_hull_part, [(self.src, s, e, copies) for s, e in self.point_ranges])
@@ -833,6 +896,7 @@ def verify(
     client,
     *,
     mode: str = "delaunay",
+    merge_duplicates: bool = False,
     tolerance_deg: float | None = None,
     storage_options: dict | None = None,
     points_per_partition: int = POINTS_PER_PARTITION,
@@ -861,6 +925,8 @@ def verify(
     mode : {"delaunay", "constrained", "conforming"}
         As for :func:`delcheck.check.verify`; the lines are those of
         ``lines.npy``.
+    merge_duplicates : bool
+        As for :func:`delcheck.check.verify`: weld vertices with identical coordinates first.
     tolerance_deg : float, optional
         As for :func:`delcheck.check.verify`.
     storage_options : dict, optional
@@ -907,7 +973,7 @@ def verify(
         max(1, int(lines_per_partition)),
         max(1, int(points_per_bucket)),
     )
-    run = _Verify(client, source, report, progress, sizes)
+    run = _Verify(client, source, report, progress, sizes, bool(merge_duplicates))
     try:
         run.scan()
         points = run.points()
