@@ -31,6 +31,7 @@ from delcheck.errors import UsageError  # noqa: E402
 from delcheck.files import verify_file  # noqa: E402
 from delcheck.formats.ply import write_binary  # noqa: E402
 from delcheck.io import project_to_plane  # noqa: E402
+from delcheck.quality import assess  # noqa: E402
 
 SMALL = {
     "points_per_partition": 120,
@@ -67,12 +68,14 @@ def _npy(tmp_path, name, points, triangles, lines=None):
     return d
 
 
-def _same_as_in_memory(client, tmp_path, name, points, triangles, lines=None, **options):
+def _same_as_in_memory(client, tmp_path, name, points, triangles, lines=None, quality=None, **options):
     """Check the mesh as .npy files on the cluster and in memory; return the distributed report."""
     d = _npy(tmp_path, name, points, triangles, lines)
-    report = verify(d, client, **SMALL, **options)
+    report = verify(d, client, **SMALL, **options, quality=quality)
     projection = project_to_plane(np.asarray(points, dtype=np.float64))
     expected = verify_in_memory(projection.xy, triangles, lines, projection=projection.kind, file=str(d), **options)
+    if quality is not None and expected.valid:  # as delcheck.files.verify_file adds it
+        expected.quality = assess(projection.xy, triangles, **quality)
     assert _without_seconds(report) == _without_seconds(expected)
     return report
 
@@ -119,6 +122,8 @@ def _cases():
     collapsing = pts.copy()
     collapsing[tris[3, 1]] = collapsing[tris[3, 0]]  # the merge makes triangle 3 repeat a vertex
     nan_copy = np.vstack([nan, pts[[5]]])
+    clockwise_copy = clockwise.copy()
+    clockwise_copy[clockwise_copy == 17] = 301  # 301 repeats 17: merged back, named as given
     # Conforming: Triangle's conforming Delaunay output (pqD) passes; pq's obtuse boundary angles fail.
     notch = [(0.0, 0.0), (4.0, 0.0), (4.0, 1.0), (2.2, 1.1), (4.0, 3.0), (1.0, 3.2), (0.3, 1.4), (-1.0, 2.0)]
     notch_segs = [(i, (i + 1) % len(notch)) for i in range(len(notch))]
@@ -167,6 +172,14 @@ def _cases():
         ),
         "conforming_cdt_segments": (cdt_pts, cdt_tris, {**conforming, "lines": cdt_segs}),
         "conforming_hull": (pts, flipped, {**conforming, "tolerance_deg": 20.0}),
+        "quality": (pts, tris, {"quality": {}}),
+        "quality_gates_fail": (grid_pts, grid_tris, {"quality": {"min_angle_deg": 40.0, "max_radius_edge_ratio": 0.7}}),
+        "quality_clockwise_merged": (
+            copy,
+            clockwise_copy,
+            {"merge_duplicates": True, "quality": {"min_angle_deg": 25.0}},
+        ),
+        "quality_invalid": (nan, tris, {"quality": {"min_angle_deg": 20.0}}),
         "merge_nothing": (pts, flipped, {"merge_duplicates": True}),
         "merge_unused_copies": (copy, tris, {"merge_duplicates": True}),
         "merge_used_copies": (used_copy, tris, {"merge_duplicates": True}),
@@ -353,6 +366,19 @@ def test_cli_local_cluster(tmp_path):
     got, expected = json.loads(result.stdout), verify_file(str(path)).to_dict()
     got.pop("seconds"), expected.pop("seconds")
     assert got == expected
+    # The options the cluster takes besides: the conforming check, the merge, a quality gate.
+    options = ["--conforming", "--merge-duplicates", "--min-angle", "20"]
+    result = subprocess.run(
+        [sys.executable, "-m", "delcheck", "verify", "--workers", "1", "--format", "json", *options, str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    expected = verify_file(str(path), mode="conforming", merge_duplicates=True, quality={"min_angle_deg": 20.0})
+    assert result.returncode == expected.exit_code == 1, result.stderr
+    got, expected = json.loads(result.stdout), expected.to_dict()
+    got.pop("seconds"), expected.pop("seconds")
+    assert got == expected and got["non_gabriel_boundary_edges"] and got["quality"]["gates"]["failing_triangles"]
 
 
 def test_unreadable_inputs_are_read_errors(tmp_path):

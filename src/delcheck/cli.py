@@ -417,7 +417,7 @@ def verify(
         if ctx.get_parameter_source(_PARAMETER_OF[name]) not in _NOT_GIVEN
     }
     readings = _paper_readings(method, paper_radius, paper_step2, paper_hull)
-    cluster = _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files, input_format)
+    cluster = _dask_cluster(scheduler, workers, memory_limit, method, files, input_format)
 
     def check(path):
         from .config import filter_findings
@@ -513,7 +513,7 @@ def _is_url(path) -> bool:
     return "://" in str(path) and not os.path.exists(path)
 
 
-def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files, input_format):
+def _dask_cluster(scheduler, workers, memory_limit, method, files, input_format):
     """``(ExitStack, Client)`` of the cluster of --scheduler / --workers, open; None without them."""
     if scheduler is None and workers is None:
         if memory_limit is not None:
@@ -521,8 +521,8 @@ def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files,
         return None
     if scheduler is not None and (workers is not None or memory_limit is not None):
         raise click.UsageError("--scheduler runs on an existing cluster: no --workers or --memory-limit")
-    if method == "paper" or show_quality or input_format is not None or "-" in files:
-        raise click.UsageError("--scheduler/--workers check files by ranges: no --method paper, --quality, stdin")
+    if method == "paper" or input_format is not None or "-" in files:
+        raise click.UsageError("--scheduler/--workers check files by ranges: no --method paper, stdin")
     from contextlib import ExitStack
 
     from .errors import DelcheckError
@@ -544,12 +544,11 @@ def _dask_cluster(scheduler, workers, memory_limit, method, show_quality, files,
 def _verify_on_cluster(cluster, path, mode, settings, quality):
     from .distributed import verify as distributed_verify
 
-    if quality is not None:
-        raise click.UsageError("--scheduler/--workers have no quality gates")
     options = {
         "mode": mode,
         "merge_duplicates": settings.get("merge-duplicates", False),
         "tolerance_deg": settings.get("tolerance"),
+        "quality": quality,
     }
     if not sys.stderr.isatty():
         return distributed_verify(path, cluster[1], **options)

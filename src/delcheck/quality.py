@@ -42,7 +42,7 @@ import numpy as np
 from .errors import UsageError
 from .predicates import angle_below
 
-__all__ = ["Quality", "assess", "min_angle_threshold", "radius_edge_threshold", "HISTOGRAM_EDGES_DEG"]
+__all__ = ["Quality", "assess", "combine", "min_angle_threshold", "radius_edge_threshold", "HISTOGRAM_EDGES_DEG"]
 
 # Bins of the minimum-angle histogram (no triangle has a minimum angle above 60).
 HISTOGRAM_EDGES_DEG = (0, 10, 20, 30, 40, 50, 60)
@@ -263,4 +263,31 @@ def assess(
     quality.failing_ids = failing_ids
     quality.failing_count = len(failing_ids)
     quality.failing = _named(points, triangles, failing_ids, min_angles, ratios)
+    return quality
+
+
+def combine(parts: list[Quality]) -> Quality:
+    """The :class:`Quality` of a mesh from those of its parts (disjoint sets of its triangles).
+
+    Each part's rows must name the mesh's own triangle and vertex ids. The
+    result is what :func:`assess` gives on the whole mesh, but for
+    ``failing_ids``, which it leaves empty (a part keeps its own).
+    """
+    first = parts[0]
+    quality = Quality(
+        min_angle_deg=min(p.min_angle_deg for p in parts),
+        max_angle_deg=max(p.max_angle_deg for p in parts),
+        max_radius_edge_ratio=max(p.max_radius_edge_ratio for p in parts),
+        histogram=np.sum([p.histogram for p in parts], axis=0).tolist(),
+        min_angle_gate_deg=first.min_angle_gate_deg,
+        max_radius_edge_ratio_gate=first.max_radius_edge_ratio_gate,
+        threshold_error_deg=first.threshold_error_deg,
+        failing_count=sum(p.failing_count for p in parts),
+    )
+
+    def worst(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:  # as _named orders them
+        return sorted(rows, key=lambda row: (row["min_angle_deg"], row["triangle"]))[:WORST_NAMED]
+
+    quality.worst = worst([row for p in parts for row in p.worst])
+    quality.failing = worst([row for p in parts for row in p.failing])
     return quality

@@ -517,6 +517,24 @@ def _constraint_keys(source: MeshSource, start: int, stop: int, bounds: np.ndarr
     return (_sizes(pieces), *pieces)
 
 
+def _quality_part(raw: MeshSource, lookup: MeshSource, start: int, stop: int, gates: dict, *answers):
+    """:func:`delcheck.quality.assess` of the triangles ``start:stop``, its rows in the mesh's ids.
+
+    ``lookup`` reads them as the join asked for their points (merged, with
+    ``merge_duplicates``); the rows name them as ``raw`` reads them, as in memory.
+    """
+    from ..quality import assess
+
+    t = raw.triangles(start, stop)
+    _, points, _, local = _joined_points(lookup.triangles(start, stop), answers)
+    part = assess(points, local, **gates)
+    for row in part.worst + part.failing:
+        row["vertices"] = t[row["triangle"]].tolist()
+        row["triangle"] += start
+    part.failing_ids = part.failing_ids[:0]  # the count is enough: the client stays small
+    return part
+
+
 def _scan_lines(source: MeshSource, start: int, stop: int, n: int) -> int:
     """How many constraint lines ``start:stop`` are not segments between two of the ``n`` vertices."""
     return len(invalid_lines(source.lines(start, stop), n))
@@ -627,6 +645,8 @@ class _Verify:
         self.points_per_bucket = sizes[3]
         self.bounds = np.array([s for s, _ in self.point_ranges] + [self.n], dtype=np.int64)
         (self.src,) = client.scatter([source], broadcast=True, hash=False)  # once, not with every task
+        self.raw_src = self.src  # the file as it is (self.src may read it through a merge)
+        self.keep_answers = False  # the quality pass takes the join's answers after the edge pass
         self.constraint_error: Finding | None = None
 
     def run(self, function: Callable, arguments: list[tuple], label: str, progress: bool = True) -> list:
@@ -737,6 +757,21 @@ class _Verify:
             unused = unused[~_member(unused, np.unique(duplicates[:, 0]))]
         return _Points(unused, duplicates, answers, duplicates[:, 0])
 
+    def quality(self, points: _Points, gates: dict):
+        """The angles and the quality gates, from the triangles and the join's answers, as in memory."""
+        from ..quality import combine
+
+        parts = self.run(
+            _quality_part,
+            [
+                (self.raw_src, self.src, s, e, gates, *points.answers[i])
+                for i, (s, e) in enumerate(self.triangle_ranges)
+            ],
+            "quality",
+        )
+        points.answers.clear()
+        return combine(parts)
+
     def merge_points(self, buckets: int) -> tuple[np.ndarray, np.ndarray]:
         """``merge_duplicates``: find the repeated points, record the merge, read the mesh through it from now on.
 
@@ -774,7 +809,8 @@ class _Verify:
             self.progress,
             "edges",
         )
-        points.answers.clear()  # the workers may drop the join's answers
+        if not self.keep_answers:
+            points.answers.clear()  # the workers may drop the join's answers
         orientations, local = [h[0] for h in heads[: len(emitted)]], [h[1] for h in heads[: len(emitted)]]
         pieces = tasks.route(emitted, [h[2] for h in heads[: len(emitted)]], 3)
         constraint_pieces = tasks.route(keys, heads[len(emitted) :], 1)
@@ -898,6 +934,7 @@ def verify(
     mode: str = "delaunay",
     merge_duplicates: bool = False,
     tolerance_deg: float | None = None,
+    quality: dict | None = None,
     storage_options: dict | None = None,
     points_per_partition: int = POINTS_PER_PARTITION,
     triangles_per_partition: int = TRIANGLES_PER_PARTITION,
@@ -929,6 +966,10 @@ def verify(
         As for :func:`delcheck.check.verify`: weld vertices with identical coordinates first.
     tolerance_deg : float, optional
         As for :func:`delcheck.check.verify`.
+    quality : dict, optional
+        As for :func:`delcheck.files.verify_file`: the gates of
+        :func:`delcheck.quality.assess` (possibly none); a valid mesh's report
+        then has its ``quality``.
     storage_options : dict, optional
         Options of a URL's file system (credentials, ``endpoint_url``, ...),
         as for ``fsspec.open``.
@@ -974,12 +1015,15 @@ def verify(
         max(1, int(points_per_bucket)),
     )
     run = _Verify(client, source, report, progress, sizes, bool(merge_duplicates))
+    run.keep_answers = quality is not None
     try:
         run.scan()
         points = run.points()
         clockwise, local, across = run.edges(points)
         is_hull = run.boundary(points, clockwise, across)
         run.conclude(points, is_hull, local, across)
+        if quality is not None:
+            report.quality = run.quality(points, quality)
     except _Invalid:
         report.valid = False
     report.seconds = time.perf_counter() - started
