@@ -545,3 +545,38 @@ def test_no_points_is_the_in_memory_read_error(client, tmp_path):
     with pytest.raises(ReadError, match="no points") as distributed:
         verify(d, client)
     assert str(in_memory.value) == str(distributed.value)
+
+
+def test_a_cluster_that_fails_is_a_cluster_error(client, tmp_path):
+    """Dask's own failures (here a comm closed under a worker's read) end the run with ClusterError, exit 2."""
+    import fsspec
+    from distributed.comm.core import CommClosedError
+    from fsspec.implementations.memory import MemoryFileSystem
+
+    from delcheck.errors import EXIT_USAGE, ClusterError
+
+    class FailingFileSystem(MemoryFileSystem):
+        protocol = "delcheck-failing"
+
+        @classmethod
+        def _strip_protocol(cls, path):
+            return MemoryFileSystem._strip_protocol(path.removeprefix("delcheck-failing://"))
+
+        def cat_file(self, path, start=None, end=None, **kwargs):
+            raise CommClosedError("the worker's connection closed")
+
+        def __reduce__(self):
+            return fsspec.filesystem, ("delcheck-failing",)
+
+    fsspec.register_implementation("delcheck-failing", FailingFileSystem, clobber=True)
+    pts, tris = meshgen.random_delaunay(50, 3)
+    ply = tmp_path / "m.ply"
+    write_binary(ply, np.c_[pts, np.zeros(len(pts))], tris.astype(np.int32), {})
+    fs = fsspec.filesystem("delcheck-failing")
+    fs.pipe_file("/fail/m.ply", ply.read_bytes())
+    try:
+        with pytest.raises(ClusterError, match="did not finish .*CommClosedError") as failed:
+            verify("delcheck-failing://fail/m.ply", client, **SMALL)
+        assert failed.value.exit_code == EXIT_USAGE
+    finally:
+        fs.rm("/fail", recursive=True)

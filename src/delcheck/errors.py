@@ -9,7 +9,7 @@ code  constant               meaning
 ====  =====================  ==================================================
 0     :data:`EXIT_CLEAN`      every file checked is Delaunay (or repaired)
 1     :data:`EXIT_FINDINGS`   some file is not Delaunay, or failed a gate
-2     :data:`EXIT_USAGE`      bad call or option, unreadable or unwritable file
+2     :data:`EXIT_USAGE`      bad call or option, unreadable or unwritable file, a failed cluster
 3     :data:`EXIT_INVALID`    a readable mesh that is not a valid triangulation
 4     :data:`EXIT_INTERNAL`   a bug in delcheck (a self-check failed)
 130   :data:`EXIT_INTERRUPTED` Ctrl-C or SIGTERM
@@ -29,6 +29,7 @@ __all__ = [
     "UsageError",
     "ReadError",
     "WriteError",
+    "ClusterError",
     "InvalidMeshError",
     "InternalError",
 ]
@@ -65,6 +66,12 @@ class ReadError(DelcheckError):
 
 class WriteError(DelcheckError):
     """A mesh that cannot be written (bad directory, unsupported format, no permission)."""
+
+    exit_code = EXIT_USAGE
+
+
+class ClusterError(DelcheckError):
+    """A Dask cluster that could not finish a distributed run (a worker lost, the scheduler gone)."""
 
     exit_code = EXIT_USAGE
 

@@ -47,7 +47,7 @@ from ..check import (
     record_non_gabriel,
 )
 from ..engine import core
-from ..errors import UsageError
+from ..errors import ClusterError, UsageError
 from ..findings import ERROR, INFO, Finding
 from ..mesh import duplicate_groups, edge_endpoints, next_halfedge, opposite_vertices, prev_halfedge
 from ..predicates import incircle, incircle_batch, indiametral, orient2d, orient2d_batch
@@ -61,6 +61,8 @@ POINTS_PER_PARTITION = 2_000_000
 # all-to-all shuffle on exact bits stays a small graph (ranges x buckets pieces), small enough
 # for one worker to sort.
 POINTS_PER_BITS_BUCKET = 8_000_000
+# An edge goes to the bucket of its lower vertex id, in ranges of this many ids (about 6 half-edges each).
+POINTS_PER_EDGE_BUCKET = 250_000
 TRIANGLES_PER_PARTITION = 1_000_000
 LINES_PER_PARTITION = 4_000_000
 
@@ -612,6 +614,15 @@ class _Tasks:
         return [[self.part(e, first + j) for e, size in zip(emitted, sizes) if size[j]] for j in range(k)]
 
 
+def _cluster_failures() -> tuple[type[BaseException], ...]:
+    """Dask's errors for a run the cluster could not finish (a worker killed, a result lost, a comm closed)."""
+    from distributed import KilledWorker
+    from distributed.client import FutureCancelledError
+    from distributed.comm.core import CommClosedError
+
+    return KilledWorker, FutureCancelledError, CommClosedError
+
+
 def _sorted_ids(parts) -> np.ndarray:
     return np.sort(np.concatenate([np.asarray(p, dtype=np.int64) for p in parts])) if parts else np.zeros(0, np.int64)
 
@@ -644,6 +655,10 @@ class _Verify:
         self.line_ranges = _ranges(source.n_lines, sizes[2]) if report.mode != "delaunay" and source.n_lines else []
         self.points_per_bucket = sizes[3]
         self.bounds = np.array([s for s, _ in self.point_ranges] + [self.n], dtype=np.int64)
+        # The edge buckets: vertex id ranges of at most POINTS_PER_EDGE_BUCKET, so that a bucket stays small
+        # even when a file's triangles come in random order and every half-edge is shuffled.
+        step = min(sizes[0], POINTS_PER_EDGE_BUCKET)
+        self.edge_bounds = np.array([*range(0, self.n, step), self.n] if self.n else [0, 0], dtype=np.int64)
         (self.src,) = client.scatter([source], broadcast=True, hash=False)  # once, not with every task
         self.raw_src = self.src  # the file as it is (self.src may read it through a merge)
         self.keep_answers = False  # the quality pass takes the join's answers after the edge pass
@@ -732,7 +747,8 @@ class _Verify:
             for i in range(len(self.triangle_ranges))
         ]
         repeated = [
-            self.client.submit(_repeated_points, *(tasks.part(j, 1 + b) for j in joined)) for b in range(buckets)
+            self.client.submit(_repeated_points, *(tasks.part(j, 1 + b) for j in joined), pure=False)
+            for b in range(buckets)
         ]
         results = _wait(self.client, repeated + [tasks.part(j, 0) for j in joined], self.progress, "points")
         del joined, repeated
@@ -779,7 +795,10 @@ class _Verify:
         """
         tasks = self.tasks
         by_bits = tasks.map(_bits_of_range, [(self.src, s, e, buckets) for s, e in self.point_ranges])
-        repeated = [self.client.submit(_repeated_points, *(tasks.part(b, j) for b in by_bits)) for j in range(buckets)]
+        repeated = [
+            self.client.submit(_repeated_points, *(tasks.part(b, j) for b in by_bits), pure=False)
+            for j in range(buckets)
+        ]
         groups = [g for part in _wait(self.client, repeated, self.progress, "repeated points") for g in part]
         del by_bits, repeated
         merged = np.concatenate([g[1:] for g in groups] + [np.zeros(0, np.int64)])
@@ -793,7 +812,7 @@ class _Verify:
 
     def edges(self, points: _Points) -> tuple[np.ndarray, list[_EdgeResult], list[_EdgeResult]]:
         """Pass 3: orientation, pairing and the exact edge test; the clockwise triangles and what each part found."""
-        tasks, src, n, bounds = self.tasks, self.src, self.n, self.bounds
+        tasks, src, n, bounds = self.tasks, self.src, self.n, self.edge_bounds
         conforming = self.report.mode == "conforming"
         ship_all = bool(self.line_ranges)  # every paired edge to its bucket, where the constraint keys are
         if n >= 3_000_000_000:
@@ -819,9 +838,14 @@ class _Verify:
             self.client,
             [
                 self.client.submit(
-                    _pair_across, n, pieces[j], constraint_pieces[j] if constraint_pieces else [], conforming
+                    _pair_across,
+                    n,
+                    pieces[j],
+                    constraint_pieces[j] if constraint_pieces else [],
+                    conforming,
+                    pure=False,
                 )
-                for j in range(len(self.point_ranges))
+                for j in range(len(bounds) - 1)
                 if pieces[j] or (constraint_pieces and constraint_pieces[j])
             ],
             self.progress,
@@ -1026,6 +1050,11 @@ def verify(
             report.quality = run.quality(points, quality)
     except _Invalid:
         report.valid = False
+    except _cluster_failures() as e:
+        raise ClusterError(
+            f"the Dask cluster did not finish ({type(e).__name__}: {e}); a worker over its memory limit is "
+            "restarted and loses what it held: more workers or a larger memory limit"
+        ) from None
     report.seconds = time.perf_counter() - started
     return report
 
