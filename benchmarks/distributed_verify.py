@@ -22,7 +22,10 @@ through the Python API with that many rows per partition: many partitions,
 so it shows what the number of tasks costs.
 
     python benchmarks/distributed_verify.py --sizes 10000000 50000000 --in-memory 10000000 --workers 1 2 \
-        --big-workers 2 --memory-limit 2GB --partitions 100000 200000
+        --big-workers 2 --memory-limit 2GB --partitions 100000 200000 --shuffled
+
+``--shuffled`` also runs the first size with its triangles in random order
+(the worst case: almost every half-edge leaves its partition).
 """
 
 from __future__ import annotations
@@ -221,6 +224,21 @@ def on_cluster(
         logf.close()
 
 
+def shuffled_ply(path: Path, grid: Path, seed: int = 1) -> Path:
+    """``grid`` with its triangles in random order (cached): the worst order for the partitions' own pairing."""
+    if path.exists():
+        return path
+    from delcheck.formats.ply import write_binary
+    from delcheck.io import read_mesh
+
+    data = read_mesh(grid)
+    triangles = data.triangles[np.random.default_rng(seed).permutation(len(data.triangles))]
+    tmp = path.with_suffix(".tmp.ply")
+    write_binary(tmp, data.points, triangles.astype(np.int32), {})
+    tmp.rename(path)
+    return path
+
+
 def _same_report(a: Path, b: Path) -> bool:
     ra, rb = json.loads(a.read_text()), json.loads(b.read_text())
     ra.pop("seconds"), rb.pop("seconds")
@@ -243,6 +261,11 @@ def main(argv=None) -> int:
         metavar=("POINTS", "TRIANGLES"),
         default=None,
         help="also run the first size on 2 workers with these rows per partition (many partitions: many tasks)",
+    )
+    ap.add_argument(
+        "--shuffled",
+        action="store_true",
+        help="also run the first size on 2 workers with its triangles in random order",
     )
     args = ap.parse_args(argv)
     args.cache.mkdir(parents=True, exist_ok=True)
@@ -275,6 +298,13 @@ def main(argv=None) -> int:
             points, triangles = args.partitions
             k, t = -(-size // points), -(-2 * size // triangles)
             rows.append({"points": size, "run": f"2 workers, ~{k} point and ~{t} triangle partitions", **r})
+            log(f"{rows[-1]['run']}: {r['wall']:.1f} s, client {r['client_rss'] / 1e6:.0f} MB, exit {r['exit']}")
+        if args.shuffled and size == args.sizes[0]:
+            shuffled = shuffled_ply(args.cache / f"shuffled_{size}.ply", path)
+            r = on_cluster(shuffled, 2, args.memory_limit, args.cache)
+            r["same_as_in_memory"] = None  # another triangle order: other triangle ids in a report
+            r["report"] = str(r["report"])
+            rows.append({"points": size, "run": "2 workers, triangles in random order", **r})
             log(f"{rows[-1]['run']}: {r['wall']:.1f} s, client {r['client_rss'] / 1e6:.0f} MB, exit {r['exit']}")
     print("| points | run | wall (s) | client peak RSS (MB) | worker peak RSS (MB) | exit | report = in-memory |")
     print("|---:|---|---:|---:|---|---:|---|")
