@@ -800,3 +800,19 @@ def test_staged_write_replaces_the_target_only_on_commit(tmp_path):
     with pytest.raises(WriteError, match="cannot write"):
         doomed.commit()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ply"]
+
+
+@pytest.mark.parametrize("encoding", ["binary_big_endian", "binary_little_endian", "ascii"])
+def test_a_count_the_file_cannot_hold_is_refused_before_meshio(tmp_path, encoding):
+    """A layout left to meshio (two face lists) whose header declares 2**31 - 1 faces: meshio would loop over
+    them (a fuzzed file took 12 GB); the count is refused from the file's size, as truncated."""
+    body = bytes(9 * 12) if encoding != "ascii" else b"".join(b"%d 0 0\n" % i for i in range(9))
+    header = (
+        f"ply\nformat {encoding} 1.0\nelement vertex 9\nproperty float x\nproperty float y\nproperty float z\n"
+        "element face 2147483647\nproperty list uchar int vertex_indices\nproperty list uchar int vertex_indices\n"
+        "end_header\n"
+    ).encode()
+    path = tmp_path / "huge.ply"
+    path.write_bytes(header + body + bytes(40))
+    with pytest.raises(ReadError, match="declares more vertices or faces than the file holds"):
+        read_mesh(path)

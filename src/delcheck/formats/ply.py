@@ -169,7 +169,7 @@ def read(path: str | os.PathLike[str]) -> MeshData:
         For every variant left to meshio (see the module notes).
     """
     with open(path, "rb") as f:
-        header = _parse_header(f)
+        header = _parse_header(f, os.fstat(f.fileno()).st_size)
         if header.encoding == "ascii":
             points, point_data, counts, flat = _read_ascii(f.read(), header)
         else:
@@ -224,8 +224,12 @@ class _Lines:
                 return line
 
 
-def _parse_header(f: BinaryIO) -> _Header:
-    """A port of meshio's header loop, reading `f` up to the data; declines what meshio rejects or misreads."""
+def _parse_header(f: BinaryIO, size: int | None = None) -> _Header:
+    """A port of meshio's header loop, reading `f` up to the data; declines what meshio rejects or misreads.
+
+    With the file's ``size``: a header declaring more rows than the file can
+    hold is a ReadError, before any other check (meshio would loop over them).
+    """
     lines = _Lines(f)
     if lines.next_raw() != "ply":
         raise _Unsupported("not a PLY file")
@@ -274,7 +278,20 @@ def _parse_header(f: BinaryIO) -> _Header:
         else:
             raise _Unsupported(f"unexpected header line {line[:40]!r}")
     header.data_start = lines.pos
+    try:
+        _check_supported(header, seen)
+    except _Unsupported:
+        # Left to meshio, which would loop over every declared row: refuse a count the file cannot hold.
+        if size is not None and _least_bytes(header) - 1 > size - header.data_start:  # - 1: no final newline
+            raise ReadError(
+                "the header declares more vertices or faces than the file holds (truncated file?)"
+            ) from None
+        raise
+    return header
 
+
+def _check_supported(header: _Header, seen: list[str]) -> None:
+    """Decline (``_Unsupported``) the element and property layouts the numpy readers do not reproduce."""
     if seen not in (["vertex"], ["vertex", "face"]):
         raise _Unsupported("elements other than one vertex then one face element")
     if header.n_verts == 0 or not header.vertex_props:
@@ -289,7 +306,21 @@ def _parse_header(f: BinaryIO) -> _Header:
             or not isinstance(header.face_props[0][0], tuple)
         ):
             raise _Unsupported("face properties other than one vertex_indices list")
-    return header
+
+
+def _least_bytes(header: _Header) -> int:
+    """The fewest bytes the declared rows take: every value in binary (a list at least its count);
+    in ASCII a digit and a separator per value."""
+
+    def least(kind: object) -> int:
+        if header.encoding == "ascii":
+            return 2
+        count_or_value = kind[0] if isinstance(kind, tuple) else kind
+        return np.dtype(_BINARY_TYPES[count_or_value]).itemsize if count_or_value in _BINARY_TYPES else 1
+
+    vertex = sum(least(kind) for kind, _ in header.vertex_props)
+    face = sum(least(kind) for kind, _ in header.face_props)
+    return header.n_verts * vertex + header.n_faces * face
 
 
 def _face_types(header: _Header, table: dict[str, str], order: str) -> tuple[np.dtype, np.dtype] | None:
