@@ -470,7 +470,9 @@ MUTATIONS: tuple[Mutation, ...] = (
         "a partition ships no paired edge to the buckets, so an edge two partitions hold is not seen as non-manifold",
         (
             Edit(
-                "distributed/passes.py", "    ship = shared[la] & shared[lb]\n", "    ship = shared[la] & ~shared[la]\n"
+                "distributed/partitions.py",
+                "    ship = shared[la] & shared[lb]\n",
+                "    ship = shared[la] & ~shared[la]\n",
             ),
         ),
         (T + "test_distributed.py::test_report_equals_in_memory[doubled_triangle]",),
@@ -478,7 +480,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     Mutation(
         "distributed-constraints-tested",
         "the buckets test constraint edges as if they were free, so fixed edges are reported non-Delaunay",
-        (Edit("distributed/passes.py", "c[i1], c[i2], exempt=fixed)", "c[i1], c[i2], exempt=None)"),),
+        (Edit("distributed/partitions.py", "c[i1], c[i2], exempt=fixed)", "c[i1], c[i2], exempt=None)"),),
         (T + "test_distributed.py::test_report_equals_in_memory[fixed_failing_edges]",),
     ),
     Mutation(
