@@ -77,7 +77,7 @@ __all__ = ["verify", "POINTS_PER_PARTITION", "TRIANGLES_PER_PARTITION", "LINES_P
 
 POINTS_PER_PARTITION = 2_000_000
 # Repeated points are found in buckets of about this many points: few enough buckets that the
-# all-to-all shuffle on exact bits stays a small graph (ranges x buckets pieces), small enough
+# all-to-all shuffle on exact bits stays few tasks (ranges x buckets pieces), small enough
 # for one worker to sort.
 POINTS_PER_BITS_BUCKET = 8_000_000
 # An edge goes to the bucket of its lower vertex id, in ranges of this many ids (about 6 half-edges each).
@@ -147,7 +147,7 @@ class _Invalid(Exception):
 
 @dataclass
 class _Points:
-    """What the points pass found: the unused points, the copies, and the join's coordinates (persisted)."""
+    """What the points pass found: the unused points, the copies, and the join's answers (kept on the workers)."""
 
     unused: np.ndarray
     duplicates: np.ndarray  # (copy, stand-in) rows, by copy
