@@ -580,3 +580,18 @@ def test_a_cluster_that_fails_is_a_cluster_error(client, tmp_path):
         assert failed.value.exit_code == EXIT_USAGE
     finally:
         fs.rm("/fail", recursive=True)
+
+
+def test_a_ply_with_line_cells_is_refused_by_its_size(client, tmp_path):
+    """2-vertex faces (line cells) make the file shorter than its triangles: one message naming both causes."""
+    import meshio
+
+    from delcheck.errors import ReadError
+
+    pts, tris = meshgen.random_delaunay(40, 2)
+    path = tmp_path / "lines.ply"
+    cells = [("triangle", tris), ("line", tris[:5, :2])]
+    meshio.write(path, meshio.Mesh(np.c_[pts, np.zeros(len(pts))], cells), binary=True)
+    assert verify_file(path, mode="constrained").constrained_edges > 0  # in memory: read, its lines fixed
+    with pytest.raises(ReadError, match="truncated, or faces that are not all triangles"):
+        verify(path, client, **SMALL)

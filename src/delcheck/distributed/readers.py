@@ -245,7 +245,10 @@ def _open_ply(url: str, fs: Any, file: str) -> MeshSource:
         fdtype = np.dtype([("n", np.dtype(f"{order}u{count_type.itemsize}")), ("v", index_type, (3,))])
         faces = Array(file, fdtype, vertices.end, header.n_faces, 0)
     if size < (faces or vertices).end:
-        raise ReadError("the header declares more vertices or faces than the file holds (truncated file?)")
+        raise ReadError(
+            "the file is shorter than its header's vertices and triangles: truncated, or faces that are not "
+            f"all triangles ({_NOT_RANGES})"
+        )
     return MeshSource(
         path=url,
         fs=fs,
