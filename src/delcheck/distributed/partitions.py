@@ -31,11 +31,14 @@ def _scan_points(source: MeshSource, start: int, stop: int):
     return bad, flat_z
 
 
+def _repeating(t: np.ndarray, start: int) -> np.ndarray:
+    """Ids of the triangles ``t`` (the rows from ``start``) that repeat a vertex."""
+    return start + np.flatnonzero((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2]))
+
+
 def _scan_triangles(source: MeshSource, start: int, stop: int, n: int):
     t = source.triangles(start, stop)
-    out = start + np.flatnonzero(((t < 0) | (t >= n)).any(axis=1))
-    repeated = start + np.flatnonzero((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2]))
-    return out, repeated
+    return start + np.flatnonzero(((t < 0) | (t >= n)).any(axis=1)), _repeating(t, start)
 
 
 def _mix(a: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
@@ -132,12 +135,12 @@ def _unique_ids(ids: np.ndarray) -> np.ndarray:
     return lo + np.flatnonzero(seen)
 
 
-def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray) -> tuple:
+def _requests(source: MeshSource, start: int, stop: int, bounds: np.ndarray, merged: bool) -> tuple:
     """The vertex ids triangles ``start:stop`` use (sorted, unique), split by the point ranges ``bounds``:
     ``(sizes of the pieces, triangles repeating a vertex)``, then the pieces. (A triangle repeats a
-    vertex here only when merged points made it so: the scan stopped at the others.)"""
+    vertex here only when ``merged`` points made it so: the scan stopped at the others.)"""
     t = source.triangles(start, stop)
-    repeated = start + np.flatnonzero((t[:, 0] == t[:, 1]) | (t[:, 1] == t[:, 2]) | (t[:, 0] == t[:, 2]))
+    repeated = _repeating(t, start) if merged else t[:0, 0]
     used = _unique_ids(t.reshape(-1))
     pieces = np.split(used, np.searchsorted(used, bounds[1:-1]))
     return ((_sizes(pieces), repeated), *pieces)
@@ -464,16 +467,17 @@ def _constraint_keys(source: MeshSource, start: int, stop: int, bounds: np.ndarr
     return (_sizes(pieces), *pieces)
 
 
-def _quality_part(raw: MeshSource, lookup: MeshSource, start: int, stop: int, gates: dict, *answers):
+def _quality_part(raw: MeshSource, merged: _Merged | None, start: int, stop: int, gates: dict, *answers):
     """:func:`delcheck.quality.assess` of the triangles ``start:stop``, its rows in the mesh's ids.
 
-    ``lookup`` reads them as the join asked for their points (merged, with
-    ``merge_duplicates``); the rows name them as ``raw`` reads them, as in memory.
+    With ``merged`` (``merge_duplicates``) the join asked for their points as
+    it reads them; the rows name them as ``raw`` reads them, as in memory.
     """
     from ..quality import assess
 
     t = raw.triangles(start, stop)
-    _, points, _, local = _joined_points(lookup.triangles(start, stop), answers)
+    asked = t if merged is None else merged.triangles(start, stop)
+    _, points, _, local = _joined_points(asked, answers)
     part = assess(points, local, **gates)
     for row in part.worst + part.failing:
         row["vertices"] = t[row["triangle"]].tolist()

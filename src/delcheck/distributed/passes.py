@@ -241,7 +241,7 @@ class _Verify:
             merged, _ = self.merge_points(buckets)
             buckets = 0
         src = self.src
-        asks = tasks.map(_requests, [(src, s, e, bounds) for s, e in self.triangle_ranges])
+        asks = tasks.map(_requests, [(src, s, e, bounds, self.merge) for s, e in self.triangle_ranges])
         heads = self.client.gather([tasks.part(a, 0) for a in asks])
         collapsed = _sorted_ids([r for _, r in heads])
         if len(collapsed):
@@ -294,7 +294,7 @@ class _Verify:
         parts = self.run(
             _quality_part,
             [
-                (self.raw_src, self.src, s, e, gates, *points.answers[i])
+                (self.raw_src, None if self.src is self.raw_src else self.src, s, e, gates, *points.answers[i])
                 for i, (s, e) in enumerate(self.triangle_ranges)
             ],
             "quality",
@@ -530,6 +530,8 @@ def verify(
         An input not read by ranges (another format, an ASCII PLY, a PLY face
         that is not a triangle), a URL of a file system not installed, or an
         unsupported mode.
+    delcheck.errors.ClusterError
+        A cluster that could not finish (a worker killed, a result lost).
 
     Examples
     --------
