@@ -159,7 +159,14 @@ class _Verify:
     """One distributed verify: the source, its partitions, the report, and the passes that fill it."""
 
     def __init__(
-        self, client, source: MeshSource, report: Report, progress, sizes: tuple[int, int, int, int], merge: bool
+        self,
+        client,
+        source: MeshSource,
+        report: Report,
+        progress,
+        sizes: tuple[int, int, int, int],
+        merge: bool,
+        keep_answers: bool,
     ):
         self.client, self.source, self.report, self.progress, self.merge = client, source, report, progress, merge
         self.tasks = _Tasks(client)
@@ -175,7 +182,7 @@ class _Verify:
         self.edge_bounds = np.array([*range(0, self.n, step), self.n] if self.n else [0, 0], dtype=np.int64)
         (self.src,) = client.scatter([source], broadcast=True, hash=False)  # once, not with every task
         self.raw_src = self.src  # the file as it is (self.src may read it through a merge)
-        self.keep_answers = False  # the quality pass takes the join's answers after the edge pass
+        self.keep_answers = keep_answers  # for the quality pass, after the edge pass
         self.constraint_error: Finding | None = None
 
     def run(self, function: Callable, arguments: list[tuple], label: str, progress: bool = True) -> list:
@@ -554,8 +561,7 @@ def verify(
         max(1, int(lines_per_partition)),
         max(1, int(points_per_bucket)),
     )
-    run = _Verify(client, source, report, progress, sizes, bool(merge_duplicates))
-    run.keep_answers = quality is not None
+    run = _Verify(client, source, report, progress, sizes, bool(merge_duplicates), keep_answers=quality is not None)
     try:
         run.scan()
         points = run.points()
